@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.20)
+project(pilqr VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PILQR_BUILD_TESTS "Build the GoogleTest suite" ON)
+# Defines EIGEN_RUNTIME_NO_MALLOC so that the solver's hot loop asserts on any
+# Eigen heap allocation; the no-allocation test also counts operator new.
+option(PILQR_CHECK_NO_MALLOC "Assert that solve() performs no Eigen heap allocation" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+
+add_library(pilqr
+  src/dynamics/discrete_dynamics.cpp
+  src/dynamics/registry.cpp
+  src/costs/tracking_cost.cpp
+  src/game.cpp
+  src/objective.cpp
+  src/trajectory.cpp
+  src/solvers/ilqr.cpp
+  src/solvers/solver_status.cpp
+  src/io/scenario_loader.cpp
+  src/io/yaml_fields.cpp
+  src/io/result_json.cpp
+)
+target_include_directories(pilqr PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(pilqr PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(pilqr PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(pilqr PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(PILQR_CHECK_NO_MALLOC)
+  target_compile_definitions(pilqr PUBLIC EIGEN_RUNTIME_NO_MALLOC PILQR_CHECK_NO_MALLOC)
+endif()
+
+add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp)
+set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(pilqr_cli PRIVATE CLI11::CLI11)
+endif()
+target_compile_options(pilqr_cli PRIVATE -Wall -Wextra)
+
+if(PILQR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,29 @@
+// `pilqr check SCENARIO`: validate a scenario and say whether it is a potential game.
+#include <iostream>
+
+#include "commands.hpp"
+#include "pilqr/io/scenario_loader.hpp"
+
+namespace pilqr::cli {
+
+Command addCheckCommand(CLI::App& app) {
+  auto* sub = app.add_subcommand("check", "Validate a scenario and report whether it is a potential game");
+  auto path = std::make_shared<std::string>();
+  sub->add_option("scenario", *path, "Scenario YAML file")->required();
+  return [path]() {
+    const Game game = loadScenarioFile(*path);
+    std::cout << game.name << ": valid scenario, " << game.agentCount() << " agents, "
+              << game.couplings.size() << " coupled pairs, horizon " << game.horizon << " x dt "
+              << game.dt << " s (" << integratorName(game.integrator) << ")\n";
+    const PotentialCheck check = checkPotential(game);
+    if (check.is_potential) {
+      std::cout << "potential game: yes (every pair's proximity weights agree, Theorem 2)\n";
+      return kExitOk;
+    }
+    std::cout << "potential game: no\n";
+    for (const auto& line : check.violations) std::cout << "  " << line << "\n";
+    return kExitNotConverged;
+  };
+}
+
+}  // namespace pilqr::cli

@@ -1,0 +1,43 @@
+#pragma once
+// Kinematic bicycle: x = (px, py, theta, v), u = (delta, a), yaw rate v tan(delta) / L.
+#include <cmath>
+
+#include "pilqr/dynamics/dynamics_model.hpp"
+
+namespace pilqr {
+
+class Bicycle final : public DynamicsModel {
+ public:
+  static constexpr double kDefaultWheelbase = 2.5;
+  explicit Bicycle(double wheelbase = kDefaultWheelbase) : wheelbase_(wheelbase) {}
+
+  std::string_view name() const override { return "bicycle"; }
+  int stateDim() const override { return 4; }
+  int controlDim() const override { return 2; }
+  int positionDim() const override { return 2; }
+  double wheelbase() const { return wheelbase_; }
+
+  void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
+    xdot << x(3) * std::cos(x(2)), x(3) * std::sin(x(2)), x(3) * std::tan(u(0)) / wheelbase_, u(1);
+  }
+
+  void jacobians(const ConstVectorRef& x, const ConstVectorRef& u, MatrixRef fx,
+                 MatrixRef fu) const override {
+    const double c = std::cos(x(2)), s = std::sin(x(2));
+    const double cd = std::cos(u(0));
+    fx.setZero();
+    fx(0, 2) = -x(3) * s;
+    fx(0, 3) = c;
+    fx(1, 2) = x(3) * c;
+    fx(1, 3) = s;
+    fx(2, 3) = std::tan(u(0)) / wheelbase_;
+    fu.setZero();
+    fu(2, 0) = x(3) / (wheelbase_ * cd * cd);
+    fu(3, 1) = 1.0;
+  }
+
+ private:
+  double wheelbase_;
+};
+
+}  // namespace pilqr

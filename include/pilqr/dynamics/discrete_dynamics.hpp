@@ -1,0 +1,42 @@
+#pragma once
+// Zero-order-hold discretization x_{k+1} = F(x_k, u_k) of a continuous model by
+// explicit Euler or classic RK4, with the exact Jacobians of the discrete map
+// (RK4 by the chain rule through its four stages).
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "pilqr/dynamics/dynamics_model.hpp"
+
+namespace pilqr {
+
+enum class Integrator { kEuler, kRk4 };
+
+std::string_view integratorName(Integrator integrator);
+std::optional<Integrator> parseIntegrator(std::string_view name);
+
+// Holds per-thread scratch for one model: construct once, call many times.
+class DiscreteDynamics {
+ public:
+  DiscreteDynamics(std::shared_ptr<const DynamicsModel> model, double dt, Integrator integrator);
+
+  const DynamicsModel& model() const { return *model_; }
+  int stateDim() const { return nx_; }
+  int controlDim() const { return nu_; }
+
+  void step(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next);
+  // A = dF/dx (nx x nx), B = dF/du (nx x nu).
+  void linearize(const ConstVectorRef& x, const ConstVectorRef& u, MatrixRef A, MatrixRef B);
+
+ private:
+  std::shared_ptr<const DynamicsModel> model_;
+  double dt_;
+  Integrator integrator_;
+  int nx_, nu_;
+  // RK4 stages and their sensitivities: k_s, dk_s/dx, dk_s/du.
+  Vector stage_state_, k_[4];
+  Matrix fx_, fu_, kx_[4], ku_[4], tmp_x_;
+};
+
+}  // namespace pilqr

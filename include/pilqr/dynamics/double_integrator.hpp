@@ -1,0 +1,29 @@
+#pragma once
+// Planar double integrator: x = (px, py, vx, vy), u = (ax, ay).
+#include "pilqr/dynamics/dynamics_model.hpp"
+
+namespace pilqr {
+
+class DoubleIntegrator final : public DynamicsModel {
+ public:
+  std::string_view name() const override { return "double_integrator"; }
+  int stateDim() const override { return 4; }
+  int controlDim() const override { return 2; }
+  int positionDim() const override { return 2; }
+
+  void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
+    xdot << x(2), x(3), u(0), u(1);
+  }
+
+  void jacobians(const ConstVectorRef&, const ConstVectorRef&, MatrixRef fx,
+                 MatrixRef fu) const override {
+    fx.setZero();
+    fx(0, 2) = 1.0;
+    fx(1, 3) = 1.0;
+    fu.setZero();
+    fu(2, 0) = 1.0;
+    fu(3, 1) = 1.0;
+  }
+};
+
+}  // namespace pilqr

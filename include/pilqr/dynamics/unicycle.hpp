@@ -1,0 +1,34 @@
+#pragma once
+// Unicycle: x = (px, py, theta, v), u = (omega, a).
+#include <cmath>
+
+#include "pilqr/dynamics/dynamics_model.hpp"
+
+namespace pilqr {
+
+class Unicycle final : public DynamicsModel {
+ public:
+  std::string_view name() const override { return "unicycle"; }
+  int stateDim() const override { return 4; }
+  int controlDim() const override { return 2; }
+  int positionDim() const override { return 2; }
+
+  void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
+    xdot << x(3) * std::cos(x(2)), x(3) * std::sin(x(2)), u(0), u(1);
+  }
+
+  void jacobians(const ConstVectorRef& x, const ConstVectorRef&, MatrixRef fx,
+                 MatrixRef fu) const override {
+    const double c = std::cos(x(2)), s = std::sin(x(2));
+    fx.setZero();
+    fx(0, 2) = -x(3) * s;
+    fx(0, 3) = c;
+    fx(1, 2) = x(3) * c;
+    fx(1, 3) = s;
+    fu.setZero();
+    fu(2, 0) = 1.0;
+    fu(3, 1) = 1.0;
+  }
+};
+
+}  // namespace pilqr

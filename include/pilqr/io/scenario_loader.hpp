@@ -1,0 +1,15 @@
+#pragma once
+// Scenario YAML -> Game, validating every field (format: docs/scenario-format.md).
+// Throws InputError naming the field and line on any problem.
+#include <string>
+
+#include "pilqr/game.hpp"
+#include "pilqr/io/input_error.hpp"
+
+namespace pilqr {
+
+Game loadScenarioFile(const std::string& path);
+// `source` names the text in error messages (a file name).
+Game loadScenarioString(const std::string& yaml_text, const std::string& source = "<string>");
+
+}  // namespace pilqr

@@ -1,0 +1,79 @@
+#pragma once
+// A scalar objective over a game's joint trajectory: a weighted sum of the
+// agents' tracking costs and the couplings. The potential P and each agent's
+// own cost J_i are both objectives, so every solver and checker shares one
+// implementation of the cost semantics:
+//   sum_{k<K} dt (sum_i s_i tracking_i + sum_c w_c C_c)(x_k, u_k) + sum_i s_i terminal_i(x_K).
+#include <vector>
+
+#include "pilqr/game.hpp"
+#include "pilqr/trajectory.hpp"
+
+namespace pilqr {
+
+struct Objective {
+  std::vector<double> tracking_scale;   // s_i per agent
+  std::vector<double> coupling_weight;  // w_c per coupling
+
+  // P: every tracking cost once, each pair's (common) weight once. Requires a
+  // potential game; a non-potential game's pair uses the mean of its weights,
+  // which is the potential of the symmetrized game.
+  static Objective potential(const Game& game);
+  // J_i: agent i's tracking cost and agent i's own weight on each of its couplings.
+  static Objective agentCost(const Game& game, int agent);
+};
+
+// Per-step derivatives of an objective, in the game's joint layout. The
+// tracking Hessians are constant (2 dt s_i Q_i, 2 dt s_i R_i) and are not
+// stored; coupling Hessians are stored per coupling on the position difference.
+struct StageDerivatives {
+  Vector lx;  // n
+  Vector lu;  // m
+  std::vector<ProximityDerivatives> couplings;  // scaled by dt * w_c; inactive ones are zero
+
+  void resize(const Game& game);
+};
+
+// Stateless given the game; safe to share between threads.
+class ObjectiveEvaluator {
+ public:
+  ObjectiveEvaluator(const Game& game, Objective objective);
+
+  const Game& game() const { return *game_; }
+  const Objective& objective() const { return objective_; }
+
+  double stage(const ConstVectorRef& x, const ConstVectorRef& u) const;
+  double terminal(const ConstVectorRef& x) const;
+  // Gradient and pair Hessians at one step; `curvature_floor` as in ProximityCost.
+  void stageDerivatives(const ConstVectorRef& x, const ConstVectorRef& u, StageDerivatives& out,
+                        double curvature_floor = ProximityCost::kDefaultCurvatureFloor) const;
+  void terminalGradient(const ConstVectorRef& x, VectorRef lx) const;
+
+  // Adds the constant tracking Hessians into the diagonal blocks of a joint
+  // matrix: stage ones (dt s_i Q_i into H_xx, dt s_i R_i into H_uu) or terminal ones.
+  void addStageTrackingHessian(MatrixRef hxx, MatrixRef huu) const;
+  void addTerminalHessian(MatrixRef hxx) const;
+  // Adds the stored pair Hessians into a joint state matrix.
+  void addCouplingHessians(const StageDerivatives& d, MatrixRef hxx) const;
+
+  double total(const std::vector<Vector>& x, const std::vector<Vector>& u) const;
+
+ private:
+  const Game* game_;
+  Objective objective_;
+  std::vector<int> x_offset_, u_offset_;
+};
+
+// Distance between the positions of a coupling's two agents in a joint state.
+double couplingDistance(const Game& game, const ProximityCoupling& c, const ConstVectorRef& x);
+
+}  // namespace pilqr
+
+namespace pilqr {
+
+// Each agent's own cost J_i of a joint trajectory.
+std::vector<double> agentCosts(const Game& game, const Trajectory& trajectory);
+// The potential P of a joint trajectory (pairs with unequal weights use their mean).
+double potentialCost(const Game& game, const Trajectory& trajectory);
+
+}  // namespace pilqr

@@ -1,0 +1,80 @@
+#pragma once
+// iLQR (Li & Todorov 2004; Tassa, Erez & Todorov 2012) on one objective over a
+// game's joint trajectory. With the potential as objective this is Potential
+// iLQR (Algorithm 1 of the paper).
+//
+// Structure used: the joint dynamics Jacobians are block diagonal (per-agent
+// A_i, B_i), the stage Hessian is the constant tracking blocks plus one small
+// block per active pair, R is block diagonal. Only the value Hessian V_xx is dense.
+//
+// setup() (the constructor) sizes every buffer; solve() does not touch the heap.
+#include <Eigen/Cholesky>
+
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr {
+
+class IlqrSolver {
+ public:
+  IlqrSolver(const Game& game, Objective objective, SolverOptions options = {});
+
+  // Zero-control initialization (Algorithm 1).
+  const SolveResult& solve();
+  // Warm start from K joint controls.
+  const SolveResult& solve(const std::vector<Vector>& initial_controls);
+
+  void setInitialState(const ConstVectorRef& x0) { x0_ = x0; }
+  const Vector& initialState() const { return x0_; }
+  // max_iterations may not exceed the value given at construction (the log is preallocated).
+  void setOptions(const SolverOptions& options);
+  const SolverOptions& options() const { return options_; }
+  const Game& game() const { return *game_; }
+  const ObjectiveEvaluator& objective() const { return evaluator_; }
+  const SolveResult& result() const { return result_; }
+
+ private:
+  const SolveResult& run();
+  bool backwardPass(double mu);
+  // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
+  double forwardPass(double alpha);
+  double rolloutNominal();
+  void linearizeNominal();
+  bool withinLimits(const Vector& v) const;
+  void increaseRegularization();
+  void decreaseRegularization();
+  void record(int iteration, double step_size, double expected);
+
+  const Game* game_;
+  ObjectiveEvaluator evaluator_;
+  SolverOptions options_;
+  int capacity_iterations_;
+  int n_, m_, K_;
+  Vector x0_;
+  JointDynamics dynamics_;
+
+  // Per step k: nominal derivatives and the backward pass's policy.
+  std::vector<std::vector<Matrix>> A_, B_;  // [k][agent]
+  std::vector<StageDerivatives> derivatives_;
+  std::vector<Vector> k_ff_;                // m
+  // candidate trajectory of the line search
+  Trajectory candidate_;
+  // backward-pass scratch
+  Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_;
+  Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, Qux_reg_, W_;
+  Eigen::LLT<Matrix> llt_;
+
+  double mu_ = 0.0, mu_factor_ = 1.0;
+  double expected_linear_ = 0.0, expected_quadratic_ = 0.0;
+  double start_time_ = 0.0;
+  SolveResult result_;
+};
+
+// Potential iLQR: iLQR on the game's potential. Throws std::invalid_argument
+// naming the asymmetric pair when the game is not a potential game.
+class PotentialIlqr : public IlqrSolver {
+ public:
+  explicit PotentialIlqr(const Game& game, SolverOptions options = {});
+};
+
+}  // namespace pilqr

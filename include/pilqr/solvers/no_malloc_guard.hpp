@@ -1,0 +1,25 @@
+#pragma once
+// With PILQR_CHECK_NO_MALLOC (CMake option), Eigen asserts on any heap
+// allocation while a guard is alive: the solvers hold one during solve().
+#include <Eigen/Core>
+
+namespace pilqr {
+
+class NoMallocGuard {
+ public:
+#ifdef PILQR_CHECK_NO_MALLOC
+  NoMallocGuard() : previous_(Eigen::internal::is_malloc_allowed()) {
+    Eigen::internal::set_is_malloc_allowed(false);
+  }
+  ~NoMallocGuard() { Eigen::internal::set_is_malloc_allowed(previous_); }
+
+ private:
+  bool previous_;
+#else
+  NoMallocGuard() = default;
+#endif
+  NoMallocGuard(const NoMallocGuard&) = delete;
+  NoMallocGuard& operator=(const NoMallocGuard&) = delete;
+};
+
+}  // namespace pilqr

@@ -1,0 +1,60 @@
+#pragma once
+// What every pilqr solver takes and returns: options, status, per-iteration log, result.
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "pilqr/trajectory.hpp"
+
+namespace pilqr {
+
+enum class SolverStatus { kConverged, kMaxIterations, kLineSearchFailed, kDiverged };
+
+std::string_view statusName(SolverStatus status);
+
+struct SolverOptions {
+  int max_iterations = 100;
+  // Converged when an accepted full step lowers the cost by less than
+  // tolerance * max(1, |cost|).
+  double tolerance = 1e-6;
+  // Levenberg-Marquardt regularization mu (added as mu B'B to Q_uu, i.e. on
+  // the next state's value Hessian, as in Tassa et al. 2012).
+  double regularization_min = 1e-8;
+  double regularization_max = 1e10;
+  double regularization_factor = 2.0;
+  // Backtracking: step sizes 1, 1/2, 1/4, ... at most this many times.
+  int max_line_search_steps = 16;
+  // An accepted step whose actual / expected decrease falls below this raises mu.
+  double poor_model_ratio = 0.0;
+  // Accept a step when actual / expected decrease exceeds this.
+  double armijo = 1e-4;
+  // Across-separation curvature floor of the proximity Hessian (see ProximityCost).
+  double curvature_floor = -1.0;
+  // A state or control entry above this magnitude counts as a diverged rollout.
+  double divergence_limit = 1e8;
+  // After convergence, recompute feedback gains at the returned trajectory.
+  bool final_gains = true;
+};
+
+struct IterationRecord {
+  int iteration = 0;
+  double cost = 0.0;            // the objective (potential for Potential iLQR) after the iteration
+  double regularization = 0.0;  // mu used by the iteration's backward pass
+  double step_size = 0.0;       // accepted alpha, 0 when the line search failed
+  double expected_decrease = 0.0;
+  double time_ms = 0.0;         // since the start of solve()
+};
+
+struct SolveResult {
+  SolverStatus status = SolverStatus::kMaxIterations;
+  int iterations = 0;
+  double cost = 0.0;  // objective of the returned (best) iterate
+  double solve_time_ms = 0.0;
+  Trajectory trajectory;                // the best iterate found
+  std::vector<Matrix> gains;            // K_k (m x n): u = u_k + K_k (x - x_k)
+  std::vector<IterationRecord> log;     // entry 0 is the initial rollout
+
+  bool converged() const { return status == SolverStatus::kConverged; }
+};
+
+}  // namespace pilqr

@@ -1,0 +1,56 @@
+#include "pilqr/game.hpp"
+
+#include <sstream>
+
+namespace pilqr {
+
+int Game::stateDim() const {
+  int n = 0;
+  for (const auto& a : agents) n += a.dynamics->stateDim();
+  return n;
+}
+
+int Game::controlDim() const {
+  int m = 0;
+  for (const auto& a : agents) m += a.dynamics->controlDim();
+  return m;
+}
+
+int Game::stateOffset(int agent) const {
+  int n = 0;
+  for (int i = 0; i < agent; ++i) n += agents[i].dynamics->stateDim();
+  return n;
+}
+
+int Game::controlOffset(int agent) const {
+  int m = 0;
+  for (int i = 0; i < agent; ++i) m += agents[i].dynamics->controlDim();
+  return m;
+}
+
+Vector Game::jointInitialState() const {
+  Vector x(stateDim());
+  for (int i = 0; i < agentCount(); ++i) x.segment(stateOffset(i), agents[i].x0.size()) = agents[i].x0;
+  return x;
+}
+
+PotentialCheck checkPotential(const Game& game) {
+  PotentialCheck check;
+  for (const auto& c : game.couplings) {
+    if (c.symmetric()) continue;
+    check.is_potential = false;
+    std::ostringstream line;
+    line << "pair (" << game.agents[c.first].name << ", " << game.agents[c.second].name
+         << "): proximity weights differ (" << game.agents[c.first].name << ": " << c.weight_first
+         << ", " << game.agents[c.second].name << ": " << c.weight_second
+         << "), so C_ij != C_ji and the pair has no common potential term";
+    check.violations.push_back(line.str());
+  }
+  return check;
+}
+
+int proximityDim(const DynamicsModel& a, const DynamicsModel& b) {
+  return (a.positionDim() == 3 && b.positionDim() == 3) ? 3 : 2;
+}
+
+}  // namespace pilqr

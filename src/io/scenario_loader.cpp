@@ -1,0 +1,289 @@
+#include "pilqr/io/scenario_loader.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "yaml_fields.hpp"
+
+namespace pilqr {
+namespace {
+
+using yaml_fields::Field;
+
+// Refuse horizons whose solver workspace alone would exceed this.
+constexpr double kMaxWorkspaceBytes = 8.0 * (1ull << 30);
+
+void checkSymmetric(const Field& f, const Matrix& M) {
+  const double scale = std::max(1.0, M.cwiseAbs().maxCoeff());
+  for (int r = 0; r < M.rows(); ++r)
+    for (int c = r + 1; c < M.cols(); ++c)
+      if (std::abs(M(r, c) - M(c, r)) > 1e-9 * scale) {
+        std::ostringstream msg;
+        msg << "must be symmetric, but entry [" << r << "][" << c << "] = " << M(r, c) << " and [" << c
+            << "][" << r << "] = " << M(c, r);
+        f.fail(msg.str());
+      }
+}
+
+// Q and Qf: symmetric positive semidefinite; R: symmetric positive definite.
+Matrix weightMatrix(const Field& f, int dim, bool definite) {
+  const Matrix M = f.asSquareMatrix(dim);
+  checkSymmetric(f, M);
+  const Matrix sym = 0.5 * (M + M.transpose());
+  const double min_eig = dim == 0 ? 0.0 : Eigen::SelfAdjointEigenSolver<Matrix>(sym).eigenvalues().minCoeff();
+  const double scale = std::max(1.0, M.cwiseAbs().maxCoeff());
+  std::ostringstream eig;
+  eig << min_eig;
+  if (definite && !(min_eig > 1e-12 * scale))
+    f.fail("must be positive definite (smallest eigenvalue " + eig.str() + ")");
+  if (!definite && min_eig < -1e-12 * scale)
+    f.fail("must be positive semidefinite (smallest eigenvalue " + eig.str() + ")");
+  return 0.5 * (M + M.transpose());
+}
+
+Vector sizedVector(const Field& f, int dim, const std::string& what) {
+  const Vector v = f.asVector();
+  if (v.size() != dim)
+    f.fail("has " + std::to_string(v.size()) + " entries, but " + what + " has " + std::to_string(dim));
+  return v;
+}
+
+Agent parseAgent(const Field& f) {
+  f.requireMap();
+  f.rejectUnknownKeys({"name", "dynamics", "params", "x0", "goal", "u_ref", "Q", "R", "Qf"});
+  Agent agent;
+  agent.name = f.child("name").asString();
+  if (agent.name.empty()) f.child("name").fail("must not be empty");
+  const Field dyn = f.child("dynamics");
+  agent.dynamics_name = dyn.asString();
+  if (f.has("params")) {
+    const Field params = f.child("params");
+    if (!params.node.IsNull()) {
+      params.requireMap();
+      for (const auto& entry : params.node) {
+        const std::string key = entry.first.Scalar();
+        agent.params[key] = Field{entry.second, params.path + "." + key, params.source}.asNumber();
+      }
+    }
+  }
+  const std::vector<std::string> names = dynamicsNames();
+  if (std::find(names.begin(), names.end(), agent.dynamics_name) == names.end()) {
+    const std::string hint = yaml_fields::closestName(agent.dynamics_name, {names.begin(), names.end()});
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    dyn.fail("unknown dynamics '" + agent.dynamics_name + "'" +
+             (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; known: " + known);
+  }
+  try {
+    agent.dynamics = makeDynamics(agent.dynamics_name, agent.params);
+  } catch (const std::invalid_argument& e) {
+    f.child("params").fail(e.what());
+  }
+  const int nx = agent.dynamics->stateDim(), nu = agent.dynamics->controlDim();
+  const std::string model = "dynamics '" + agent.dynamics_name + "' state";
+  const std::string control = "dynamics '" + agent.dynamics_name + "' control";
+  agent.x0 = sizedVector(f.child("x0"), nx, model);
+  auto& t = agent.tracking;
+  t.goal = sizedVector(f.child("goal"), nx, model);
+  t.u_ref = f.has("u_ref") ? sizedVector(f.child("u_ref"), nu, control) : Vector::Zero(nu);
+  t.Q = weightMatrix(f.child("Q"), nx, false);
+  t.R = weightMatrix(f.child("R"), nu, true);
+  t.Qf = f.has("Qf") ? weightMatrix(f.child("Qf"), nx, false) : t.Q;
+  return agent;
+}
+
+// Resolves a coupling's agent list ("all" or names) to indices.
+std::vector<int> couplingMembers(const Field& f, const std::map<std::string, int>& index) {
+  std::vector<int> members;
+  if (f.node.IsScalar()) {
+    if (f.node.Scalar() != "all") f.fail("expected 'all' or a list of agent names, got '" + f.node.Scalar() + "'");
+    for (int i = 0; i < static_cast<int>(index.size()); ++i) members.push_back(i);
+    return members;
+  }
+  f.requireSequence();
+  std::set<std::string> known;
+  for (const auto& [name, i] : index) known.insert(name);
+  for (std::size_t e = 0; e < f.node.size(); ++e) {
+    const Field item = f.element(e);
+    const std::string name = item.asString();
+    const auto it = index.find(name);
+    if (it == index.end()) {
+      const std::string hint = yaml_fields::closestName(name, known);
+      item.fail("unknown agent '" + name + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    }
+    for (int m : members)
+      if (m == it->second) item.fail("agent '" + name + "' is listed twice");
+    members.push_back(it->second);
+  }
+  if (members.size() < 2) f.fail("a coupling needs at least two agents");
+  return members;
+}
+
+void parseCoupling(const Field& f, Game& game, const std::map<std::string, int>& index) {
+  f.requireMap();
+  f.rejectUnknownKeys({"type", "agents", "d_prox", "weight"});
+  const Field type = f.child("type");
+  if (type.asString() != "proximity") type.fail("unknown coupling type '" + type.asString() + "' (known: proximity)");
+  const std::vector<int> members = couplingMembers(f.child("agents"), index);
+  const Field dprox = f.child("d_prox");
+  const double d_prox = dprox.asNumber();
+  if (!(d_prox > 0.0)) dprox.fail("must be positive");
+
+  const Field weight = f.child("weight");
+  std::map<int, double> own_weight;  // per agent
+  if (weight.node.IsMap()) {
+    for (const auto& entry : weight.node) {
+      const std::string name = entry.first.Scalar();
+      const Field w{entry.second, weight.path + "." + name, weight.source};
+      const auto it = index.find(name);
+      if (it == index.end() || std::find(members.begin(), members.end(), it->second) == members.end())
+        w.fail("'" + name + "' is not an agent of this coupling");
+      own_weight[it->second] = w.asNumber();
+      if (own_weight[it->second] < 0.0) w.fail("must be non-negative");
+    }
+    for (int m : members)
+      if (!own_weight.count(m)) weight.fail("no weight given for agent '" + game.agents[m].name + "'");
+  } else {
+    const double w = weight.asNumber();
+    if (w < 0.0) weight.fail("must be non-negative");
+    for (int m : members) own_weight[m] = w;
+  }
+
+  for (std::size_t a = 0; a < members.size(); ++a)
+    for (std::size_t b = a + 1; b < members.size(); ++b) {
+      ProximityCoupling c;
+      c.first = std::min(members[a], members[b]);
+      c.second = std::max(members[a], members[b]);
+      c.cost.d_prox = d_prox;
+      c.cost.dim = proximityDim(*game.agents[c.first].dynamics, *game.agents[c.second].dynamics);
+      c.weight_first = own_weight[c.first];
+      c.weight_second = own_weight[c.second];
+      game.couplings.push_back(c);
+    }
+}
+
+void parseSolverBlock(const Field& f, Game& game) {
+  if (f.node.IsNull()) return;
+  f.rejectUnknownKeys({"max_iterations", "tolerance"});
+  if (f.has("max_iterations")) {
+    const Field it = f.child("max_iterations");
+    game.solver_defaults.max_iterations = it.asInteger();
+    if (*game.solver_defaults.max_iterations <= 0) it.fail("must be positive");
+  }
+  if (f.has("tolerance")) {
+    const Field tol = f.child("tolerance");
+    game.solver_defaults.tolerance = tol.asNumber();
+    if (!(*game.solver_defaults.tolerance > 0.0)) tol.fail("must be positive");
+  }
+}
+
+void parseMpcBlock(const Field& f, Game& game) {
+  if (f.node.IsNull()) return;
+  f.rejectUnknownKeys({"horizon_steps", "duration", "noise", "seed", "rate", "goal_tolerance"});
+  auto& m = game.mpc_defaults;
+  auto positive = [&](const char* key, auto& out, bool integer) {
+    if (!f.has(key)) return;
+    const Field v = f.child(key);
+    const double value = integer ? v.asInteger() : v.asNumber();
+    if (!(value > 0.0)) v.fail("must be positive");
+    out = value;
+  };
+  positive("horizon_steps", m.horizon_steps, true);
+  positive("duration", m.duration, false);
+  positive("rate", m.rate, false);
+  positive("goal_tolerance", m.goal_tolerance, false);
+  if (f.has("noise")) {
+    const Field v = f.child("noise");
+    m.noise = v.asNumber();
+    if (*m.noise < 0.0) v.fail("must be non-negative");
+  }
+  if (f.has("seed")) m.seed = f.child("seed").asInteger();
+}
+
+void checkWorkspaceSize(const Field& horizon, const Game& game) {
+  const double n = game.stateDim(), m = game.controlDim();
+  // Per step: gains, dynamics blocks, trajectories and derivatives (x3 for
+  // nominal, candidate and result copies), plus a few dense n x n buffers.
+  const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
+  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n;
+  if (bytes > kMaxWorkspaceBytes) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
+        << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
+    horizon.fail(msg.str());
+  }
+}
+
+Game parseGame(const YAML::Node& root, const std::string& source) {
+  const Field top{root, "", &source};
+  if (!root.IsMap()) top.fail("a scenario must be a YAML mapping with dt, horizon and agents");
+  top.rejectUnknownKeys({"name", "dt", "horizon", "integrator", "agents", "couplings", "solver", "mpc"});
+  Game game;
+  game.name = top.has("name") ? top.child("name").asString() : "scenario";
+  const Field dt = top.child("dt");
+  game.dt = dt.asNumber();
+  if (!(game.dt > 0.0)) dt.fail("must be positive");
+  const Field horizon = top.child("horizon");
+  game.horizon = horizon.asInteger();
+  if (game.horizon <= 0) horizon.fail("must be a positive number of steps");
+  if (top.has("integrator")) {
+    const Field integ = top.child("integrator");
+    const auto parsed = parseIntegrator(integ.asString());
+    if (!parsed) integ.fail("unknown integrator '" + integ.asString() + "' (known: rk4, euler)");
+    game.integrator = *parsed;
+  }
+
+  const Field agents = top.child("agents");
+  agents.requireSequence();
+  if (agents.node.size() == 0) agents.fail("at least one agent is required");
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < agents.node.size(); ++i) {
+    const Field f = agents.element(i);
+    game.agents.push_back(parseAgent(f));
+    const std::string& name = game.agents.back().name;
+    if (index.count(name)) f.child("name").fail("duplicate agent name '" + name + "'");
+    index[name] = static_cast<int>(i);
+  }
+  if (top.has("couplings")) {
+    const Field couplings = top.child("couplings");
+    if (!couplings.node.IsNull()) {
+      couplings.requireSequence();
+      for (std::size_t c = 0; c < couplings.node.size(); ++c) parseCoupling(couplings.element(c), game, index);
+    }
+  }
+  if (top.has("solver")) parseSolverBlock(top.child("solver"), game);
+  if (top.has("mpc")) parseMpcBlock(top.child("mpc"), game);
+  checkWorkspaceSize(horizon, game);
+  return game;
+}
+
+}  // namespace
+
+Game loadScenarioString(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+  }
+  try {
+    return parseGame(root, source);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source, e.mark.line + 1, "", "malformed YAML: " + e.msg);
+  }
+}
+
+Game loadScenarioFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "cannot open scenario file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return loadScenarioString(buffer.str(), path);
+}
+
+}  // namespace pilqr

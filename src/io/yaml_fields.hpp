@@ -1,0 +1,44 @@
+#pragma once
+// Typed, path-aware access to a YAML document for the scenario loader: every
+// failure becomes an InputError naming the field path and the YAML line.
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "pilqr/io/input_error.hpp"
+#include "pilqr/types.hpp"
+
+namespace pilqr::yaml_fields {
+
+// A node together with its field path ("agents[1].Q") and source name.
+struct Field {
+  YAML::Node node;
+  std::string path;
+  const std::string* source;
+
+  int line() const { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
+  [[noreturn]] void fail(const std::string& message) const;
+
+  bool has(const std::string& key) const { return node.IsMap() && node[key]; }
+  Field child(const std::string& key) const;  // must exist
+  Field element(std::size_t index) const;
+
+  void requireMap() const;
+  void requireSequence() const;
+  // Rejects keys outside `allowed`, suggesting the closest allowed name.
+  void rejectUnknownKeys(const std::set<std::string>& allowed) const;
+
+  std::string asString() const;
+  double asNumber() const;    // finite
+  int asInteger() const;
+  Vector asVector() const;    // finite entries
+  // A diagonal (list of dim numbers) or a full dim x dim matrix (list of rows).
+  Matrix asSquareMatrix(int dim) const;
+};
+
+// The allowed name closest to `word` by edit distance ("" if none is close).
+std::string closestName(const std::string& word, const std::set<std::string>& names);
+
+}  // namespace pilqr::yaml_fields

@@ -1,0 +1,187 @@
+#include "pilqr/objective.hpp"
+
+namespace pilqr {
+
+Objective Objective::potential(const Game& game) {
+  Objective o;
+  o.tracking_scale.assign(game.agents.size(), 1.0);
+  for (const auto& c : game.couplings) o.coupling_weight.push_back(0.5 * (c.weight_first + c.weight_second));
+  return o;
+}
+
+Objective Objective::agentCost(const Game& game, int agent) {
+  Objective o;
+  o.tracking_scale.assign(game.agents.size(), 0.0);
+  o.tracking_scale[agent] = 1.0;
+  for (const auto& c : game.couplings) {
+    o.coupling_weight.push_back(c.first == agent ? c.weight_first
+                                : c.second == agent ? c.weight_second
+                                                    : 0.0);
+  }
+  return o;
+}
+
+void StageDerivatives::resize(const Game& game) {
+  lx.setZero(game.stateDim());
+  lu.setZero(game.controlDim());
+  couplings.assign(game.couplings.size(), ProximityDerivatives{});
+}
+
+ObjectiveEvaluator::ObjectiveEvaluator(const Game& game, Objective objective)
+    : game_(&game), objective_(std::move(objective)) {
+  for (int i = 0; i < game.agentCount(); ++i) {
+    x_offset_.push_back(game.stateOffset(i));
+    u_offset_.push_back(game.controlOffset(i));
+  }
+}
+
+double couplingDistance(const Game& game, const ProximityCoupling& c, const ConstVectorRef& x) {
+  const int oi = game.stateOffset(c.first), oj = game.stateOffset(c.second);
+  double sq = 0.0;
+  for (int a = 0; a < c.cost.dim; ++a) {
+    const double diff = x(oi + a) - x(oj + a);
+    sq += diff * diff;
+  }
+  return std::sqrt(sq);
+}
+
+double ObjectiveEvaluator::stage(const ConstVectorRef& x, const ConstVectorRef& u) const {
+  double value = 0.0;
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    const double s = objective_.tracking_scale[i];
+    if (s == 0.0) continue;
+    const auto& a = game_->agents[i];
+    value += s * a.tracking.stage(x.segment(x_offset_[i], a.x0.size()),
+                                  u.segment(u_offset_[i], a.tracking.u_ref.size()));
+  }
+  for (size_t c = 0; c < game_->couplings.size(); ++c) {
+    const double w = objective_.coupling_weight[c];
+    if (w == 0.0) continue;
+    const auto& coupling = game_->couplings[c];
+    const int oi = x_offset_[coupling.first], oj = x_offset_[coupling.second];
+    double sq = 0.0;
+    for (int a = 0; a < coupling.cost.dim; ++a) sq += (x(oi + a) - x(oj + a)) * (x(oi + a) - x(oj + a));
+    value += w * coupling.cost.value(std::sqrt(sq));
+  }
+  return game_->dt * value;
+}
+
+double ObjectiveEvaluator::terminal(const ConstVectorRef& x) const {
+  double value = 0.0;
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    const double s = objective_.tracking_scale[i];
+    if (s == 0.0) continue;
+    const auto& a = game_->agents[i];
+    value += s * a.tracking.terminal(x.segment(x_offset_[i], a.x0.size()));
+  }
+  return value;
+}
+
+void ObjectiveEvaluator::stageDerivatives(const ConstVectorRef& x, const ConstVectorRef& u,
+                                          StageDerivatives& out, double curvature_floor) const {
+  const double dt = game_->dt;
+  out.lx.setZero();
+  out.lu.setZero();
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    const double s = objective_.tracking_scale[i];
+    if (s == 0.0) continue;
+    const auto& a = game_->agents[i];
+    const int nx = static_cast<int>(a.x0.size()), nu = static_cast<int>(a.tracking.u_ref.size());
+    a.tracking.addStageGradient(x.segment(x_offset_[i], nx), u.segment(u_offset_[i], nu), dt * s,
+                                out.lx.segment(x_offset_[i], nx), out.lu.segment(u_offset_[i], nu));
+  }
+  for (size_t c = 0; c < game_->couplings.size(); ++c) {
+    auto& d = out.couplings[c];
+    const double w = objective_.coupling_weight[c];
+    const auto& coupling = game_->couplings[c];
+    if (w == 0.0) {
+      d = ProximityDerivatives{};
+      continue;
+    }
+    const int oi = x_offset_[coupling.first], oj = x_offset_[coupling.second];
+    Eigen::Vector3d delta = Eigen::Vector3d::Zero();
+    for (int a = 0; a < coupling.cost.dim; ++a) delta(a) = x(oi + a) - x(oj + a);
+    d = coupling.cost.derivatives(delta, curvature_floor);
+    if (!d.active) continue;
+    const double scale = dt * w;
+    d.value *= scale;
+    d.gradient *= scale;
+    d.hessian *= scale;
+    for (int a = 0; a < coupling.cost.dim; ++a) {
+      out.lx(oi + a) += d.gradient(a);
+      out.lx(oj + a) -= d.gradient(a);
+    }
+  }
+}
+
+void ObjectiveEvaluator::terminalGradient(const ConstVectorRef& x, VectorRef lx) const {
+  lx.setZero();
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    const double s = objective_.tracking_scale[i];
+    if (s == 0.0) continue;
+    const auto& a = game_->agents[i];
+    const int nx = static_cast<int>(a.x0.size());
+    // terminal gradient is linear in s: scale after adding.
+    auto seg = lx.segment(x_offset_[i], nx);
+    a.tracking.addTerminalGradient(x.segment(x_offset_[i], nx), seg);
+    seg *= s;
+  }
+}
+
+void ObjectiveEvaluator::addStageTrackingHessian(MatrixRef hxx, MatrixRef huu) const {
+  const double dt = game_->dt;
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    const double s = objective_.tracking_scale[i];
+    if (s == 0.0) continue;
+    const auto& t = game_->agents[i].tracking;
+    hxx.block(x_offset_[i], x_offset_[i], t.Q.rows(), t.Q.cols()) += (2.0 * dt * s) * t.Q;
+    huu.block(u_offset_[i], u_offset_[i], t.R.rows(), t.R.cols()) += (2.0 * dt * s) * t.R;
+  }
+}
+
+void ObjectiveEvaluator::addTerminalHessian(MatrixRef hxx) const {
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    const double s = objective_.tracking_scale[i];
+    if (s == 0.0) continue;
+    const auto& t = game_->agents[i].tracking;
+    hxx.block(x_offset_[i], x_offset_[i], t.Qf.rows(), t.Qf.cols()) += (2.0 * s) * t.Qf;
+  }
+}
+
+void ObjectiveEvaluator::addCouplingHessians(const StageDerivatives& d, MatrixRef hxx) const {
+  for (size_t c = 0; c < game_->couplings.size(); ++c) {
+    const auto& pd = d.couplings[c];
+    if (!pd.active) continue;
+    const auto& coupling = game_->couplings[c];
+    const int dim = coupling.cost.dim;
+    const int oi = x_offset_[coupling.first], oj = x_offset_[coupling.second];
+    const auto h = pd.hessian.topLeftCorner(dim, dim);
+    hxx.block(oi, oi, dim, dim) += h;
+    hxx.block(oj, oj, dim, dim) += h;
+    hxx.block(oi, oj, dim, dim) -= h;
+    hxx.block(oj, oi, dim, dim) -= h;
+  }
+}
+
+double ObjectiveEvaluator::total(const std::vector<Vector>& x, const std::vector<Vector>& u) const {
+  double value = 0.0;
+  for (size_t k = 0; k < u.size(); ++k) value += stage(x[k], u[k]);
+  return value + terminal(x.back());
+}
+
+}  // namespace pilqr
+
+namespace pilqr {
+
+std::vector<double> agentCosts(const Game& game, const Trajectory& trajectory) {
+  std::vector<double> costs;
+  for (int i = 0; i < game.agentCount(); ++i)
+    costs.push_back(ObjectiveEvaluator(game, Objective::agentCost(game, i)).total(trajectory.x, trajectory.u));
+  return costs;
+}
+
+double potentialCost(const Game& game, const Trajectory& trajectory) {
+  return ObjectiveEvaluator(game, Objective::potential(game)).total(trajectory.x, trajectory.u);
+}
+
+}  // namespace pilqr

@@ -1,0 +1,339 @@
+#include "pilqr/solvers/ilqr.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "pilqr/solvers/no_malloc_guard.hpp"
+
+namespace pilqr {
+namespace {
+
+double nowMs() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions options)
+    : game_(&game),
+      evaluator_(game, std::move(objective)),
+      options_(options),
+      capacity_iterations_(options.max_iterations),
+      n_(game.stateDim()),
+      m_(game.controlDim()),
+      K_(game.horizon),
+      x0_(game.jointInitialState()),
+      dynamics_(game),
+      llt_(game.controlDim()) {
+  if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
+  const int N = game.agentCount();
+  A_.resize(K_);
+  B_.resize(K_);
+  for (int k = 0; k < K_; ++k) {
+    for (int i = 0; i < N; ++i) {
+      A_[k].emplace_back(dynamics_.stateDim(i), dynamics_.stateDim(i));
+      B_[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
+    }
+  }
+  derivatives_.resize(K_);
+  for (auto& d : derivatives_) d.resize(game);
+  k_ff_.assign(K_, Vector::Zero(m_));
+  candidate_.x.assign(K_ + 1, Vector::Zero(n_));
+  candidate_.u.assign(K_, Vector::Zero(m_));
+  result_.trajectory = candidate_;
+  result_.gains.assign(K_, Matrix::Zero(m_, n_));
+  result_.log.reserve(capacity_iterations_ + 1);
+  for (Vector* v : {&Vx_, &Vx_next_, &Qx_, &dx_}) v->setZero(n_);
+  for (Vector* v : {&Qu_, &w_}) v->setZero(m_);
+  for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_, &Qxx_}) M->setZero(n_, n_);
+  for (Matrix* M : {&Quu_, &Quu_reg_}) M->setZero(m_, m_);
+  for (Matrix* M : {&Qux_, &Qux_reg_, &W_}) M->setZero(m_, n_);
+  VB_.setZero(n_, m_);
+}
+
+void IlqrSolver::setOptions(const SolverOptions& options) {
+  if (options.max_iterations > capacity_iterations_)
+    throw std::invalid_argument("max_iterations exceeds the value the solver was set up with");
+  options_ = options;
+}
+
+PotentialIlqr::PotentialIlqr(const Game& game, SolverOptions options)
+    : IlqrSolver(game, Objective::potential(game), options) {
+  const PotentialCheck check = checkPotential(game);
+  if (!check.is_potential)
+    throw std::invalid_argument("not a potential game: " + check.violations.front());
+}
+
+const SolveResult& IlqrSolver::solve() {
+  for (auto& u : result_.trajectory.u) u.setZero();
+  return run();
+}
+
+const SolveResult& IlqrSolver::solve(const std::vector<Vector>& initial_controls) {
+  if (static_cast<int>(initial_controls.size()) != K_)
+    throw std::invalid_argument("warm start needs one control per step (" + std::to_string(K_) + ")");
+  for (int k = 0; k < K_; ++k) {
+    if (initial_controls[k].size() != m_)
+      throw std::invalid_argument("warm start control " + std::to_string(k) + " has the wrong size");
+    result_.trajectory.u[k] = initial_controls[k];
+  }
+  return run();
+}
+
+bool IlqrSolver::withinLimits(const Vector& v) const {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() <= options_.divergence_limit;
+}
+
+double IlqrSolver::rolloutNominal() {
+  auto& x = result_.trajectory.x;
+  const auto& u = result_.trajectory.u;
+  x[0] = x0_;
+  double cost = 0.0;
+  for (int k = 0; k < K_; ++k) {
+    if (!withinLimits(x[k]) || !withinLimits(u[k])) return kInf;
+    cost += evaluator_.stage(x[k], u[k]);
+    dynamics_.step(x[k], u[k], x[k + 1]);
+  }
+  if (!withinLimits(x[K_])) return kInf;
+  cost += evaluator_.terminal(x[K_]);
+  return std::isfinite(cost) ? cost : kInf;
+}
+
+void IlqrSolver::linearizeNominal() {
+  const auto& x = result_.trajectory.x;
+  const auto& u = result_.trajectory.u;
+  for (int k = 0; k < K_; ++k) {
+    dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
+    evaluator_.stageDerivatives(x[k], u[k], derivatives_[k], options_.curvature_floor);
+  }
+}
+
+bool IlqrSolver::backwardPass(double mu) {
+  const int N = game_->agentCount();
+  auto& gains = result_.gains;
+  expected_linear_ = 0.0;
+  expected_quadratic_ = 0.0;
+  evaluator_.terminalGradient(result_.trajectory.x[K_], Vx_next_);
+  Vxx_next_.setZero();
+  evaluator_.addTerminalHessian(Vxx_next_);
+
+  for (int k = K_ - 1; k >= 0; --k) {
+    const auto& A = A_[k];
+    const auto& B = B_[k];
+    const auto& d = derivatives_[k];
+    // Q_x = l_x + A' V_x', Q_u = l_u + B' V_x' (block by block).
+    Qx_ = d.lx;
+    Qu_ = d.lu;
+    for (int i = 0; i < N; ++i) {
+      const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
+      const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+      Qx_.segment(oi, ni).noalias() += A[i].transpose() * Vx_next_.segment(oi, ni);
+      Qu_.segment(pi, mi).noalias() += B[i].transpose() * Vx_next_.segment(oi, ni);
+    }
+    // V_xx' A and V_xx' B column block by column block, then A' (.) and B' (.)
+    // row block by row block: O(N^2) small products instead of dense n^3.
+    for (int j = 0; j < N; ++j) {
+      const int oj = dynamics_.stateOffset(j), nj = dynamics_.stateDim(j);
+      const int pj = dynamics_.controlOffset(j), mj = dynamics_.controlDim(j);
+      VA_.middleCols(oj, nj).noalias() = Vxx_next_.middleCols(oj, nj) * A[j];
+      VB_.middleCols(pj, mj).noalias() = Vxx_next_.middleCols(oj, nj) * B[j];
+    }
+    for (int i = 0; i < N; ++i) {
+      const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
+      const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+      Qxx_.middleRows(oi, ni).noalias() = A[i].transpose() * VA_.middleRows(oi, ni);
+      Qux_.middleRows(pi, mi).noalias() = B[i].transpose() * VA_.middleRows(oi, ni);
+      Quu_.middleRows(pi, mi).noalias() = B[i].transpose() * VB_.middleRows(oi, ni);
+    }
+    evaluator_.addStageTrackingHessian(Qxx_, Quu_);
+    evaluator_.addCouplingHessians(d, Qxx_);
+
+    // Regularize the next value Hessian: Q_uu + mu B'B, Q_ux + mu B'A (block diagonal).
+    Quu_reg_ = Quu_;
+    Qux_reg_ = Qux_;
+    if (mu > 0.0) {
+      for (int i = 0; i < N; ++i) {
+        const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
+        const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+        Quu_reg_.block(pi, pi, mi, mi).noalias() += mu * (B[i].transpose() * B[i]);
+        Qux_reg_.block(pi, oi, mi, ni).noalias() += mu * (B[i].transpose() * A[i]);
+      }
+    }
+    llt_.compute(Quu_reg_);
+    if (llt_.info() != Eigen::Success) return false;
+
+    auto& K = gains[k];
+    auto& kff = k_ff_[k];
+    kff = -Qu_;
+    llt_.solveInPlace(kff);
+    K = -Qux_reg_;
+    llt_.solveInPlace(K);
+    if (!kff.allFinite() || !K.allFinite()) return false;
+
+    expected_linear_ += kff.dot(Qu_);
+    w_.noalias() = Quu_ * kff;
+    expected_quadratic_ += 0.5 * kff.dot(w_);
+    // V_x = Q_x + K'(Q_uu k + Q_u) + Q_ux' k;  V_xx = Q_xx + K'(Q_uu K + Q_ux) + Q_ux' K.
+    w_ += Qu_;
+    Vx_ = Qx_;
+    Vx_.noalias() += K.transpose() * w_;
+    Vx_.noalias() += Qux_.transpose() * kff;
+    W_ = Qux_;
+    W_.noalias() += Quu_ * K;
+    Vxx_ = Qxx_;
+    Vxx_.noalias() += K.transpose() * W_;
+    Vxx_.noalias() += Qux_.transpose() * K;
+    for (int c = 0; c < n_; ++c)
+      for (int r = c + 1; r < n_; ++r) {
+        const double s = 0.5 * (Vxx_(r, c) + Vxx_(c, r));
+        Vxx_(r, c) = s;
+        Vxx_(c, r) = s;
+      }
+    if (!Vxx_.allFinite()) return false;
+    Vx_.swap(Vx_next_);
+    Vxx_.swap(Vxx_next_);
+  }
+  return true;
+}
+
+double IlqrSolver::forwardPass(double alpha) {
+  const auto& x = result_.trajectory.x;
+  const auto& u = result_.trajectory.u;
+  auto& xn = candidate_.x;
+  auto& un = candidate_.u;
+  xn[0] = x0_;
+  double cost = 0.0;
+  for (int k = 0; k < K_; ++k) {
+    dx_ = xn[k] - x[k];
+    un[k] = u[k] + alpha * k_ff_[k];
+    un[k].noalias() += result_.gains[k] * dx_;
+    if (!withinLimits(un[k])) return kInf;
+    cost += evaluator_.stage(xn[k], un[k]);
+    dynamics_.step(xn[k], un[k], xn[k + 1]);
+    if (!withinLimits(xn[k + 1])) return kInf;
+  }
+  cost += evaluator_.terminal(xn[K_]);
+  return std::isfinite(cost) ? cost : kInf;
+}
+
+void IlqrSolver::increaseRegularization() {
+  mu_factor_ = std::max(options_.regularization_factor, mu_factor_ * options_.regularization_factor);
+  mu_ = std::max(options_.regularization_min, mu_ * mu_factor_);
+}
+
+void IlqrSolver::decreaseRegularization() {
+  mu_factor_ = std::min(1.0 / options_.regularization_factor, mu_factor_ / options_.regularization_factor);
+  mu_ = mu_ * mu_factor_ > options_.regularization_min ? mu_ * mu_factor_ : 0.0;
+}
+
+void IlqrSolver::record(int iteration, double step_size, double expected) {
+  if (result_.log.size() == result_.log.capacity()) return;  // never reallocate inside solve()
+  result_.log.push_back({iteration, result_.cost, mu_, step_size, expected, nowMs() - start_time_});
+}
+
+const SolveResult& IlqrSolver::run() {
+  NoMallocGuard no_malloc;
+  start_time_ = nowMs();
+  result_.log.clear();
+  result_.iterations = 0;
+  mu_ = 0.0;
+  mu_factor_ = 1.0;
+
+  result_.cost = rolloutNominal();
+  record(0, 0.0, 0.0);
+  if (!std::isfinite(result_.cost)) {
+    result_.status = SolverStatus::kDiverged;
+    result_.solve_time_ms = nowMs() - start_time_;
+    return result_;
+  }
+  linearizeNominal();
+
+  result_.status = SolverStatus::kMaxIterations;
+  bool have_gains = false;
+  for (int iter = 1; iter <= options_.max_iterations; ++iter) {
+    result_.iterations = iter;
+    // Backward pass, raising mu until Q_uu is positive definite.
+    bool ok = backwardPass(mu_);
+    while (!ok && mu_ < options_.regularization_max) {
+      increaseRegularization();
+      ok = backwardPass(mu_);
+    }
+    if (!ok) {
+      result_.status = SolverStatus::kLineSearchFailed;
+      record(iter, 0.0, 0.0);
+      break;
+    }
+    have_gains = true;
+
+    // Backtracking line search on actual vs expected decrease.
+    double alpha = 1.0, new_cost = kInf, expected = 0.0;
+    bool accepted = false;
+    for (int ls = 0; ls < options_.max_line_search_steps; ++ls, alpha *= 0.5) {
+      expected = -(alpha * expected_linear_ + alpha * alpha * expected_quadratic_);
+      new_cost = forwardPass(alpha);
+      if (!std::isfinite(new_cost)) continue;
+      const double actual = result_.cost - new_cost;
+      if (expected <= 0.0) {  // no descent predicted: already stationary
+        accepted = actual >= 0.0;
+        if (accepted) break;
+        continue;
+      }
+      if (actual > 0.0 && actual / expected > options_.armijo) {
+        accepted = true;
+        break;
+      }
+    }
+
+    if (!accepted) {
+      // A stationary point: the model predicts no decrease worth taking.
+      const double scale = std::max(1.0, std::abs(result_.cost));
+      if (-(expected_linear_ + expected_quadratic_) < options_.tolerance * scale * 1e-2) {
+        result_.status = SolverStatus::kConverged;
+        record(iter, 0.0, 0.0);
+        break;
+      }
+      record(iter, 0.0, expected);
+      increaseRegularization();
+      if (mu_ >= options_.regularization_max) {
+        result_.status = SolverStatus::kLineSearchFailed;
+        break;
+      }
+      continue;
+    }
+
+    const double decrease = result_.cost - new_cost;
+    std::swap(result_.trajectory.x, candidate_.x);
+    std::swap(result_.trajectory.u, candidate_.u);
+    result_.cost = new_cost;
+    record(iter, alpha, expected);
+    // Trust-region flavour: a poorly predicted step raises mu, a good one lowers it.
+    const double ratio = decrease / std::max(expected, 1e-300);
+    if (ratio < options_.poor_model_ratio) {
+      increaseRegularization();
+    } else {
+      decreaseRegularization();
+    }
+    linearizeNominal();
+    have_gains = false;
+    if (alpha == 1.0 && decrease < options_.tolerance * std::max(1.0, std::abs(new_cost))) {
+      result_.status = SolverStatus::kConverged;
+      break;
+    }
+  }
+  // Feedback gains of the returned trajectory (the last ones were computed
+  // around the previous iterate).
+  if (!have_gains && options_.final_gains) {
+    double mu = mu_;
+    while (!backwardPass(mu) && mu < options_.regularization_max)
+      mu = std::max(options_.regularization_min, mu * 10.0);
+  }
+  result_.solve_time_ms = nowMs() - start_time_;
+  return result_;
+}
+
+}  // namespace pilqr

@@ -1,0 +1,15 @@
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr {
+
+std::string_view statusName(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::kConverged: return "converged";
+    case SolverStatus::kMaxIterations: return "max_iterations";
+    case SolverStatus::kLineSearchFailed: return "line_search_failed";
+    case SolverStatus::kDiverged: return "diverged";
+  }
+  return "unknown";
+}
+
+}  // namespace pilqr
