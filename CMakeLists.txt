@@ -20,6 +20,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 
 add_library(pilqr
+  src/dynamics/dynamics_model.cpp
   src/dynamics/discrete_dynamics.cpp
   src/dynamics/registry.cpp
   src/costs/tracking_cost.cpp
@@ -27,6 +28,7 @@ add_library(pilqr
   src/objective.cpp
   src/trajectory.cpp
   src/solvers/ilqr.cpp
+  src/solvers/best_response.cpp
   src/solvers/solver_status.cpp
   src/io/scenario_loader.cpp
   src/io/yaml_fields.cpp

@@ -103,10 +103,7 @@ void ObjectiveEvaluator::stageDerivatives(const ConstVectorRef& x, const ConstVe
     for (int a = 0; a < coupling.cost.dim; ++a) delta(a) = x(oi + a) - x(oj + a);
     d = coupling.cost.derivatives(delta, curvature_floor);
     if (!d.active) continue;
-    const double scale = dt * w;
-    d.value *= scale;
-    d.gradient *= scale;
-    d.hessian *= scale;
+    d.scale(dt * w);
     for (int a = 0; a < coupling.cost.dim; ++a) {
       out.lx(oi + a) += d.gradient(a);
       out.lx(oj + a) -= d.gradient(a);
@@ -148,14 +145,15 @@ void ObjectiveEvaluator::addTerminalHessian(MatrixRef hxx) const {
   }
 }
 
-void ObjectiveEvaluator::addCouplingHessians(const StageDerivatives& d, MatrixRef hxx) const {
+void ObjectiveEvaluator::addCouplingHessians(const StageDerivatives& d, MatrixRef hxx,
+                                             bool gauss_newton) const {
   for (size_t c = 0; c < game_->couplings.size(); ++c) {
     const auto& pd = d.couplings[c];
     if (!pd.active) continue;
     const auto& coupling = game_->couplings[c];
     const int dim = coupling.cost.dim;
     const int oi = x_offset_[coupling.first], oj = x_offset_[coupling.second];
-    const auto h = pd.hessian.topLeftCorner(dim, dim);
+    const auto h = (gauss_newton ? pd.hessian_gauss_newton : pd.hessian).topLeftCorner(dim, dim);
     hxx.block(oi, oi, dim, dim) += h;
     hxx.block(oj, oj, dim, dim) += h;
     hxx.block(oi, oj, dim, dim) -= h;

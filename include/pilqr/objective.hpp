@@ -53,8 +53,9 @@ class ObjectiveEvaluator {
   // matrix: stage ones (dt s_i Q_i into H_xx, dt s_i R_i into H_uu) or terminal ones.
   void addStageTrackingHessian(MatrixRef hxx, MatrixRef huu) const;
   void addTerminalHessian(MatrixRef hxx) const;
-  // Adds the stored pair Hessians into a joint state matrix.
-  void addCouplingHessians(const StageDerivatives& d, MatrixRef hxx) const;
+  // Adds the stored pair Hessians into a joint state matrix: the full ones, or
+  // only their positive semidefinite Gauss-Newton parts.
+  void addCouplingHessians(const StageDerivatives& d, MatrixRef hxx, bool gauss_newton = false) const;
 
   double total(const std::vector<Vector>& x, const std::vector<Vector>& u) const;
 

@@ -29,7 +29,8 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       K_(game.horizon),
       x0_(game.jointInitialState()),
       dynamics_(game),
-      llt_(game.controlDim()) {
+      llt_(game.controlDim()),
+      controlled_(game.agentCount(), true) {
   if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
   const int N = game.agentCount();
   A_.resize(K_);
@@ -52,8 +53,14 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   for (Vector* v : {&Qu_, &w_}) v->setZero(m_);
   for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_, &Qxx_}) M->setZero(n_, n_);
   for (Matrix* M : {&Quu_, &Quu_reg_}) M->setZero(m_, m_);
-  for (Matrix* M : {&Qux_, &Qux_reg_, &W_}) M->setZero(m_, n_);
+  for (Matrix* M : {&Qux_, &W_}) M->setZero(m_, n_);
   VB_.setZero(n_, m_);
+}
+
+void IlqrSolver::setControlledAgents(const std::vector<bool>& controlled) {
+  if (static_cast<int>(controlled.size()) != game_->agentCount())
+    throw std::invalid_argument("setControlledAgents needs one flag per agent");
+  controlled_ = controlled;
 }
 
 void IlqrSolver::setOptions(const SolverOptions& options) {
@@ -113,7 +120,7 @@ void IlqrSolver::linearizeNominal() {
   }
 }
 
-bool IlqrSolver::backwardPass(double mu) {
+bool IlqrSolver::backwardPass(double mu, bool second_order) {
   const int N = game_->agentCount();
   auto& gains = result_.gains;
   expected_linear_ = 0.0;
@@ -150,20 +157,37 @@ bool IlqrSolver::backwardPass(double mu) {
       Qux_.middleRows(pi, mi).noalias() = B[i].transpose() * VA_.middleRows(oi, ni);
       Quu_.middleRows(pi, mi).noalias() = B[i].transpose() * VB_.middleRows(oi, ni);
     }
-    evaluator_.addStageTrackingHessian(Qxx_, Quu_);
-    evaluator_.addCouplingHessians(d, Qxx_);
-
-    // Regularize the next value Hessian: Q_uu + mu B'B, Q_ux + mu B'A (block diagonal).
-    Quu_reg_ = Quu_;
-    Qux_reg_ = Qux_;
-    if (mu > 0.0) {
+    if (second_order && options_.dynamics_curvature) {
+      // Second-order (DDP) term: curvature of each agent's dynamics weighted
+      // by its next-step costate.
+      const auto& x = result_.trajectory.x[k];
+      const auto& u = result_.trajectory.u[k];
       for (int i = 0; i < N; ++i) {
         const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
         const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
-        Quu_reg_.block(pi, pi, mi, mi).noalias() += mu * (B[i].transpose() * B[i]);
-        Qux_reg_.block(pi, oi, mi, ni).noalias() += mu * (B[i].transpose() * A[i]);
+        dynamics_.agent(i).addCurvature(x.segment(oi, ni), u.segment(pi, mi), Vx_next_.segment(oi, ni),
+                                        Qxx_.block(oi, oi, ni, ni), Qux_.block(pi, oi, mi, ni),
+                                        Quu_.block(pi, pi, mi, mi));
       }
     }
+    evaluator_.addStageTrackingHessian(Qxx_, Quu_);
+    evaluator_.addCouplingHessians(d, Qxx_, !second_order);
+
+    // A frozen agent's controls get the trivial subproblem k = 0, K = 0.
+    for (int i = 0; i < N; ++i) {
+      if (controlled_[i]) continue;
+      const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+      Qu_.segment(pi, mi).setZero();
+      Qux_.middleRows(pi, mi).setZero();
+      Quu_.middleRows(pi, mi).setZero();
+      Quu_.middleCols(pi, mi).setZero();
+      Quu_.block(pi, pi, mi, mi).setIdentity();
+    }
+
+    // Levenberg-Marquardt: Q_uu + mu I for the policy only; the value update
+    // below uses the unregularized Q_uu (Tassa et al. 2012).
+    Quu_reg_ = Quu_;
+    Quu_reg_.diagonal().array() += mu;
     llt_.compute(Quu_reg_);
     if (llt_.info() != Eigen::Success) return false;
 
@@ -171,7 +195,7 @@ bool IlqrSolver::backwardPass(double mu) {
     auto& kff = k_ff_[k];
     kff = -Qu_;
     llt_.solveInPlace(kff);
-    K = -Qux_reg_;
+    K = -Qux_;
     llt_.solveInPlace(K);
     if (!kff.allFinite() || !K.allFinite()) return false;
 
@@ -199,6 +223,16 @@ bool IlqrSolver::backwardPass(double mu) {
     Vxx_.swap(Vxx_next_);
   }
   return true;
+}
+
+bool IlqrSolver::solveBackward() {
+  // The second-order model (dynamics curvature, exact pair Hessians) is the
+  // better local model but can be indefinite, badly so early on when agents
+  // pass through each other. While mu is small, a failure lets mu grow; past
+  // gauss_newton_switch the positive semidefinite Gauss-Newton model is used
+  // for this iteration instead, rather than inflating mu until every step is tiny.
+  if (backwardPass(mu_, true)) return true;
+  return mu_ >= options_.gauss_newton_switch && backwardPass(mu_, false);
 }
 
 double IlqrSolver::forwardPass(double alpha) {
@@ -258,10 +292,10 @@ const SolveResult& IlqrSolver::run() {
   for (int iter = 1; iter <= options_.max_iterations; ++iter) {
     result_.iterations = iter;
     // Backward pass, raising mu until Q_uu is positive definite.
-    bool ok = backwardPass(mu_);
+    bool ok = solveBackward();
     while (!ok && mu_ < options_.regularization_max) {
       increaseRegularization();
-      ok = backwardPass(mu_);
+      ok = solveBackward();
     }
     if (!ok) {
       result_.status = SolverStatus::kLineSearchFailed;
@@ -311,16 +345,14 @@ const SolveResult& IlqrSolver::run() {
     std::swap(result_.trajectory.u, candidate_.u);
     result_.cost = new_cost;
     record(iter, alpha, expected);
-    // Trust-region flavour: a poorly predicted step raises mu, a good one lowers it.
-    const double ratio = decrease / std::max(expected, 1e-300);
-    if (ratio < options_.poor_model_ratio) {
-      increaseRegularization();
-    } else {
-      decreaseRegularization();
-    }
+    decreaseRegularization();
     linearizeNominal();
     have_gains = false;
-    if (alpha == 1.0 && decrease < options_.tolerance * std::max(1.0, std::abs(new_cost))) {
+    // Converged when both the achieved decrease and the model's full-step
+    // prediction fall below the tolerance (a short step alone proves nothing).
+    const double threshold = options_.tolerance * std::max(1.0, std::abs(new_cost));
+    const double predicted_full = -(expected_linear_ + expected_quadratic_);
+    if (decrease < threshold && (alpha == 1.0 || predicted_full < threshold)) {
       result_.status = SolverStatus::kConverged;
       break;
     }
@@ -329,7 +361,7 @@ const SolveResult& IlqrSolver::run() {
   // around the previous iterate).
   if (!have_gains && options_.final_gains) {
     double mu = mu_;
-    while (!backwardPass(mu) && mu < options_.regularization_max)
+    while (!backwardPass(mu, false) && mu < options_.regularization_max)
       mu = std::max(options_.regularization_min, mu * 10.0);
   }
   result_.solve_time_ms = nowMs() - start_time_;

@@ -15,6 +15,15 @@ struct ProximityDerivatives {
   double value = 0.0;
   Eigen::Vector3d gradient = Eigen::Vector3d::Zero();  // first `dim` entries used
   Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();   // top-left dim x dim used
+  // Its positive semidefinite (Gauss-Newton) part 2 n n' alone.
+  Eigen::Matrix3d hessian_gauss_newton = Eigen::Matrix3d::Zero();
+
+  void scale(double factor) {
+    value *= factor;
+    gradient *= factor;
+    hessian *= factor;
+    hessian_gauss_newton *= factor;
+  }
 };
 
 struct ProximityCost {
@@ -63,7 +72,8 @@ ProximityDerivatives ProximityCost::derivatives(const Delta& delta, double curva
   Eigen::Matrix3d projector = Eigen::Matrix3d::Zero();
   projector.topLeftCorner(dim, dim).setIdentity();
   const Eigen::Matrix3d nn = n * n.transpose();
-  out.hessian = 2.0 * (nn + across_factor * (projector - nn));
+  out.hessian_gauss_newton = 2.0 * nn;
+  out.hessian = out.hessian_gauss_newton + 2.0 * across_factor * (projector - nn);
   return out;
 }
 

@@ -36,6 +36,18 @@ class Bicycle final : public DynamicsModel {
     fu(3, 1) = 1.0;
   }
 
+  void addCurvature(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& lambda,
+                    double scale, MatrixRef hxx, MatrixRef hux, MatrixRef huu) const override {
+    const double c = std::cos(x(2)), s = std::sin(x(2));
+    hxx(2, 2) -= scale * x(3) * (lambda(0) * c + lambda(1) * s);
+    const double cross = scale * (lambda(1) * c - lambda(0) * s);
+    hxx(2, 3) += cross;
+    hxx(3, 2) += cross;
+    const double cd = std::cos(u(0)), sec2 = 1.0 / (cd * cd);
+    hux(0, 3) += scale * lambda(2) * sec2 / wheelbase_;
+    huu(0, 0) += scale * lambda(2) * 2.0 * x(3) * std::tan(u(0)) * sec2 / wheelbase_;
+  }
+
  private:
   double wheelbase_;
 };

@@ -28,6 +28,14 @@ class DiscreteDynamics {
   void step(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next);
   // A = dF/dx (nx x nx), B = dF/du (nx x nu).
   void linearize(const ConstVectorRef& x, const ConstVectorRef& u, MatrixRef A, MatrixRef B);
+  // Adds the curvature of lambda' F to hxx (nx x nx), hux (nu x nx), huu (nu x nu),
+  // approximated by its Euler part dt lambda' f_zz (exact for Euler). It only
+  // shapes the solver's Hessian model, so the approximation changes the
+  // convergence rate, never the solution.
+  void addCurvature(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& lambda,
+                    MatrixRef hxx, MatrixRef hux, MatrixRef huu) const {
+    model_->addCurvature(x, u, lambda, dt_, hxx, hux, huu);
+  }
 
  private:
   std::shared_ptr<const DynamicsModel> model_;

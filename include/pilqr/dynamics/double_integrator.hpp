@@ -24,6 +24,10 @@ class DoubleIntegrator final : public DynamicsModel {
     fu(2, 0) = 1.0;
     fu(3, 1) = 1.0;
   }
+
+  // Linear dynamics: no curvature.
+  void addCurvature(const ConstVectorRef&, const ConstVectorRef&, const ConstVectorRef&, double,
+                    MatrixRef, MatrixRef, MatrixRef) const override {}
 };
 
 }  // namespace pilqr

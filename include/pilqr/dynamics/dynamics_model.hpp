@@ -1,6 +1,7 @@
 #pragma once
 // One agent's continuous-time dynamics x' = f(x, u). Models are immutable and
 // shareable between threads; every scratch buffer lives in the caller's data.
+#include <cmath>
 #include <string_view>
 
 #include "pilqr/types.hpp"
@@ -23,6 +24,14 @@ class DynamicsModel {
   // fx = df/dx (nx x nx), fu = df/du (nx x nu); every entry is written.
   virtual void jacobians(const ConstVectorRef& x, const ConstVectorRef& u,
                          MatrixRef fx, MatrixRef fu) const = 0;
+
+  // Adds scale * sum_a lambda_a d^2 f_a / dz^2 for z = (x, u), split into its
+  // xx (nx x nx), ux (nu x nx) and uu (nu x nu) blocks: the dynamics-curvature
+  // term of the second-order (DDP) backward pass. The default differentiates
+  // jacobians() numerically; built-in models override it analytically.
+  virtual void addCurvature(const ConstVectorRef& x, const ConstVectorRef& u,
+                            const ConstVectorRef& lambda, double scale, MatrixRef hxx,
+                            MatrixRef hux, MatrixRef huu) const;
 };
 
 }  // namespace pilqr

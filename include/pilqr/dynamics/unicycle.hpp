@@ -29,6 +29,15 @@ class Unicycle final : public DynamicsModel {
     fu(2, 0) = 1.0;
     fu(3, 1) = 1.0;
   }
+
+  void addCurvature(const ConstVectorRef& x, const ConstVectorRef&, const ConstVectorRef& lambda,
+                    double scale, MatrixRef hxx, MatrixRef, MatrixRef) const override {
+    const double c = std::cos(x(2)), s = std::sin(x(2));
+    hxx(2, 2) -= scale * x(3) * (lambda(0) * c + lambda(1) * s);
+    const double cross = scale * (lambda(1) * c - lambda(0) * s);
+    hxx(2, 3) += cross;
+    hxx(3, 2) += cross;
+  }
 };
 
 }  // namespace pilqr

@@ -25,6 +25,9 @@ class IlqrSolver {
   const SolveResult& solve(const std::vector<Vector>& initial_controls);
 
   void setInitialState(const ConstVectorRef& x0) { x0_ = x0; }
+  // Restricts the optimization to some agents' controls; the others keep the
+  // controls they are given (a best response). All agents are free by default.
+  void setControlledAgents(const std::vector<bool>& controlled);
   const Vector& initialState() const { return x0_; }
   // max_iterations may not exceed the value given at construction (the log is preallocated).
   void setOptions(const SolverOptions& options);
@@ -35,7 +38,8 @@ class IlqrSolver {
 
  private:
   const SolveResult& run();
-  bool backwardPass(double mu);
+  bool backwardPass(double mu, bool second_order);
+  bool solveBackward();
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
   double rolloutNominal();
@@ -61,9 +65,10 @@ class IlqrSolver {
   Trajectory candidate_;
   // backward-pass scratch
   Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_;
-  Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, Qux_reg_, W_;
+  Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, W_;
   Eigen::LLT<Matrix> llt_;
 
+  std::vector<bool> controlled_;
   double mu_ = 0.0, mu_factor_ = 1.0;
   double expected_linear_ = 0.0, expected_quadratic_ = 0.0;
   double start_time_ = 0.0;

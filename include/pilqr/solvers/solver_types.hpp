@@ -17,21 +17,25 @@ struct SolverOptions {
   // Converged when an accepted full step lowers the cost by less than
   // tolerance * max(1, |cost|).
   double tolerance = 1e-6;
-  // Levenberg-Marquardt regularization mu (added as mu B'B to Q_uu, i.e. on
-  // the next state's value Hessian, as in Tassa et al. 2012).
+  // Levenberg-Marquardt regularization mu, added as mu I to Q_uu; it grows
+  // on failure and shrinks on success (Tassa et al. 2012's schedule).
   double regularization_min = 1e-8;
   double regularization_max = 1e10;
   double regularization_factor = 2.0;
   // Backtracking: step sizes 1, 1/2, 1/4, ... at most this many times.
   int max_line_search_steps = 16;
-  // An accepted step whose actual / expected decrease falls below this raises mu.
-  double poor_model_ratio = 0.0;
   // Accept a step when actual / expected decrease exceeds this.
   double armijo = 1e-4;
   // Across-separation curvature floor of the proximity Hessian (see ProximityCost).
   double curvature_floor = -1.0;
   // A state or control entry above this magnitude counts as a diverged rollout.
   double divergence_limit = 1e8;
+  // Include the dynamics' curvature weighted by the costate (the second-order
+  // DDP term) in the Hessian model; false gives plain (Gauss-Newton) iLQR.
+  bool dynamics_curvature = true;
+  // When the second-order model's Q_uu is not positive definite even with mu
+  // at this value, the iteration uses the Gauss-Newton model instead.
+  double gauss_newton_switch = 1.0;
   // After convergence, recompute feedback gains at the returned trajectory.
   bool final_gains = true;
 };

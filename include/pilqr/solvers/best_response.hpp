@@ -1,0 +1,31 @@
+#pragma once
+// The Nash certificate: for each agent, its best response to the others'
+// fixed controls (single-agent iLQR on J_i started from its own reported
+// controls) and the first-order residual of J_i in its own controls.
+#include <vector>
+
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr {
+
+struct AgentCertificate {
+  double cost = 0.0;               // J_i(u*)
+  double best_response_cost = 0.0; // J_i(BR_i, u*_-i)
+  double gap = 0.0;                // (cost - best_response_cost) / max(1, |cost|)
+  double gradient_norm = 0.0;      // ||grad_{u_i} J_i(u*)|| by the adjoint
+  SolverStatus best_response_status = SolverStatus::kConverged;
+};
+
+struct NashCertificate {
+  std::vector<AgentCertificate> agents;
+  double max_gap = 0.0;
+};
+
+// `options` are those of each best-response solve (a tight tolerance is
+// advisable: the gap cannot be resolved below it).
+NashCertificate certifyNash(const Game& game, const Trajectory& trajectory, SolverOptions options = {});
+
+// grad_{u_k} of an agent's own cost J_i at a trajectory, stacked over k (K * m_i).
+Vector ownCostGradient(const Game& game, const Trajectory& trajectory, int agent);
+
+}  // namespace pilqr

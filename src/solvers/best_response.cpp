@@ -1,0 +1,62 @@
+#include "pilqr/solvers/best_response.hpp"
+
+#include <cmath>
+
+#include "pilqr/solvers/ilqr.hpp"
+
+namespace pilqr {
+
+Vector ownCostGradient(const Game& game, const Trajectory& trajectory, int agent) {
+  // Adjoint recursion: lambda_K = dJ/dx_K, lambda_k = l_x + A_k' lambda_{k+1},
+  // dJ/du_k = l_u + B_k' lambda_{k+1}; A and B are block diagonal.
+  const ObjectiveEvaluator evaluator(game, Objective::agentCost(game, agent));
+  JointDynamics dynamics(game);
+  const int K = game.horizon, n = game.stateDim();
+  const int mi = dynamics.controlDim(agent), pi = dynamics.controlOffset(agent);
+  std::vector<Matrix> A, B;
+  for (int i = 0; i < game.agentCount(); ++i) {
+    A.emplace_back(dynamics.stateDim(i), dynamics.stateDim(i));
+    B.emplace_back(dynamics.stateDim(i), dynamics.controlDim(i));
+  }
+  StageDerivatives d;
+  d.resize(game);
+  Vector lambda(n), next(n), gradient(K * mi);
+  evaluator.terminalGradient(trajectory.x[K], lambda);
+  for (int k = K - 1; k >= 0; --k) {
+    dynamics.linearize(trajectory.x[k], trajectory.u[k], A, B);
+    evaluator.stageDerivatives(trajectory.x[k], trajectory.u[k], d);
+    const int oa = dynamics.stateOffset(agent);
+    gradient.segment(k * mi, mi) =
+        d.lu.segment(pi, mi) + B[agent].transpose() * lambda.segment(oa, dynamics.stateDim(agent));
+    next = d.lx;
+    for (int i = 0; i < game.agentCount(); ++i) {
+      const int oi = dynamics.stateOffset(i), ni = dynamics.stateDim(i);
+      next.segment(oi, ni) += A[i].transpose() * lambda.segment(oi, ni);
+    }
+    lambda.swap(next);
+  }
+  return gradient;
+}
+
+NashCertificate certifyNash(const Game& game, const Trajectory& trajectory, SolverOptions options) {
+  NashCertificate certificate;
+  for (int i = 0; i < game.agentCount(); ++i) {
+    IlqrSolver solver(game, Objective::agentCost(game, i), options);
+    std::vector<bool> controlled(game.agentCount(), false);
+    controlled[i] = true;
+    solver.setControlledAgents(controlled);
+    const SolveResult& br = solver.solve(trajectory.u);
+    AgentCertificate a;
+    a.cost = solver.objective().total(trajectory.x, trajectory.u);
+    // The best response never reports worse than where it started.
+    a.best_response_cost = std::isfinite(br.cost) ? std::min(br.cost, a.cost) : a.cost;
+    a.gap = (a.cost - a.best_response_cost) / std::max(1.0, std::abs(a.cost));
+    a.gradient_norm = ownCostGradient(game, trajectory, i).norm();
+    a.best_response_status = br.status;
+    certificate.max_gap = std::max(certificate.max_gap, a.gap);
+    certificate.agents.push_back(a);
+  }
+  return certificate;
+}
+
+}  // namespace pilqr
