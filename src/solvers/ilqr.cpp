@@ -30,6 +30,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       x0_(game.jointInitialState()),
       dynamics_(game),
       llt_(game.controlDim()),
+      eigen_(game.controlDim()),
       controlled_(game.agentCount(), true) {
   if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
   const int N = game.agentCount();
@@ -125,6 +126,7 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
   auto& gains = result_.gains;
   expected_linear_ = 0.0;
   expected_quadratic_ = 0.0;
+  failed_step_ = -1;
   evaluator_.terminalGradient(result_.trajectory.x[K_], Vx_next_);
   Vxx_next_.setZero();
   evaluator_.addTerminalHessian(Vxx_next_);
@@ -189,7 +191,10 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
     Quu_reg_ = Quu_;
     Quu_reg_.diagonal().array() += mu;
     llt_.compute(Quu_reg_);
-    if (llt_.info() != Eigen::Success) return false;
+    if (llt_.info() != Eigen::Success) {
+      failed_step_ = k;
+      return false;
+    }
 
     auto& K = gains[k];
     auto& kff = k_ff_[k];
@@ -197,7 +202,10 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
     llt_.solveInPlace(kff);
     K = -Qux_;
     llt_.solveInPlace(K);
-    if (!kff.allFinite() || !K.allFinite()) return false;
+    if (!kff.allFinite() || !K.allFinite()) {
+      failed_step_ = k;
+      return false;
+    }
 
     expected_linear_ += kff.dot(Qu_);
     w_.noalias() = Quu_ * kff;
@@ -233,6 +241,36 @@ bool IlqrSolver::solveBackward() {
   // for this iteration instead, rather than inflating mu until every step is tiny.
   if (backwardPass(mu_, true)) return true;
   return mu_ >= options_.gauss_newton_switch && backwardPass(mu_, false);
+}
+
+bool IlqrSolver::escapeSaddle() {
+  // Descent has stalled. With mu = 0 the second-order model's Q_uu is
+  // positive definite at every step exactly when the control Hessian is: a
+  // local minimum. Otherwise this is a saddle, typically a symmetric one (two
+  // agents swapping places head-on, where the gradient has no sideways
+  // component): step along Q_uu's most negative eigenvector at the failing
+  // step, letting later steps follow the feedback gains, if that lowers the cost.
+  if (backwardPass(0.0, true) || failed_step_ < 0) return false;
+  const int k = failed_step_;
+  eigen_.compute(Quu_reg_);
+  if (eigen_.info() != Eigen::Success || !(eigen_.eigenvalues()(0) < 0.0)) return false;
+  for (int j = 0; j < K_; ++j) k_ff_[j].setZero();
+  for (int j = 0; j <= k; ++j) result_.gains[j].setZero();
+  const double scale = std::max(1.0, std::abs(result_.cost));
+  for (double step = 1.0; step > 1e-4; step *= 0.5) {
+    for (double sign : {1.0, -1.0}) {
+      k_ff_[k] = (sign * step) * eigen_.eigenvectors().col(0);
+      const double cost = forwardPass(1.0);
+      if (cost < result_.cost - options_.tolerance * scale) {
+        std::swap(result_.trajectory.x, candidate_.x);
+        std::swap(result_.trajectory.u, candidate_.u);
+        result_.cost = cost;
+        linearizeNominal();
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 double IlqrSolver::forwardPass(double alpha) {
@@ -289,6 +327,7 @@ const SolveResult& IlqrSolver::run() {
 
   result_.status = SolverStatus::kMaxIterations;
   bool have_gains = false;
+  int escapes = 0;
   for (int iter = 1; iter <= options_.max_iterations; ++iter) {
     result_.iterations = iter;
     // Backward pass, raising mu until Q_uu is positive definite.
@@ -327,6 +366,12 @@ const SolveResult& IlqrSolver::run() {
       // A stationary point: the model predicts no decrease worth taking.
       const double scale = std::max(1.0, std::abs(result_.cost));
       if (-(expected_linear_ + expected_quadratic_) < options_.tolerance * scale * 1e-2) {
+        if (escapes < options_.max_saddle_escapes && escapeSaddle()) {
+          ++escapes;
+          record(iter, 0.0, 0.0);
+          have_gains = false;
+          continue;
+        }
         result_.status = SolverStatus::kConverged;
         record(iter, 0.0, 0.0);
         break;
@@ -353,6 +398,10 @@ const SolveResult& IlqrSolver::run() {
     const double threshold = options_.tolerance * std::max(1.0, std::abs(new_cost));
     const double predicted_full = -(expected_linear_ + expected_quadratic_);
     if (decrease < threshold && (alpha == 1.0 || predicted_full < threshold)) {
+      if (escapes < options_.max_saddle_escapes && escapeSaddle()) {
+        ++escapes;
+        continue;
+      }
       result_.status = SolverStatus::kConverged;
       break;
     }

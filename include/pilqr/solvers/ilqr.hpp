@@ -9,6 +9,7 @@
 //
 // setup() (the constructor) sizes every buffer; solve() does not touch the heap.
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/solver_types.hpp"
@@ -40,6 +41,7 @@ class IlqrSolver {
   const SolveResult& run();
   bool backwardPass(double mu, bool second_order);
   bool solveBackward();
+  bool escapeSaddle();
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
   double rolloutNominal();
@@ -67,6 +69,8 @@ class IlqrSolver {
   Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_;
   Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, W_;
   Eigen::LLT<Matrix> llt_;
+  Eigen::SelfAdjointEigenSolver<Matrix> eigen_;
+  int failed_step_ = -1;  // step where the last backward pass failed
 
   std::vector<bool> controlled_;
   double mu_ = 0.0, mu_factor_ = 1.0;

@@ -36,6 +36,8 @@ struct SolverOptions {
   // When the second-order model's Q_uu is not positive definite even with mu
   // at this value, the iteration uses the Gauss-Newton model instead.
   double gauss_newton_switch = 1.0;
+  // How many times one solve may step off a saddle point (see escapeSaddle).
+  int max_saddle_escapes = 10;
   // After convergence, recompute feedback gains at the returned trajectory.
   bool final_gains = true;
 };

@@ -1,0 +1,64 @@
+// solve() performs no heap allocation after setup: every operator new during
+// solve() is counted. (Configure with -DPILQR_CHECK_NO_MALLOC=ON to have Eigen
+// assert as well.)
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "test_support.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace pilqr {
+namespace {
+
+class NoAllocation : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(NoAllocation, SolveDoesNotAllocate) {
+  const Game game = loadScenarioFile(test::scenarioPath(GetParam()));
+  PotentialIlqr solver(game);
+  const std::vector<Vector> warm(game.horizon, Vector::Zero(game.controlDim()));
+  const long before = g_allocations.load();
+  const SolveResult& cold = solver.solve();
+  const SolveResult& again = solver.solve(warm);
+  const long during = g_allocations.load() - before;
+  EXPECT_EQ(during, 0) << "heap allocations inside solve()";
+  EXPECT_TRUE(again.converged());
+  EXPECT_GT(cold.iterations, 1);  // the hot loop really ran
+}
+
+// The best-response solver (a frozen-agent iLQR) shares the same discipline.
+TEST(NoAllocation, BestResponseSolveDoesNotAllocate) {
+  const Game game = loadScenarioFile(test::dataPath("t_junction3.yaml"));
+  PotentialIlqr potential(game);
+  const Trajectory solution = potential.solve().trajectory;
+  IlqrSolver solver(game, Objective::agentCost(game, 1));
+  solver.setControlledAgents({false, true, false});
+  const long before = g_allocations.load();
+  solver.solve(solution.u);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, NoAllocation,
+                         ::testing::Values("intersection3.yaml", "quad_swap.yaml", "mixed_crossing.yaml"));
+
+}  // namespace
+}  // namespace pilqr
