@@ -1,0 +1,54 @@
+// Every scenario in scenarios/ converges from zero controls to a Nash
+// equilibrium with the agents kept apart.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "test_support.hpp"
+
+namespace pilqr {
+namespace {
+
+std::vector<std::string> shippedScenarios() {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(PILQR_SCENARIO_DIR))
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+class ShippedScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedScenario, ConvergesToASeparatedNashEquilibrium) {
+  const Game game = loadScenarioFile(test::scenarioPath(GetParam()));
+  ASSERT_TRUE(checkPotential(game).is_potential);
+  PotentialIlqr solver(game);
+  const SolveResult& result = solver.solve();
+  ASSERT_EQ(result.status, SolverStatus::kConverged) << "after " << result.iterations << " iterations";
+  for (const auto& x : result.trajectory.x) ASSERT_TRUE(x.allFinite());
+  // Each coupled pair stays at least 70% of its own d_prox apart: the
+  // penalty is soft, so some intrusion is the price the agents accept.
+  for (const auto& c : game.couplings)
+    for (int k = 0; k < game.horizon; ++k)
+      EXPECT_GE(couplingDistance(game, c, result.trajectory.x[k]), 0.7 * c.cost.d_prox)
+          << game.agents[c.first].name << "-" << game.agents[c.second].name << " at step " << k;
+  // The states are the rollout of the controls.
+  const std::vector<Vector> states = rollout(game, result.trajectory.u);
+  for (int k = 0; k <= game.horizon; ++k) EXPECT_LT((states[k] - result.trajectory.x[k]).norm(), 1e-12);
+  const NashCertificate certificate = certifyNash(game, result.trajectory);
+  EXPECT_LE(certificate.max_gap, 1e-5);
+  // Descent: the potential never increases across iterations.
+  for (size_t i = 1; i < result.log.size(); ++i) EXPECT_LE(result.log[i].cost, result.log[i - 1].cost);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, ShippedScenario, ::testing::ValuesIn(shippedScenarios()),
+                         [](const auto& info) {
+                           std::string name = info.param.substr(0, info.param.size() - 5);
+                           return name;
+                         });
+
+}  // namespace
+}  // namespace pilqr
