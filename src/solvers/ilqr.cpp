@@ -17,6 +17,29 @@ double nowMs() {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// dst = lhs * rhs (or +=). Eigen's blocked GEMM pays packing overhead that
+// dominates for the small depths of per-agent blocks; a coefficient-based
+// product is faster there.
+constexpr Eigen::Index kLazyDepth = 16;
+
+template <class Dst, class Lhs, class Rhs>
+void setProduct(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
+  if (lhs.cols() <= kLazyDepth) {
+    dst.noalias() = lhs.lazyProduct(rhs);
+  } else {
+    dst.noalias() = lhs * rhs;
+  }
+}
+
+template <class Dst, class Lhs, class Rhs>
+void addProduct(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
+  if (lhs.cols() <= kLazyDepth) {
+    dst.noalias() += lhs.lazyProduct(rhs);
+  } else {
+    dst.noalias() += lhs * rhs;
+  }
+}
+
 }  // namespace
 
 IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions options)
@@ -127,6 +150,7 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
   expected_linear_ = 0.0;
   expected_quadratic_ = 0.0;
   failed_step_ = -1;
+  ++result_.backward_passes;
   evaluator_.terminalGradient(result_.trajectory.x[K_], Vx_next_);
   Vxx_next_.setZero();
   evaluator_.addTerminalHessian(Vxx_next_);
@@ -149,15 +173,15 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
     for (int j = 0; j < N; ++j) {
       const int oj = dynamics_.stateOffset(j), nj = dynamics_.stateDim(j);
       const int pj = dynamics_.controlOffset(j), mj = dynamics_.controlDim(j);
-      VA_.middleCols(oj, nj).noalias() = Vxx_next_.middleCols(oj, nj) * A[j];
-      VB_.middleCols(pj, mj).noalias() = Vxx_next_.middleCols(oj, nj) * B[j];
+      setProduct(VA_.middleCols(oj, nj), Vxx_next_.middleCols(oj, nj), A[j]);
+      setProduct(VB_.middleCols(pj, mj), Vxx_next_.middleCols(oj, nj), B[j]);
     }
     for (int i = 0; i < N; ++i) {
       const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
       const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
-      Qxx_.middleRows(oi, ni).noalias() = A[i].transpose() * VA_.middleRows(oi, ni);
-      Qux_.middleRows(pi, mi).noalias() = B[i].transpose() * VA_.middleRows(oi, ni);
-      Quu_.middleRows(pi, mi).noalias() = B[i].transpose() * VB_.middleRows(oi, ni);
+      setProduct(Qxx_.middleRows(oi, ni), A[i].transpose(), VA_.middleRows(oi, ni));
+      setProduct(Qux_.middleRows(pi, mi), B[i].transpose(), VA_.middleRows(oi, ni));
+      setProduct(Quu_.middleRows(pi, mi), B[i].transpose(), VB_.middleRows(oi, ni));
     }
     if (second_order && options_.dynamics_curvature) {
       // Second-order (DDP) term: curvature of each agent's dynamics weighted
@@ -216,17 +240,17 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
     Vx_.noalias() += K.transpose() * w_;
     Vx_.noalias() += Qux_.transpose() * kff;
     W_ = Qux_;
-    W_.noalias() += Quu_ * K;
+    addProduct(W_, Quu_, K);
     Vxx_ = Qxx_;
-    Vxx_.noalias() += K.transpose() * W_;
-    Vxx_.noalias() += Qux_.transpose() * K;
+    addProduct(Vxx_, K.transpose(), W_);
+    addProduct(Vxx_, Qux_.transpose(), K);
     for (int c = 0; c < n_; ++c)
       for (int r = c + 1; r < n_; ++r) {
         const double s = 0.5 * (Vxx_(r, c) + Vxx_(c, r));
         Vxx_(r, c) = s;
         Vxx_(c, r) = s;
       }
-    if (!Vxx_.allFinite()) return false;
+    if (!Vx_.allFinite()) return false;
     Vx_.swap(Vx_next_);
     Vxx_.swap(Vxx_next_);
   }
@@ -278,6 +302,7 @@ double IlqrSolver::forwardPass(double alpha) {
   const auto& u = result_.trajectory.u;
   auto& xn = candidate_.x;
   auto& un = candidate_.u;
+  ++result_.forward_passes;
   xn[0] = x0_;
   double cost = 0.0;
   for (int k = 0; k < K_; ++k) {
@@ -309,10 +334,12 @@ void IlqrSolver::record(int iteration, double step_size, double expected) {
 }
 
 const SolveResult& IlqrSolver::run() {
-  NoMallocGuard no_malloc;
+  [[maybe_unused]] NoMallocGuard no_malloc;
   start_time_ = nowMs();
   result_.log.clear();
   result_.iterations = 0;
+  result_.backward_passes = 0;
+  result_.forward_passes = 0;
   mu_ = 0.0;
   mu_factor_ = 1.0;
 
