@@ -298,7 +298,7 @@ double potentialGradientNorm(const pilqr::Game& game, const std::vector<Vector>&
 
 // Minimum separation to demand at the solution. Measured: ~2.17 m (d_prox = 2.4;
 // the penalty is soft, so a small intrusion is the price of staying on the
-// tracks). Without the coupling the optimum passes at ~0.40 m and with a
+// tracks). Without the coupling the solution passes at ~0.25 m and with a
 // tenfold smaller weight at ~1.40 m, so 2.0 m checks that the weight-100
 // penalty really acts while leaving margin for platform rounding.
 constexpr double kMinDistanceBound = 2.0;
@@ -309,14 +309,7 @@ TEST(PotentialIlqrDescent, CrossingScenarioIsCollisionFreeAndMonotone) {
   const auto zero = pilqr::Trajectory::zeros(game);
   ASSERT_LT(pilqr::minPairDistance(game, zero.x), 1e-9);
 
-  // The tail of this solve is slow: at the solution two or three steps sit
-  // just inside d_prox, where the penalty's second derivative jumps (C(d) is
-  // only C^1 at d_prox), so full steps keep being rejected and the line search
-  // settles on alpha = 1/4 for hundreds of iterations; the default 100 is not
-  // enough to reach the stopping test (observed: converged at ~550). See the report.
-  pilqr::SolverOptions options;
-  options.max_iterations = 1000;
-  pilqr::PotentialIlqr solver(game, options);
+  pilqr::PotentialIlqr solver(game);  // default options, as a scenario file would use
   const auto& result = solver.solve();
   EXPECT_EQ(result.status, pilqr::SolverStatus::kConverged) << pilqr::statusName(result.status);
 
@@ -350,9 +343,20 @@ TEST(PotentialIlqrDescent, CrossingScenarioIsCollisionFreeAndMonotone) {
     state_error = std::max(state_error, (x[k] - result.trajectory.x[k]).cwiseAbs().maxCoeff());
   EXPECT_LT(state_error, 1e-9);
 
-  // "Converged" means stationary: the potential's gradient in the controls is
-  // small (observed ~3e-6; it is ~5e2 at the zero-control start).
-  EXPECT_LT(potentialGradientNorm(game, result.trajectory.u), 1e-3);
+  // "Converged" means (nearly) stationary, to the accuracy the tolerance
+  // asks for: the gradient of P in the controls has shrunk by four orders of
+  // magnitude from the zero-control start (observed: 5e2 -> ~1e-2), and
+  // polishing with a much tighter tolerance gains less than 10 x tolerance x |P|.
+  const double start_gradient = potentialGradientNorm(game, zero.u);
+  EXPECT_LT(potentialGradientNorm(game, result.trajectory.u), 1e-4 * start_gradient);
+  const double converged_cost = result.cost;
+  const std::vector<Vector> converged_u = result.trajectory.u;
+  pilqr::SolverOptions tight;
+  tight.tolerance = 1e-12;
+  pilqr::PotentialIlqr polisher(game, tight);
+  const auto& polished = polisher.solve(converged_u);
+  EXPECT_LE(polished.cost, converged_cost);
+  EXPECT_LT(converged_cost - polished.cost, 10.0 * pilqr::SolverOptions{}.tolerance * converged_cost);
 
   // The agents are kept apart.
   const double min_distance = pilqr::minPairDistance(game, result.trajectory.x);

@@ -250,6 +250,7 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
         Vxx_(r, c) = s;
         Vxx_(c, r) = s;
       }
+    // A non-finite V_xx shows up one step earlier in K's finiteness check.
     if (!Vx_.allFinite()) return false;
     Vx_.swap(Vx_next_);
     Vxx_.swap(Vxx_next_);
@@ -393,10 +394,11 @@ const SolveResult& IlqrSolver::run() {
       // A stationary point: the model predicts no decrease worth taking.
       const double scale = std::max(1.0, std::abs(result_.cost));
       if (-(expected_linear_ + expected_quadratic_) < options_.tolerance * scale * 1e-2) {
-        if (escapes < options_.max_saddle_escapes && escapeSaddle()) {
+        const bool escaped = escapes < options_.max_saddle_escapes && escapeSaddle();
+        have_gains = false;  // the saddle test's backward pass replaced the gains
+        if (escaped) {
           ++escapes;
           record(iter, 0.0, 0.0);
-          have_gains = false;
           continue;
         }
         result_.status = SolverStatus::kConverged;
@@ -427,6 +429,7 @@ const SolveResult& IlqrSolver::run() {
     if (decrease < threshold && (alpha == 1.0 || predicted_full < threshold)) {
       if (escapes < options_.max_saddle_escapes && escapeSaddle()) {
         ++escapes;
+        record(iter, 0.0, 0.0);
         continue;
       }
       result_.status = SolverStatus::kConverged;
