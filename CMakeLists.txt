@@ -29,6 +29,7 @@ add_library(pilqr
   src/trajectory.cpp
   src/solvers/ilqr.cpp
   src/solvers/best_response.cpp
+  src/solvers/negative_curvature.cpp
   src/solvers/solver_status.cpp
   src/io/scenario_loader.cpp
   src/io/yaml_fields.cpp

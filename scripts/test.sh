@@ -1,8 +1,19 @@
 #!/usr/bin/env bash
-# Every test: builds, runs the C++ suite (ctest), then the Python checks that
-# recompute results independently of the C++ code.
+# Every test: builds, runs the C++ suite (ctest), the allocation checks under
+# EIGEN_RUNTIME_NO_MALLOC, then the Python checks that recompute results
+# independently of the C++ code.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j2
+
+# Eigen allocates with malloc, which the operator-new counter in
+# test_no_allocation cannot see: a second build makes Eigen assert on any
+# heap allocation inside solve() (assertions on, hence no NDEBUG).
+cmake -S . -B build-nomalloc -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O2 \
+  -DPILQR_CHECK_NO_MALLOC=ON >/dev/null
+no_malloc_tests=(test_no_allocation test_shipped_scenarios test_best_response)
+cmake --build build-nomalloc -j2 --target "${no_malloc_tests[@]}"
+for t in "${no_malloc_tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; done
+
 PILQR_CLI="$PWD/build/pilqr" /usr/bin/python3 -m pytest -q tests/python

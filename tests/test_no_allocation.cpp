@@ -1,6 +1,7 @@
 // solve() performs no heap allocation after setup: every operator new during
-// solve() is counted. (Configure with -DPILQR_CHECK_NO_MALLOC=ON to have Eigen
-// assert as well.)
+// solve() is counted. Eigen allocates with malloc, which this cannot see;
+// scripts/test.sh also runs this test in a build configured with
+// -DPILQR_CHECK_NO_MALLOC=ON, where Eigen aborts on any allocation in solve().
 #include <gtest/gtest.h>
 
 #include <atomic>

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "pilqr/solvers/negative_curvature.hpp"
 #include "pilqr/solvers/no_malloc_guard.hpp"
 
 namespace pilqr {
@@ -53,7 +54,6 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       x0_(game.jointInitialState()),
       dynamics_(game),
       llt_(game.controlDim()),
-      eigen_(game.controlDim()),
       controlled_(game.agentCount(), true) {
   if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
   const int N = game.agentCount();
@@ -74,7 +74,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   result_.gains.assign(K_, Matrix::Zero(m_, n_));
   result_.log.reserve(capacity_iterations_ + 1);
   for (Vector* v : {&Vx_, &Vx_next_, &Qx_, &dx_}) v->setZero(n_);
-  for (Vector* v : {&Qu_, &w_}) v->setZero(m_);
+  for (Vector* v : {&Qu_, &w_, &direction_}) v->setZero(m_);
   for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_, &Qxx_}) M->setZero(n_, n_);
   for (Matrix* M : {&Quu_, &Quu_reg_}) M->setZero(m_, m_);
   for (Matrix* M : {&Qux_, &W_}) M->setZero(m_, n_);
@@ -277,14 +277,13 @@ bool IlqrSolver::escapeSaddle() {
   // step, letting later steps follow the feedback gains, if that lowers the cost.
   if (backwardPass(0.0, true) || failed_step_ < 0) return false;
   const int k = failed_step_;
-  eigen_.compute(Quu_reg_);
-  if (eigen_.info() != Eigen::Success || !(eigen_.eigenvalues()(0) < 0.0)) return false;
+  if (!negativeCurvatureDirection(Quu_reg_, direction_, w_)) return false;
   for (int j = 0; j < K_; ++j) k_ff_[j].setZero();
   for (int j = 0; j <= k; ++j) result_.gains[j].setZero();
   const double scale = std::max(1.0, std::abs(result_.cost));
   for (double step = 1.0; step > 1e-4; step *= 0.5) {
     for (double sign : {1.0, -1.0}) {
-      k_ff_[k] = (sign * step) * eigen_.eigenvectors().col(0);
+      k_ff_[k] = (sign * step) * direction_;
       const double cost = forwardPass(1.0);
       if (cost < result_.cost - options_.tolerance * scale) {
         std::swap(result_.trajectory.x, candidate_.x);

@@ -9,7 +9,6 @@
 //
 // setup() (the constructor) sizes every buffer; solve() does not touch the heap.
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/solver_types.hpp"
@@ -66,10 +65,9 @@ class IlqrSolver {
   // candidate trajectory of the line search
   Trajectory candidate_;
   // backward-pass scratch
-  Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_;
+  Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_, direction_;
   Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, W_;
   Eigen::LLT<Matrix> llt_;
-  Eigen::SelfAdjointEigenSolver<Matrix> eigen_;
   int failed_step_ = -1;  // step where the last backward pass failed
 
   std::vector<bool> controlled_;
