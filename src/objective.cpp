@@ -1,5 +1,8 @@
 #include "pilqr/objective.hpp"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace pilqr {
 
 Objective Objective::potential(const Game& game) {
@@ -33,6 +36,14 @@ ObjectiveEvaluator::ObjectiveEvaluator(const Game& game, Objective objective)
     x_offset_.push_back(game.stateOffset(i));
     u_offset_.push_back(game.controlOffset(i));
   }
+}
+
+void ObjectiveEvaluator::setObjective(const Objective& objective) {
+  if (objective.tracking_scale.size() != objective_.tracking_scale.size() ||
+      objective.coupling_weight.size() != objective_.coupling_weight.size())
+    throw std::invalid_argument("setObjective: objective does not match the game");
+  std::copy(objective.tracking_scale.begin(), objective.tracking_scale.end(), objective_.tracking_scale.begin());
+  std::copy(objective.coupling_weight.begin(), objective.coupling_weight.end(), objective_.coupling_weight.begin());
 }
 
 double couplingDistance(const Game& game, const ProximityCoupling& c, const ConstVectorRef& x) {

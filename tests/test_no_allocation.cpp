@@ -10,6 +10,7 @@
 
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 #include "test_support.hpp"
 
@@ -60,6 +61,23 @@ TEST(NoAllocation, BestResponseSolveDoesNotAllocate) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, NoAllocation,
                          ::testing::Values("intersection3.yaml", "quad_swap.yaml", "mixed_crossing.yaml"));
+
+}  // namespace
+}  // namespace pilqr
+
+namespace pilqr {
+namespace {
+
+TEST(NoAllocation, IlqGamesSolveDoesNotAllocate) {
+  const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
+  for (Equilibrium e : {Equilibrium::kFeedback, Equilibrium::kOpenLoop}) {
+    IlqGamesSolver solver(game, e);
+    const long before = g_allocations.load();
+    const SolveResult& result = solver.solve();
+    EXPECT_EQ(g_allocations.load() - before, 0) << equilibriumName(e);
+    EXPECT_GT(result.iterations, 1);
+  }
+}
 
 }  // namespace
 }  // namespace pilqr

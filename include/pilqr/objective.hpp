@@ -41,6 +41,8 @@ class ObjectiveEvaluator {
 
   const Game& game() const { return *game_; }
   const Objective& objective() const { return objective_; }
+  // Same game, other weights (sizes must match; no allocation).
+  void setObjective(const Objective& objective);
 
   double stage(const ConstVectorRef& x, const ConstVectorRef& u) const;
   double terminal(const ConstVectorRef& x) const;

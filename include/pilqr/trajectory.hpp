@@ -32,6 +32,7 @@ class JointDynamics {
   void linearize(const ConstVectorRef& x, const ConstVectorRef& u, std::vector<Matrix>& A,
                  std::vector<Matrix>& B);
   DiscreteDynamics& agent(int i) { return agents_[i]; }
+  const DiscreteDynamics& agentModel(int i) const { return agents_[i]; }
 
  private:
   std::vector<DiscreteDynamics> agents_;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <stdexcept>
 
 #include "pilqr/solvers/negative_curvature.hpp"
@@ -84,7 +85,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
 void IlqrSolver::setControlledAgents(const std::vector<bool>& controlled) {
   if (static_cast<int>(controlled.size()) != game_->agentCount())
     throw std::invalid_argument("setControlledAgents needs one flag per agent");
-  controlled_ = controlled;
+  std::copy(controlled.begin(), controlled.end(), controlled_.begin());
 }
 
 void IlqrSolver::setOptions(const SolverOptions& options) {

@@ -28,6 +28,8 @@ class IlqrSolver {
   // Restricts the optimization to some agents' controls; the others keep the
   // controls they are given (a best response). All agents are free by default.
   void setControlledAgents(const std::vector<bool>& controlled);
+  // Switches to another objective over the same game (e.g. another agent's J_i).
+  void setObjective(const Objective& objective) { evaluator_.setObjective(objective); }
   const Vector& initialState() const { return x0_; }
   // max_iterations may not exceed the value given at construction (the log is preallocated).
   void setOptions(const SolverOptions& options);

@@ -28,6 +28,10 @@ struct SolverOptions {
   double armijo = 1e-4;
   // Across-separation curvature floor of the proximity Hessian (see ProximityCost).
   double curvature_floor = -1.0;
+  // iLQGames: a step that moves any state entry by more than this is shortened.
+  double trust_region = 2.0;
+  // iLQGames, feedback equilibrium: the first (damped) step size tried.
+  double feedback_step = 0.5;
   // A state or control entry above this magnitude counts as a diverged rollout.
   double divergence_limit = 1e8;
   // Include the dynamics' curvature weighted by the costate (the second-order

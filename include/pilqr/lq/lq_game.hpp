@@ -1,0 +1,74 @@
+#pragma once
+// Linear-quadratic games over a horizon, the subproblem of iLQGames.
+//
+// Dynamics (deviation coordinates): dx_{k+1} = A_k dx_k + sum_j B_jk du_jk
+// with A_k block diagonal (per-agent blocks) and B_jk nonzero only in agent
+// j's rows. Player i's cost:
+//   sum_k [ 1/2 dx' Q_ik dx + q_ik' dx + 1/2 du_i' R_ik du_i + r_ik' du_i ]
+//   + 1/2 dx_K' Q_iK dx_K + q_iK' dx_K,
+// i.e. a player's cost involves only its own controls (true of pilqr's
+// costs). The solution is a policy du_k = K_k dx_k + k_k for all players.
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "pilqr/types.hpp"
+
+namespace pilqr {
+
+// Each player's quadratic cost model, supplied lazily so that no per-step
+// dense n x n matrix per player has to be stored. k = K is the terminal step
+// (only the state terms are asked for). Every method adds into its output.
+class LqGameCosts {
+ public:
+  virtual ~LqGameCosts() = default;
+  virtual void addStateHessian(int player, int k, MatrixRef H) const = 0;    // n x n
+  virtual void addStateGradient(int player, int k, VectorRef g) const = 0;   // n
+  virtual void addControlHessian(int player, int k, MatrixRef H) const = 0;  // m_i x m_i
+  virtual void addControlGradient(int player, int k, VectorRef g) const = 0; // m_i
+};
+
+struct LqGamePolicy {
+  std::vector<Matrix> K;  // m x n
+  std::vector<Vector> k;  // m
+};
+
+class LqGameSolver {
+ public:
+  // Per-agent state and control dimensions and the horizon.
+  LqGameSolver(std::vector<int> state_dims, std::vector<int> control_dims, int horizon);
+
+  // A[k][i], B[k][i]: agent i's dynamics blocks at step k. `mu` is added to
+  // every R_ik. Return false when a step's linear system is singular or the
+  // result is not finite; `policy` must be sized by makePolicy().
+  bool solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
+                         const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
+                         double mu, LqGamePolicy& policy);
+  bool solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
+                         const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
+                         double mu, LqGamePolicy& policy);
+
+  LqGamePolicy makePolicy() const;
+  int stateDim() const { return n_; }
+  int controlDim() const { return m_; }
+
+ private:
+  void loadStage(int k, const LqGameCosts& costs, double mu);
+  void loadTerminal(const LqGameCosts& costs);
+  int N_, n_, m_, K_;
+  std::vector<int> nx_, nu_, xo_, uo_;
+  // Per player: value (Z, zeta) or costate (M, m_vec) at k+1 and k.
+  std::vector<Matrix> Z_next_, Z_;
+  std::vector<Vector> z_next_, z_;
+  // Per player stage model.
+  std::vector<Matrix> Q_, R_;
+  std::vector<Vector> q_, r_;
+  std::vector<Eigen::LLT<Matrix>> R_llt_;
+  // Scratch.
+  Matrix S_, Y_, F_, ZF_, Lambda_, LA_, ML_, G_, block_;
+  Vector ya_, beta_, c_, Lc_, tmp_n_, tmp_m_;
+  Eigen::PartialPivLU<Matrix> lu_m_, lu_n_;
+};
+
+}  // namespace pilqr

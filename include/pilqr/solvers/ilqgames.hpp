@@ -1,0 +1,85 @@
+#pragma once
+// iLQGames (Fridovich-Keil et al., ICRA 2020), the game-solver baseline: each
+// iteration linearizes the dynamics, quadraticizes EACH agent's own cost J_i,
+// solves the resulting LQ game for a feedback or an open-loop Nash
+// equilibrium (LqGameSolver), and forward-simulates with step-size control.
+// It needs no potential, so it also solves asymmetric games.
+//
+// Same dynamics, cost code and workspace discipline as IlqrSolver: setup()
+// (the constructor) sizes every buffer, solve() does not touch the heap.
+#include <optional>
+#include <string_view>
+
+#include "pilqr/lq/lq_game.hpp"
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr {
+
+enum class Equilibrium { kFeedback, kOpenLoop };
+std::string_view equilibriumName(Equilibrium e);
+std::optional<Equilibrium> parseEquilibrium(std::string_view name);
+
+class IlqGamesSolver {
+ public:
+  IlqGamesSolver(const Game& game, Equilibrium equilibrium, SolverOptions options = {});
+
+  const SolveResult& solve();
+  const SolveResult& solve(const std::vector<Vector>& initial_controls);
+  void setInitialState(const ConstVectorRef& x0) { x0_ = x0; }
+  const Game& game() const { return *game_; }
+  Equilibrium equilibrium() const { return equilibrium_; }
+  // Each agent's J_i at the returned trajectory (SolveResult::cost is their sum).
+  const std::vector<double>& agentCosts() const { return agent_costs_; }
+
+ private:
+  class Costs;  // the LqGameCosts view of the per-agent derivatives
+  const SolveResult& run();
+  // Derivatives of every J_i along a trajectory, and each player's costate
+  // (adjoint) lambda_ik; returns the stationarity residual sum_i ||grad_{u_i} J_i||^2.
+  struct Linearization {
+    std::vector<std::vector<Matrix>> A, B;                // [k][agent]
+    std::vector<std::vector<StageDerivatives>> stage;      // [agent][k]
+    std::vector<Vector> terminal_gradient;                 // [agent]
+    std::vector<std::vector<Vector>> costate;              // [agent][k], k = 0..K
+    std::vector<double> gradient_squared;                  // [agent] ||grad_{u_i} J_i||^2
+    double residual = 0.0;                                 // their sum
+  };
+  void sizeLinearization(Linearization& l) const;
+  void linearize(const Trajectory& t, Linearization& l);
+  double rollout(std::vector<Vector>& x, const std::vector<Vector>& u, std::vector<double>& costs);
+  double forwardPass(double alpha);
+  bool solveLqGame();
+  bool withinLimits(const Vector& v) const;
+  void record(int iteration, double step_size);
+
+  const Game* game_;
+  Equilibrium equilibrium_;
+  SolverOptions options_;
+  int n_, m_, K_, N_;
+  Vector x0_;
+  JointDynamics dynamics_;
+  std::vector<ObjectiveEvaluator> evaluators_;       // J_i
+  Linearization nominal_, trial_;
+  LqGameSolver lq_;
+  LqGamePolicy policy_;
+  Trajectory candidate_;
+  std::vector<double> agent_costs_, candidate_costs_;
+  std::vector<double> control_curvature_;  // [agent] smallest eigenvalue of 2 dt R_i
+  // Open loop: first-order conditions also hold at saddles, so a converged
+  // iterate is checked agent by agent with a best response (second order).
+  bool improveByBestResponse();
+  IlqrSolver best_response_;
+  std::vector<Objective> agent_objectives_;
+  std::vector<std::vector<bool>> only_agent_;
+  Vector dx_;
+  double mu_ = 0.0;
+  bool curvature_ = true;  // the current LQ game includes the dynamics curvature
+  // Blocks of the dynamics curvature the LQ game has no place for.
+  mutable std::vector<Matrix> discard_hxx_, discard_hux_, discard_huu_;
+  double start_time_ = 0.0;
+  SolveResult result_;
+};
+
+}  // namespace pilqr

@@ -1,0 +1,50 @@
+#pragma once
+// One entry point for solving a game, shared by the CLI and the Python
+// bindings: picks the solver, symmetrizes or warm-starts on request.
+#include <optional>
+#include <string>
+
+#include "pilqr/solvers/ilqgames.hpp"
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr {
+
+enum class SolverChoice {
+  kAuto,           // Potential iLQR for potential games, iLQGames otherwise
+  kPotentialIlqr,
+  kIlqGames,
+};
+enum class WarmStart {
+  kNone,       // zero controls (Algorithm 1)
+  kPotential,  // iLQGames from the Potential iLQR solution of the symmetrized game
+};
+
+std::optional<SolverChoice> parseSolverChoice(const std::string& name);
+std::optional<WarmStart> parseWarmStart(const std::string& name);
+
+struct SolveRequest {
+  SolverChoice solver = SolverChoice::kAuto;
+  Equilibrium equilibrium = Equilibrium::kOpenLoop;  // for iLQGames
+  bool symmetrize = false;  // average each pair's two weights and solve that potential game
+  std::optional<WarmStart> warm_start;  // default: kPotential when auto picks iLQGames, else kNone
+  SolverOptions options;
+};
+
+struct GameSolution {
+  Game game;             // the game solved (the symmetrized copy with `symmetrize`)
+  SolveResult result;
+  std::string solver;    // "potential_ilqr" or "ilqgames"
+  std::optional<Equilibrium> equilibrium;  // set for iLQGames
+  bool symmetrized = false;
+  WarmStart warm_start = WarmStart::kNone;
+  double warm_start_time_ms = 0.0;  // the Potential iLQR solve of a warm start (not in result.solve_time_ms)
+};
+
+// The game with each pair's weights replaced by their mean: a potential game.
+Game symmetrized(const Game& game);
+
+// Throws std::invalid_argument when Potential iLQR is requested for a
+// non-potential game, naming the pair and the two ways on.
+GameSolution solveGame(const Game& game, const SolveRequest& request);
+
+}  // namespace pilqr

@@ -1,0 +1,412 @@
+#include "pilqr/solvers/ilqgames.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+#include "pilqr/solvers/no_malloc_guard.hpp"
+
+namespace pilqr {
+namespace {
+
+double nowMs() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+std::string_view equilibriumName(Equilibrium e) {
+  return e == Equilibrium::kFeedback ? "feedback" : "open_loop";
+}
+
+std::optional<Equilibrium> parseEquilibrium(std::string_view name) {
+  if (name == "feedback") return Equilibrium::kFeedback;
+  if (name == "open_loop") return Equilibrium::kOpenLoop;
+  return std::nullopt;
+}
+
+// Player i's quadratic model: its own tracking blocks (2 dt Q_i, 2 dt R_i,
+// 2 Qf_i), its own weight on each of its pairs (the positive semidefinite
+// Gauss-Newton part of the proximity Hessian: the exact one makes the LQ
+// games indefinite and the iteration unstable far from an equilibrium), and,
+// unless `curvature_` is off, the dynamics' curvature weighted by player i's
+// own costate (its x-x blocks for every agent, its u-u block for its own
+// controls; the LQ game has no u-x terms, so those are left out). The game's
+// costs never mix agents' controls.
+class IlqGamesSolver::Costs final : public LqGameCosts {
+ public:
+  explicit Costs(const IlqGamesSolver& s) : s_(s), l_(s.nominal_) {}
+
+  void addStateHessian(int i, int k, MatrixRef H) const override {
+    const auto& agent = s_.game_->agents[i];
+    const int oi = s_.dynamics_.stateOffset(i), ni = s_.dynamics_.stateDim(i);
+    if (k == s_.K_) {
+      H.block(oi, oi, ni, ni) += 2.0 * agent.tracking.Qf;
+      return;
+    }
+    H.block(oi, oi, ni, ni) += (2.0 * s_.game_->dt) * agent.tracking.Q;
+    s_.evaluators_[i].addCouplingHessians(l_.stage[i][k], H, /*gauss_newton=*/true);
+    if (!s_.curvature_) return;
+    const auto& x = s_.result_.trajectory.x[k];
+    const auto& u = s_.result_.trajectory.u[k];
+    const auto& lambda = l_.costate[i][k + 1];
+    for (int j = 0; j < s_.N_; ++j) {
+      const int oj = s_.dynamics_.stateOffset(j), nj = s_.dynamics_.stateDim(j);
+      const int pj = s_.dynamics_.controlOffset(j), mj = s_.dynamics_.controlDim(j);
+      s_.dynamics_.agentModel(j).addCurvature(x.segment(oj, nj), u.segment(pj, mj), lambda.segment(oj, nj),
+                                              H.block(oj, oj, nj, nj), s_.discard_hux_[j], s_.discard_huu_[j]);
+    }
+  }
+  void addStateGradient(int i, int k, VectorRef g) const override {
+    g += k == s_.K_ ? l_.terminal_gradient[i] : l_.stage[i][k].lx;
+  }
+  void addControlHessian(int i, int k, MatrixRef H) const override {
+    H += (2.0 * s_.game_->dt) * s_.game_->agents[i].tracking.R;
+    if (!s_.curvature_) return;
+    const int oi = s_.dynamics_.stateOffset(i), ni = s_.dynamics_.stateDim(i);
+    const int pi = s_.dynamics_.controlOffset(i), mi = s_.dynamics_.controlDim(i);
+    s_.dynamics_.agentModel(i).addCurvature(
+        s_.result_.trajectory.x[k].segment(oi, ni), s_.result_.trajectory.u[k].segment(pi, mi),
+        l_.costate[i][k + 1].segment(oi, ni), s_.discard_hxx_[i], s_.discard_hux_[i], H);
+  }
+  void addControlGradient(int i, int k, VectorRef g) const override {
+    g += l_.stage[i][k].lu.segment(s_.dynamics_.controlOffset(i), s_.dynamics_.controlDim(i));
+  }
+
+ private:
+  const IlqGamesSolver& s_;
+  const Linearization& l_;
+};
+
+namespace {
+std::vector<int> stateDims(const Game& g) {
+  std::vector<int> d;
+  for (const auto& a : g.agents) d.push_back(a.dynamics->stateDim());
+  return d;
+}
+std::vector<int> controlDims(const Game& g) {
+  std::vector<int> d;
+  for (const auto& a : g.agents) d.push_back(a.dynamics->controlDim());
+  return d;
+}
+}  // namespace
+
+IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, SolverOptions options)
+    : game_(&game),
+      equilibrium_(equilibrium),
+      options_(options),
+      n_(game.stateDim()),
+      m_(game.controlDim()),
+      K_(game.horizon),
+      N_(game.agentCount()),
+      x0_(game.jointInitialState()),
+      dynamics_(game),
+      lq_(stateDims(game), controlDims(game), game.horizon),
+      best_response_(game, Objective::agentCost(game, 0), options) {
+  if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
+  for (int i = 0; i < N_; ++i) {
+    agent_objectives_.push_back(Objective::agentCost(game, i));
+    evaluators_.emplace_back(game, agent_objectives_.back());
+    only_agent_.emplace_back(N_, false);
+    only_agent_.back()[i] = true;
+  }
+  sizeLinearization(nominal_);
+  sizeLinearization(trial_);
+  policy_ = lq_.makePolicy();
+  candidate_.x.assign(K_ + 1, Vector::Zero(n_));
+  candidate_.u.assign(K_, Vector::Zero(m_));
+  result_.trajectory = candidate_;
+  result_.gains.assign(K_, Matrix::Zero(m_, n_));
+  result_.log.reserve(options_.max_iterations + 1);
+  agent_costs_.assign(N_, 0.0);
+  candidate_costs_.assign(N_, 0.0);
+  dx_.setZero(n_);
+  for (int i = 0; i < N_; ++i) {
+    const int ni = dynamics_.stateDim(i), mi = dynamics_.controlDim(i);
+    discard_hxx_.emplace_back(ni, ni);
+    discard_hux_.emplace_back(mi, ni);
+    discard_huu_.emplace_back(mi, mi);
+  }
+  for (const auto& a : game.agents)
+    control_curvature_.push_back(2.0 * game.dt * Eigen::SelfAdjointEigenSolver<Matrix>(a.tracking.R).eigenvalues().minCoeff());
+}
+
+const SolveResult& IlqGamesSolver::solve() {
+  for (auto& u : result_.trajectory.u) u.setZero();
+  return run();
+}
+
+const SolveResult& IlqGamesSolver::solve(const std::vector<Vector>& initial_controls) {
+  if (static_cast<int>(initial_controls.size()) != K_)
+    throw std::invalid_argument("warm start needs one control per step (" + std::to_string(K_) + ")");
+  for (int k = 0; k < K_; ++k) {
+    if (initial_controls[k].size() != m_)
+      throw std::invalid_argument("warm start control " + std::to_string(k) + " has the wrong size");
+    result_.trajectory.u[k] = initial_controls[k];
+  }
+  return run();
+}
+
+bool IlqGamesSolver::withinLimits(const Vector& v) const {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() <= options_.divergence_limit;
+}
+
+// States from x0 under u, each agent's J_i, and their sum (inf if not finite).
+double IlqGamesSolver::rollout(std::vector<Vector>& x, const std::vector<Vector>& u,
+                               std::vector<double>& costs) {
+  x[0] = x0_;
+  for (int k = 0; k < K_; ++k) {
+    if (!withinLimits(x[k]) || !withinLimits(u[k])) return kInf;
+    dynamics_.step(x[k], u[k], x[k + 1]);
+  }
+  if (!withinLimits(x[K_])) return kInf;
+  double total = 0.0;
+  for (int i = 0; i < N_; ++i) {
+    double J = evaluators_[i].terminal(x[K_]);
+    for (int k = 0; k < K_; ++k) J += evaluators_[i].stage(x[k], u[k]);
+    costs[i] = J;
+    total += J;
+  }
+  return std::isfinite(total) ? total : kInf;
+}
+
+void IlqGamesSolver::sizeLinearization(Linearization& l) const {
+  l.A.resize(K_);
+  l.B.resize(K_);
+  for (int k = 0; k < K_; ++k)
+    for (int i = 0; i < N_; ++i) {
+      l.A[k].emplace_back(dynamics_.stateDim(i), dynamics_.stateDim(i));
+      l.B[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
+    }
+  l.stage.resize(N_);
+  for (auto& per_agent : l.stage) {
+    per_agent.resize(K_);
+    for (auto& d : per_agent) d.resize(*game_);
+  }
+  l.terminal_gradient.assign(N_, Vector::Zero(n_));
+  l.costate.assign(N_, std::vector<Vector>(K_ + 1, Vector::Zero(n_)));
+  l.gradient_squared.assign(N_, 0.0);
+}
+
+void IlqGamesSolver::linearize(const Trajectory& t, Linearization& l) {
+  for (int k = 0; k < K_; ++k) {
+    dynamics_.linearize(t.x[k], t.u[k], l.A[k], l.B[k]);
+    for (int i = 0; i < N_; ++i) evaluators_[i].stageDerivatives(t.x[k], t.u[k], l.stage[i][k], options_.curvature_floor);
+  }
+  // Player i's adjoint: lambda_iK = dJ_i/dx_K, lambda_ik = l_x + A' lambda_i,k+1;
+  // grad_{u_ik} J_i = l_u + B_i' lambda_i,k+1.
+  l.residual = 0.0;
+  for (int i = 0; i < N_; ++i) {
+    l.gradient_squared[i] = 0.0;
+    evaluators_[i].terminalGradient(t.x[K_], l.terminal_gradient[i]);
+    l.costate[i][K_] = l.terminal_gradient[i];
+    const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
+    const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+    for (int k = K_ - 1; k >= 0; --k) {
+      const Vector& next = l.costate[i][k + 1];
+      auto gradient = dx_.head(mi);
+      gradient = l.stage[i][k].lu.segment(pi, mi);
+      gradient.noalias() += l.B[k][i].transpose() * next.segment(oi, ni);
+      l.gradient_squared[i] += gradient.squaredNorm();
+      Vector& lambda = l.costate[i][k];
+      lambda = l.stage[i][k].lx;
+      for (int j = 0; j < N_; ++j) {
+        const int oj = dynamics_.stateOffset(j), nj = dynamics_.stateDim(j);
+        lambda.segment(oj, nj).noalias() += l.A[k][j].transpose() * next.segment(oj, nj);
+      }
+    }
+    l.residual += l.gradient_squared[i];
+  }
+}
+
+bool IlqGamesSolver::solveLqGame() {
+  const Costs costs(*this);
+  ++result_.backward_passes;
+  return equilibrium_ == Equilibrium::kFeedback
+             ? lq_.solveFeedbackNash(nominal_.A, nominal_.B, costs, mu_, policy_)
+             : lq_.solveOpenLoopNash(nominal_.A, nominal_.B, costs, mu_, policy_);
+}
+
+// u = u_k + alpha k_k + K_k (x - x_k); rejects non-finite rollouts and steps
+// that move any state entry by more than the trust region.
+double IlqGamesSolver::forwardPass(double alpha) {
+  const auto& x = result_.trajectory.x;
+  const auto& u = result_.trajectory.u;
+  ++result_.forward_passes;
+  candidate_.x[0] = x0_;
+  for (int k = 0; k < K_; ++k) {
+    dx_ = candidate_.x[k] - x[k];
+    if (dx_.cwiseAbs().maxCoeff() > options_.trust_region) return kInf;
+    candidate_.u[k] = u[k] + alpha * policy_.k[k];
+    candidate_.u[k].noalias() += policy_.K[k] * dx_;
+    if (!withinLimits(candidate_.u[k])) return kInf;
+    dynamics_.step(candidate_.x[k], candidate_.u[k], candidate_.x[k + 1]);
+    if (!withinLimits(candidate_.x[k + 1])) return kInf;
+  }
+  if ((candidate_.x[K_] - x[K_]).cwiseAbs().maxCoeff() > options_.trust_region) return kInf;
+  double total = 0.0;
+  for (int i = 0; i < N_; ++i) {
+    double J = evaluators_[i].terminal(candidate_.x[K_]);
+    for (int k = 0; k < K_; ++k) J += evaluators_[i].stage(candidate_.x[k], candidate_.u[k]);
+    candidate_costs_[i] = J;
+    total += J;
+  }
+  return std::isfinite(total) ? total : kInf;
+}
+
+bool IlqGamesSolver::improveByBestResponse() {
+  for (int i = 0; i < N_; ++i) {
+    best_response_.setObjective(agent_objectives_[i]);
+    best_response_.setControlledAgents(only_agent_[i]);
+    best_response_.setInitialState(x0_);
+    const SolveResult& br = best_response_.solve(result_.trajectory.u);
+    if (!std::isfinite(br.cost)) continue;
+    if (agent_costs_[i] - br.cost > options_.tolerance * std::max(1.0, std::abs(agent_costs_[i]))) {
+      for (int k = 0; k < K_; ++k) result_.trajectory.u[k] = br.trajectory.u[k];
+      result_.cost = rollout(result_.trajectory.x, result_.trajectory.u, agent_costs_);
+      linearize(result_.trajectory, nominal_);
+      return true;
+    }
+  }
+  return false;
+}
+
+void IlqGamesSolver::record(int iteration, double step_size) {
+  if (result_.log.size() == result_.log.capacity()) return;
+  result_.log.push_back({iteration, result_.cost, mu_, step_size, 0.0, nowMs() - start_time_});
+}
+
+const SolveResult& IlqGamesSolver::run() {
+  [[maybe_unused]] NoMallocGuard no_malloc;
+  start_time_ = nowMs();
+  result_.log.clear();
+  result_.iterations = 0;
+  result_.backward_passes = 0;
+  result_.forward_passes = 0;
+  mu_ = 0.0;
+
+  result_.cost = rollout(result_.trajectory.x, result_.trajectory.u, agent_costs_);
+  record(0, 0.0);
+  if (!std::isfinite(result_.cost)) {
+    result_.status = SolverStatus::kDiverged;
+    result_.solve_time_ms = nowMs() - start_time_;
+    return result_;
+  }
+  linearize(result_.trajectory, nominal_);
+  result_.status = SolverStatus::kMaxIterations;
+  double factor = 1.0;
+  int polishes = 0;
+  for (int iter = 1; iter <= options_.max_iterations; ++iter) {
+    result_.iterations = iter;
+    // With the dynamics curvature first, without it if that LQ game has no
+    // (unique) solution; mu on every R_i grows while neither has.
+    // (Open loop only: with it the feedback iteration, which has no merit
+    // function to reject a bad step, diverges on turning vehicles.)
+    const bool with_curvature = options_.dynamics_curvature && equilibrium_ == Equilibrium::kOpenLoop;
+    auto solveEither = [&] {
+      curvature_ = with_curvature;
+      if (solveLqGame()) return true;
+      curvature_ = false;
+      return with_curvature && solveLqGame();
+    };
+    bool ok = solveEither();
+    while (!ok && mu_ < options_.regularization_max) {
+      factor = std::max(options_.regularization_factor, factor * options_.regularization_factor);
+      mu_ = std::max(options_.regularization_min, mu_ * factor);
+      ok = solveEither();
+    }
+    if (!ok) {
+      result_.status = SolverStatus::kLineSearchFailed;
+      record(iter, 0.0);
+      break;
+    }
+
+    // Step size. A step is accepted when it lowers every agent's cost or the
+    // residual sum_i ||grad_{u_i} J_i||^2 of the open-loop stationarity
+    // conditions (Armijo). Open loop, those conditions are the equilibrium;
+    // feedback, they are not, so there (as in iLQGames) a step that meets
+    // neither test is still taken, damped to feedback_step.
+    const bool open_loop = equilibrium_ == Equilibrium::kOpenLoop;
+    double alpha = 1.0, total = kInf;
+    bool accepted = false;
+    for (int ls = 0; ls < options_.max_line_search_steps; ++ls, alpha *= 0.5) {
+      total = forwardPass(alpha);
+      if (!std::isfinite(total)) continue;
+      linearize(candidate_, trial_);
+      bool everyone_gains = true;
+      for (int i = 0; i < N_; ++i) everyone_gains = everyone_gains && candidate_costs_[i] < agent_costs_[i];
+      if (everyone_gains || trial_.residual <= (1.0 - options_.armijo * alpha) * nominal_.residual) {
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted && !open_loop) {
+      alpha = options_.feedback_step;
+      total = forwardPass(alpha);
+      if (std::isfinite(total)) {
+        linearize(candidate_, trial_);
+        accepted = true;
+      }
+    }
+    if (!accepted) {
+      // Open loop: where the LQ game's step no longer reduces the residual
+      // (its Hessian model is not exact), a best response moves on.
+      if (open_loop && polishes < options_.max_saddle_escapes && improveByBestResponse()) {
+        ++polishes;
+        record(iter, 0.0);
+        continue;
+      }
+      record(iter, 0.0);
+      factor = std::max(options_.regularization_factor, factor * options_.regularization_factor);
+      mu_ = std::max(options_.regularization_min, mu_ * factor);
+      if (mu_ >= options_.regularization_max) {
+        result_.status = SolverStatus::kLineSearchFailed;
+        break;
+      }
+      continue;
+    }
+    // Converged, feedback: a full step with no regularization changes no
+    // agent's cost by more than the tolerance (relative).
+    // Open loop: no agent's predicted unilateral improvement, ||g_i||^2 / (2 h_i)
+    // with h_i = 2 dt lambda_min(R_i) bounding its control curvature from
+    // below, exceeds the tolerance (relative): a first-order Nash certificate.
+    bool settled = true;
+    for (int i = 0; i < N_; ++i) {
+      const double scale = options_.tolerance * std::max(1.0, std::abs(candidate_costs_[i]));
+      settled = settled && (open_loop ? trial_.gradient_squared[i] / (2.0 * control_curvature_[i]) < scale
+                                  : std::abs(candidate_costs_[i] - agent_costs_[i]) < scale);
+    }
+    settled = settled && (open_loop || (alpha == 1.0 && mu_ == 0.0));
+    std::swap(result_.trajectory.x, candidate_.x);
+    std::swap(result_.trajectory.u, candidate_.u);
+    std::swap(agent_costs_, candidate_costs_);
+    std::swap(nominal_, trial_);
+    result_.cost = total;
+    record(iter, alpha);
+    factor = std::min(1.0 / options_.regularization_factor, factor / options_.regularization_factor);
+    mu_ = mu_ * factor > options_.regularization_min ? mu_ * factor : 0.0;
+    if (settled) {
+      if (open_loop && polishes < options_.max_saddle_escapes && improveByBestResponse()) {
+        ++polishes;
+        record(iter, 0.0);
+        continue;
+      }
+      result_.status = SolverStatus::kConverged;
+      break;
+    }
+  }
+  // Feedback gains of the returned trajectory.
+  curvature_ = false;
+  if (solveLqGame())
+    for (int k = 0; k < K_; ++k) result_.gains[k] = policy_.K[k];
+  result_.solve_time_ms = nowMs() - start_time_;
+  return result_;
+}
+
+}  // namespace pilqr

@@ -1,0 +1,75 @@
+#include "pilqr/solvers/solve_game.hpp"
+
+#include <stdexcept>
+
+#include "pilqr/solvers/ilqr.hpp"
+
+namespace pilqr {
+
+std::optional<SolverChoice> parseSolverChoice(const std::string& name) {
+  if (name == "auto") return SolverChoice::kAuto;
+  if (name == "potential_ilqr") return SolverChoice::kPotentialIlqr;
+  if (name == "ilqgames") return SolverChoice::kIlqGames;
+  return std::nullopt;
+}
+
+std::optional<WarmStart> parseWarmStart(const std::string& name) {
+  if (name == "none") return WarmStart::kNone;
+  if (name == "potential") return WarmStart::kPotential;
+  return std::nullopt;
+}
+
+Game symmetrized(const Game& game) {
+  Game out = game;
+  for (auto& c : out.couplings) {
+    const double mean = 0.5 * (c.weight_first + c.weight_second);
+    c.weight_first = mean;
+    c.weight_second = mean;
+  }
+  return out;
+}
+
+GameSolution solveGame(const Game& game, const SolveRequest& request) {
+  GameSolution solution;
+  solution.symmetrized = request.symmetrize;
+  solution.game = request.symmetrize ? symmetrized(game) : game;
+  const Game& g = solution.game;
+  const PotentialCheck check = checkPotential(g);
+
+  SolverChoice choice = request.solver;
+  if (choice == SolverChoice::kAuto)
+    choice = check.is_potential ? SolverChoice::kPotentialIlqr : SolverChoice::kIlqGames;
+
+  if (choice == SolverChoice::kPotentialIlqr) {
+    if (!check.is_potential)
+      throw std::invalid_argument(
+          "not a potential game: " + check.violations.front() +
+          ". Potential iLQR needs every pair's weights equal. Either solve the game itself with "
+          "--solver ilqgames, or solve the symmetrized game (each pair's weights averaged) with --symmetrize");
+    PotentialIlqr solver(g, request.options);
+    solution.result = solver.solve();
+    solution.solver = "potential_ilqr";
+    return solution;
+  }
+
+  solution.solver = "ilqgames";
+  solution.equilibrium = request.equilibrium;
+  // Unless told otherwise, auto warm-starts iLQGames from the symmetrized
+  // game's potential minimizer: from zero controls the game iteration often
+  // stalls on crossings, from there it converges (docs/algorithm.md).
+  solution.warm_start = request.warm_start.value_or(
+      request.solver == SolverChoice::kAuto ? WarmStart::kPotential : WarmStart::kNone);
+  IlqGamesSolver solver(g, request.equilibrium, request.options);
+  if (solution.warm_start == WarmStart::kPotential) {
+    const Game averaged = symmetrized(g);
+    PotentialIlqr warm(averaged, request.options);
+    const SolveResult& start = warm.solve();
+    solution.warm_start_time_ms = start.solve_time_ms;
+    solution.result = solver.solve(start.trajectory.u);
+  } else {
+    solution.result = solver.solve();
+  }
+  return solution;
+}
+
+}  // namespace pilqr
