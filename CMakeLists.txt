@@ -27,13 +27,17 @@ add_library(pilqr
   src/game.cpp
   src/objective.cpp
   src/trajectory.cpp
+  src/lq/lq_game.cpp
   src/solvers/ilqr.cpp
+  src/solvers/ilqgames.cpp
   src/solvers/best_response.cpp
+  src/solvers/solve_game.cpp
   src/solvers/negative_curvature.cpp
   src/solvers/solver_status.cpp
   src/io/scenario_loader.cpp
   src/io/yaml_fields.cpp
   src/io/result_json.cpp
+  src/io/result_reader.cpp
 )
 target_include_directories(pilqr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
@@ -44,7 +48,8 @@ if(PILQR_CHECK_NO_MALLOC)
   target_compile_definitions(pilqr PUBLIC EIGEN_RUNTIME_NO_MALLOC PILQR_CHECK_NO_MALLOC)
 endif()
 
-add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp)
+add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
+  apps/pilqr/verify_command.cpp)
 set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)
 if(TARGET CLI11::CLI11)
@@ -56,3 +61,7 @@ if(PILQR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+add_executable(pilqr_warm_start_study bench/warm_start_study.cpp)
+set_target_properties(pilqr_warm_start_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(pilqr_warm_start_study PRIVATE pilqr)

@@ -108,9 +108,24 @@ TEST_F(Cli, CheckTellsPotentialFromNot) {
   EXPECT_NE(asym.output.find("potential game: no"), std::string::npos);
   EXPECT_NE(asym.output.find("(car1, car2)"), std::string::npos) << asym.output;
   EXPECT_EQ(asym.output.find("(car1, car3)"), std::string::npos) << asym.output;
-  const CliRun solve = runCli("solve " + path);
-  EXPECT_EQ(solve.exit_code, 2);
-  EXPECT_NE(solve.output.find("car1, car2"), std::string::npos) << solve.output;
+  // Potential iLQR refuses, naming the pair and the two ways on ...
+  const CliRun refused = runCli("solve " + path + " --solver potential_ilqr");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.output.find("car1, car2"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--solver ilqgames"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--symmetrize"), std::string::npos) << refused.output;
+  // ... auto solves it as a game, and the result says which solver ran.
+  const std::string out = (dir_ / "asym.json").string();
+  const CliRun solved = runCli("solve " + path + " -o " + out);
+  EXPECT_EQ(solved.exit_code, 0) << solved.output;
+  const auto doc = test::readJson(out);
+  EXPECT_EQ(doc["solver"], "ilqgames");
+  EXPECT_EQ(doc["equilibrium"], "open_loop");
+  EXPECT_TRUE(doc["potential"].is_null());
+  const CliRun symmetrized = runCli("solve " + path + " --symmetrize -o " + out);
+  EXPECT_EQ(symmetrized.exit_code, 0) << symmetrized.output;
+  EXPECT_EQ(test::readJson(out)["solver"], "potential_ilqr");
+  EXPECT_EQ(test::readJson(out)["symmetrized"], true);
 }
 
 TEST_F(Cli, HelpEverywhere) {

@@ -22,6 +22,8 @@ Command addCheckCommand(CLI::App& app) {
     }
     std::cout << "potential game: no\n";
     for (const auto& line : check.violations) std::cout << "  " << line << "\n";
+    std::cout << "solve it as a game with --solver ilqgames (what --solver auto does), or solve the\n"
+                 "symmetrized game (each pair's weights averaged) with --symmetrize\n";
     return kExitNotConverged;
   };
 }

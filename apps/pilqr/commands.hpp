@@ -1,7 +1,8 @@
 #pragma once
 // The CLI's subcommands. Each registers its flags on the app and returns the
 // function that runs it; exit codes: 0 success, 1 solved but not converged
-// (or check found a non-potential game), 2 bad input.
+// (or check found a non-potential game, or verify a gap above its tolerance),
+// 2 bad input.
 #include <CLI/CLI.hpp>
 #include <functional>
 
@@ -15,5 +16,6 @@ using Command = std::function<int()>;
 
 Command addSolveCommand(CLI::App& app);
 Command addCheckCommand(CLI::App& app);
+Command addVerifyCommand(CLI::App& app);
 
 }  // namespace pilqr::cli

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   commands[app.get_subcommand("solve")] = solve;
   const Command check = addCheckCommand(app);
   commands[app.get_subcommand("check")] = check;
+  const Command verify = addVerifyCommand(app);
+  commands[app.get_subcommand("verify")] = verify;
 
   try {
     app.parse(argc, argv);

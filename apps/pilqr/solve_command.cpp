@@ -1,13 +1,17 @@
-// `pilqr solve SCENARIO`: Potential iLQR from zero controls, summary and result JSON.
+// `pilqr solve SCENARIO`: solve a game (Potential iLQR, or iLQGames for a
+// non-potential game), print a summary, write the result JSON.
+#include <cmath>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
 
+#include "certificate_options.hpp"
 #include "commands.hpp"
 #include "pilqr/io/result_json.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/objective.hpp"
-#include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/solve_game.hpp"
 
 namespace pilqr::cli {
 namespace {
@@ -19,15 +23,33 @@ struct SolveFlags {
   std::optional<double> tolerance;
   bool quiet = false;
   bool gains = false;
+  bool verify = false;
+  std::string solver = "auto";
+  std::string equilibrium = "open_loop";
+  bool symmetrize = false;
+  std::optional<std::string> warm_start;
 };
 
-void printSummary(const Game& game, const SolveResult& result) {
+std::string solverLabel(const GameSolution& s) {
+  std::string label = s.solver;
+  if (s.equilibrium) label += ", " + std::string(equilibriumName(*s.equilibrium)) + " Nash";
+  if (s.warm_start == WarmStart::kPotential) label += ", warm-started from the potential";
+  if (s.symmetrized) label += ", symmetrized game";
+  return label;
+}
+
+void printSummary(const GameSolution& solution) {
+  const Game& game = solution.game;
+  const SolveResult& result = solution.result;
   const std::vector<double> costs = agentCosts(game, result.trajectory);
-  std::cout << std::setprecision(6);
   std::cout << game.name << ": " << statusName(result.status) << " after " << result.iterations
-            << " iterations in " << std::fixed << std::setprecision(3) << result.solve_time_ms
-            << " ms (potential_ilqr)\n"
-            << std::defaultfloat << std::setprecision(8) << "potential " << result.cost << "\n";
+            << " iterations in " << std::fixed << std::setprecision(3) << result.solve_time_ms << " ms ("
+            << solverLabel(solution) << ")\n"
+            << std::defaultfloat << std::setprecision(8);
+  if (checkPotential(game).is_potential)
+    std::cout << "potential " << potentialCost(game, result.trajectory) << "\n";
+  else
+    std::cout << "not a potential game (pilqr check names the asymmetric pairs)\n";
   for (int i = 0; i < game.agentCount(); ++i)
     std::cout << "  " << std::left << std::setw(12) << game.agents[i].name << " cost " << costs[i] << "\n";
   if (!game.couplings.empty()) {
@@ -41,7 +63,7 @@ void printSummary(const Game& game, const SolveResult& result) {
 }  // namespace
 
 Command addSolveCommand(CLI::App& app) {
-  auto* sub = app.add_subcommand("solve", "Solve a scenario's potential game by Potential iLQR");
+  auto* sub = app.add_subcommand("solve", "Solve a scenario: Potential iLQR, or iLQGames for a non-potential game");
   auto flags = std::make_shared<SolveFlags>();
   sub->add_option("scenario", flags->scenario, "Scenario YAML file")->required();
   sub->add_option("-o,--output", flags->output, "Write the result JSON here");
@@ -50,6 +72,19 @@ Command addSolveCommand(CLI::App& app) {
   sub->add_option("--tolerance", flags->tolerance, "Relative cost-decrease tolerance (default 1e-6)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--gains", flags->gains, "Include feedback gains in the result JSON");
+  sub->add_flag("--verify", flags->verify,
+                "Certify the result (each agent's best response) and add a \"nash\" block to the result JSON");
+  sub->add_option("--solver", flags->solver,
+                  "auto (Potential iLQR for potential games, else iLQGames) | potential_ilqr | ilqgames")
+      ->check(CLI::IsMember({"auto", "potential_ilqr", "ilqgames"}));
+  sub->add_option("--equilibrium", flags->equilibrium, "iLQGames equilibrium: open_loop (default) | feedback")
+      ->check(CLI::IsMember({"open_loop", "feedback"}));
+  sub->add_flag("--symmetrize", flags->symmetrize,
+                "Average each pair's two weights and solve that potential game");
+  sub->add_option("--warm-start", flags->warm_start,
+                  "iLQGames start: potential (default: the symmetrized game's Potential iLQR solution) | "
+                  "none (zero controls)")
+      ->check(CLI::IsMember({"none", "potential"}));
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors");
   return [flags]() {
     const Game game = loadScenarioFile(flags->scenario);
@@ -57,14 +92,34 @@ Command addSolveCommand(CLI::App& app) {
     options.max_iterations =
         flags->max_iterations.value_or(game.solver_defaults.max_iterations.value_or(options.max_iterations));
     options.tolerance = flags->tolerance.value_or(game.solver_defaults.tolerance.value_or(options.tolerance));
-    PotentialIlqr solver(game, options);
-    const SolveResult& result = solver.solve();
+    SolveRequest request;
+    request.options = options;
+    request.solver = *parseSolverChoice(flags->solver);
+    request.equilibrium = *parseEquilibrium(flags->equilibrium);
+    request.symmetrize = flags->symmetrize;
+    if (flags->warm_start) request.warm_start = parseWarmStart(*flags->warm_start);
+    const GameSolution solution = solveGame(game, request);
+    const SolveResult& result = solution.result;
+    std::optional<NashCertificate> nash;
+    if (flags->verify) nash = certifyNash(solution.game, result.trajectory, certificateOptions());
     if (!flags->output.empty()) {
       ResultJsonOptions json_options;
+      json_options.solver = solution.solver;
+      if (solution.equilibrium) json_options.equilibrium = equilibriumName(*solution.equilibrium);
+      json_options.symmetrized = solution.symmetrized;
+      if (solution.warm_start == WarmStart::kPotential) json_options.warm_start = "potential";
       json_options.include_gains = flags->gains;
-      writeFileAtomically(flags->output, resultToJson(game, result, json_options));
+      json_options.nash = nash ? &*nash : nullptr;
+      writeFileAtomically(flags->output, resultToJson(solution.game, result, json_options));
     }
-    if (!flags->quiet) printSummary(game, result);
+    if (!flags->quiet) printSummary(solution);
+    if (!flags->quiet && nash) {
+      double max_gap = nash->max_gap;
+      for (const auto& a : nash->agents)
+        if (!std::isfinite(a.gap)) max_gap = a.gap;
+      std::cout << "nash max gap " << std::scientific << std::setprecision(2) << max_gap << std::defaultfloat
+                << " (relative best-response improvement; pilqr verify for the table)\n";
+    }
     return result.converged() ? kExitOk : kExitNotConverged;
   };
 }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <unistd.h>
 
 #include "pilqr/objective.hpp"
 
@@ -32,13 +33,18 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
   json doc;
   doc["scenario"] = game.name;
   doc["solver"] = options.solver;
+  if (!options.equilibrium.empty()) doc["equilibrium"] = options.equilibrium;
+  if (options.symmetrized) doc["symmetrized"] = true;
+  if (!options.warm_start.empty()) doc["warm_start"] = options.warm_start;
   doc["status"] = std::string(statusName(result.status));
   doc["iterations"] = result.iterations;
   doc["solve_time_ms"] = result.solve_time_ms;
   doc["dt"] = game.dt;
   doc["horizon"] = game.horizon;
   doc["integrator"] = std::string(integratorName(game.integrator));
-  doc["potential"] = finiteOrNull(potentialCost(game, result.trajectory));
+  // A non-potential game has no potential: null.
+  doc["potential"] = checkPotential(game).is_potential ? finiteOrNull(potentialCost(game, result.trajectory))
+                                                       : json(nullptr);
   doc["min_distance"] = finiteOrNull(minPairDistance(game, result.trajectory.x));
   json agents = json::array();
   for (int i = 0; i < game.agentCount(); ++i) {
@@ -67,6 +73,16 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
     agents.push_back(std::move(agent));
   }
   doc["agents"] = std::move(agents);
+  if (options.nash) {
+    json gap = json::array(), grad = json::array();
+    double max_gap = options.nash->max_gap;
+    for (const auto& a : options.nash->agents) {
+      gap.push_back(finiteOrNull(a.gap));
+      grad.push_back(finiteOrNull(a.gradient_norm));
+      if (!std::isfinite(a.gap)) max_gap = a.gap;  // a non-finite gap is no certificate: null
+    }
+    doc["nash"] = {{"gap", std::move(gap)}, {"grad", std::move(grad)}, {"max_gap", finiteOrNull(max_gap)}};
+  }
   if (options.include_log) {
     json log = json::array();
     for (const auto& r : result.log)
@@ -82,7 +98,8 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
 }
 
 void writeFileAtomically(const std::string& path, const std::string& contents) {
-  const std::string temporary = path + ".tmp";
+  // A name of its own per process, so concurrent runs never share one.
+  const std::string temporary = path + ".tmp" + std::to_string(::getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write '" + path + "'");

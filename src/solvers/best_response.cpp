@@ -1,6 +1,7 @@
 #include "pilqr/solvers/best_response.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "pilqr/solvers/ilqr.hpp"
 
@@ -50,7 +51,9 @@ NashCertificate certifyNash(const Game& game, const Trajectory& trajectory, Solv
     a.cost = solver.objective().total(trajectory.x, trajectory.u);
     // The best response never reports worse than where it started.
     a.best_response_cost = std::isfinite(br.cost) ? std::min(br.cost, a.cost) : a.cost;
-    a.gap = (a.cost - a.best_response_cost) / std::max(1.0, std::abs(a.cost));
+    // A non-finite J_i (a diverged trajectory) is no equilibrium: infinite gap.
+    a.gap = std::isfinite(a.cost) ? (a.cost - a.best_response_cost) / std::max(1.0, std::abs(a.cost))
+                                  : std::numeric_limits<double>::infinity();
     a.gradient_norm = ownCostGradient(game, trajectory, i).norm();
     a.best_response_status = br.status;
     certificate.max_gap = std::max(certificate.max_gap, a.gap);

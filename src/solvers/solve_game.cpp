@@ -54,11 +54,10 @@ GameSolution solveGame(const Game& game, const SolveRequest& request) {
 
   solution.solver = "ilqgames";
   solution.equilibrium = request.equilibrium;
-  // Unless told otherwise, auto warm-starts iLQGames from the symmetrized
-  // game's potential minimizer: from zero controls the game iteration often
-  // stalls on crossings, from there it converges (docs/algorithm.md).
-  solution.warm_start = request.warm_start.value_or(
-      request.solver == SolverChoice::kAuto ? WarmStart::kPotential : WarmStart::kNone);
+  // Unless told otherwise, iLQGames starts from the symmetrized game's
+  // potential minimizer: from zero controls the game iteration often stalls
+  // on crossings, from there it converges (docs/benchmarks.md).
+  solution.warm_start = request.warm_start.value_or(WarmStart::kPotential);
   IlqGamesSolver solver(g, request.equilibrium, request.options);
   if (solution.warm_start == WarmStart::kPotential) {
     const Game averaged = symmetrized(g);

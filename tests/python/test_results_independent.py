@@ -40,12 +40,28 @@ def random_scenario(seed):
             "couplings": [{"type": "proximity", "agents": "all", "d_prox": 2.0, "weight": 80.0}]}
 
 
+def asymmetric_scenario(seed):
+    """A random game whose agents weigh each other differently: no potential."""
+    doc = random_scenario(100 + seed)
+    doc["name"] = f"asymmetric{seed}"
+    rng = np.random.default_rng(seed)
+    doc["couplings"][0]["weight"] = {a["name"]: float(rng.uniform(40, 160)) for a in doc["agents"]}
+    return doc
+
+
+ASYMMETRIC = 4
+
+
 def scenario_files(tmp_path_factory):
     files = list(SHIPPED)
     folder = tmp_path_factory.mktemp("random")
     for seed in range(4):
         path = folder / f"random{seed}.yaml"
         path.write_text(yaml.safe_dump(random_scenario(seed)))
+        files.append(path)
+    for seed in range(ASYMMETRIC):
+        path = folder / f"asymmetric{seed}.yaml"
+        path.write_text(yaml.safe_dump(asymmetric_scenario(seed)))
         files.append(path)
     return files
 
@@ -95,7 +111,8 @@ def solved(cli, tmp_path_factory):
 
 
 def cases():
-    return [p.stem for p in SHIPPED] + [f"random{s}" for s in range(4)]
+    return ([p.stem for p in SHIPPED] + [f"random{s}" for s in range(4)] +
+            [f"asymmetric{s}" for s in range(ASYMMETRIC)])
 
 
 @pytest.mark.parametrize("name", cases())
@@ -112,8 +129,11 @@ def test_result_matches_independent_model(solved, name):
     for i, reported in enumerate(result["agents"]):
         J = scenario.agent_cost(i, Xs, Us)[0]
         assert abs(reported["cost"] - J) <= 1e-6 * max(1.0, abs(J)), reported["name"]
-    P = scenario.potential(Xs, Us)[0]
-    assert abs(result["potential"] - P) <= 1e-6 * max(1.0, abs(P))
+    if name.startswith("asymmetric"):
+        assert result["solver"] == "ilqgames" and result["potential"] is None
+    else:
+        P = scenario.potential(Xs, Us)[0]
+        assert abs(result["potential"] - P) <= 1e-6 * max(1.0, abs(P))
     if scenario.pairs:
         assert result["min_distance"] == pytest.approx(scenario.min_distance(Xs), rel=1e-9)
 

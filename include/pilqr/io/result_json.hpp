@@ -3,14 +3,20 @@
 #include <string>
 
 #include "pilqr/game.hpp"
+#include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
 namespace pilqr {
 
 struct ResultJsonOptions {
   std::string solver = "potential_ilqr";
+  std::string equilibrium;   // iLQGames: "feedback" or "open_loop"; omitted when empty
+  bool symmetrized = false;  // the game solved is the scenario with each pair's weights averaged
+  std::string warm_start;    // "potential" when iLQGames started from the potential minimizer
   bool include_gains = false;
   bool include_log = true;
+  // When set, a "nash" block: each agent's gap and own-cost gradient norm, and the max gap.
+  const NashCertificate* nash = nullptr;
 };
 
 std::string resultToJson(const Game& game, const SolveResult& result, const ResultJsonOptions& options = {});

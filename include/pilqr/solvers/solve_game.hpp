@@ -26,7 +26,7 @@ struct SolveRequest {
   SolverChoice solver = SolverChoice::kAuto;
   Equilibrium equilibrium = Equilibrium::kOpenLoop;  // for iLQGames
   bool symmetrize = false;  // average each pair's two weights and solve that potential game
-  std::optional<WarmStart> warm_start;  // default: kPotential when auto picks iLQGames, else kNone
+  std::optional<WarmStart> warm_start;  // iLQGames' start; default kPotential
   SolverOptions options;
 };
 

@@ -1,0 +1,145 @@
+// `pilqr verify SCENARIO RESULT`: is a result an open-loop Nash equilibrium of
+// the scenario? Each agent's best response to the others' reported controls,
+// on the trajectory rolled out from the scenario's x0 under the reported
+// controls (the reported states are only compared with it).
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "certificate_options.hpp"
+#include "commands.hpp"
+#include "pilqr/io/result_reader.hpp"
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/best_response.hpp"
+
+namespace pilqr::cli {
+namespace {
+
+// Reported states further than this (max abs) from the rollout are warned about.
+constexpr double kStateMismatch = 1e-6;
+
+struct VerifyFlags {
+  std::string scenario;
+  std::string result;
+  double tolerance = 1e-6;
+  bool quiet = false;
+};
+
+std::string scientific(double value, int digits = 2) {
+  std::ostringstream out;
+  out << std::scientific << std::setprecision(digits) << value;
+  return out.str();
+}
+
+// Largest |reported - rollout| entry, with where it is.
+struct StateDeviation {
+  double max_abs = 0.0;
+  int agent = 0, step = 0;
+};
+
+StateDeviation stateDeviation(const Game& game, const std::vector<Vector>& reported,
+                              const std::vector<Vector>& replayed) {
+  StateDeviation d;
+  for (std::size_t k = 0; k < reported.size(); ++k)
+    for (int i = 0; i < game.agentCount(); ++i) {
+      const int o = game.stateOffset(i), n = game.agents[i].dynamics->stateDim();
+      const double e = (reported[k].segment(o, n) - replayed[k].segment(o, n)).cwiseAbs().maxCoeff();
+      if (!(e <= d.max_abs)) {  // also catches NaN
+        d = {e, i, static_cast<int>(k)};
+        if (std::isnan(e)) return d;
+      }
+    }
+  return d;
+}
+
+int firstNonFiniteStep(const std::vector<Vector>& x) {
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (!x[k].allFinite()) return static_cast<int>(k);
+  return -1;
+}
+
+}  // namespace
+
+Command addVerifyCommand(CLI::App& app) {
+  auto* sub = app.add_subcommand(
+      "verify", "Check that a result is an open-loop Nash equilibrium of a scenario (each agent's best response)");
+  auto flags = std::make_shared<VerifyFlags>();
+  sub->add_option("scenario", flags->scenario, "Scenario YAML file")->required();
+  sub->add_option("result", flags->result, "Result JSON file (docs/result-format.md)")->required();
+  sub->add_option("--tolerance", flags->tolerance,
+                  "Largest accepted relative gap (J_i - best-response J_i) / max(1, |J_i|) (default 1e-6)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors; the exit code is the verdict");
+  return [flags]() {
+    const Game game = loadScenarioFile(flags->scenario);
+    std::vector<std::string> warnings;
+    const Trajectory reported = readResultFile(flags->result, game, &warnings);
+
+    // The certificate is of the controls: states follow from x0 and the dynamics.
+    Trajectory trajectory;
+    trajectory.u = reported.u;
+    trajectory.x = rollout(game, trajectory.u);
+    const StateDeviation deviation = stateDeviation(game, reported.x, trajectory.x);
+    if (!(deviation.max_abs <= kStateMismatch)) {
+      std::ostringstream line;
+      line << "reported states differ from the rollout of the reported controls by " << scientific(deviation.max_abs)
+           << " (max abs, at agent '" << game.agents[deviation.agent].name << "' step "
+           << deviation.step << "); the certificate uses the rollout";
+      warnings.push_back(line.str());
+    }
+    if (!flags->quiet)
+      for (const auto& w : warnings) std::cout << "warning: " << w << "\n";
+
+    const int diverged_at = firstNonFiniteStep(trajectory.x);
+    if (diverged_at >= 0) {
+      if (!flags->quiet)
+        std::cout << "verdict: not verified: the rollout of the reported controls is not finite at step "
+                  << diverged_at << "\n";
+      return kExitNotConverged;
+    }
+
+    const NashCertificate certificate = certifyNash(game, trajectory, certificateOptions());
+    std::vector<std::string> failing;
+    double max_gap = 0.0;
+    for (int i = 0; i < game.agentCount(); ++i) {
+      const AgentCertificate& a = certificate.agents[i];
+      const bool ok = std::isfinite(a.cost) && std::isfinite(a.gap) && a.gap <= flags->tolerance;
+      if (!ok) failing.push_back(game.agents[i].name);
+      if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
+    }
+
+    if (!flags->quiet) {
+      std::cout << game.name << ": Nash certificate of " << flags->result
+                << " (each agent's best response to the others' reported controls)\n";
+      std::cout << "  " << std::left << std::setw(14) << "agent" << std::right << std::setw(18) << "J_i"
+                << std::setw(20) << "best-response J_i" << std::setw(11) << "gap" << std::setw(11)
+                << "||grad||" << "  best response\n";
+      for (int i = 0; i < game.agentCount(); ++i) {
+        const AgentCertificate& a = certificate.agents[i];
+        std::ostringstream cost, br;
+        cost << std::setprecision(10) << a.cost;
+        br << std::setprecision(10) << a.best_response_cost;
+        std::cout << "  " << std::left << std::setw(14) << game.agents[i].name << std::right << std::setw(18)
+                  << cost.str() << std::setw(20) << br.str() << std::setw(11) << scientific(a.gap)
+                  << std::setw(11) << scientific(a.gradient_norm) << "  " << statusName(a.best_response_status)
+                  << "\n";
+      }
+      std::cout << "(gap = (J_i - best-response J_i) / max(1, |J_i|); ||grad|| = norm of J_i's gradient in the "
+                   "agent's own controls)\n";
+      if (failing.empty()) {
+        std::cout << "verdict: open-loop Nash equilibrium: max gap " << scientific(max_gap) << " <= tolerance "
+                  << scientific(flags->tolerance) << "\n";
+      } else {
+        std::string names;
+        for (const auto& n : failing) names += (names.empty() ? "" : ", ") + n;
+        std::cout << "verdict: not a Nash equilibrium: max gap " << scientific(max_gap) << " > tolerance "
+                  << scientific(flags->tolerance) << "; " << names
+                  << (failing.size() == 1 ? " lowers its" : " lower their") << " own cost by deviating alone\n";
+      }
+    }
+    return failing.empty() ? kExitOk : kExitNotConverged;
+  };
+}
+
+}  // namespace pilqr::cli
