@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   commands[app.get_subcommand("check")] = check;
   const Command verify = addVerifyCommand(app);
   commands[app.get_subcommand("verify")] = verify;
+  const Command mpc = addMpcCommand(app);
+  commands[app.get_subcommand("mpc")] = mpc;
 
   try {
     app.parse(argc, argv);

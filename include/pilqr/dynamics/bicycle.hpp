@@ -15,6 +15,7 @@ class Bicycle final : public DynamicsModel {
   int stateDim() const override { return 4; }
   int controlDim() const override { return 2; }
   int positionDim() const override { return 2; }
+  double yaw(const ConstVectorRef& x) const override { return x(2); }
   double wheelbase() const { return wheelbase_; }
 
   void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {

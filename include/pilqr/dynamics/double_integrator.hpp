@@ -1,5 +1,7 @@
 #pragma once
 // Planar double integrator: x = (px, py, vx, vy), u = (ax, ay).
+#include <cmath>
+
 #include "pilqr/dynamics/dynamics_model.hpp"
 
 namespace pilqr {
@@ -10,6 +12,7 @@ class DoubleIntegrator final : public DynamicsModel {
   int stateDim() const override { return 4; }
   int controlDim() const override { return 2; }
   int positionDim() const override { return 2; }
+  double yaw(const ConstVectorRef& x) const override { return std::atan2(x(3), x(2)); }
 
   void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
     xdot << x(2), x(3), u(0), u(1);

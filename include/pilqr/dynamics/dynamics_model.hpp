@@ -17,6 +17,11 @@ class DynamicsModel {
   virtual int controlDim() const = 0;
   // The position is the first positionDim() entries of the state (2 or 3).
   virtual int positionDim() const = 0;
+  // Heading (yaw, rad) of a state, for waypoints; 0 for models without one.
+  virtual double yaw(const ConstVectorRef& x) const {
+    (void)x;
+    return 0.0;
+  }
 
   // xdot = f(x, u).
   virtual void evaluate(const ConstVectorRef& x, const ConstVectorRef& u,

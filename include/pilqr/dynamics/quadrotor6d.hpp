@@ -17,6 +17,7 @@ class Quadrotor6d final : public DynamicsModel {
   int stateDim() const override { return 6; }
   int controlDim() const override { return 6; }
   int positionDim() const override { return 3; }
+  double yaw(const ConstVectorRef& x) const override { return x(5); }
 
   void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
     const Angles a(x);

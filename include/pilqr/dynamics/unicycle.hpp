@@ -12,6 +12,7 @@ class Unicycle final : public DynamicsModel {
   int stateDim() const override { return 4; }
   int controlDim() const override { return 2; }
   int positionDim() const override { return 2; }
+  double yaw(const ConstVectorRef& x) const override { return x(2); }
 
   void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
     xdot << x(3) * std::cos(x(2)), x(3) * std::sin(x(2)), u(0), u(1);

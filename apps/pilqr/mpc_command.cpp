@@ -1,0 +1,105 @@
+// `pilqr mpc SCENARIO`: receding-horizon planning in closed loop, RUN.json
+// and a waypoint stream.
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "pilqr/io/result_json.hpp"
+#include "pilqr/io/run_json.hpp"
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/mpc/closed_loop.hpp"
+
+namespace pilqr::cli {
+namespace {
+
+struct MpcFlags {
+  std::string scenario, output, waypoints;
+  std::optional<int> horizon_steps, seed;
+  std::optional<double> duration, noise, rate, goal_tolerance;
+  bool no_plans = false, quiet = false;
+};
+
+}  // namespace
+
+Command addMpcCommand(CLI::App& app) {
+  auto* sub = app.add_subcommand("mpc", "Receding-horizon planning in closed loop (simulated plant)");
+  auto f = std::make_shared<MpcFlags>();
+  sub->add_option("scenario", f->scenario, "Scenario YAML file")->required();
+  sub->add_option("-o,--output", f->output, "Write RUN.json here");
+  sub->add_option("--horizon-steps", f->horizon_steps, "Plan horizon in steps (default: mpc.horizon_steps, else horizon)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--duration", f->duration, "Simulated seconds (default: mpc.duration, else 3 x horizon time)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--noise", f->noise, "Process noise std. dev. per plant step (default 0)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", f->seed, "Noise seed (default 1)");
+  sub->add_option("--rate", f->rate, "Replans per second; the plant advances 1/rate between them (default 1/dt)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--goal-tolerance", f->goal_tolerance, "Stop when every agent is this close to its goal (m, default 0.1)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--waypoints", f->waypoints, "Write t,agent,x,y,z,yaw rows here ('-': stream to stdout)");
+  sub->add_flag("--no-plans", f->no_plans, "Leave the per-step plans out of RUN.json");
+  sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
+  return [f]() {
+    const Game game = loadScenarioFile(f->scenario);
+    const auto& d = game.mpc_defaults;
+    MpcOptions options;
+    options.plan_horizon = f->horizon_steps.value_or(d.horizon_steps.value_or(game.horizon));
+    options.duration = f->duration.value_or(d.duration.value_or(3.0 * game.horizon * game.dt));
+    options.noise = f->noise.value_or(d.noise.value_or(0.0));
+    options.seed = static_cast<unsigned>(f->seed.value_or(d.seed.value_or(1)));
+    if (f->rate || d.rate) options.rate = f->rate ? *f->rate : *d.rate;
+    options.goal_tolerance = f->goal_tolerance.value_or(d.goal_tolerance.value_or(options.goal_tolerance));
+    options.record_plans = !f->no_plans;
+    options.solver.max_iterations = game.solver_defaults.max_iterations.value_or(options.solver.max_iterations);
+    options.solver.tolerance = game.solver_defaults.tolerance.value_or(options.solver.tolerance);
+
+    // Waypoints: a file, or stdout line-buffered while the run goes on (the
+    // summary then goes to stderr so the stream stays clean).
+    const bool stream = f->waypoints == "-";
+    std::ofstream waypoint_file;
+    if (!f->waypoints.empty() && !stream) {
+      waypoint_file.open(f->waypoints);
+      if (!waypoint_file) throw std::runtime_error("cannot write '" + f->waypoints + "'");
+    }
+    std::ostream* waypoint_out = stream ? &std::cout : (waypoint_file.is_open() ? &waypoint_file : nullptr);
+    if (waypoint_out) *waypoint_out << kWaypointHeader << "\n" << std::flush;
+    std::ostream& log = stream ? std::cerr : std::cout;
+
+    const bool show_progress = !f->quiet && isatty(STDERR_FILENO);
+    const MpcRun run = runClosedLoop(
+        game, options,
+        [&](const Waypoint& w) {
+          if (!waypoint_out) return;
+          *waypoint_out << waypointCsvRow(game, w) << "\n";
+          if (stream) std::cout.flush();
+        },
+        [&](double t, double total) {
+          if (show_progress) std::fprintf(stderr, "\rt = %.2f / %.2f s", t, total);
+        });
+    if (show_progress) std::fprintf(stderr, "\r%40s\r", "");
+    if (!f->output.empty()) writeFileAtomically(f->output, runToJson(game, run));
+
+    if (!f->quiet) {
+      const SolveTimeSummary t = summarizeSolveTimes(run.solve_times_ms);
+      const double budget_ms = 1000.0 * run.plant_dt;
+      log << game.name << ": " << run.steps << " steps of " << run.plant_dt << " s (plan " << run.plan_horizon
+          << " x " << run.dt << " s), " << run.failed_steps << " failed solves\n"
+          << std::fixed << std::setprecision(3) << "solve time median " << t.median << " ms, p99 " << t.p99
+          << " ms, max " << t.max << " ms (budget " << budget_ms << " ms per replan)\n"
+          << "min distance " << run.min_distance << " m\n" << std::defaultfloat;
+      for (int i = 0; i < game.agentCount(); ++i)
+        log << "  " << std::left << std::setw(12) << game.agents[i].name
+            << (run.reached_goal[i] ? " reached its goal\n" : " did not reach its goal\n");
+    }
+    bool all = true;
+    for (bool r : run.reached_goal) all = all && r;
+    return all && run.failed_steps == 0 ? kExitOk : kExitNotConverged;
+  };
+}
+
+}  // namespace pilqr::cli

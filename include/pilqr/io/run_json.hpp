@@ -1,0 +1,20 @@
+#pragma once
+// Closed-loop run -> RUN.json (format: docs/mpc.md), and the waypoint CSV row.
+#include <string>
+
+#include "pilqr/game.hpp"
+#include "pilqr/mpc/closed_loop.hpp"
+
+namespace pilqr {
+
+std::string runToJson(const Game& game, const MpcRun& run);
+// "t,agent,x,y,z,yaw" (no newline); the header is kWaypointHeader.
+std::string waypointCsvRow(const Game& game, const Waypoint& w);
+inline constexpr const char* kWaypointHeader = "t,agent,x,y,z,yaw";
+
+struct SolveTimeSummary {
+  double median = 0.0, p99 = 0.0, max = 0.0;
+};
+SolveTimeSummary summarizeSolveTimes(const std::vector<double>& times_ms);
+
+}  // namespace pilqr

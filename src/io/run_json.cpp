@@ -1,0 +1,86 @@
+#include "pilqr/io/run_json.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+namespace pilqr {
+namespace {
+
+using nlohmann::json;
+
+json rows(const std::vector<Vector>& trajectory, int offset, int dim) {
+  json out = json::array();
+  for (const auto& v : trajectory) {
+    json row = json::array();
+    for (int a = 0; a < dim; ++a) row.push_back(v(offset + a));
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+}  // namespace
+
+SolveTimeSummary summarizeSolveTimes(const std::vector<double>& times_ms) {
+  SolveTimeSummary s;
+  if (times_ms.empty()) return s;
+  std::vector<double> t = times_ms;
+  std::sort(t.begin(), t.end());
+  s.median = t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
+  // Nearest-rank percentile: the smallest time with 99% of the replans at or below it.
+  const size_t rank = static_cast<size_t>(std::ceil(0.99 * static_cast<double>(t.size())));
+  s.p99 = t[std::max<size_t>(rank, 1) - 1];
+  s.max = t.back();
+  return s;
+}
+
+std::string runToJson(const Game& game, const MpcRun& run) {
+  json doc;
+  doc["scenario"] = game.name;
+  doc["mode"] = "mpc";
+  doc["dt"] = run.dt;
+  doc["plant_dt"] = run.plant_dt;
+  doc["plan_horizon"] = run.plan_horizon;
+  doc["steps"] = run.steps;
+  json agents = json::array();
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const auto& a = game.agents[i];
+    agents.push_back({{"name", a.name},
+                      {"dynamics", a.dynamics_name},
+                      {"states", rows(run.states, game.stateOffset(i), a.dynamics->stateDim())},
+                      {"controls", rows(run.controls, game.controlOffset(i), a.dynamics->controlDim())}});
+  }
+  doc["agents"] = std::move(agents);
+  json plans = json::array();
+  for (const auto& p : run.plans) {
+    json plan_agents = json::array();
+    for (int i = 0; i < game.agentCount(); ++i)
+      plan_agents.push_back({{"name", game.agents[i].name},
+                             {"states", rows(p.states, game.stateOffset(i), game.agents[i].dynamics->stateDim())}});
+    plans.push_back({{"step", p.step},
+                     {"time", p.time},
+                     {"status", std::string(statusName(p.status))},
+                     {"iterations", p.iterations},
+                     {"solve_time_ms", p.solve_time_ms},
+                     {"agents", std::move(plan_agents)}});
+  }
+  doc["plans"] = std::move(plans);
+  const SolveTimeSummary t = summarizeSolveTimes(run.solve_times_ms);
+  doc["solve_time_ms"] = {{"median", t.median}, {"p99", t.p99}, {"max", t.max}};
+  doc["failed_steps"] = run.failed_steps;
+  doc["min_distance"] = std::isfinite(run.min_distance) ? json(run.min_distance) : json(nullptr);
+  json reached = json::object();
+  for (int i = 0; i < game.agentCount(); ++i) reached[game.agents[i].name] = static_cast<bool>(run.reached_goal[i]);
+  doc["reached_goal"] = std::move(reached);
+  return doc.dump(1) + "\n";
+}
+
+std::string waypointCsvRow(const Game& game, const Waypoint& w) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, "%.4f,%s,%.6f,%.6f,%.6f,%.6f", w.time, game.agents[w.agent].name.c_str(), w.x,
+                w.y, w.z, w.yaw);
+  return buffer;
+}
+
+}  // namespace pilqr

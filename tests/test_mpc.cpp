@@ -1,0 +1,127 @@
+// Receding horizon in closed loop: the paper's experiments in simulation.
+#include <gtest/gtest.h>
+
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/mpc/closed_loop.hpp"
+#include "test_support.hpp"
+
+namespace pilqr {
+namespace {
+
+MpcOptions scenarioOptions(const Game& game) {
+  MpcOptions o;
+  o.plan_horizon = game.mpc_defaults.horizon_steps.value_or(game.horizon);
+  o.rate = game.mpc_defaults.rate;
+  return o;
+}
+
+bool allReached(const MpcRun& run) {
+  for (bool r : run.reached_goal)
+    if (!r) return false;
+  return true;
+}
+
+TEST(Mpc, IntersectionReachesGoalsKeepingApartAndReplaysExactly) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  const MpcOptions options = scenarioOptions(game);
+  ASSERT_EQ(options.plan_horizon, 10);  // the paper's 1 s at dt 0.1 s
+  const MpcRun run = runClosedLoop(game, options);
+  EXPECT_TRUE(allReached(run));
+  EXPECT_EQ(run.failed_steps, 0);
+  EXPECT_GE(run.min_distance, 1.5);  // the stated safety margin (d_prox 2.4 m)
+  // The plant is the planner's own discrete model: the run replays from x0.
+  const std::vector<Vector> replay = rollout(game, game.jointInitialState(), run.controls);
+  for (size_t k = 0; k < replay.size(); ++k) EXPECT_LT((replay[k] - run.states[k]).norm(), 1e-12);
+  EXPECT_EQ(static_cast<int>(run.plans.size()), run.steps);
+  EXPECT_EQ(static_cast<int>(run.plans.front().states.size()), options.plan_horizon + 1);
+}
+
+class QuadExperiment : public ::testing::TestWithParam<std::string> {};
+
+// Both quadcopters reach their goals, never closer than 0.4 m (d_prox 0.6 m),
+// and pass each other at different altitudes, as on the Crazyflies.
+TEST_P(QuadExperiment, SeparatesInAltitude) {
+  const Game game = loadScenarioFile(test::scenarioPath(GetParam()));
+  const MpcOptions options = scenarioOptions(game);
+  ASSERT_TRUE(options.rate.has_value());
+  EXPECT_DOUBLE_EQ(*options.rate, 20.0);
+  const MpcRun run = runClosedLoop(game, options);
+  EXPECT_TRUE(allReached(run));
+  EXPECT_EQ(run.failed_steps, 0);
+  EXPECT_GE(run.min_distance, 0.4);
+  size_t closest = 0;
+  double best = 1e9;
+  for (size_t k = 0; k < run.states.size(); ++k) {
+    const double d = (run.states[k].segment(0, 3) - run.states[k].segment(6, 3)).norm();
+    if (d < best) {
+      best = d;
+      closest = k;
+    }
+  }
+  EXPECT_GT(std::abs(run.states[closest](2) - run.states[closest](8)), 0.2) << "altitude separation at the closest approach";
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, QuadExperiment, ::testing::Values("quad_swap.yaml", "quad_diagonal.yaml"));
+
+TEST(Mpc, NoCollisionUnderProcessNoise) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    MpcOptions options = scenarioOptions(game);
+    options.noise = 0.02;
+    options.seed = seed;
+    options.goal_tolerance = 0.3;
+    const MpcRun run = runClosedLoop(game, options);
+    EXPECT_GE(run.min_distance, 1.0) << "seed " << seed;
+    for (const auto& u : run.controls) ASSERT_TRUE(u.allFinite());
+    EXPECT_EQ(run.failed_steps, 0) << "seed " << seed;
+  }
+}
+
+TEST(Mpc, WarmStartNeedsFewerIterations) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  MpcOptions warm = scenarioOptions(game), cold = warm;
+  cold.warm_start = false;
+  warm.duration = cold.duration = 3.0;  // same number of replans for both
+  warm.goal_tolerance = cold.goal_tolerance = 1e-6;
+  const MpcRun a = runClosedLoop(game, warm), b = runClosedLoop(game, cold);
+  ASSERT_EQ(a.iterations.size(), b.iterations.size());
+  long warm_total = 0, cold_total = 0;
+  for (size_t i = 0; i < a.iterations.size(); ++i) {
+    warm_total += a.iterations[i];
+    cold_total += b.iterations[i];
+  }
+  EXPECT_LT(warm_total, 0.7 * cold_total) << warm_total << " vs " << cold_total;
+}
+
+TEST(Mpc, WaypointsAreTheFirstPlannedStates) {
+  const Game game = loadScenarioFile(test::scenarioPath("quad_swap.yaml"));
+  std::vector<Waypoint> waypoints;
+  const MpcRun run = runClosedLoop(game, scenarioOptions(game), [&](const Waypoint& w) { waypoints.push_back(w); });
+  ASSERT_EQ(waypoints.size(), run.plans.size() * 2);
+  for (size_t r = 0; r < run.plans.size(); ++r)
+    for (int i = 0; i < 2; ++i) {
+      const Waypoint& w = waypoints[2 * r + i];
+      const Vector& planned = run.plans[r].states[1];
+      EXPECT_EQ(w.agent, i);
+      EXPECT_DOUBLE_EQ(w.time, run.plans[r].time);
+      EXPECT_DOUBLE_EQ(w.x, planned(6 * i + 0));
+      EXPECT_DOUBLE_EQ(w.z, planned(6 * i + 2));
+      EXPECT_DOUBLE_EQ(w.yaw, planned(6 * i + 5));
+    }
+}
+
+// A solve that fails keeps the shifted previous plan: commands stay finite
+// and the failure is counted.
+TEST(Mpc, FailedSolvesKeepFiniteCommands) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  MpcOptions options = scenarioOptions(game);
+  options.solver.max_iterations = 1;
+  options.duration = 2.0;
+  const MpcRun run = runClosedLoop(game, options);
+  EXPECT_GT(run.failed_steps, 0);
+  for (const auto& u : run.controls) ASSERT_TRUE(u.allFinite());
+  for (const auto& x : run.states) ASSERT_TRUE(x.allFinite());
+}
+
+}  // namespace
+}  // namespace pilqr
