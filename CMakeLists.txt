@@ -28,6 +28,7 @@ add_library(pilqr
   src/objective.cpp
   src/trajectory.cpp
   src/lq/lq_game.cpp
+  src/mpc/closed_loop.cpp
   src/solvers/ilqr.cpp
   src/solvers/ilqgames.cpp
   src/solvers/best_response.cpp
@@ -37,6 +38,7 @@ add_library(pilqr
   src/io/scenario_loader.cpp
   src/io/yaml_fields.cpp
   src/io/result_json.cpp
+  src/io/run_json.cpp
   src/io/result_reader.cpp
 )
 target_include_directories(pilqr PUBLIC
@@ -48,7 +50,7 @@ if(PILQR_CHECK_NO_MALLOC)
   target_compile_definitions(pilqr PUBLIC EIGEN_RUNTIME_NO_MALLOC PILQR_CHECK_NO_MALLOC)
 endif()
 
-add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
+add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/mpc_command.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
   apps/pilqr/verify_command.cpp)
 set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)
