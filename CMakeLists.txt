@@ -18,6 +18,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG QUIET)
+find_package(Threads REQUIRED)
 
 add_library(pilqr
   src/dynamics/dynamics_model.cpp
@@ -29,6 +30,8 @@ add_library(pilqr
   src/trajectory.cpp
   src/lq/lq_game.cpp
   src/mpc/closed_loop.cpp
+  src/bench/monte_carlo.cpp
+  src/bench/scaling.cpp
   src/solvers/ilqr.cpp
   src/solvers/ilqgames.cpp
   src/solvers/best_response.cpp
@@ -43,14 +46,14 @@ add_library(pilqr
 )
 target_include_directories(pilqr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(pilqr PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(pilqr PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(pilqr PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(PILQR_CHECK_NO_MALLOC)
   target_compile_definitions(pilqr PUBLIC EIGEN_RUNTIME_NO_MALLOC PILQR_CHECK_NO_MALLOC)
 endif()
 
-add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/mpc_command.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
+add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/mpc_command.cpp apps/pilqr/bench_command.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
   apps/pilqr/verify_command.cpp)
 set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)

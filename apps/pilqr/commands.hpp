@@ -17,6 +17,7 @@ using Command = std::function<int()>;
 Command addSolveCommand(CLI::App& app);
 Command addCheckCommand(CLI::App& app);
 Command addMpcCommand(CLI::App& app);
+Command addBenchCommand(CLI::App& app);
 Command addVerifyCommand(CLI::App& app);
 
 }  // namespace pilqr::cli

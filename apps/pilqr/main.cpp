@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   commands[app.get_subcommand("verify")] = verify;
   const Command mpc = addMpcCommand(app);
   commands[app.get_subcommand("mpc")] = mpc;
+  const Command bench = addBenchCommand(app);
+  commands[app.get_subcommand("bench")] = bench;
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,127 @@
+// `pilqr bench montecarlo|scaling`: the paper's Monte Carlo study side by
+// side with iLQGames, and scaling in the number of agents.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "pilqr/bench/monte_carlo.hpp"
+#include "pilqr/bench/scaling.hpp"
+#include "pilqr/io/result_json.hpp"
+#include "pilqr/io/scenario_loader.hpp"
+
+namespace pilqr::cli {
+namespace {
+
+struct BenchFlags {
+  std::string scenario = "scenarios/intersection3.yaml";
+  std::string output = "out/bench";
+  int n = 1000;
+  unsigned seed = 1;
+  int threads = 0;
+  std::string equilibrium = "feedback";
+  std::string agents = "2,4,8,16,32,64";
+  int horizon = 50;
+  bool quiet = false;
+};
+
+void printSolver(const char* name, const SolverSummary& s, int n) {
+  std::cout << "  " << std::left << std::setw(15) << name << std::right << std::fixed << std::setprecision(3)
+            << "mean " << s.mean_ms << " ms, sd " << s.sd_ms << ", median " << s.median_ms << ", p95 " << s.p95_ms
+            << ", max " << s.max_ms << "; converged " << s.successes << "/" << n << "\n";
+}
+
+std::vector<int> parseAgents(const std::string& list) {
+  std::vector<int> out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      const int n = std::stoi(item);
+      if (n < 2) throw std::invalid_argument("");
+      out.push_back(n);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--agents: '" + item + "' is not an agent count >= 2");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Command addBenchCommand(CLI::App& app) {
+  auto* bench = app.add_subcommand("bench", "Benchmarks: montecarlo (the paper's Fig. 2) and scaling");
+  bench->require_subcommand(1);
+  auto f = std::make_shared<BenchFlags>();
+  auto* mc = bench->add_subcommand("montecarlo", "Random initial conditions, Potential iLQR vs iLQGames (feedback)");
+  mc->add_option("--scenario", f->scenario, "Base scenario (default scenarios/intersection3.yaml)");
+  mc->add_option("--n", f->n, "Instances (default 1000)")->check(CLI::PositiveNumber);
+  mc->add_option("--seed", f->seed, "Seed (default 1)");
+  mc->add_option("--threads", f->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  mc->add_option("--equilibrium", f->equilibrium, "iLQGames equilibrium: feedback (default, the paper's baseline) | open_loop")
+      ->check(CLI::IsMember({"feedback", "open_loop"}));
+  mc->add_option("-o,--output", f->output, "Output folder for results.csv and summary.json (default out/bench)");
+  mc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
+  auto* sc = bench->add_subcommand("scaling", "N unicycles, per-iteration and per-solve times of both solvers");
+  sc->add_option("--agents", f->agents, "Agent counts (default 2,4,8,16,32,64)");
+  sc->add_option("--horizon", f->horizon, "Steps (default 50)")->check(CLI::PositiveNumber);
+  sc->add_option("-o,--output", f->output, "Output folder for scaling.csv (default out/bench)");
+  sc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
+
+  return [f, mc, sc]() {
+    std::filesystem::create_directories(f->output);
+    const bool tty = isatty(STDERR_FILENO);
+    if (mc->parsed()) {
+      const Game base = loadScenarioFile(f->scenario);
+      MonteCarloOptions options;
+      options.instances = f->n;
+      options.seed = f->seed;
+      options.threads = f->threads;
+      options.baseline_equilibrium = *parseEquilibrium(f->equilibrium);
+      options.solver.max_iterations = base.solver_defaults.max_iterations.value_or(100);
+      options.solver.tolerance = base.solver_defaults.tolerance.value_or(1e-6);
+      const auto rows = runMonteCarlo(base, options, [&](int done, int total) {
+        if (!f->quiet && (tty || done == total || done % 100 == 0))
+          std::fprintf(stderr, tty ? "\rinstance %d/%d" : "instance %d/%d\n", done, total);
+      });
+      if (!f->quiet && tty) std::fprintf(stderr, "\n");
+      const MonteCarloSummary s = summarize(rows, options.instances);
+      writeFileAtomically(f->output + "/results.csv", monteCarloCsv(rows));
+      writeFileAtomically(f->output + "/summary.json", monteCarloSummaryJson(s, options));
+      if (!f->quiet) {
+        std::cout << base.name << " Monte Carlo, " << s.instances << " instances (seed " << f->seed << ")\n";
+        printSolver("potential_ilqr", s.potential_ilqr, s.instances);
+        printSolver("ilqgames", s.ilqgames, s.instances);
+        std::cout << std::setprecision(2) << "  time ratio iLQGames / Potential iLQR over the " << s.both_solved
+                  << " instances both solved: median " << s.ratio_median << "x, mean " << s.ratio_mean << "x\n"
+                  << "wrote " << f->output << "/results.csv and summary.json\n";
+      }
+      return kExitOk;
+    }
+    ScalingOptions options;
+    options.agents = parseAgents(f->agents);
+    options.horizon = f->horizon;
+    const auto rows = runScaling(options, [&](const ScalingRow& r) {
+      if (!f->quiet)
+        std::fprintf(stderr, "%-6s N=%-3d %-15s %8.3f ms/iteration, %9.2f ms/solve, %3d iterations (%s)\n",
+                     r.variant.c_str(), r.agents, r.solver.c_str(), r.per_iteration_ms, r.per_solve_ms, r.iterations,
+                     std::string(statusName(r.status)).c_str());
+    });
+    writeFileAtomically(f->output + "/scaling.csv", scalingCsv(rows));
+    if (!f->quiet) {
+      for (const char* variant : {"circle", "spread"})
+        std::cout << variant << ": per-iteration time ~ N^" << std::fixed << std::setprecision(2)
+                  << fittedExponent(rows, "potential_ilqr", variant) << " (Potential iLQR), N^"
+                  << fittedExponent(rows, "ilqgames", variant) << " (iLQGames)\n";
+      std::cout << "wrote " << f->output << "/scaling.csv\n";
+    }
+    return kExitOk;
+  };
+}
+
+}  // namespace pilqr::cli
