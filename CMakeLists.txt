@@ -10,6 +10,15 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(PILQR_BUILD_TESTS "Build the GoogleTest suite" ON)
+set(PILQR_SANITIZE "" CACHE STRING "Sanitizers for every target: e.g. address,undefined or thread")
+option(PILQR_FUZZ "Build the libFuzzer targets (clang; implies address,undefined)" OFF)
+if(PILQR_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(PILQR_SANITIZE)
+  add_compile_options(-fsanitize=${PILQR_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${PILQR_SANITIZE})
+endif()
 # Defines EIGEN_RUNTIME_NO_MALLOC so that the solver's hot loop asserts on any
 # Eigen heap allocation; the no-allocation test also counts operator new.
 option(PILQR_CHECK_NO_MALLOC "Assert that solve() performs no Eigen heap allocation" OFF)
@@ -70,3 +79,16 @@ endif()
 add_executable(pilqr_warm_start_study bench/warm_start_study.cpp)
 set_target_properties(pilqr_warm_start_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_warm_start_study PRIVATE pilqr)
+
+# Google Benchmark microbenchmarks (Debian's libbenchmark-dev).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(pilqr_micro_benchmarks bench/micro_benchmarks.cpp)
+  set_target_properties(pilqr_micro_benchmarks PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  target_link_libraries(pilqr_micro_benchmarks PRIVATE pilqr benchmark::benchmark)
+  target_compile_definitions(pilqr_micro_benchmarks PRIVATE PILQR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+endif()
+
+if(PILQR_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

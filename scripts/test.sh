@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test: builds, runs the C++ suite (ctest), the allocation checks under
-# EIGEN_RUNTIME_NO_MALLOC, then the Python checks that recompute results
-# independently of the C++ code.
+# EIGEN_RUNTIME_NO_MALLOC, the suite under sanitizers, bounded fuzzing, then
+# the Python checks that recompute results independently of the C++ code.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -15,5 +15,8 @@ cmake -S . -B build-nomalloc -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEAS
 no_malloc_tests=(test_no_allocation test_shipped_scenarios test_best_response)
 cmake --build build-nomalloc -j2 --target "${no_malloc_tests[@]}"
 for t in "${no_malloc_tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; done
+
+scripts/sanitizers.sh
+scripts/fuzz.sh
 
 PILQR_CLI="$PWD/build/pilqr" /usr/bin/python3 -m pytest -q tests/python

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Bounded libFuzzer runs (clang; address + undefined sanitizers) of the
+# scenario loader and of small scenarios through solve + verify, from the
+# checked-in seed corpus. A crash, hang (10 s per input) or sanitizer report
+# fails the run. FUZZ_SECONDS (default 60) bounds each target.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${FUZZ_SECONDS:-60}
+
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPILQR_FUZZ=ON \
+  -DPILQR_BUILD_TESTS=OFF -DPILQR_BUILD_PYTHON=OFF >/dev/null
+cmake --build build-fuzz -j2 --target fuzz_scenario_loader fuzz_solve_verify
+
+for target in fuzz_scenario_loader fuzz_solve_verify; do
+  corpus=$(mktemp -d)  # new inputs go here, not into the repository
+  cp tests/fuzz/corpus/scenario/* "$corpus"/
+  echo "fuzzing $target for ${seconds}s"
+  build-fuzz/$target -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+    "$corpus" 2>&1 | tail -n 15
+  status=${PIPESTATUS[0]}
+  rm -rf "$corpus"
+  if [ "$status" -ne 0 ]; then echo "$target found a problem (exit $status)"; exit 1; fi
+done

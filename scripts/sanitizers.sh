@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The C++ suite under AddressSanitizer + UndefinedBehaviorSanitizer, and the
+# multithreaded Monte Carlo runner's tests under ThreadSanitizer. Any report
+# fails the run. Called by scripts/test.sh (dependencies already installed).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPILQR_SANITIZE=address,undefined \
+  -DPILQR_BUILD_PYTHON=OFF >/dev/null
+cmake --build build-asan -j2
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-asan --output-on-failure -j2
+
+cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPILQR_SANITIZE=thread \
+  -DPILQR_BUILD_PYTHON=OFF >/dev/null
+cmake --build build-tsan -j2 --target test_bench
+TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/test_bench --gtest_brief=1

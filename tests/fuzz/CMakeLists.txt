@@ -1,0 +1,9 @@
+# libFuzzer targets (clang only: configure with CXX=clang++ and -DPILQR_FUZZ=ON;
+# scripts/test.sh does). The library is built with the same sanitizers.
+foreach(target fuzz_scenario_loader fuzz_solve_verify)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE pilqr)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endforeach()
