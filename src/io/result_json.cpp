@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "json_rows.hpp"
 #include <stdexcept>
 #include <unistd.h>
 
@@ -14,15 +16,7 @@ namespace {
 
 using nlohmann::json;
 
-json rows(const std::vector<Vector>& trajectory, int offset, int dim) {
-  json out = json::array();
-  for (const auto& v : trajectory) {
-    json row = json::array();
-    for (int a = 0; a < dim; ++a) row.push_back(v(offset + a));
-    out.push_back(std::move(row));
-  }
-  return out;
-}
+using json_rows::rows;
 
 json finiteOrNull(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 

@@ -5,20 +5,14 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "json_rows.hpp"
+
 namespace pilqr {
 namespace {
 
 using nlohmann::json;
 
-json rows(const std::vector<Vector>& trajectory, int offset, int dim) {
-  json out = json::array();
-  for (const auto& v : trajectory) {
-    json row = json::array();
-    for (int a = 0; a < dim; ++a) row.push_back(v(offset + a));
-    out.push_back(std::move(row));
-  }
-  return out;
-}
+using json_rows::rows;
 
 }  // namespace
 

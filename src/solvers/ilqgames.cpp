@@ -8,14 +8,10 @@
 #include <Eigen/Eigenvalues>
 
 #include "pilqr/solvers/no_malloc_guard.hpp"
+#include "pilqr/solvers/solver_common.hpp"
 
 namespace pilqr {
 namespace {
-
-double nowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -143,19 +139,11 @@ const SolveResult& IlqGamesSolver::solve() {
 }
 
 const SolveResult& IlqGamesSolver::solve(const std::vector<Vector>& initial_controls) {
-  if (static_cast<int>(initial_controls.size()) != K_)
-    throw std::invalid_argument("warm start needs one control per step (" + std::to_string(K_) + ")");
-  for (int k = 0; k < K_; ++k) {
-    if (initial_controls[k].size() != m_)
-      throw std::invalid_argument("warm start control " + std::to_string(k) + " has the wrong size");
-    result_.trajectory.u[k] = initial_controls[k];
-  }
+  detail::copyWarmStart(initial_controls, result_.trajectory.u);
   return run();
 }
 
-bool IlqGamesSolver::withinLimits(const Vector& v) const {
-  return v.allFinite() && v.cwiseAbs().maxCoeff() <= options_.divergence_limit;
-}
+bool IlqGamesSolver::withinLimits(const Vector& v) const { return detail::withinLimits(v, options_); }
 
 // States from x0 under u, each agent's J_i, and their sum (inf if not finite).
 double IlqGamesSolver::rollout(std::vector<Vector>& x, const std::vector<Vector>& u,
@@ -279,12 +267,12 @@ bool IlqGamesSolver::improveByBestResponse() {
 
 void IlqGamesSolver::record(int iteration, double step_size) {
   if (result_.log.size() == result_.log.capacity()) return;
-  result_.log.push_back({iteration, result_.cost, mu_, step_size, 0.0, nowMs() - start_time_});
+  result_.log.push_back({iteration, result_.cost, mu_, step_size, 0.0, detail::nowMs() - start_time_});
 }
 
 const SolveResult& IlqGamesSolver::run() {
   [[maybe_unused]] NoMallocGuard no_malloc;
-  start_time_ = nowMs();
+  start_time_ = detail::nowMs();
   result_.log.clear();
   result_.iterations = 0;
   result_.backward_passes = 0;
@@ -295,7 +283,7 @@ const SolveResult& IlqGamesSolver::run() {
   record(0, 0.0);
   if (!std::isfinite(result_.cost)) {
     result_.status = SolverStatus::kDiverged;
-    result_.solve_time_ms = nowMs() - start_time_;
+    result_.solve_time_ms = detail::nowMs() - start_time_;
     return result_;
   }
   linearize(result_.trajectory, nominal_);
@@ -405,7 +393,7 @@ const SolveResult& IlqGamesSolver::run() {
   curvature_ = false;
   if (solveLqGame())
     for (int k = 0; k < K_; ++k) result_.gains[k] = policy_.K[k];
-  result_.solve_time_ms = nowMs() - start_time_;
+  result_.solve_time_ms = detail::nowMs() - start_time_;
   return result_;
 }
 

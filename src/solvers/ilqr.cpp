@@ -8,14 +8,10 @@
 
 #include "pilqr/solvers/negative_curvature.hpp"
 #include "pilqr/solvers/no_malloc_guard.hpp"
+#include "pilqr/solvers/solver_common.hpp"
 
 namespace pilqr {
 namespace {
-
-double nowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -107,19 +103,11 @@ const SolveResult& IlqrSolver::solve() {
 }
 
 const SolveResult& IlqrSolver::solve(const std::vector<Vector>& initial_controls) {
-  if (static_cast<int>(initial_controls.size()) != K_)
-    throw std::invalid_argument("warm start needs one control per step (" + std::to_string(K_) + ")");
-  for (int k = 0; k < K_; ++k) {
-    if (initial_controls[k].size() != m_)
-      throw std::invalid_argument("warm start control " + std::to_string(k) + " has the wrong size");
-    result_.trajectory.u[k] = initial_controls[k];
-  }
+  detail::copyWarmStart(initial_controls, result_.trajectory.u);
   return run();
 }
 
-bool IlqrSolver::withinLimits(const Vector& v) const {
-  return v.allFinite() && v.cwiseAbs().maxCoeff() <= options_.divergence_limit;
-}
+bool IlqrSolver::withinLimits(const Vector& v) const { return detail::withinLimits(v, options_); }
 
 double IlqrSolver::rolloutNominal() {
   auto& x = result_.trajectory.x;
@@ -331,12 +319,12 @@ void IlqrSolver::decreaseRegularization() {
 
 void IlqrSolver::record(int iteration, double step_size, double expected) {
   if (result_.log.size() == result_.log.capacity()) return;  // never reallocate inside solve()
-  result_.log.push_back({iteration, result_.cost, mu_, step_size, expected, nowMs() - start_time_});
+  result_.log.push_back({iteration, result_.cost, mu_, step_size, expected, detail::nowMs() - start_time_});
 }
 
 const SolveResult& IlqrSolver::run() {
   [[maybe_unused]] NoMallocGuard no_malloc;
-  start_time_ = nowMs();
+  start_time_ = detail::nowMs();
   result_.log.clear();
   result_.iterations = 0;
   result_.backward_passes = 0;
@@ -348,7 +336,7 @@ const SolveResult& IlqrSolver::run() {
   record(0, 0.0, 0.0);
   if (!std::isfinite(result_.cost)) {
     result_.status = SolverStatus::kDiverged;
-    result_.solve_time_ms = nowMs() - start_time_;
+    result_.solve_time_ms = detail::nowMs() - start_time_;
     return result_;
   }
   linearizeNominal();
@@ -443,7 +431,7 @@ const SolveResult& IlqrSolver::run() {
     while (!backwardPass(mu, false) && mu < options_.regularization_max)
       mu = std::max(options_.regularization_min, mu * 10.0);
   }
-  result_.solve_time_ms = nowMs() - start_time_;
+  result_.solve_time_ms = detail::nowMs() - start_time_;
   return result_;
 }
 

@@ -1,0 +1,33 @@
+#pragma once
+// Small pieces both trajectory solvers share.
+#include <chrono>
+#include <string>
+#include <stdexcept>
+#include <vector>
+
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr::detail {
+
+inline double nowMs() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// Copies a warm start into preallocated controls, checking its shape.
+inline void copyWarmStart(const std::vector<Vector>& initial, std::vector<Vector>& controls) {
+  if (initial.size() != controls.size())
+    throw std::invalid_argument("warm start needs one control per step (" + std::to_string(controls.size()) + ")");
+  for (size_t k = 0; k < controls.size(); ++k) {
+    if (initial[k].size() != controls[k].size())
+      throw std::invalid_argument("warm start control " + std::to_string(k) + " has the wrong size");
+    controls[k] = initial[k];
+  }
+}
+
+// A finite vector whose entries stay within the divergence limit.
+inline bool withinLimits(const Vector& v, const SolverOptions& options) {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() <= options.divergence_limit;
+}
+
+}  // namespace pilqr::detail

@@ -1,0 +1,21 @@
+#pragma once
+// Trajectory rows for the result and run JSON writers.
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "pilqr/types.hpp"
+
+namespace pilqr::json_rows {
+
+// One JSON row per vector: entries [offset, offset + dim) of each.
+inline nlohmann::json rows(const std::vector<Vector>& trajectory, int offset, int dim) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& v : trajectory) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int a = 0; a < dim; ++a) row.push_back(v(offset + a));
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+}  // namespace pilqr::json_rows
