@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-scipy python3-pytest python3-yaml
+  pybind11-dev python3-pybind11 python3-dev python3-matplotlib python3-pil
 )
 
 missing=()

@@ -6,3 +6,7 @@ scripts/build.sh
 mkdir -p out
 build/pilqr solve scenarios/intersection3.yaml -o out/intersection3.json
 echo "result: out/intersection3.json"
+# The paper's Fig. 3 style picture of it (paths, starts, goals, closest approach).
+PYTHONPATH=build/python /usr/bin/python3 -m pilqr.plot trajectories out/intersection3.json \
+  --scenario scenarios/intersection3.yaml -o out/intersection3.png >/dev/null
+echo "figure: out/intersection3.png"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test: builds, runs the C++ suite (ctest), the allocation checks under
 # EIGEN_RUNTIME_NO_MALLOC, the suite under sanitizers, bounded fuzzing, then
-# the Python checks that recompute results independently of the C++ code.
+# the Python checks that recompute results independently of the C++ code and
+# the tests of the pilqr Python package (build/python).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -19,4 +20,4 @@ for t in "${no_malloc_tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; do
 scripts/sanitizers.sh
 scripts/fuzz.sh
 
-PILQR_CLI="$PWD/build/pilqr" /usr/bin/python3 -m pytest -q tests/python
+PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python

@@ -1,0 +1,72 @@
+"""pilqr: game-theoretic multi-agent trajectory planning (Potential iLQR,
+iLQGames, the Nash certificate) over the same C++ core as the ``pilqr`` CLI.
+
+    import pilqr
+    game = pilqr.load_scenario("scenarios/intersection3.yaml")
+    result = pilqr.solve(game, verify=True)
+    result.status, result.potential, result.agents[0].states   # NumPy arrays
+    pilqr.verify(game, result)                                 # a Certificate; bool() is the verdict
+    run = pilqr.mpc(game)                                      # closed loop, RUN.json via run.to_json()
+
+Plots: ``python3 -m pilqr.plot --help``. Documentation: docs/python.md.
+"""
+from ._pilqr import Dynamics, Game, InputError, PythonDynamics, dynamics_names, dynamics_parameter_defaults
+from ._pilqr import make_dynamics as _make_dynamics
+from ._game import Agent, Proximity, game_from_dict, game_to_dict, load_scenario, loads_scenario, make_game
+from ._results import (
+    AgentCertificate,
+    AgentResult,
+    Certificate,
+    MpcAgent,
+    MpcPlan,
+    MpcResult,
+    NashCertificate,
+    Result,
+    load_result,
+    load_run,
+)
+from ._api import mpc, solve, verify
+
+__version__ = "0.1.0"
+
+
+def make_dynamics(name: str, params=None) -> Dynamics:
+    """A built-in model by name (``dynamics_names()``), with its parameters
+    (ValueError naming an unknown model or parameter)."""
+    return _make_dynamics(name, dict(params or {}))
+
+
+Game.to_dict = game_to_dict  # the game as a scenario-format dict
+for _cls in (Dynamics, Game, InputError, PythonDynamics):
+    _cls.__module__ = "pilqr"
+del _cls
+
+__all__ = [
+    "Agent",
+    "AgentCertificate",
+    "AgentResult",
+    "Certificate",
+    "Dynamics",
+    "Game",
+    "InputError",
+    "MpcAgent",
+    "MpcPlan",
+    "MpcResult",
+    "NashCertificate",
+    "Proximity",
+    "PythonDynamics",
+    "Result",
+    "dynamics_names",
+    "dynamics_parameter_defaults",
+    "game_from_dict",
+    "game_to_dict",
+    "load_result",
+    "load_run",
+    "load_scenario",
+    "loads_scenario",
+    "make_dynamics",
+    "make_game",
+    "mpc",
+    "solve",
+    "verify",
+]

@@ -1,0 +1,192 @@
+"""solve, verify and mpc: the CLI's commands as functions."""
+from __future__ import annotations
+
+import json
+import numbers
+import os
+from collections.abc import Callable, Mapping
+from typing import Any, Optional, Union
+
+from . import _pilqr
+from ._game import as_game
+from ._pilqr import Game
+from ._results import Certificate, MpcResult, Result
+
+__all__ = ["solve", "verify", "mpc"]
+
+
+def _optional_int(name: str, value: Any) -> Optional[int]:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    return int(value)
+
+
+def _optional_float(name: str, value: Any) -> Optional[float]:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    return float(value)
+
+
+def solve(
+    game: Union[Game, str, os.PathLike, Mapping],
+    solver: str = "auto",
+    equilibrium: str = "open_loop",
+    warm_start: Optional[str] = None,
+    verify: bool = False,
+    symmetrize: bool = False,
+    max_iterations: Optional[int] = None,
+    tolerance: Optional[float] = None,
+    options: Optional[Mapping[str, Any]] = None,
+) -> Result:
+    """Solve a game, as ``pilqr solve`` does.
+
+    ``solver``: ``"auto"`` (Potential iLQR for potential games, iLQGames
+    otherwise), ``"potential_ilqr"`` or ``"ilqgames"``; ``equilibrium`` (for
+    iLQGames): ``"open_loop"`` or ``"feedback"``; ``warm_start`` (for
+    iLQGames): ``"potential"`` (the default: from the symmetrized game's
+    Potential iLQR solution) or ``"none"``; ``symmetrize``: average each
+    pair's two weights and solve that potential game; ``verify``: add the Nash
+    certificate (``result.nash``). ``max_iterations`` and ``tolerance``
+    default to the scenario's ``solver:`` block, else 100 and 1e-6;
+    ``options`` sets further ``SolverOptions`` fields by name (e.g.
+    ``{"dynamics_curvature": False}``).
+
+    The GIL is released while the C++ solver runs, unless an agent has a
+    Python model. Raises ValueError with the CLI's message on bad input
+    (e.g. Potential iLQR requested for a non-potential game).
+    """
+    g = as_game(game)
+    native = _pilqr.solve(
+        g,
+        solver=solver,
+        equilibrium=equilibrium,
+        warm_start=warm_start,
+        symmetrize=bool(symmetrize),
+        verify=bool(verify),
+        max_iterations=_optional_int("max_iterations", max_iterations),
+        tolerance=_optional_float("tolerance", tolerance),
+        options=dict(options) if options is not None else None,
+    )
+    return Result(native)
+
+
+def verify(
+    game: Union[Game, str, os.PathLike, Mapping],
+    result_or_path: Union[Result, str, os.PathLike, Mapping],
+    tolerance: float = 1e-6,
+) -> Certificate:
+    """Is a result an open-loop Nash equilibrium of the game? As ``pilqr verify``:
+    each agent's best response to the others' reported controls, on the rollout
+    of the reported controls from the game's x0 (reported states that differ
+    from it give a warning). ``result_or_path``: a :class:`Result`, a result
+    JSON path, or a result document (dict). The result is validated against the
+    game with the CLI's messages (ValueError)."""
+    g = as_game(game)
+    tol = _optional_float("tolerance", tolerance)
+    if tol is None or not tol >= 0.0:
+        raise ValueError("tolerance must be non-negative")
+    if isinstance(result_or_path, (str, os.PathLike)):
+        d = _pilqr.verify_file(g, os.fspath(result_or_path), tol)
+    elif isinstance(result_or_path, Result):
+        d = _pilqr.verify_string(g, result_or_path.to_json(log=False), "<result>", tol)
+    elif isinstance(result_or_path, Mapping):
+        d = _pilqr.verify_string(g, json.dumps(result_or_path), "<result>", tol)
+    else:
+        raise TypeError(f"expected a pilqr.Result, a result path or a result dict, got {type(result_or_path).__name__}")
+    return Certificate._from_native(d)
+
+
+_WAYPOINT_HEADER = "t,agent,x,y,z,yaw"
+
+
+def mpc(
+    game: Union[Game, str, os.PathLike, Mapping],
+    horizon_steps: Optional[int] = None,
+    duration: Optional[float] = None,
+    noise: Optional[float] = None,
+    seed: Optional[int] = None,
+    rate: Optional[float] = None,
+    goal_tolerance: Optional[float] = None,
+    record_plans: bool = True,
+    warm_start: bool = True,
+    plant_time_scale: float = 1.0,
+    max_iterations: Optional[int] = None,
+    tolerance: Optional[float] = None,
+    options: Optional[Mapping[str, Any]] = None,
+    on_waypoint: Optional[Callable[[dict], Any]] = None,
+    progress: Optional[Callable[[float, float], Any]] = None,
+    waypoints: Union[str, os.PathLike, None] = None,
+) -> MpcResult:
+    """Receding-horizon planning in closed loop, as ``pilqr mpc``.
+
+    Defaults as the CLI: ``horizon_steps`` the scenario's ``mpc.horizon_steps``,
+    else its ``horizon``; ``duration`` (s) ``mpc.duration``, else three times
+    the horizon time; ``noise`` (std. dev. per plant step) ``mpc.noise``, else
+    0; ``seed`` ``mpc.seed``, else 1; ``rate`` (replans per second)
+    ``mpc.rate``, else 1/dt; ``goal_tolerance`` (m) ``mpc.goal_tolerance``,
+    else 0.1. ``record_plans=False`` is ``--no-plans``; ``warm_start=False``
+    starts each replan from zero controls; ``plant_time_scale`` scales the
+    plant's step (model mismatch). ``on_waypoint(w)`` receives each waypoint
+    as a dict (time, agent, x, y, z, yaw) as soon as it is planned;
+    ``progress(t, duration)`` after each replan; ``waypoints`` writes the
+    waypoint CSV (``t,agent,x,y,z,yaw``) like ``--waypoints FILE``.
+    """
+    g = as_game(game)
+    d = g.mpc_defaults
+
+    def positive(name, value, integer=False):
+        v = _optional_int(name, value) if integer else _optional_float(name, value)
+        if v is not None and not v > 0:
+            raise ValueError(f"{name} must be positive")
+        return v
+
+    plan_horizon = positive("horizon_steps", horizon_steps, integer=True)
+    plan_horizon = plan_horizon or d["horizon_steps"] or g.horizon
+    dur = positive("duration", duration) or d["duration"] or 3.0 * g.horizon * g.dt
+    n = _optional_float("noise", noise)
+    if n is not None and n < 0:
+        raise ValueError("noise must be non-negative")
+    n = n if n is not None else (d["noise"] if d["noise"] is not None else 0.0)
+    s = _optional_int("seed", seed)
+    s = s if s is not None else (d["seed"] if d["seed"] is not None else 1)
+    r = positive("rate", rate) or d["rate"]
+    tol_goal = positive("goal_tolerance", goal_tolerance) or d["goal_tolerance"] or 0.1
+    scale = _optional_float("plant_time_scale", plant_time_scale)
+    if scale is None or not scale > 0:
+        raise ValueError("plant_time_scale must be positive")
+
+    rows: list = []
+    callback = on_waypoint
+    if waypoints is not None:
+
+        def callback(w, _user=on_waypoint):
+            rows.append(f"{w['time']:.4f},{w['agent']},{w['x']:.6f},{w['y']:.6f},{w['z']:.6f},{w['yaw']:.6f}")
+            if _user is not None:
+                _user(w)
+    native = _pilqr.run_closed_loop(
+        g,
+        plan_horizon=int(plan_horizon),
+        duration=float(dur),
+        rate=r,
+        noise=float(n),
+        seed=int(s) & 0xFFFFFFFF,
+        goal_tolerance=float(tol_goal),
+        record_plans=bool(record_plans),
+        warm_start=bool(warm_start),
+        plant_time_scale=float(scale),
+        max_iterations=_optional_int("max_iterations", max_iterations),
+        tolerance=_optional_float("tolerance", tolerance),
+        options=dict(options) if options is not None else None,
+        on_waypoint=callback,
+        progress=progress,
+    )
+    if waypoints is not None:
+        with open(waypoints, "w") as out:
+            out.write(_WAYPOINT_HEADER + "\n")
+            for row in rows:
+                out.write(row + "\n")
+    return MpcResult(native)

@@ -1,0 +1,25 @@
+#pragma once
+// Registration functions of the pilqr._pilqr module, one per source file.
+#include <pybind11/pybind11.h>
+
+#include <optional>
+#include <string>
+
+#include "pilqr/game.hpp"
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr::python {
+
+namespace py = pybind11;
+
+void registerErrors(py::module_& m);
+void registerGame(py::module_& m);
+void registerSolve(py::module_& m);
+
+// SolverOptions as the CLI builds them: the scenario's solver defaults, then
+// the explicit values; `extra` sets further fields by name (ValueError on an
+// unknown one).
+SolverOptions solverOptions(const Game& game, std::optional<int> max_iterations, std::optional<double> tolerance,
+                            const py::object& extra);
+
+}  // namespace pilqr::python

@@ -1,0 +1,232 @@
+// Games and dynamics models: loading scenarios, inspecting games, built-in
+// and Python-defined models.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+#include "bindings.hpp"
+#include "pilqr/dynamics/registry.hpp"
+#include "pilqr/io/input_error.hpp"
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/solve_game.hpp"
+#include "python_dynamics.hpp"
+
+namespace pilqr::python {
+namespace {
+
+// The scenario loader's limit on the solver workspace (kept in step with
+// src/io/scenario_loader.cpp), re-checked after a Python model replaces a
+// stand-in, since the joint dimensions change.
+constexpr double kMaxWorkspaceBytes = 8.0 * (1ull << 30);
+
+void checkWorkspaceSize(const Game& game) {
+  const double n = game.stateDim(), m = game.controlDim();
+  const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
+  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n;
+  if (bytes > kMaxWorkspaceBytes) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
+        << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
+    throw InputError("", 0, "horizon", msg.str());
+  }
+}
+
+std::shared_ptr<DynamicsModel> mutableModel(const std::shared_ptr<const DynamicsModel>& model) {
+  return std::const_pointer_cast<DynamicsModel>(model);
+}
+
+void requireSize(const DynamicsModel& model, const Vector& v, int dim, const char* what) {
+  if (v.size() != dim)
+    throw std::invalid_argument(std::string(what) + " has " + std::to_string(v.size()) + " entries, but dynamics '" +
+                                std::string(model.name()) + "' has " + std::to_string(dim));
+}
+
+py::dict agentDict(const Game& game, int i) {
+  const Agent& a = game.agents.at(i);
+  py::dict d;
+  d["name"] = a.name;
+  d["dynamics"] = a.dynamics_name;
+  d["params"] = a.params;
+  d["model"] = mutableModel(a.dynamics);
+  d["x0"] = a.x0;
+  d["goal"] = a.tracking.goal;
+  d["u_ref"] = a.tracking.u_ref;
+  d["Q"] = a.tracking.Q;
+  d["R"] = a.tracking.R;
+  d["Qf"] = a.tracking.Qf;
+  d["state_dim"] = a.dynamics->stateDim();
+  d["control_dim"] = a.dynamics->controlDim();
+  d["position_dim"] = a.dynamics->positionDim();
+  d["state_offset"] = game.stateOffset(i);
+  d["control_offset"] = game.controlOffset(i);
+  return d;
+}
+
+py::dict couplingDict(const Game& game, const ProximityCoupling& c) {
+  py::dict d;
+  d["type"] = "proximity";
+  d["agents"] = py::make_tuple(game.agents[c.first].name, game.agents[c.second].name);
+  d["first"] = c.first;
+  d["second"] = c.second;
+  d["d_prox"] = c.cost.d_prox;
+  d["dim"] = c.cost.dim;
+  d["weight_first"] = c.weight_first;
+  d["weight_second"] = c.weight_second;
+  d["symmetric"] = c.symmetric();
+  return d;
+}
+
+template <class T>
+py::object optionalObject(const std::optional<T>& v) {
+  return v ? py::cast(*v) : py::none();
+}
+
+}  // namespace
+
+void registerGame(py::module_& m) {
+  py::class_<DynamicsModel, std::shared_ptr<DynamicsModel>>(
+      m, "Dynamics", "A continuous-time dynamics model x' = f(x, u) (built-in or Python-defined)")
+      .def_property_readonly("name", [](const DynamicsModel& d) { return std::string(d.name()); })
+      .def_property_readonly("state_dim", &DynamicsModel::stateDim)
+      .def_property_readonly("control_dim", &DynamicsModel::controlDim)
+      .def_property_readonly("position_dim", &DynamicsModel::positionDim)
+      .def_property_readonly("is_python",
+                             [](const DynamicsModel& d) { return dynamic_cast<const PythonDynamics*>(&d) != nullptr; })
+      .def(
+          "evaluate",
+          [](const DynamicsModel& d, const Vector& x, const Vector& u) {
+            requireSize(d, x, d.stateDim(), "x");
+            requireSize(d, u, d.controlDim(), "u");
+            Vector xdot(d.stateDim());
+            d.evaluate(x, u, xdot);
+            return xdot;
+          },
+          py::arg("x"), py::arg("u"), "xdot = f(x, u)")
+      .def(
+          "jacobians",
+          [](const DynamicsModel& d, const Vector& x, const Vector& u) {
+            requireSize(d, x, d.stateDim(), "x");
+            requireSize(d, u, d.controlDim(), "u");
+            Matrix fx(d.stateDim(), d.stateDim()), fu(d.stateDim(), d.controlDim());
+            d.jacobians(x, u, fx, fu);
+            return py::make_tuple(fx, fu);
+          },
+          py::arg("x"), py::arg("u"), "(df/dx, df/du) at (x, u)")
+      .def("__repr__", [](const DynamicsModel& d) {
+        return "<pilqr.Dynamics '" + std::string(d.name()) + "' nx=" + std::to_string(d.stateDim()) +
+               " nu=" + std::to_string(d.controlDim()) + ">";
+      });
+
+  py::class_<PythonDynamics, DynamicsModel, std::shared_ptr<PythonDynamics>>(
+      m, "PythonDynamics",
+      "A model given by Python callables f(x, u) -> xdot and optionally jacobians(x, u) -> (fx, fu)")
+      .def(py::init<py::object, int, int, int, py::object, std::string>(), py::arg("f"), py::arg("state_dim"),
+           py::arg("control_dim"), py::arg("position_dim") = 2, py::arg("jacobians") = py::none(),
+           py::arg("name") = "python")
+      .def_property_readonly("f", &PythonDynamics::function)
+      .def_property_readonly("jacobians_function", &PythonDynamics::jacobianFunction);
+
+  m.def(
+      "make_dynamics",
+      [](const std::string& name, const ModelParams& params) { return mutableModel(makeDynamics(name, params)); },
+      py::arg("name"), py::arg("params") = ModelParams{});
+  m.def("dynamics_names", &dynamicsNames);
+  m.def("dynamics_parameter_defaults", &dynamicsParameterDefaults, py::arg("name"));
+
+  py::class_<Game>(m, "Game", "A multi-agent game (load_scenario, make_game or game_from_dict)")
+      .def_property_readonly("name", [](const Game& g) { return g.name; })
+      .def_property_readonly("dt", [](const Game& g) { return g.dt; })
+      .def_property_readonly("horizon", [](const Game& g) { return g.horizon; })
+      .def_property_readonly("integrator", [](const Game& g) { return std::string(integratorName(g.integrator)); })
+      .def_property_readonly("agent_count", &Game::agentCount)
+      .def_property_readonly("agent_names",
+                             [](const Game& g) {
+                               std::vector<std::string> names;
+                               for (const auto& a : g.agents) names.push_back(a.name);
+                               return names;
+                             })
+      .def_property_readonly("state_dim", &Game::stateDim)
+      .def_property_readonly("control_dim", &Game::controlDim)
+      .def_property_readonly("initial_state", &Game::jointInitialState)
+      .def("agent", &agentDict, py::arg("index"))
+      .def_property_readonly("couplings",
+                             [](const Game& g) {
+                               py::list out;
+                               for (const auto& c : g.couplings) out.append(couplingDict(g, c));
+                               return out;
+                             })
+      .def_property_readonly("is_potential", [](const Game& g) { return checkPotential(g).is_potential; })
+      .def_property_readonly("potential_violations", [](const Game& g) { return checkPotential(g).violations; })
+      .def_property_readonly("has_python_dynamics", &hasPythonDynamics)
+      .def_property_readonly("solver_defaults",
+                             [](const Game& g) {
+                               py::dict d;
+                               d["max_iterations"] = optionalObject(g.solver_defaults.max_iterations);
+                               d["tolerance"] = optionalObject(g.solver_defaults.tolerance);
+                               return d;
+                             })
+      .def_property_readonly("mpc_defaults",
+                             [](const Game& g) {
+                               const MpcDefaults& m = g.mpc_defaults;
+                               py::dict d;
+                               d["horizon_steps"] = optionalObject(m.horizon_steps);
+                               d["duration"] = optionalObject(m.duration);
+                               d["noise"] = optionalObject(m.noise);
+                               d["seed"] = optionalObject(m.seed);
+                               d["rate"] = optionalObject(m.rate);
+                               d["goal_tolerance"] = optionalObject(m.goal_tolerance);
+                               return d;
+                             })
+      .def("symmetrized", &symmetrized, "The game with each pair's two weights replaced by their mean")
+      .def("__copy__", [](const Game& g) { return Game(g); })
+      .def("__deepcopy__", [](const Game& g, py::dict) { return Game(g); }, py::arg("memo"))
+      .def("__repr__", [](const Game& g) {
+        std::ostringstream out;
+        out << "<pilqr.Game '" << g.name << "': " << g.agentCount() << " agents, " << g.couplings.size()
+            << " couplings, horizon " << g.horizon << " x dt " << g.dt << ", "
+            << (checkPotential(g).is_potential ? "potential game" : "not a potential game") << ">";
+        return out.str();
+      });
+
+  m.def("load_scenario_file", &loadScenarioFile, py::arg("path"));
+  m.def("load_scenario_string", &loadScenarioString, py::arg("text"), py::arg("source") = "<string>");
+
+  // A copy of `game` with agent `index`'s model (and its vectors and weights)
+  // replaced: how games with Python models are assembled after the loader has
+  // validated everything else with a built-in stand-in. The arguments are
+  // validated by the Python side (pilqr/_game.py).
+  m.def(
+      "with_agent_model",
+      [](const Game& game, int index, std::shared_ptr<DynamicsModel> model, const std::string& dynamics_name,
+         const Vector& x0, const Vector& goal, const Vector& u_ref, const Matrix& Q, const Matrix& R,
+         const Matrix& Qf) {
+        if (index < 0 || index >= game.agentCount()) throw std::out_of_range("agent index out of range");
+        if (!model) throw std::invalid_argument("model must not be None");
+        const int nx = model->stateDim(), nu = model->controlDim();
+        if (x0.size() != nx || goal.size() != nx || u_ref.size() != nu || Q.rows() != nx || Q.cols() != nx ||
+            R.rows() != nu || R.cols() != nu || Qf.rows() != nx || Qf.cols() != nx)
+          throw std::invalid_argument("with_agent_model: sizes do not match the model");
+        Game out = game;
+        Agent& a = out.agents[index];
+        a.dynamics = model;
+        a.dynamics_name = dynamics_name;
+        a.params.clear();
+        a.x0 = x0;
+        a.tracking.goal = goal;
+        a.tracking.u_ref = u_ref;
+        a.tracking.Q = Q;
+        a.tracking.R = R;
+        a.tracking.Qf = Qf;
+        for (auto& c : out.couplings)
+          c.cost.dim = proximityDim(*out.agents[c.first].dynamics, *out.agents[c.second].dynamics);
+        checkWorkspaceSize(out);
+        return out;
+      },
+      py::arg("game"), py::arg("index"), py::arg("model"), py::arg("dynamics_name"), py::arg("x0"), py::arg("goal"),
+      py::arg("u_ref"), py::arg("Q"), py::arg("R"), py::arg("Qf"));
+}
+
+}  // namespace pilqr::python

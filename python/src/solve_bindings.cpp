@@ -1,0 +1,511 @@
+// Solving, certifying and running games in closed loop. Every C++ solve
+// runs without the GIL unless the game has a Python model (whose callbacks
+// need it).
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "bindings.hpp"
+#include "certificate_options.hpp"
+#include "pilqr/io/result_json.hpp"
+#include "pilqr/io/result_reader.hpp"
+#include "pilqr/io/run_json.hpp"
+#include "pilqr/mpc/closed_loop.hpp"
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/solve_game.hpp"
+#include "python_dynamics.hpp"
+
+namespace pilqr::python {
+namespace {
+
+// Runs f without the GIL, unless the game has a Python model.
+template <class F>
+auto withoutGil(const Game& game, F&& f) {
+  if (hasPythonDynamics(game)) return f();
+  py::gil_scoped_release release;
+  return f();
+}
+
+// Agent index check before any offset arithmetic (IndexError in Python).
+int agentIndex(const Game& game, int i) {
+  if (i < 0 || i >= game.agentCount())
+    throw py::index_error("agent index " + std::to_string(i) + " out of range (" +
+                          std::to_string(game.agentCount()) + " agents)");
+  return i;
+}
+
+py::object finiteOrNone(double v) { return std::isfinite(v) ? py::cast(v) : py::none(); }
+
+// Rows k of agent i's block of a joint trajectory, as a C-ordered (rows, dim) array.
+py::array_t<double> agentRows(const std::vector<Vector>& rows, int offset, int dim) {
+  py::array_t<double> out({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(dim)});
+  auto a = out.mutable_unchecked<2>();
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    for (int j = 0; j < dim; ++j) a(static_cast<py::ssize_t>(k), j) = rows[k](offset + j);
+  return out;
+}
+
+py::array_t<double> jointRows(const std::vector<Vector>& rows, int dim) { return agentRows(rows, 0, dim); }
+
+std::string scientific(double value, int digits = 2) {
+  std::ostringstream out;
+  out << std::scientific << std::setprecision(digits) << value;
+  return out.str();
+}
+
+template <class Enum>
+Enum parseChoice(const std::string& what, const std::string& value, std::optional<Enum> parsed, const char* known) {
+  if (!parsed) throw std::invalid_argument(what + " must be one of " + known + ", got '" + value + "'");
+  return *parsed;
+}
+
+struct Solution {
+  GameSolution solution;
+  std::optional<NashCertificate> nash;
+};
+
+py::dict nashDict(const Game& game, const NashCertificate& nash) {
+  py::list gap, grad, agents;
+  double max_gap = nash.max_gap;
+  for (std::size_t i = 0; i < nash.agents.size(); ++i) {
+    const AgentCertificate& a = nash.agents[i];
+    gap.append(finiteOrNone(a.gap));
+    grad.append(finiteOrNone(a.gradient_norm));
+    if (!std::isfinite(a.gap)) max_gap = a.gap;
+    py::dict d;
+    d["name"] = game.agents[i].name;
+    d["cost"] = a.cost;
+    d["best_response_cost"] = a.best_response_cost;
+    d["gap"] = a.gap;
+    d["gradient_norm"] = a.gradient_norm;
+    d["best_response_status"] = std::string(statusName(a.best_response_status));
+    agents.append(d);
+  }
+  py::dict out;
+  out["gap"] = gap;
+  out["grad"] = grad;
+  out["max_gap"] = finiteOrNone(max_gap);
+  out["agents"] = agents;
+  return out;
+}
+
+// The CLI's `pilqr verify` on a parsed result: certify the rollout of the
+// reported controls, warn about reported states that differ from it.
+py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::string> warnings, double tolerance,
+                 const std::string& what) {
+  constexpr double kStateMismatch = 1e-6;  // as `pilqr verify`
+  if (!(tolerance >= 0.0)) throw std::invalid_argument("tolerance must be non-negative");
+  struct Outcome {
+    Trajectory trajectory;
+    double deviation = 0.0;
+    int deviation_agent = 0, deviation_step = 0, diverged_at = -1;
+    std::optional<NashCertificate> certificate;
+  };
+  const Outcome o = withoutGil(game, [&] {
+    Outcome o;
+    o.trajectory.u = reported.u;
+    o.trajectory.x = rollout(game, o.trajectory.u);
+    for (std::size_t k = 0; k < reported.x.size(); ++k)
+      for (int i = 0; i < game.agentCount(); ++i) {
+        const int off = game.stateOffset(i), n = game.agents[i].dynamics->stateDim();
+        const double e = (reported.x[k].segment(off, n) - o.trajectory.x[k].segment(off, n)).cwiseAbs().maxCoeff();
+        if (!(e <= o.deviation) && !std::isnan(o.deviation)) {
+          o.deviation = e;
+          o.deviation_agent = i;
+          o.deviation_step = static_cast<int>(k);
+        }
+      }
+    for (std::size_t k = 0; k < o.trajectory.x.size() && o.diverged_at < 0; ++k)
+      if (!o.trajectory.x[k].allFinite()) o.diverged_at = static_cast<int>(k);
+    if (o.diverged_at < 0) o.certificate = certifyNash(game, o.trajectory, cli::certificateOptions());
+    return o;
+  });
+  if (!(o.deviation <= kStateMismatch)) {
+    std::ostringstream line;
+    line << "reported states differ from the rollout of the reported controls by " << scientific(o.deviation)
+         << " (max abs, at agent '" << game.agents[o.deviation_agent].name << "' step " << o.deviation_step
+         << "); the certificate uses the rollout";
+    warnings.push_back(line.str());
+  }
+  py::dict out;
+  out["tolerance"] = tolerance;
+  out["warnings"] = warnings;
+  // The certified trajectory: the rollout of the reported controls.
+  py::list states, controls;
+  for (int i = 0; i < game.agentCount(); ++i) {
+    states.append(agentRows(o.trajectory.x, game.stateOffset(i), game.agents[i].dynamics->stateDim()));
+    controls.append(agentRows(o.trajectory.u, game.controlOffset(i), game.agents[i].dynamics->controlDim()));
+  }
+  out["states"] = states;
+  out["controls"] = controls;
+  out["source"] = what;
+  if (o.diverged_at >= 0) {
+    out["diverged_at"] = o.diverged_at;
+    out["agents"] = py::list();
+    out["max_gap"] = py::none();
+    out["failing"] = py::list();
+    out["is_nash"] = false;
+    out["verdict"] = "not verified: the rollout of the reported controls is not finite at step " +
+                     std::to_string(o.diverged_at);
+    return out;
+  }
+  out["diverged_at"] = py::none();
+  const NashCertificate& c = *o.certificate;
+  std::vector<std::string> failing;
+  double max_gap = 0.0;
+  py::list agents;
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const AgentCertificate& a = c.agents[i];
+    const bool ok = std::isfinite(a.cost) && std::isfinite(a.gap) && a.gap <= tolerance;
+    if (!ok) failing.push_back(game.agents[i].name);
+    if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
+    py::dict d;
+    d["name"] = game.agents[i].name;
+    d["cost"] = a.cost;
+    d["best_response_cost"] = a.best_response_cost;
+    d["gap"] = a.gap;
+    d["gradient_norm"] = a.gradient_norm;
+    d["best_response_status"] = std::string(statusName(a.best_response_status));
+    d["ok"] = ok;
+    agents.append(d);
+  }
+  out["agents"] = agents;
+  out["max_gap"] = max_gap;
+  out["failing"] = failing;
+  out["is_nash"] = failing.empty();
+  std::string verdict;
+  if (failing.empty()) {
+    verdict = "open-loop Nash equilibrium: max gap " + scientific(max_gap) + " <= tolerance " + scientific(tolerance);
+  } else {
+    std::string names;
+    for (const auto& n : failing) names += (names.empty() ? "" : ", ") + n;
+    verdict = "not a Nash equilibrium: max gap " + scientific(max_gap) + " > tolerance " + scientific(tolerance) +
+              "; " + names + (failing.size() == 1 ? " lowers its" : " lower their") +
+              " own cost by deviating alone";
+  }
+  out["verdict"] = verdict;
+  return out;
+}
+
+struct ClosedLoopRun {
+  Game game;
+  MpcRun run;
+};
+
+}  // namespace
+
+SolverOptions solverOptions(const Game& game, std::optional<int> max_iterations, std::optional<double> tolerance,
+                            const py::object& extra) {
+  if (max_iterations && *max_iterations <= 0) throw std::invalid_argument("max_iterations must be positive");
+  if (tolerance && !(*tolerance > 0.0)) throw std::invalid_argument("tolerance must be positive");
+  SolverOptions o;
+  o.max_iterations = max_iterations.value_or(game.solver_defaults.max_iterations.value_or(o.max_iterations));
+  o.tolerance = tolerance.value_or(game.solver_defaults.tolerance.value_or(o.tolerance));
+  if (extra.is_none()) return o;
+  if (!py::isinstance<py::dict>(extra)) throw py::type_error("options must be a dict of SolverOptions fields");
+  const std::map<std::string, double*> doubles = {
+      {"regularization_min", &o.regularization_min}, {"regularization_max", &o.regularization_max},
+      {"regularization_factor", &o.regularization_factor}, {"armijo", &o.armijo},
+      {"curvature_floor", &o.curvature_floor}, {"trust_region", &o.trust_region},
+      {"feedback_step", &o.feedback_step}, {"divergence_limit", &o.divergence_limit},
+      {"gauss_newton_switch", &o.gauss_newton_switch}, {"tolerance", &o.tolerance}};
+  const std::map<std::string, int*> ints = {{"max_line_search_steps", &o.max_line_search_steps},
+                                            {"max_saddle_escapes", &o.max_saddle_escapes},
+                                            {"max_iterations", &o.max_iterations}};
+  const std::map<std::string, bool*> bools = {{"dynamics_curvature", &o.dynamics_curvature},
+                                              {"final_gains", &o.final_gains}};
+  for (const auto& [key_handle, value] : extra.cast<py::dict>()) {
+    const std::string key = py::str(key_handle);
+    if (auto it = doubles.find(key); it != doubles.end()) {
+      *it->second = value.cast<double>();
+    } else if (auto it = ints.find(key); it != ints.end()) {
+      *it->second = value.cast<int>();
+    } else if (auto it = bools.find(key); it != bools.end()) {
+      *it->second = value.cast<bool>();
+    } else {
+      std::string known;
+      for (const auto& [k, v] : doubles) known += (known.empty() ? "" : ", ") + k;
+      for (const auto& [k, v] : ints) known += ", " + k;
+      for (const auto& [k, v] : bools) known += ", " + k;
+      throw std::invalid_argument("unknown solver option '" + key + "' (known: " + known + ")");
+    }
+  }
+  if (o.max_iterations <= 0) throw std::invalid_argument("max_iterations must be positive");
+  if (!(o.tolerance > 0.0)) throw std::invalid_argument("tolerance must be positive");
+  return o;
+}
+
+void registerSolve(py::module_& m) {
+  py::class_<Solution>(m, "Solution", "The outcome of solve(): the solved game, the trajectory and its figures")
+      .def_property_readonly("game", [](const Solution& s) { return s.solution.game; })
+      .def_property_readonly("status", [](const Solution& s) { return std::string(statusName(s.solution.result.status)); })
+      .def_property_readonly("converged", [](const Solution& s) { return s.solution.result.converged(); })
+      .def_property_readonly("iterations", [](const Solution& s) { return s.solution.result.iterations; })
+      .def_property_readonly("solve_time_ms", [](const Solution& s) { return s.solution.result.solve_time_ms; })
+      .def_property_readonly("objective", [](const Solution& s) { return s.solution.result.cost; })
+      .def_property_readonly("backward_passes", [](const Solution& s) { return s.solution.result.backward_passes; })
+      .def_property_readonly("forward_passes", [](const Solution& s) { return s.solution.result.forward_passes; })
+      .def_property_readonly("solver", [](const Solution& s) { return s.solution.solver; })
+      .def_property_readonly("equilibrium",
+                             [](const Solution& s) -> py::object {
+                               if (!s.solution.equilibrium) return py::none();
+                               return py::str(std::string(equilibriumName(*s.solution.equilibrium)));
+                             })
+      .def_property_readonly("symmetrized", [](const Solution& s) { return s.solution.symmetrized; })
+      .def_property_readonly("warm_start",
+                             [](const Solution& s) -> py::object {
+                               if (s.solution.warm_start == WarmStart::kPotential) return py::str("potential");
+                               return py::none();
+                             })
+      .def_property_readonly("warm_start_time_ms", [](const Solution& s) { return s.solution.warm_start_time_ms; })
+      .def_property_readonly("potential",
+                             [](const Solution& s) -> py::object {
+                               const Game& g = s.solution.game;
+                               if (!checkPotential(g).is_potential) return py::none();
+                               return py::cast(potentialCost(g, s.solution.result.trajectory));
+                             })
+      .def_property_readonly("min_distance",
+                             [](const Solution& s) {
+                               return finiteOrNone(minPairDistance(s.solution.game, s.solution.result.trajectory.x));
+                             })
+      .def_property_readonly("agent_costs",
+                             [](const Solution& s) { return agentCosts(s.solution.game, s.solution.result.trajectory); })
+      .def(
+          "states",
+          [](const Solution& s, int i) {
+            const Game& g = s.solution.game;
+            agentIndex(g, i);
+            return agentRows(s.solution.result.trajectory.x, g.stateOffset(i), g.agents.at(i).dynamics->stateDim());
+          },
+          py::arg("agent"))
+      .def(
+          "controls",
+          [](const Solution& s, int i) {
+            const Game& g = s.solution.game;
+            agentIndex(g, i);
+            return agentRows(s.solution.result.trajectory.u, g.controlOffset(i),
+                             g.agents.at(i).dynamics->controlDim());
+          },
+          py::arg("agent"))
+      .def(
+          "gains",
+          [](const Solution& s, int i) {
+            const Game& g = s.solution.game;
+            agentIndex(g, i);
+            const int nu = g.agents.at(i).dynamics->controlDim(), n = g.stateDim(), o = g.controlOffset(i);
+            const auto& gains = s.solution.result.gains;
+            py::array_t<double> out({static_cast<py::ssize_t>(gains.size()), static_cast<py::ssize_t>(nu),
+                                     static_cast<py::ssize_t>(n)});
+            auto a = out.mutable_unchecked<3>();
+            for (std::size_t k = 0; k < gains.size(); ++k)
+              for (int r = 0; r < nu; ++r)
+                for (int c = 0; c < n; ++c) a(static_cast<py::ssize_t>(k), r, c) = gains[k](o + r, c);
+            return out;
+          },
+          py::arg("agent"))
+      .def_property_readonly("joint_states",
+                             [](const Solution& s) {
+                               return jointRows(s.solution.result.trajectory.x, s.solution.game.stateDim());
+                             })
+      .def_property_readonly("joint_controls",
+                             [](const Solution& s) {
+                               return jointRows(s.solution.result.trajectory.u, s.solution.game.controlDim());
+                             })
+      .def_property_readonly("log",
+                             [](const Solution& s) {
+                               py::list out;
+                               for (const auto& r : s.solution.result.log) {
+                                 py::dict d;
+                                 d["iteration"] = r.iteration;
+                                 d["cost"] = r.cost;
+                                 d["regularization"] = r.regularization;
+                                 d["step_size"] = r.step_size;
+                                 d["expected_decrease"] = r.expected_decrease;
+                                 d["time_ms"] = r.time_ms;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
+      .def_property_readonly("nash",
+                             [](const Solution& s) -> py::object {
+                               if (!s.nash) return py::none();
+                               return nashDict(s.solution.game, *s.nash);
+                             })
+      .def(
+          "to_json",
+          [](const Solution& s, bool gains, bool log) {
+            ResultJsonOptions o;  // as `pilqr solve -o`
+            o.solver = s.solution.solver;
+            if (s.solution.equilibrium) o.equilibrium = equilibriumName(*s.solution.equilibrium);
+            o.symmetrized = s.solution.symmetrized;
+            if (s.solution.warm_start == WarmStart::kPotential) o.warm_start = "potential";
+            o.include_gains = gains;
+            o.include_log = log;
+            o.nash = s.nash ? &*s.nash : nullptr;
+            return resultToJson(s.solution.game, s.solution.result, o);
+          },
+          py::arg("gains") = false, py::arg("log") = true);
+
+  m.def(
+      "solve",
+      [](const Game& game, const std::string& solver, const std::string& equilibrium,
+         const std::optional<std::string>& warm_start, bool symmetrize, bool verify,
+         std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options) {
+        SolveRequest request;
+        request.solver = parseChoice("solver", solver, parseSolverChoice(solver), "auto, potential_ilqr, ilqgames");
+        request.equilibrium =
+            parseChoice("equilibrium", equilibrium, parseEquilibrium(equilibrium), "open_loop, feedback");
+        if (warm_start)
+          request.warm_start = parseChoice("warm_start", *warm_start, parseWarmStart(*warm_start), "none, potential");
+        request.symmetrize = symmetrize;
+        request.options = solverOptions(game, max_iterations, tolerance, options);
+        return withoutGil(game, [&] {
+          Solution s;
+          s.solution = solveGame(game, request);
+          if (verify)
+            s.nash = certifyNash(s.solution.game, s.solution.result.trajectory, cli::certificateOptions());
+          return s;
+        });
+      },
+      py::arg("game"), py::arg("solver") = "auto", py::arg("equilibrium") = "open_loop",
+      py::arg("warm_start") = py::none(), py::arg("symmetrize") = false, py::arg("verify") = false,
+      py::arg("max_iterations") = py::none(), py::arg("tolerance") = py::none(), py::arg("options") = py::none());
+
+  m.def(
+      "verify_file",
+      [](const Game& game, const std::string& path, double tolerance) {
+        std::vector<std::string> warnings;
+        const Trajectory reported = readResultFile(path, game, &warnings);
+        return certify(game, reported, warnings, tolerance, path);
+      },
+      py::arg("game"), py::arg("path"), py::arg("tolerance") = 1e-6);
+  m.def(
+      "verify_string",
+      [](const Game& game, const std::string& text, const std::string& source, double tolerance) {
+        std::vector<std::string> warnings;
+        const Trajectory reported = readResultString(text, game, source, &warnings);
+        return certify(game, reported, warnings, tolerance, source);
+      },
+      py::arg("game"), py::arg("text"), py::arg("source") = "<result>", py::arg("tolerance") = 1e-6);
+
+  py::class_<ClosedLoopRun>(m, "ClosedLoopRun", "The outcome of mpc(): executed trajectory, plans and timings")
+      .def_property_readonly("game", [](const ClosedLoopRun& r) { return r.game; })
+      .def_property_readonly("dt", [](const ClosedLoopRun& r) { return r.run.dt; })
+      .def_property_readonly("plant_dt", [](const ClosedLoopRun& r) { return r.run.plant_dt; })
+      .def_property_readonly("plan_horizon", [](const ClosedLoopRun& r) { return r.run.plan_horizon; })
+      .def_property_readonly("steps", [](const ClosedLoopRun& r) { return r.run.steps; })
+      .def(
+          "states",
+          [](const ClosedLoopRun& r, int i) {
+            agentIndex(r.game, i);
+            return agentRows(r.run.states, r.game.stateOffset(i), r.game.agents.at(i).dynamics->stateDim());
+          },
+          py::arg("agent"))
+      .def(
+          "controls",
+          [](const ClosedLoopRun& r, int i) {
+            agentIndex(r.game, i);
+            return agentRows(r.run.controls, r.game.controlOffset(i), r.game.agents.at(i).dynamics->controlDim());
+          },
+          py::arg("agent"))
+      .def_property_readonly("joint_states",
+                             [](const ClosedLoopRun& r) { return jointRows(r.run.states, r.game.stateDim()); })
+      .def_property_readonly("joint_controls",
+                             [](const ClosedLoopRun& r) { return jointRows(r.run.controls, r.game.controlDim()); })
+      .def_property_readonly("plans",
+                             [](const ClosedLoopRun& r) {
+                               py::list out;
+                               for (const auto& p : r.run.plans) {
+                                 py::dict d;
+                                 d["step"] = p.step;
+                                 d["time"] = p.time;
+                                 d["status"] = std::string(statusName(p.status));
+                                 d["iterations"] = p.iterations;
+                                 d["solve_time_ms"] = p.solve_time_ms;
+                                 py::list states;
+                                 for (int i = 0; i < r.game.agentCount(); ++i)
+                                   states.append(agentRows(p.states, r.game.stateOffset(i),
+                                                           r.game.agents[i].dynamics->stateDim()));
+                                 d["states"] = states;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
+      .def_property_readonly("solve_times_ms", [](const ClosedLoopRun& r) { return r.run.solve_times_ms; })
+      .def_property_readonly("iterations", [](const ClosedLoopRun& r) { return r.run.iterations; })
+      .def_property_readonly("failed_steps", [](const ClosedLoopRun& r) { return r.run.failed_steps; })
+      .def_property_readonly("min_distance", [](const ClosedLoopRun& r) { return finiteOrNone(r.run.min_distance); })
+      .def_property_readonly("reached_goal",
+                             [](const ClosedLoopRun& r) {
+                               std::vector<bool> out(r.run.reached_goal.begin(), r.run.reached_goal.end());
+                               return out;
+                             })
+      .def_property_readonly("solve_time_summary",
+                             [](const ClosedLoopRun& r) {
+                               const SolveTimeSummary t = summarizeSolveTimes(r.run.solve_times_ms);
+                               py::dict d;
+                               d["median"] = t.median;
+                               d["p99"] = t.p99;
+                               d["max"] = t.max;
+                               return d;
+                             })
+      .def("to_json", [](const ClosedLoopRun& r) { return runToJson(r.game, r.run); });
+
+  m.def(
+      "run_closed_loop",
+      [](const Game& game, int plan_horizon, double duration, std::optional<double> rate, double noise,
+         unsigned seed, double goal_tolerance, bool record_plans, bool warm_start, double plant_time_scale,
+         std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options,
+         const py::object& on_waypoint, const py::object& progress) {
+        MpcOptions o;
+        o.plan_horizon = plan_horizon;
+        o.duration = duration;
+        o.rate = rate;
+        o.noise = noise;
+        o.seed = seed;
+        o.goal_tolerance = goal_tolerance;
+        o.record_plans = record_plans;
+        o.warm_start = warm_start;
+        o.plant_time_scale = plant_time_scale;
+        o.solver = solverOptions(game, max_iterations, tolerance, options);
+        // The callbacks borrow the Python objects (kept alive by this frame)
+        // and take the GIL for each call.
+        const py::handle waypoint_fn = on_waypoint, progress_fn = progress;
+        std::function<void(const Waypoint&)> waypoint_cb;
+        std::function<void(double, double)> progress_cb;
+        if (!on_waypoint.is_none())
+          waypoint_cb = [waypoint_fn, &game](const Waypoint& w) {
+            py::gil_scoped_acquire gil;
+            py::dict d;
+            d["time"] = w.time;
+            d["agent"] = game.agents[w.agent].name;
+            d["x"] = w.x;
+            d["y"] = w.y;
+            d["z"] = w.z;
+            d["yaw"] = w.yaw;
+            waypoint_fn(d);
+          };
+        if (!progress.is_none())
+          progress_cb = [progress_fn](double t, double total) {
+            py::gil_scoped_acquire gil;
+            progress_fn(t, total);
+          };
+        return withoutGil(game, [&] {
+          ClosedLoopRun r{game, {}};
+          r.run = runClosedLoop(game, o, waypoint_cb, progress_cb);
+          return r;
+        });
+      },
+      py::arg("game"), py::arg("plan_horizon"), py::arg("duration"), py::arg("rate"), py::arg("noise"),
+      py::arg("seed"), py::arg("goal_tolerance"), py::arg("record_plans"), py::arg("warm_start"),
+      py::arg("plant_time_scale"), py::arg("max_iterations"), py::arg("tolerance"), py::arg("options"),
+      py::arg("on_waypoint"), py::arg("progress"));
+}
+
+}  // namespace pilqr::python
