@@ -1,5 +1,9 @@
 #pragma once
 // Shared helpers for the test suite: data paths, reading result JSON files.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -37,6 +41,22 @@ inline Trajectory trajectoryFromJson(const Game& game, const nlohmann::json& doc
     }
   }
   return t;
+}
+
+// Runs the pilqr executable with `arguments`, capturing stdout and stderr.
+struct CliRun {
+  int exit_code;
+  std::string output;
+};
+
+inline CliRun runCli(const std::string& arguments) {
+  const std::string command = std::string(PILQR_CLI) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer{};
+  while (fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
 inline double relativeDifference(double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); }
