@@ -16,22 +16,11 @@
 namespace pilqr::python {
 namespace {
 
-// The scenario loader's limit on the solver workspace (kept in step with
-// src/io/scenario_loader.cpp), re-checked after a Python model replaces a
-// stand-in, since the joint dimensions change.
-constexpr double kMaxWorkspaceBytes = 8.0 * (1ull << 30);
-
+// The scenario loader's workspace limit, re-checked after a Python model
+// replaces a stand-in, since the joint dimensions change.
 void checkWorkspaceSize(const Game& game) {
-  const double n = game.stateDim(), m = game.controlDim();
-  const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
-  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n;
-  if (bytes > kMaxWorkspaceBytes) {
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
-        << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
-    throw InputError("", 0, "horizon", msg.str());
-  }
+  const std::string problem = workspaceSizeProblem(game);
+  if (!problem.empty()) throw InputError("", 0, "horizon", problem);
 }
 
 std::shared_ptr<DynamicsModel> mutableModel(const std::shared_ptr<const DynamicsModel>& model) {

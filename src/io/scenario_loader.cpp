@@ -205,18 +205,8 @@ void parseMpcBlock(const Field& f, Game& game) {
 }
 
 void checkWorkspaceSize(const Field& horizon, const Game& game) {
-  const double n = game.stateDim(), m = game.controlDim();
-  // Per step: gains, dynamics blocks, trajectories and derivatives (x3 for
-  // nominal, candidate and result copies), plus a few dense n x n buffers.
-  const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
-  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n;
-  if (bytes > kMaxWorkspaceBytes) {
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
-        << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
-    horizon.fail(msg.str());
-  }
+  const std::string problem = workspaceSizeProblem(game);
+  if (!problem.empty()) horizon.fail(problem);
 }
 
 Game parseGame(const YAML::Node& root, const std::string& source) {
@@ -263,6 +253,20 @@ Game parseGame(const YAML::Node& root, const std::string& source) {
 }
 
 }  // namespace
+
+std::string workspaceSizeProblem(const Game& game) {
+  const double n = game.stateDim(), m = game.controlDim();
+  // Per step: gains, dynamics blocks, trajectories and derivatives (x3 for
+  // nominal, candidate and result copies), plus a few dense n x n buffers.
+  const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
+  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n;
+  if (bytes <= kMaxWorkspaceBytes) return "";
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
+      << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
+  return msg.str();
+}
 
 Game loadScenarioString(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;

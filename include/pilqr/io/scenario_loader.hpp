@@ -12,4 +12,8 @@ Game loadScenarioFile(const std::string& path);
 // `source` names the text in error messages (a file name).
 Game loadScenarioString(const std::string& yaml_text, const std::string& source = "<string>");
 
+// The solver workspace a game needs is checked against this limit (8 GiB);
+// the message of the check, empty when the game fits.
+std::string workspaceSizeProblem(const Game& game);
+
 }  // namespace pilqr
