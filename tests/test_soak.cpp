@@ -38,6 +38,11 @@ TEST(Soak, TwentyThousandStepsFiniteAndFlatMemory) {
   ASSERT_EQ(run.steps, kSteps);
   for (const auto& u : run.controls) ASSERT_TRUE(u.allFinite());
   for (const auto& x : run.states) ASSERT_TRUE(x.allFinite());
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer keeps freed memory in quarantine: resident size says
+  // nothing about leaks there (LeakSanitizer checks those at exit).
+  GTEST_SKIP() << "memory growth is not measurable under AddressSanitizer";
+#endif
   // The record itself grows: one state and one control vector per step
   // (payload plus allocator overhead, generously 64 bytes each), and two
   // doubles and an int of statistics. Anything beyond that plus 4 MiB of

@@ -24,6 +24,9 @@ LqGameSolver::LqGameSolver(std::vector<int> state_dims, std::vector<int> control
     n_ += nx_[i];
     m_ += nu_[i];
   }
+  // Eigen's LLT(size) leaves its status unset, so a copy (a vector growing)
+  // reads an indeterminate value: reserve, never copy.
+  R_llt_.reserve(N_);
   for (int i = 0; i < N_; ++i) {
     Z_next_.emplace_back(Matrix::Zero(n_, n_));
     Z_.emplace_back(Matrix::Zero(n_, n_));
