@@ -15,26 +15,17 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// dst = lhs * rhs (or +=). Eigen's blocked GEMM pays packing overhead that
-// dominates for the small depths of per-agent blocks; a coefficient-based
-// product is faster there.
-constexpr Eigen::Index kLazyDepth = 16;
-
-template <class Dst, class Lhs, class Rhs>
-void setProduct(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
-  if (lhs.cols() <= kLazyDepth) {
-    dst.noalias() = lhs.lazyProduct(rhs);
-  } else {
-    dst.noalias() = lhs * rhs;
-  }
-}
-
-template <class Dst, class Lhs, class Rhs>
-void addProduct(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
-  if (lhs.cols() <= kLazyDepth) {
-    dst.noalias() += lhs.lazyProduct(rhs);
-  } else {
-    dst.noalias() += lhs * rhs;
+// dst = sym(dst) - G'G - mu K'K, from dst's lower triangle: the value
+// Hessian stays exactly symmetric.
+void subtractGrams(Matrix& dst, const Matrix& G, double mu, const Matrix& K) {
+  const Eigen::Index n = G.cols();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    for (Eigen::Index r = c; r < n; ++r) {
+      double value = dst(r, c) - G.col(r).dot(G.col(c));
+      if (mu != 0.0) value -= mu * K.col(r).dot(K.col(c));
+      dst(r, c) = value;
+      dst(c, r) = value;
+    }
   }
 }
 
@@ -50,7 +41,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       K_(game.horizon),
       x0_(game.jointInitialState()),
       dynamics_(game),
-      llt_(game.controlDim()),
+      cholesky_(game.controlDim()),
       controlled_(game.agentCount(), true) {
   if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
   const int N = game.agentCount();
@@ -62,6 +53,13 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       B_[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
     }
   }
+  for (int i = 0; i < N; ++i) {
+    layout_.x_offset.push_back(dynamics_.stateOffset(i));
+    layout_.u_offset.push_back(dynamics_.controlOffset(i));
+    layout_.nx.push_back(dynamics_.stateDim(i));
+    layout_.nu.push_back(dynamics_.controlDim(i));
+  }
+  propagate_value_ = detail::selectPropagateValue(layout_);
   derivatives_.resize(K_);
   for (auto& d : derivatives_) d.resize(game);
   k_ff_.assign(K_, Vector::Zero(m_));
@@ -74,7 +72,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   for (Vector* v : {&Qu_, &w_, &direction_}) v->setZero(m_);
   for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_, &Qxx_}) M->setZero(n_, n_);
   for (Matrix* M : {&Quu_, &Quu_reg_}) M->setZero(m_, m_);
-  for (Matrix* M : {&Qux_, &W_}) M->setZero(m_, n_);
+  for (Matrix* M : {&Qux_, &G_}) M->setZero(m_, n_);
   VB_.setZero(n_, m_);
 }
 
@@ -133,8 +131,28 @@ void IlqrSolver::linearizeNominal() {
   }
 }
 
-bool IlqrSolver::backwardPass(double mu, bool second_order) {
+void IlqrSolver::freezeUncontrolled(VectorRef Qu, MatrixRef Qux, MatrixRef Quu) const {
+  // A frozen agent's controls get the trivial subproblem k = 0, K = 0.
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    if (controlled_[i]) continue;
+    const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+    Qu.segment(pi, mi).setZero();
+    Qux.middleRows(pi, mi).setZero();
+    Quu.middleRows(pi, mi).setZero();
+    Quu.middleCols(pi, mi).setZero();
+    Quu.block(pi, pi, mi, mi).setIdentity();
+  }
+}
+
+bool IlqrSolver::factorizeRegularized(double mu) {
+  Quu_reg_ = Quu_;
+  Quu_reg_.diagonal().array() += mu;
+  return cholesky_.compute(Quu_reg_);
+}
+
+bool IlqrSolver::backwardPass(double mu, HessianModel model) {
   const int N = game_->agentCount();
+  const bool second_order = model != HessianModel::kGaussNewton;
   auto& gains = result_.gains;
   expected_linear_ = 0.0;
   expected_quadratic_ = 0.0;
@@ -148,30 +166,10 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
     const auto& A = A_[k];
     const auto& B = B_[k];
     const auto& d = derivatives_[k];
-    // Q_x = l_x + A' V_x', Q_u = l_u + B' V_x' (block by block).
     Qx_ = d.lx;
     Qu_ = d.lu;
-    for (int i = 0; i < N; ++i) {
-      const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
-      const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
-      Qx_.segment(oi, ni).noalias() += A[i].transpose() * Vx_next_.segment(oi, ni);
-      Qu_.segment(pi, mi).noalias() += B[i].transpose() * Vx_next_.segment(oi, ni);
-    }
-    // V_xx' A and V_xx' B column block by column block, then A' (.) and B' (.)
-    // row block by row block: O(N^2) small products instead of dense n^3.
-    for (int j = 0; j < N; ++j) {
-      const int oj = dynamics_.stateOffset(j), nj = dynamics_.stateDim(j);
-      const int pj = dynamics_.controlOffset(j), mj = dynamics_.controlDim(j);
-      setProduct(VA_.middleCols(oj, nj), Vxx_next_.middleCols(oj, nj), A[j]);
-      setProduct(VB_.middleCols(pj, mj), Vxx_next_.middleCols(oj, nj), B[j]);
-    }
-    for (int i = 0; i < N; ++i) {
-      const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
-      const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
-      setProduct(Qxx_.middleRows(oi, ni), A[i].transpose(), VA_.middleRows(oi, ni));
-      setProduct(Qux_.middleRows(pi, mi), B[i].transpose(), VA_.middleRows(oi, ni));
-      setProduct(Quu_.middleRows(pi, mi), B[i].transpose(), VB_.middleRows(oi, ni));
-    }
+    propagate_value_(layout_, A, B, Vx_next_, Vxx_next_, Qx_, Qu_, VA_, VB_, Qxx_, Qux_, Quu_);
+    evaluator_.addStageTrackingHessian(Qxx_, Quu_);
     if (second_order && options_.dynamics_curvature) {
       // Second-order (DDP) term: curvature of each agent's dynamics weighted
       // by its next-step costate.
@@ -185,60 +183,43 @@ bool IlqrSolver::backwardPass(double mu, bool second_order) {
                                         Quu_.block(pi, pi, mi, mi));
       }
     }
-    evaluator_.addStageTrackingHessian(Qxx_, Quu_);
     evaluator_.addCouplingHessians(d, Qxx_, !second_order);
+    freezeUncontrolled(Qu_, Qux_, Quu_);
 
-    // A frozen agent's controls get the trivial subproblem k = 0, K = 0.
-    for (int i = 0; i < N; ++i) {
-      if (controlled_[i]) continue;
-      const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
-      Qu_.segment(pi, mi).setZero();
-      Qux_.middleRows(pi, mi).setZero();
-      Quu_.middleRows(pi, mi).setZero();
-      Quu_.middleCols(pi, mi).setZero();
-      Quu_.block(pi, pi, mi, mi).setIdentity();
-    }
-
-    // Levenberg-Marquardt: Q_uu + mu I for the policy only; the value update
-    // below uses the unregularized Q_uu (Tassa et al. 2012).
-    Quu_reg_ = Quu_;
-    Quu_reg_.diagonal().array() += mu;
-    llt_.compute(Quu_reg_);
-    if (llt_.info() != Eigen::Success) {
+    // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update below).
+    if (!factorizeRegularized(mu)) {
       failed_step_ = k;
       return false;
     }
 
+    // With L L' = Q_uu + mu I and G = L^-1 Q_ux:
+    //   k = -L'^-1 L^-1 Q_u,  K = -L'^-1 G,
+    //   V_x = Q_x + Q_ux' k - mu K'k,  V_xx = Q_xx - G'G - mu K'K,
+    // which is V_xx = Q_xx + K'Q_uu K + K'Q_ux + Q_ux'K with the
+    // unregularized Q_uu (Tassa et al. 2012): mu shapes the policy only.
     auto& K = gains[k];
     auto& kff = k_ff_[k];
     kff = -Qu_;
-    llt_.solveInPlace(kff);
-    K = -Qux_;
-    llt_.solveInPlace(K);
+    cholesky_.solve(kff);
+    G_ = Qux_;
+    cholesky_.solveLower(G_);
+    K = -G_;
+    cholesky_.solveUpper(K);
     if (!kff.allFinite() || !K.allFinite()) {
       failed_step_ = k;
       return false;
     }
 
-    expected_linear_ += kff.dot(Qu_);
-    w_.noalias() = Quu_ * kff;
-    expected_quadratic_ += 0.5 * kff.dot(w_);
-    // V_x = Q_x + K'(Q_uu k + Q_u) + Q_ux' k;  V_xx = Q_xx + K'(Q_uu K + Q_ux) + Q_ux' K.
-    w_ += Qu_;
+    // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2,
+    // where k'(Q_uu + mu I) k = -k'Q_u.
+    const double kq = kff.dot(Qu_);
+    expected_linear_ += kq;
+    expected_quadratic_ += 0.5 * (-kq - mu * kff.squaredNorm());
     Vx_ = Qx_;
-    Vx_.noalias() += K.transpose() * w_;
     Vx_.noalias() += Qux_.transpose() * kff;
-    W_ = Qux_;
-    addProduct(W_, Quu_, K);
+    if (mu != 0.0) Vx_.noalias() -= mu * (K.transpose() * kff);
     Vxx_ = Qxx_;
-    addProduct(Vxx_, K.transpose(), W_);
-    addProduct(Vxx_, Qux_.transpose(), K);
-    for (int c = 0; c < n_; ++c)
-      for (int r = c + 1; r < n_; ++r) {
-        const double s = 0.5 * (Vxx_(r, c) + Vxx_(c, r));
-        Vxx_(r, c) = s;
-        Vxx_(c, r) = s;
-      }
+    subtractGrams(Vxx_, G_, mu, K);
     // A non-finite V_xx shows up one step earlier in K's finiteness check.
     if (!Vx_.allFinite()) return false;
     Vx_.swap(Vx_next_);
@@ -253,8 +234,8 @@ bool IlqrSolver::solveBackward() {
   // pass through each other. While mu is small, a failure lets mu grow; past
   // gauss_newton_switch the positive semidefinite Gauss-Newton model is used
   // for this iteration instead, rather than inflating mu until every step is tiny.
-  if (backwardPass(mu_, true)) return true;
-  return mu_ >= options_.gauss_newton_switch && backwardPass(mu_, false);
+  if (backwardPass(mu_, HessianModel::kSecondOrder)) return true;
+  return mu_ >= options_.gauss_newton_switch && backwardPass(mu_, HessianModel::kGaussNewton);
 }
 
 bool IlqrSolver::escapeSaddle() {
@@ -264,7 +245,7 @@ bool IlqrSolver::escapeSaddle() {
   // agents swapping places head-on, where the gradient has no sideways
   // component): step along Q_uu's most negative eigenvector at the failing
   // step, letting later steps follow the feedback gains, if that lowers the cost.
-  if (backwardPass(0.0, true) || failed_step_ < 0) return false;
+  if (backwardPass(0.0, HessianModel::kSecondOrder) || failed_step_ < 0) return false;
   const int k = failed_step_;
   if (!negativeCurvatureDirection(Quu_reg_, direction_, w_)) return false;
   for (int j = 0; j < K_; ++j) k_ff_[j].setZero();
@@ -428,7 +409,7 @@ const SolveResult& IlqrSolver::run() {
   // around the previous iterate).
   if (!have_gains && options_.final_gains) {
     double mu = mu_;
-    while (!backwardPass(mu, false) && mu < options_.regularization_max)
+    while (!backwardPass(mu, HessianModel::kGaussNewton) && mu < options_.regularization_max)
       mu = std::max(options_.regularization_min, mu * 10.0);
   }
   result_.solve_time_ms = detail::nowMs() - start_time_;

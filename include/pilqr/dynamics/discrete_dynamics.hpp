@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "pilqr/dynamics/dynamics_model.hpp"
+#include "pilqr/dynamics/rk4_linearization.hpp"
 
 namespace pilqr {
 
@@ -42,9 +43,11 @@ class DiscreteDynamics {
   double dt_;
   Integrator integrator_;
   int nx_, nu_;
-  // RK4 stages and their sensitivities: k_s, dk_s/dx, dk_s/du.
+  // RK4 stages (step), Euler Jacobians, and RK4 linearization scratch for
+  // models without a fixed-size instance.
   Vector stage_state_, k_[4];
-  Matrix fx_, fu_, kx_[4], ku_[4], tmp_x_;
+  Matrix fx_, fu_;
+  detail::Rk4Linearization<Eigen::Dynamic, Eigen::Dynamic> dynamic_rk4_;
 };
 
 }  // namespace pilqr

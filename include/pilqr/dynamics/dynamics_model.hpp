@@ -29,6 +29,12 @@ class DynamicsModel {
   // fx = df/dx (nx x nx), fu = df/du (nx x nu); every entry is written.
   virtual void jacobians(const ConstVectorRef& x, const ConstVectorRef& u,
                          MatrixRef fx, MatrixRef fu) const = 0;
+  // Both at once; models override it to share work (trigonometry) between the two.
+  virtual void evaluateWithJacobians(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot,
+                                     MatrixRef fx, MatrixRef fu) const {
+    evaluate(x, u, xdot);
+    jacobians(x, u, fx, fu);
+  }
 
   // Adds scale * sum_a lambda_a d^2 f_a / dz^2 for z = (x, u), split into its
   // xx (nx x nx), ux (nu x nx) and uu (nu x nu) blocks: the dynamics-curvature

@@ -31,6 +31,20 @@ class Unicycle final : public DynamicsModel {
     fu(3, 1) = 1.0;
   }
 
+  void evaluateWithJacobians(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot,
+                             MatrixRef fx, MatrixRef fu) const override {
+    const double c = std::cos(x(2)), s = std::sin(x(2));
+    xdot << x(3) * c, x(3) * s, u(0), u(1);
+    fx.setZero();
+    fx(0, 2) = -x(3) * s;
+    fx(0, 3) = c;
+    fx(1, 2) = x(3) * c;
+    fx(1, 3) = s;
+    fu.setZero();
+    fu(2, 0) = 1.0;
+    fu(3, 1) = 1.0;
+  }
+
   void addCurvature(const ConstVectorRef& x, const ConstVectorRef&, const ConstVectorRef& lambda,
                     double scale, MatrixRef hxx, MatrixRef, MatrixRef) const override {
     const double c = std::cos(x(2)), s = std::sin(x(2));

@@ -8,9 +8,9 @@
 // block per active pair, R is block diagonal. Only the value Hessian V_xx is dense.
 //
 // setup() (the constructor) sizes every buffer; solve() does not touch the heap.
-#include <Eigen/Cholesky>
-
 #include "pilqr/objective.hpp"
+#include "pilqr/solvers/block_propagation.hpp"
+#include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
 namespace pilqr {
@@ -39,8 +39,14 @@ class IlqrSolver {
   const SolveResult& result() const { return result_; }
 
  private:
+  // The backward pass's Hessian model: second order (dynamics curvature and
+  // exact pair Hessians) or Gauss-Newton (positive semidefinite).
+  enum class HessianModel { kSecondOrder, kGaussNewton };
+
   const SolveResult& run();
-  bool backwardPass(double mu, bool second_order);
+  bool backwardPass(double mu, HessianModel model);
+  void freezeUncontrolled(VectorRef Qu, MatrixRef Qux, MatrixRef Quu) const;
+  bool factorizeRegularized(double mu);
   bool solveBackward();
   bool escapeSaddle();
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
@@ -63,13 +69,15 @@ class IlqrSolver {
   // Per step k: nominal derivatives and the backward pass's policy.
   std::vector<std::vector<Matrix>> A_, B_;  // [k][agent]
   std::vector<StageDerivatives> derivatives_;
+  detail::BlockLayout layout_;
+  detail::PropagateValueFn propagate_value_;
   std::vector<Vector> k_ff_;                // m
   // candidate trajectory of the line search
   Trajectory candidate_;
   // backward-pass scratch
   Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_, direction_;
-  Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, W_;
-  Eigen::LLT<Matrix> llt_;
+  Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, G_;
+  detail::SmallCholesky cholesky_;
   int failed_step_ = -1;  // step where the last backward pass failed
 
   std::vector<bool> controlled_;
