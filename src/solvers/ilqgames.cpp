@@ -315,31 +315,30 @@ const SolveResult& IlqGamesSolver::run() {
       break;
     }
 
-    // Step size. A step is accepted when it lowers every agent's cost or the
-    // residual sum_i ||grad_{u_i} J_i||^2 of the open-loop stationarity
-    // conditions (Armijo). Open loop, those conditions are the equilibrium;
-    // feedback, they are not, so there (as in iLQGames) a step that meets
-    // neither test is still taken, damped to feedback_step.
+    // Step size. Open loop, a step is accepted when it lowers every agent's
+    // cost or the residual sum_i ||grad_{u_i} J_i||^2 of the open-loop
+    // stationarity conditions (Armijo): those conditions are the equilibrium.
+    // Feedback, they are not, and no merit function is known; as in
+    // iLQGames the step is a fixed damping, feedback_step (halved only when
+    // a rollout leaves the trust region or diverges). A line search on the
+    // open-loop tests there picks erratic step sizes that keep the iteration
+    // circling the fixed point instead of settling on it.
     const bool open_loop = equilibrium_ == Equilibrium::kOpenLoop;
-    double alpha = 1.0, total = kInf;
+    double alpha = open_loop ? 1.0 : options_.feedback_step, total = kInf;
     bool accepted = false;
     for (int ls = 0; ls < options_.max_line_search_steps; ++ls, alpha *= 0.5) {
       total = forwardPass(alpha);
       if (!std::isfinite(total)) continue;
       linearize(candidate_, trial_);
+      if (!open_loop) {
+        accepted = true;
+        break;
+      }
       bool everyone_gains = true;
       for (int i = 0; i < N_; ++i) everyone_gains = everyone_gains && candidate_costs_[i] < agent_costs_[i];
       if (everyone_gains || trial_.residual <= (1.0 - options_.armijo * alpha) * nominal_.residual) {
         accepted = true;
         break;
-      }
-    }
-    if (!accepted && !open_loop) {
-      alpha = options_.feedback_step;
-      total = forwardPass(alpha);
-      if (std::isfinite(total)) {
-        linearize(candidate_, trial_);
-        accepted = true;
       }
     }
     if (!accepted) {
@@ -359,8 +358,9 @@ const SolveResult& IlqGamesSolver::run() {
       }
       continue;
     }
-    // Converged, feedback: a full step with no regularization changes no
-    // agent's cost by more than the tolerance (relative).
+    // Converged, feedback: with no regularization, the step changes no
+    // agent's cost by more than alpha times the tolerance (relative), i.e.
+    // the full step would change it by less than the tolerance.
     // Open loop: no agent's predicted unilateral improvement, ||g_i||^2 / (2 h_i)
     // with h_i = 2 dt lambda_min(R_i) bounding its control curvature from
     // below, exceeds the tolerance (relative): a first-order Nash certificate.
@@ -368,9 +368,9 @@ const SolveResult& IlqGamesSolver::run() {
     for (int i = 0; i < N_; ++i) {
       const double scale = options_.tolerance * std::max(1.0, std::abs(candidate_costs_[i]));
       settled = settled && (open_loop ? trial_.gradient_squared[i] / (2.0 * control_curvature_[i]) < scale
-                                  : std::abs(candidate_costs_[i] - agent_costs_[i]) < scale);
+                                  : std::abs(candidate_costs_[i] - agent_costs_[i]) < alpha * scale);
     }
-    settled = settled && (open_loop || (alpha == 1.0 && mu_ == 0.0));
+    settled = settled && (open_loop || mu_ == 0.0);
     std::swap(result_.trajectory.x, candidate_.x);
     std::swap(result_.trajectory.u, candidate_.u);
     std::swap(agent_costs_, candidate_costs_);

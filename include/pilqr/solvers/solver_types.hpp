@@ -30,8 +30,10 @@ struct SolverOptions {
   double curvature_floor = -1.0;
   // iLQGames: a step that moves any state entry by more than this is shortened.
   double trust_region = 2.0;
-  // iLQGames, feedback equilibrium: the first (damped) step size tried.
-  double feedback_step = 0.5;
+  // iLQGames, feedback equilibrium: the fixed (damped) step size. Measured on
+  // the intersection's Monte Carlo instances: 0.25-0.33 converge, 0.4 and
+  // above mostly circle the equilibrium (docs/benchmarks.md).
+  double feedback_step = 0.3;
   // A state or control entry above this magnitude counts as a diverged rollout.
   double divergence_limit = 1e8;
   // Include the dynamics' curvature weighted by the costate (the second-order
