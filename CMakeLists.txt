@@ -63,7 +63,7 @@ if(PILQR_CHECK_NO_MALLOC)
 endif()
 
 add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/mpc_command.cpp apps/pilqr/bench_command.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
-  apps/pilqr/verify_command.cpp)
+  apps/pilqr/verify_command.cpp apps/pilqr/figure.cpp)
 set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)
 if(TARGET CLI11::CLI11)
@@ -92,6 +92,9 @@ if(PILQR_BUILD_PYTHON)
     message(FATAL_ERROR "PILQR_BUILD_PYTHON needs pybind11 (Debian: pybind11-dev python3-dev)")
   endif()
   add_subdirectory(python)
+  # `pilqr bench` draws its figures with this package.
+  target_compile_definitions(pilqr_cli PRIVATE PILQR_PYTHON_EXECUTABLE="${Python3_EXECUTABLE}"
+                             PILQR_PYTHON_PACKAGE_DIR="${CMAKE_BINARY_DIR}/python")
 endif()
 
 add_executable(pilqr_warm_start_study bench/warm_start_study.cpp)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "figure.hpp"
 #include "pilqr/bench/monte_carlo.hpp"
 #include "pilqr/bench/scaling.hpp"
 #include "pilqr/io/result_json.hpp"
@@ -28,7 +29,20 @@ struct BenchFlags {
   std::string agents = "2,4,8,16,32,64";
   int horizon = 50;
   bool quiet = false;
+  bool no_plot = false;
 };
+
+// Draws OUTPUT/PNG from OUTPUT/CSV unless --no-plot; a figure that cannot be
+// drawn is a warning: the data, already written, is the result.
+void drawBenchFigure(const BenchFlags& f, const std::string& kind, const std::string& csv, const std::string& png) {
+  if (f.no_plot) return;
+  const std::string error = drawFigure(kind, f.output + "/" + csv, f.output + "/" + png);
+  if (!error.empty()) {
+    std::cerr << "warning: " << png << " not drawn: " << error << "\n";
+  } else if (!f.quiet) {
+    std::cout << "drew " << f.output << "/" << png << "\n";
+  }
+}
 
 void printSolver(const char* name, const SolverSummary& s, int n) {
   std::cout << "  " << std::left << std::setw(15) << name << std::right << std::fixed << std::setprecision(3)
@@ -65,13 +79,15 @@ Command addBenchCommand(CLI::App& app) {
   mc->add_option("--threads", f->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   mc->add_option("--equilibrium", f->equilibrium, "iLQGames equilibrium: feedback (default, the paper's baseline) | open_loop")
       ->check(CLI::IsMember({"feedback", "open_loop"}));
-  mc->add_option("-o,--output", f->output, "Output folder for results.csv and summary.json (default out/bench)");
+  mc->add_option("-o,--output", f->output, "Output folder for results.csv, summary.json and histogram.png (default out/bench)");
   mc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
+  mc->add_flag("--no-plot", f->no_plot, "Do not draw histogram.png");
   auto* sc = bench->add_subcommand("scaling", "N unicycles, per-iteration and per-solve times of both solvers");
   sc->add_option("--agents", f->agents, "Agent counts (default 2,4,8,16,32,64)");
   sc->add_option("--horizon", f->horizon, "Steps (default 50)")->check(CLI::PositiveNumber);
-  sc->add_option("-o,--output", f->output, "Output folder for scaling.csv (default out/bench)");
+  sc->add_option("-o,--output", f->output, "Output folder for scaling.csv and scaling.png (default out/bench)");
   sc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
+  sc->add_flag("--no-plot", f->no_plot, "Do not draw scaling.png");
 
   return [f, mc, sc]() {
     std::filesystem::create_directories(f->output);
@@ -101,6 +117,7 @@ Command addBenchCommand(CLI::App& app) {
                   << " instances both solved: median " << s.ratio_median << "x, mean " << s.ratio_mean << "x\n"
                   << "wrote " << f->output << "/results.csv and summary.json\n";
       }
+      drawBenchFigure(*f, "histogram", "results.csv", "histogram.png");
       return kExitOk;
     }
     ScalingOptions options;
@@ -120,6 +137,7 @@ Command addBenchCommand(CLI::App& app) {
                   << fittedExponent(rows, "ilqgames", variant) << " (iLQGames)\n";
       std::cout << "wrote " << f->output << "/scaling.csv\n";
     }
+    drawBenchFigure(*f, "scaling", "scaling.csv", "scaling.png");
     return kExitOk;
   };
 }

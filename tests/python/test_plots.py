@@ -197,3 +197,23 @@ def test_figures_api(results):
     assert scene.goals_from_scenario
     d, i, j, k = scene.closest_approach(-1)
     assert abs(d - result.min_distance) < 1e-12
+
+
+def test_bench_montecarlo_draws_its_histogram(tmp_path):
+    """The bench command writes histogram.png next to its CSV; --no-plot skips it."""
+    out = tmp_path / "mc"
+    p = run_cli("bench", "montecarlo", "--n", "3", "--threads", "1", "-o", out)
+    assert p.returncode == 0, p.stderr
+    assert "drew" in p.stdout and "warning" not in p.stderr, (p.stdout, p.stderr)
+    assert_picture(out / "histogram.png", (1000, 600))
+    bare = tmp_path / "bare"
+    p = run_cli("bench", "montecarlo", "--n", "2", "--threads", "1", "--no-plot", "-o", bare)
+    assert p.returncode == 0, p.stderr
+    assert (bare / "results.csv").exists() and not (bare / "histogram.png").exists()
+
+
+def test_bench_scaling_draws_its_log_log_plot(tmp_path):
+    out = tmp_path / "sc"
+    p = run_cli("bench", "scaling", "--agents", "2,3", "--horizon", "10", "-o", out)
+    assert p.returncode == 0, p.stderr
+    assert_picture(out / "scaling.png", (1300, 560))
