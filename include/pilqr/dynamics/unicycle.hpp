@@ -20,29 +20,14 @@ class Unicycle final : public DynamicsModel {
 
   void jacobians(const ConstVectorRef& x, const ConstVectorRef&, MatrixRef fx,
                  MatrixRef fu) const override {
-    const double c = std::cos(x(2)), s = std::sin(x(2));
-    fx.setZero();
-    fx(0, 2) = -x(3) * s;
-    fx(0, 3) = c;
-    fx(1, 2) = x(3) * c;
-    fx(1, 3) = s;
-    fu.setZero();
-    fu(2, 0) = 1.0;
-    fu(3, 1) = 1.0;
+    fillJacobians(x(3), std::cos(x(2)), std::sin(x(2)), fx, fu);
   }
 
   void evaluateWithJacobians(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot,
                              MatrixRef fx, MatrixRef fu) const override {
     const double c = std::cos(x(2)), s = std::sin(x(2));
     xdot << x(3) * c, x(3) * s, u(0), u(1);
-    fx.setZero();
-    fx(0, 2) = -x(3) * s;
-    fx(0, 3) = c;
-    fx(1, 2) = x(3) * c;
-    fx(1, 3) = s;
-    fu.setZero();
-    fu(2, 0) = 1.0;
-    fu(3, 1) = 1.0;
+    fillJacobians(x(3), c, s, fx, fu);
   }
 
   void addCurvature(const ConstVectorRef& x, const ConstVectorRef&, const ConstVectorRef& lambda,
@@ -52,6 +37,19 @@ class Unicycle final : public DynamicsModel {
     const double cross = scale * (lambda(1) * c - lambda(0) * s);
     hxx(2, 3) += cross;
     hxx(3, 2) += cross;
+  }
+
+ private:
+  // df/dx and df/du at speed v and heading cos/sin c, s.
+  static void fillJacobians(double v, double c, double s, MatrixRef fx, MatrixRef fu) {
+    fx.setZero();
+    fx(0, 2) = -v * s;
+    fx(0, 3) = c;
+    fx(1, 2) = v * c;
+    fx(1, 3) = s;
+    fu.setZero();
+    fu(2, 0) = 1.0;
+    fu(3, 1) = 1.0;
   }
 };
 
