@@ -52,7 +52,9 @@ add_library(pilqr
   src/io/result_json.cpp
   src/io/run_json.cpp
   src/io/result_reader.cpp
+  src/version.cpp
 )
+set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS PILQR_VERSION="${PROJECT_VERSION}")
 target_include_directories(pilqr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)

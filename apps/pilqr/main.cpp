@@ -4,10 +4,12 @@
 
 #include "commands.hpp"
 #include "pilqr/io/input_error.hpp"
+#include "pilqr/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace pilqr::cli;
   CLI::App app{"pilqr: multi-agent trajectory planning by Potential iLQR"};
+  app.set_version_flag("--version", std::string("pilqr ") + std::string(pilqr::version()));
   app.require_subcommand(1);
   std::map<CLI::App*, Command> commands;
   const Command solve = addSolveCommand(app);

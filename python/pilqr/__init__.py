@@ -27,7 +27,7 @@ from ._results import (
 )
 from ._api import mpc, solve, verify
 
-__version__ = "0.1.0"
+from ._pilqr import __version__  # the project version in CMakeLists.txt
 
 
 def make_dynamics(name: str, params=None) -> Dynamics:

@@ -2,8 +2,11 @@
 // API is the pure-Python package around it (python/pilqr/__init__.py).
 #include <pybind11/pybind11.h>
 
+#include <string>
+
 #include "bindings.hpp"
 #include "pilqr/io/input_error.hpp"
+#include "pilqr/version.hpp"
 
 namespace pilqr::python {
 
@@ -29,6 +32,7 @@ void registerErrors(py::module_& m) {
 
 PYBIND11_MODULE(_pilqr, m) {
   m.doc() = "pilqr's compiled core (use the pilqr package)";
+  m.attr("__version__") = std::string(pilqr::version());
   pilqr::python::registerErrors(m);
   pilqr::python::registerGame(m);
   pilqr::python::registerSolve(m);
