@@ -39,6 +39,7 @@ add_library(pilqr
   src/trajectory.cpp
   src/lq/lq_game.cpp
   src/mpc/closed_loop.cpp
+  src/mpc/planner.cpp
   src/bench/monte_carlo.cpp
   src/bench/scaling.cpp
   src/solvers/ilqr.cpp

@@ -1,0 +1,113 @@
+#pragma once
+// A receding-horizon planner fed by measured state: the one replan that
+// `pilqr mpc`, the Python `pilqr.Planner` and the ROS node all call.
+//
+// Each update() plans from the joint state it is given (a measurement that
+// jumps away from the plan is planned from, not ignored), warm-started by the
+// previous plan shifted by the whole plan steps elapsed since the last update.
+// A solve that fails, or returns non-finite numbers, keeps that shifted
+// previous plan, so the commands stay finite and in time.
+//
+// Thread-safety: a Planner is not synchronized. update(), setGoal() and
+// setActive() must not overlap; call them from one thread, or serialize them
+// with a lock of your own. The Plan returned by update() is the planner's own
+// storage: read it before the next update(). Separate Planner objects share
+// nothing mutable (each copies its game) and may run on separate threads.
+//
+// Memory: the constructor sizes everything; update(), setGoal() and
+// setActive() do not touch the heap (they throw std::invalid_argument, which
+// allocates, only on bad input).
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "pilqr/game.hpp"
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr {
+
+struct PlannerOptions {
+  int plan_horizon = 10;       // steps of the game's dt in each plan
+  std::optional<double> rate;  // updates per second (default 1/dt): the period of nextState()
+  // Shift the previous plan as each replan's initial guess (false: zero controls).
+  bool warm_start = true;
+  SolverOptions solver;
+};
+
+// The plan in use after an update, in the game's joint layout.
+struct Plan {
+  double time = 0.0;           // the update's t: states[0] is the state measured then
+  SolverStatus status = SolverStatus::kConverged;  // of this update's solve
+  int iterations = 0;
+  double solve_time_ms = 0.0;
+  bool replanned = false;      // false: the solve was unusable and the shifted previous plan is kept
+  std::vector<Vector> states;    // plan_horizon + 1 joint states (n)
+  std::vector<Vector> controls;  // plan_horizon joint controls (m)
+  std::vector<Matrix> gains;     // plan_horizon feedback gains (m x n): u = u_k + K_k (x - x_k)
+
+  // Per-agent views of one step.
+  ConstVectorRef state(const Game& game, int agent, int k) const;
+  ConstVectorRef control(const Game& game, int agent, int k) const;
+  // Agent's rows of K_k (m_i x n: its controls respond to the joint state).
+  Eigen::Ref<const Matrix> gain(const Game& game, int agent, int k) const;
+  // Agent's command for the next period: its first planned control.
+  ConstVectorRef command(const Game& game, int agent) const { return control(game, agent, 0); }
+};
+
+class PotentialIlqr;
+class IlqGamesSolver;
+
+class Planner {
+ public:
+  // Potential iLQR for a potential game, open-loop iLQGames otherwise. Throws
+  // std::invalid_argument for a non-positive plan horizon or rate.
+  Planner(const Game& game, const PlannerOptions& options = {});
+  ~Planner();
+  Planner(const Planner&) = delete;  // the solvers point into game_
+  Planner& operator=(const Planner&) = delete;
+
+  // One warm-started replan from the measured joint state (n entries, finite)
+  // at time t (s, non-decreasing; the warm start shifts by floor((t - t_last) / dt)).
+  const Plan& update(double t, const ConstVectorRef& measured_state);
+
+  // A new goal (the agent's full goal state, nx_i entries) for the following
+  // updates; the warm start is kept.
+  void setGoal(int agent, const ConstVectorRef& goal);
+  // An inactive agent drops out of the game: no cost, no coupling to the
+  // others, zero controls (its command is zero). It stays in the joint state.
+  // Potential games only (throws std::invalid_argument otherwise).
+  void setActive(int agent, bool active);
+  bool active(int agent) const { return active_[agent]; }
+
+  // The planned joint state `seconds` after the last update's time,
+  // interpolated linearly between plan steps (clamped to the plan's end).
+  void stateAhead(double seconds, VectorRef out) const;
+  // stateAhead(1 / rate): where the plan puts each agent at the next update.
+  void nextState(VectorRef out) const { stateAhead(period_, out); }
+
+  const Game& game() const { return game_; }
+  const PlannerOptions& options() const { return options_; }
+  double period() const { return period_; }  // 1 / rate
+  bool started() const { return started_; }
+  const Plan& plan() const { return plan_; }
+
+ private:
+  void shiftPlan(int steps);
+  void applyActivity();
+  const SolveResult& solve(const Vector& x0);
+
+  Game game_;  // the solvers keep a pointer to it: a Planner never moves
+  PlannerOptions options_;
+  double period_ = 0.0;
+  std::unique_ptr<PotentialIlqr> potential_;
+  std::unique_ptr<IlqGamesSolver> game_solver_;
+  std::vector<bool> active_;
+  Objective potential_objective_, active_objective_;  // the game's potential; with inactive agents zeroed
+  std::vector<Vector> warm_;  // plan_horizon joint controls
+  Vector x0_;
+  Plan plan_;
+  bool started_ = false;
+};
+
+}  // namespace pilqr

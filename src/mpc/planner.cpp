@@ -1,0 +1,175 @@
+#include "pilqr/mpc/planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "pilqr/solvers/ilqgames.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+
+namespace pilqr {
+namespace {
+
+template <class T>
+bool allFinite(const std::vector<T>& v) {
+  for (const auto& x : v)
+    if (!x.allFinite()) return false;
+  return true;
+}
+
+void checkAgent(const Game& game, int agent) {
+  if (agent < 0 || agent >= game.agentCount())
+    throw std::invalid_argument("agent index " + std::to_string(agent) + " is out of range (the game has " +
+                                std::to_string(game.agentCount()) + " agents)");
+}
+
+}  // namespace
+
+ConstVectorRef Plan::state(const Game& game, int agent, int k) const {
+  return states[k].segment(game.stateOffset(agent), game.agents[agent].dynamics->stateDim());
+}
+
+ConstVectorRef Plan::control(const Game& game, int agent, int k) const {
+  return controls[k].segment(game.controlOffset(agent), game.agents[agent].dynamics->controlDim());
+}
+
+Eigen::Ref<const Matrix> Plan::gain(const Game& game, int agent, int k) const {
+  return gains[k].middleRows(game.controlOffset(agent), game.agents[agent].dynamics->controlDim());
+}
+
+Planner::Planner(const Game& game, const PlannerOptions& options) : game_(game), options_(options) {
+  if (options.plan_horizon <= 0) throw std::invalid_argument("plan_horizon must be positive");
+  const double rate = options.rate.value_or(1.0 / game.dt);
+  if (!(rate > 0.0) || !std::isfinite(rate)) throw std::invalid_argument("rate must be positive");
+  period_ = 1.0 / rate;
+  game_.horizon = options.plan_horizon;
+  if (checkPotential(game_).is_potential) {
+    potential_ = std::make_unique<PotentialIlqr>(game_, options.solver);
+    potential_objective_ = Objective::potential(game_);
+    active_objective_ = potential_objective_;
+  } else {
+    game_solver_ = std::make_unique<IlqGamesSolver>(game_, Equilibrium::kOpenLoop, options.solver);
+  }
+  const int H = options.plan_horizon, n = game_.stateDim(), m = game_.controlDim();
+  active_.assign(game_.agentCount(), true);
+  warm_.assign(H, Vector::Zero(m));
+  x0_ = game_.jointInitialState();
+  plan_.states.assign(H + 1, x0_);
+  plan_.controls.assign(H, Vector::Zero(m));
+  plan_.gains.assign(H, Matrix::Zero(m, n));
+}
+
+Planner::~Planner() = default;
+
+void Planner::shiftPlan(int steps) {
+  // The plan moved `steps` steps into the past; its last entry repeats.
+  if (steps <= 0) return;
+  const int H = options_.plan_horizon;
+  for (int k = 0; k < H; ++k) {
+    const int from = std::min(k + steps, H - 1);
+    plan_.controls[k] = plan_.controls[from];
+    plan_.gains[k] = plan_.gains[from];
+  }
+  for (int k = 0; k <= H; ++k) plan_.states[k] = plan_.states[std::min(k + steps, H)];
+}
+
+const SolveResult& Planner::solve(const Vector& x0) {
+  if (potential_) {
+    potential_->setInitialState(x0);
+    return potential_->solve(warm_);
+  }
+  game_solver_->setInitialState(x0);
+  return game_solver_->solve(warm_);
+}
+
+const Plan& Planner::update(double t, const ConstVectorRef& measured_state) {
+  if (!std::isfinite(t)) throw std::invalid_argument("update time is not finite");
+  if (measured_state.size() != game_.stateDim())
+    throw std::invalid_argument("measured state has " + std::to_string(measured_state.size()) +
+                                " entries; the game's joint state has " + std::to_string(game_.stateDim()));
+  for (int i = 0; i < game_.agentCount(); ++i) {
+    const auto xi = measured_state.segment(game_.stateOffset(i), game_.agents[i].dynamics->stateDim());
+    if (!xi.allFinite()) throw std::invalid_argument("measured state of agent '" + game_.agents[i].name + "' is not finite");
+  }
+  if (!started_) {
+    // Until a solve succeeds, the plan holds the measured state.
+    for (auto& x : plan_.states) x = measured_state;
+  } else {
+    // Whole plan steps elapsed since the last update (1e-9: t's rounding).
+    const double elapsed = (t - plan_.time) / game_.dt;
+    shiftPlan(elapsed > 0.0 ? static_cast<int>(std::floor(elapsed + 1e-9)) : 0);
+  }
+  started_ = true;
+  plan_.time = t;
+  x0_ = measured_state;
+
+  for (int k = 0; k < options_.plan_horizon; ++k) {
+    if (options_.warm_start) warm_[k] = plan_.controls[k];
+    else warm_[k].setZero();
+  }
+  // An inactive agent keeps zero controls (the solver leaves them as given).
+  for (int i = 0; i < game_.agentCount(); ++i) {
+    if (active_[i]) continue;
+    for (auto& u : warm_) u.segment(game_.controlOffset(i), game_.agents[i].dynamics->controlDim()).setZero();
+  }
+
+  const SolveResult& result = solve(x0_);
+  plan_.status = result.status;
+  plan_.iterations = result.iterations;
+  plan_.solve_time_ms = result.solve_time_ms;
+  // A usable plan: finite, and the solver's best iterate (converged or
+  // stopped at the iteration cap). Otherwise the shifted previous plan.
+  plan_.replanned = (result.converged() || result.status == SolverStatus::kMaxIterations) &&
+                    allFinite(result.trajectory.u) && allFinite(result.trajectory.x);
+  if (plan_.replanned) {
+    // Element-wise: the vectors keep their storage.
+    for (int k = 0; k < options_.plan_horizon; ++k) plan_.controls[k] = result.trajectory.u[k];
+    for (int k = 0; k <= options_.plan_horizon; ++k) plan_.states[k] = result.trajectory.x[k];
+    const bool gains_usable = static_cast<int>(result.gains.size()) == options_.plan_horizon && allFinite(result.gains);
+    for (int k = 0; k < options_.plan_horizon; ++k) {
+      if (gains_usable) plan_.gains[k] = result.gains[k];
+      else plan_.gains[k].setZero();
+    }
+  }
+  return plan_;
+}
+
+void Planner::setGoal(int agent, const ConstVectorRef& goal) {
+  checkAgent(game_, agent);
+  auto& tracking = game_.agents[agent].tracking;
+  if (goal.size() != tracking.goal.size())
+    throw std::invalid_argument("goal of agent '" + game_.agents[agent].name + "' needs " +
+                                std::to_string(tracking.goal.size()) + " entries, got " + std::to_string(goal.size()));
+  if (!goal.allFinite()) throw std::invalid_argument("goal of agent '" + game_.agents[agent].name + "' is not finite");
+  tracking.goal = goal;  // the solvers read the goal from game_ at each evaluation
+}
+
+void Planner::setActive(int agent, bool active) {
+  checkAgent(game_, agent);
+  if (!potential_) throw std::invalid_argument("setActive needs a potential game (this one is solved by iLQGames)");
+  active_[agent] = active;
+  applyActivity();
+}
+
+void Planner::applyActivity() {
+  for (int i = 0; i < game_.agentCount(); ++i)
+    active_objective_.tracking_scale[i] = active_[i] ? potential_objective_.tracking_scale[i] : 0.0;
+  for (size_t c = 0; c < game_.couplings.size(); ++c) {
+    const auto& pair = game_.couplings[c];
+    const bool on = active_[pair.first] && active_[pair.second];
+    active_objective_.coupling_weight[c] = on ? potential_objective_.coupling_weight[c] : 0.0;
+  }
+  potential_->setObjective(active_objective_);
+  potential_->setControlledAgents(active_);
+}
+
+void Planner::stateAhead(double seconds, VectorRef out) const {
+  const int H = options_.plan_horizon;
+  const double s = std::clamp(seconds / game_.dt, 0.0, static_cast<double>(H));
+  const int k = std::min(static_cast<int>(std::floor(s)), H - 1);
+  const double a = s - k;
+  out = (1.0 - a) * plan_.states[k] + a * plan_.states[k + 1];
+}
+
+}  // namespace pilqr
