@@ -13,7 +13,7 @@ ctest --test-dir build --output-on-failure -j2
 # heap allocation inside solve() (assertions on, hence no NDEBUG).
 cmake -S . -B build-nomalloc -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O2 \
   -DPILQR_CHECK_NO_MALLOC=ON >/dev/null
-no_malloc_tests=(test_no_allocation test_shipped_scenarios test_best_response)
+no_malloc_tests=(test_no_allocation test_planner_no_allocation test_shipped_scenarios test_best_response)
 cmake --build build-nomalloc -j2 --target "${no_malloc_tests[@]}"
 for t in "${no_malloc_tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; done
 
