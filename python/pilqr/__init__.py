@@ -26,6 +26,7 @@ from ._results import (
     load_run,
 )
 from ._api import mpc, solve, verify
+from ._pilqr import Plan, Planner  # warm-started replans from measured state (docs/python.md)
 
 from ._pilqr import __version__  # the project version in CMakeLists.txt
 
@@ -37,7 +38,7 @@ def make_dynamics(name: str, params=None) -> Dynamics:
 
 
 Game.to_dict = game_to_dict  # the game as a scenario-format dict
-for _cls in (Dynamics, Game, InputError, PythonDynamics):
+for _cls in (Dynamics, Game, InputError, Plan, Planner, PythonDynamics):
     _cls.__module__ = "pilqr"
 del _cls
 
@@ -53,6 +54,8 @@ __all__ = [
     "MpcPlan",
     "MpcResult",
     "NashCertificate",
+    "Plan",
+    "Planner",
     "Proximity",
     "PythonDynamics",
     "Result",
