@@ -79,6 +79,27 @@ if(PILQR_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The ROS 1 node (ros/, build/pilqr_ros): only when Debian's roscpp and the
+# nav_msgs / geometry_msgs / std_msgs headers are found; the core never needs them.
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(PILQR_ROSCPP QUIET IMPORTED_TARGET roscpp)
+endif()
+find_path(PILQR_ROS_MSGS_DIR nav_msgs/Odometry.h)
+find_path(PILQR_ROS_GEOMETRY_MSGS_DIR geometry_msgs/Twist.h)
+find_path(PILQR_ROS_STD_MSGS_DIR std_msgs/String.h)
+if(PILQR_ROSCPP_FOUND AND PILQR_ROS_MSGS_DIR AND PILQR_ROS_GEOMETRY_MSGS_DIR AND PILQR_ROS_STD_MSGS_DIR)
+  option(PILQR_BUILD_ROS "Build the ROS 1 node pilqr_ros" ON)
+else()
+  option(PILQR_BUILD_ROS "Build the ROS 1 node pilqr_ros" OFF)
+endif()
+if(PILQR_BUILD_ROS)
+  if(NOT PILQR_ROSCPP_FOUND)
+    message(FATAL_ERROR "PILQR_BUILD_ROS needs ROS 1 (Debian: libroscpp-dev libnav-msgs-dev libgeometry-msgs-dev libstd-msgs-dev)")
+  endif()
+  add_subdirectory(ros)
+endif()
+
 # The Python package (pybind11): build/python/pilqr, importable with
 # PYTHONPATH=build/python. On by default when Debian's pybind11 is found.
 find_package(Python3 COMPONENTS Interpreter Development QUIET)

@@ -10,6 +10,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-scipy python3-pytest python3-yaml
   pybind11-dev python3-pybind11 python3-dev python3-matplotlib python3-pil
+  # ROS 1 (Debian's own): the optional pilqr_ros node and its integration test
+  libroscpp-dev libnav-msgs-dev libgeometry-msgs-dev libstd-msgs-dev
+  python3-rosmaster rosout python3-rospy python3-nav-msgs python3-geometry-msgs python3-std-msgs
 )
 
 missing=()
