@@ -21,3 +21,6 @@ scripts/sanitizers.sh
 scripts/fuzz.sh
 
 PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python
+
+# The ROS 1 node against a real master on loopback (serial, real time: ~40 s).
+scripts/test-ros.sh

@@ -1,0 +1,175 @@
+"""pilqr_ros against a real ROS master on loopback: the node (build/pilqr_ros)
+closes the loop with an independent kinematic plant (plant_sim.py) on the
+shipped intersection and quadcopter swap; rate, latency, a goal change and a
+stopped odometry. Every process it starts is stopped by it, in bounded time."""
+import json
+import math
+import os
+import pathlib
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import pytest
+import yaml
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+NODE = pathlib.Path(os.environ.get("PILQR_ROS", ROOT / "build" / "pilqr_ros"))
+SIM = pathlib.Path(__file__).with_name("plant_sim.py")
+RATE = 20.0
+
+pytestmark = pytest.mark.skipif(not NODE.exists(), reason=f"{NODE} not built (needs Debian's ROS 1)")
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def stop(process, timeout=5.0):
+    """SIGINT, then SIGKILL if it does not end in time."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout)
+
+
+@pytest.fixture(scope="module")
+def ros_env():
+    port = free_port()
+    home = tempfile.mkdtemp(prefix="pilqr-ros-")
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1", ROS_HOME=home,
+               ROS_LOG_DIR=home, PYTHONUNBUFFERED="1")
+    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 20
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), 0.5).close()
+                break
+            except OSError:
+                assert master.poll() is None and time.monotonic() < deadline, "rosmaster did not start"
+                time.sleep(0.1)
+        yield env, home
+    finally:
+        stop(master)
+
+
+def run(ros_env, name, sim_args, duration, node_args=()):
+    """Node and plant for `duration` s of plant time; the plant's record."""
+    env, home = ros_env
+    scenario = ROOT / "scenarios" / f"{name}.yaml"
+    record = pathlib.Path(home) / f"{name}-{time.monotonic_ns()}.json"
+    node_log = open(pathlib.Path(home) / f"{name}-node.log", "w")
+    node = subprocess.Popen([str(NODE), "--scenario", str(scenario), "--rate", str(RATE), *node_args], env=env,
+                            stdout=node_log, stderr=subprocess.STDOUT)
+    sim = None
+    try:
+        sim = subprocess.Popen([sys.executable, str(SIM), "--scenario", str(scenario), "--duration", str(duration),
+                                "--record", str(record), *sim_args], env=env)
+        sim.wait(duration + 30)
+        assert sim.returncode == 0, "plant_sim failed"
+        assert node.poll() is None, "pilqr_ros exited early: " + (pathlib.Path(node_log.name).read_text())
+    finally:
+        if sim is not None:
+            stop(sim)
+        stop(node)
+        node_log.close()
+    assert node.returncode == 0, pathlib.Path(node_log.name).read_text()
+    return yaml.safe_load(open(scenario)), json.load(open(record))
+
+
+def position(pose, dims):
+    return pose[:dims]
+
+
+def min_distance(spec, record):
+    dims = 3 if spec["agents"][0]["dynamics"] == "quadrotor6d" else 2
+    best = math.inf
+    for row in record["trajectory"]:
+        poses = row[1:]
+        for i in range(len(poses)):
+            for j in range(i + 1, len(poses)):
+                best = min(best, math.dist(position(poses[i], dims), position(poses[j], dims)))
+    return best
+
+
+def d_prox(spec):
+    return min(c["d_prox"] for c in spec["couplings"])
+
+
+def final_errors(spec, record, goals=None):
+    goals = goals or {}
+    last = record["trajectory"][-1][1:]
+    out = {}
+    for agent, pose in zip(spec["agents"], last):
+        dims = 3 if agent["dynamics"] == "quadrotor6d" else 2
+        goal = goals.get(agent["name"], agent["goal"][:dims])
+        out[agent["name"]] = math.dist(pose[:dims], goal)
+    return out
+
+
+def planning_statuses(record):
+    return [s for t, s in record["statuses"] if s.get("status") in ("planning", "kept_previous_plan")]
+
+
+@pytest.mark.parametrize("name", ["intersection3", "quad_swap"])
+def test_closed_loop_reaches_goals_apart(ros_env, name):
+    spec = yaml.safe_load(open(ROOT / "scenarios" / f"{name}.yaml"))
+    three_horizons = 3 * spec["horizon"] * spec["dt"]
+    spec, record = run(ros_env, name, ["--until-within", "0.1"], three_horizons)
+    errors = final_errors(spec, record)
+    assert max(errors.values()) < 0.1, errors
+    assert min_distance(spec, record) >= 0.5 * d_prox(spec)
+    assert sum(record["nan_commands"].values()) == 0
+
+    # Rate: cmd_vel arrivals over the run, per agent.
+    for agent, times in record["commands"].items():
+        assert len(times) > 20, agent
+        span = times[-1] - times[0]
+        rate = (len(times) - 1) / span
+        assert abs(rate - RATE) < 0.1 * RATE, (agent, rate)
+    # Latency from a replan's start to its last cmd_vel publish, as the node reports it.
+    statuses = planning_statuses(record)
+    assert statuses, "no planning status"
+    latencies = sorted(s["latency_ms"] for s in statuses)
+    p99 = latencies[math.ceil(0.99 * len(latencies)) - 1]
+    assert p99 < 20.0, p99
+    assert statuses[-1]["latency_p99_ms"] < 20.0
+    assert all(s["stale"] == [] and s["missing"] == [] for s in statuses)
+    for key in ("solve_time_ms", "iterations", "solver_status", "min_distance"):
+        assert key in statuses[-1], key
+
+
+def test_goal_change_is_followed_and_a_stopped_odometry_is_flagged(ros_env):
+    # car1 is sent 3 m west of its goal at 1 s; car3's odometry stops at 2 s.
+    new_goal = [-3.0, 8.0]
+    spec, record = run(ros_env, "intersection3",
+                       ["--goal", "car1", str(new_goal[0]), str(new_goal[1]), "1.5708", "1.0",
+                        "--stop-odom", "car3", "2.0"], 12.0)
+    errors = final_errors(spec, record, {"car1": new_goal})
+    assert errors["car1"] < 0.2, errors
+    assert errors["car2"] < 0.2, errors
+    flagged = [t for t, s in record["statuses"] if s.get("stale") == ["car3"]]
+    assert flagged, "car3 never flagged stale"
+    assert min(flagged) < 2.0 + 0.5 + 0.5, min(flagged)  # within odom_timeout (0.5 s) and a period or so
+    # The others keep getting commands after car3 went stale.
+    for agent in ("car1", "car2"):
+        assert sum(1 for t in record["commands"][agent] if t > min(flagged) + 1.0) > 20, agent
+    assert sum(record["nan_commands"].values()) == 0
+
+
+def test_waits_for_every_agent_and_reports_who_is_missing(ros_env):
+    # Only car1 and car2 publish odometry: the node publishes no command.
+    spec, record = run(ros_env, "intersection3", ["--stop-odom", "car3", "0.0"], 2.0)
+    assert all(len(times) == 0 for times in record["commands"].values()), record["commands"]
+    waiting = [s for t, s in record["statuses"] if s.get("status") == "waiting"]
+    assert waiting and all(s["missing"] == ["car3"] for s in waiting[-3:])
