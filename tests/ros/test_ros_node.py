@@ -63,18 +63,24 @@ def ros_env():
         stop(master)
 
 
-def run(ros_env, name, sim_args, duration, node_args=()):
-    """Node and plant for `duration` s of plant time; the plant's record."""
+def run(ros_env, name, sim_args, duration, namespace=None):
+    """Node and plant for `duration` s of plant time; the plant's record. With
+    a namespace, the node is started the ROS way (__ns:=, _scenario:=, _rate:=)."""
     env, home = ros_env
     scenario = ROOT / "scenarios" / f"{name}.yaml"
     record = pathlib.Path(home) / f"{name}-{time.monotonic_ns()}.json"
     node_log = open(pathlib.Path(home) / f"{name}-node.log", "w")
-    node = subprocess.Popen([str(NODE), "--scenario", str(scenario), "--rate", str(RATE), *node_args], env=env,
-                            stdout=node_log, stderr=subprocess.STDOUT)
+    if namespace:
+        node_cmd = [str(NODE), f"__ns:={namespace}", f"_scenario:={scenario}", f"_rate:={RATE}"]
+        sim_env = dict(env, ROS_NAMESPACE=namespace)
+    else:
+        node_cmd = [str(NODE), "--scenario", str(scenario), "--rate", str(RATE)]
+        sim_env = env
+    node = subprocess.Popen(node_cmd, env=env, stdout=node_log, stderr=subprocess.STDOUT)
     sim = None
     try:
         sim = subprocess.Popen([sys.executable, str(SIM), "--scenario", str(scenario), "--duration", str(duration),
-                                "--record", str(record), *sim_args], env=env)
+                                "--record", str(record), *sim_args], env=sim_env)
         sim.wait(duration + 30)
         assert sim.returncode == 0, "plant_sim failed"
         assert node.poll() is None, "pilqr_ros exited early: " + (pathlib.Path(node_log.name).read_text())
@@ -169,7 +175,8 @@ def test_goal_change_is_followed_and_a_stopped_odometry_is_flagged(ros_env):
 
 def test_waits_for_every_agent_and_reports_who_is_missing(ros_env):
     # Only car1 and car2 publish odometry: the node publishes no command.
-    spec, record = run(ros_env, "intersection3", ["--stop-odom", "car3", "0.0"], 2.0)
+    # Started with private parameters in a namespace: its topics follow it.
+    spec, record = run(ros_env, "intersection3", ["--stop-odom", "car3", "0.0"], 2.0, namespace="team")
     assert all(len(times) == 0 for times in record["commands"].values()), record["commands"]
     waiting = [s for t, s in record["statuses"] if s.get("status") == "waiting"]
     assert waiting and all(s["missing"] == ["car3"] for s in waiting[-3:])
