@@ -8,3 +8,13 @@ set_target_properties(pilqr_ros PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 # ROS 1's generated message headers use std::allocator<void>::rebind, which
 # C++20 removed: the node (not the library) is C++17.
 set_target_properties(pilqr_ros PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+
+# The odometry table's unit test (ROS-free code, built with the node).
+if(PILQR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(test_odometry_mapping ${PROJECT_SOURCE_DIR}/tests/ros/test_odometry_mapping.cpp odometry_mapping.cpp)
+  target_link_libraries(test_odometry_mapping PRIVATE pilqr GTest::gtest GTest::gtest_main)
+  target_include_directories(test_odometry_mapping PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(test_odometry_mapping DISCOVERY_TIMEOUT 60)
+endif()
