@@ -180,3 +180,22 @@ def test_waits_for_every_agent_and_reports_who_is_missing(ros_env):
     assert all(len(times) == 0 for times in record["commands"].values()), record["commands"]
     waiting = [s for t, s in record["statuses"] if s.get("status") == "waiting"]
     assert waiting and all(s["missing"] == ["car3"] for s in waiting[-3:])
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--scenario", "/nonexistent.yaml"], "/nonexistent.yaml"),
+    (["--scenario", "SCENARIO", "--rate", "-3"], "rate must be positive"),
+    (["--scenario", "SCENARIO", "--rate", "fast"], "--rate needs a number"),
+    (["--scenario", "BADNAME"], "'car-1' is not a valid ROS name"),
+    ([], "no scenario"),
+])
+def test_bad_start_exits_2_naming_the_problem(ros_env, tmp_path, args, message):
+    env, _ = ros_env
+    text = (ROOT / "scenarios" / "intersection3.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace("name: car1", "name: car-1"))
+    args = [str(ROOT / "scenarios" / "intersection3.yaml") if a == "SCENARIO" else str(bad) if a == "BADNAME" else a
+            for a in args]
+    done = subprocess.run([str(NODE), *args], env=env, capture_output=True, text=True, timeout=30)
+    assert done.returncode == 2, done
+    assert message in done.stderr, done.stderr
