@@ -22,5 +22,5 @@ scripts/fuzz.sh
 
 PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python
 
-# The ROS 1 node against a real master on loopback (serial, real time: ~40 s).
+# The ROS 1 node against a real master on loopback (serial, real time: ~50 s).
 scripts/test-ros.sh

@@ -11,6 +11,7 @@ Faults on request: --goal AGENT X Y YAW AT publishes a goal at AT seconds;
 import argparse
 import json
 import math
+import pathlib
 import time
 
 import rospy
@@ -111,6 +112,7 @@ def main():
     goal_pub = {b.name: rospy.Publisher(f"{b.name}/goal", PoseStamped, queue_size=1, latch=True) for b in bodies}
     for b in bodies:
         rospy.Subscriber(f"{b.name}/cmd_vel", Twist, b.on_cmd_vel, queue_size=5)
+    driving = pathlib.Path(args.record + ".driving")  # exists once the first command has arrived
     statuses = []
     rospy.Subscriber("pilqr/status", String, lambda m: statuses.append([time.monotonic(), json.loads(m.data)]))
 
@@ -141,6 +143,8 @@ def main():
                 target[g[0]] = [g[1], g[2]]
                 goals.remove(g)
         trajectory.append([t] + [list(b.pose) for b in bodies])
+        if not driving.exists() and any(b.commands for b in bodies):
+            driving.touch()
         if args.until_within and all(math.dist(b.pose[: len(target[b.name])], target[b.name]) < args.until_within
                                      for b in bodies):
             break
@@ -153,6 +157,7 @@ def main():
         "trajectory": trajectory,
         "commands": {b.name: [c - start for c in b.commands] for b in bodies},
         "nan_commands": {b.name: b.nan for b in bodies},
+        "last_command": {b.name: b.command for b in bodies},
         "statuses": [[s - start, d] for s, d in statuses],
     }, open(args.record, "w"))
     rospy.signal_shutdown("done")

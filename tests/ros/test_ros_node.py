@@ -63,7 +63,7 @@ def ros_env():
         stop(master)
 
 
-def run(ros_env, name, sim_args, duration, namespace=None):
+def run(ros_env, name, sim_args, duration, namespace=None, stop_node_after=None):
     """Node and plant for `duration` s of plant time; the plant's record. With
     a namespace, the node is started the ROS way (__ns:=, _scenario:=, _rate:=)."""
     env, home = ros_env
@@ -81,9 +81,17 @@ def run(ros_env, name, sim_args, duration, namespace=None):
     try:
         sim = subprocess.Popen([sys.executable, str(SIM), "--scenario", str(scenario), "--duration", str(duration),
                                 "--record", str(record), *sim_args], env=sim_env)
+        if stop_node_after is not None:  # the node stops while the plant still listens
+            driving = pathlib.Path(str(record) + ".driving")
+            deadline = time.monotonic() + 30
+            while not driving.exists() and sim.poll() is None and time.monotonic() < deadline:
+                time.sleep(0.05)
+            time.sleep(stop_node_after)
+            stop(node)
         sim.wait(duration + 30)
         assert sim.returncode == 0, "plant_sim failed"
-        assert node.poll() is None, "pilqr_ros exited early: " + (pathlib.Path(node_log.name).read_text())
+        if stop_node_after is None:
+            assert node.poll() is None, "pilqr_ros exited early: " + (pathlib.Path(node_log.name).read_text())
     finally:
         if sim is not None:
             stop(sim)
@@ -180,6 +188,13 @@ def test_waits_for_every_agent_and_reports_who_is_missing(ros_env):
     assert all(len(times) == 0 for times in record["commands"].values()), record["commands"]
     waiting = [s for t, s in record["statuses"] if s.get("status") == "waiting"]
     assert waiting and all(s["missing"] == ["car3"] for s in waiting[-3:])
+
+
+def test_shutdown_sends_zero_commands(ros_env):
+    spec, record = run(ros_env, "intersection3", [], 4.0, stop_node_after=1.5)
+    for agent in ("car1", "car2", "car3"):
+        assert len(record["commands"][agent]) > 10, agent  # it was driving
+        assert record["last_command"][agent] == [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], record["last_command"][agent]
 
 
 @pytest.mark.parametrize("args, message", [
