@@ -166,7 +166,11 @@ void registerPlanner(py::module_& m) {
           },
           py::arg("agent"), py::arg("active"), "Drop an agent out of the game (False) or back in (True)")
       .def(
-          "active", [](PlannerHandle& h, const py::object& agent) { return h.planner->active(agentOf(*h.game, agent)); },
+          "active",
+          [](PlannerHandle& h, const py::object& agent) {
+            const int i = agentOf(*h.game, agent);
+            return h.locked([&] { return h.planner->active(i); });
+          },
           py::arg("agent"))
       .def(
           "state_ahead",
