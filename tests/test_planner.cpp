@@ -69,6 +69,28 @@ TEST(Planner, PlansFromAMeasurementThatJumpsAwayFromThePlan) {
   EXPECT_LT((plant.step(second.states[0], second.controls[0]) - second.states[1]).norm(), 1e-9);
 }
 
+// `pilqr mpc`'s closed loop is a user of the Planner: fed that run's states
+// at its times, a fresh Planner gives back exactly its controls (dt steps at
+// 10 Hz: the warm start shifts one step per update; with noise the states
+// are off every plan).
+TEST(Planner, ReplaysTheClosedLoopOfMpc) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  MpcOptions mpc;
+  mpc.plan_horizon = 10;
+  mpc.noise = 0.05;
+  mpc.duration = 3.0;
+  const MpcRun run = runClosedLoop(game, mpc);
+  ASSERT_GT(run.steps, 20);
+  PlannerOptions options;
+  options.plan_horizon = 10;
+  Planner planner(game, options);
+  for (int k = 0; k < run.steps; ++k) {
+    const Plan& plan = planner.update(k * run.plant_dt, run.states[k]);
+    ASSERT_EQ(plan.controls[0], run.controls[k]) << "step " << k;
+    ASSERT_EQ(plan.iterations, run.iterations[k]) << "step " << k;
+  }
+}
+
 TEST(Planner, ReturnsPerAgentPlansGainsAndCommands) {
   const Game game = loadScenarioFile(test::scenarioPath("quad_swap.yaml"));
   const PlannerOptions options = scenarioOptions(game);
