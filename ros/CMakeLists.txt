@@ -1,7 +1,7 @@
 # pilqr_ros: the ROS 1 node (Debian's roscpp and message packages), a thin
 # adapter over pilqr::Planner. Included by the top-level CMakeLists.txt only
 # when those packages are found; the binary lands at build/pilqr_ros.
-add_executable(pilqr_ros pilqr_ros.cpp odometry_mapping.cpp)
+add_executable(pilqr_ros pilqr_ros.cpp node_settings.cpp odometry_mapping.cpp)
 target_link_libraries(pilqr_ros PRIVATE pilqr PkgConfig::PILQR_ROSCPP nlohmann_json::nlohmann_json)
 target_include_directories(pilqr_ros PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(pilqr_ros PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "node_settings.hpp"
 #include "odometry_mapping.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/planner.hpp"
@@ -37,65 +38,6 @@ void onSignal(int) { g_stop = 1; }
 
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-struct Settings {
-  std::string scenario;
-  double rate = 20.0;
-  std::optional<int> plan_horizon;
-  double odom_timeout = 0.5;
-  std::string frame_id = "world";
-};
-
-[[noreturn]] void usage(const std::string& message) {
-  std::cerr << "pilqr_ros: " << message << "\n"
-            << "usage: pilqr_ros _scenario:=FILE [_rate:=20.0] [_plan_horizon:=N] [_odom_timeout:=0.5] "
-               "[_frame_id:=world]\n"
-            << "   or: pilqr_ros --scenario FILE [--rate 20] [--plan-horizon N] [--odom-timeout 0.5] "
-               "[--frame-id world]\n";
-  std::exit(2);
-}
-
-double number(const std::string& flag, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
-  usage(flag + " needs a number, got '" + text + "'");
-}
-
-// Plain flags first, then the private parameters for what they left unset.
-Settings readSettings(int argc, char** argv, ros::NodeHandle& private_nh) {
-  Settings s;
-  std::optional<double> rate, timeout;
-  std::optional<std::string> frame;
-  for (int a = 1; a < argc; ++a) {
-    const std::string flag = argv[a];
-    if (flag == "-h" || flag == "--help") usage("help");
-    if (a + 1 >= argc) usage("unknown or incomplete argument '" + flag + "'");
-    const std::string value = argv[++a];
-    if (flag == "--scenario") s.scenario = value;
-    else if (flag == "--rate") rate = number(flag, value);
-    else if (flag == "--plan-horizon" || flag == "--plan_horizon") s.plan_horizon = static_cast<int>(number(flag, value));
-    else if (flag == "--odom-timeout" || flag == "--odom_timeout") timeout = number(flag, value);
-    else if (flag == "--frame-id" || flag == "--frame_id") frame = value;
-    else usage("unknown argument '" + flag + "'");
-  }
-  if (s.scenario.empty()) private_nh.getParam("scenario", s.scenario);
-  if (s.scenario.empty()) usage("no scenario: give _scenario:=FILE or --scenario FILE");
-  double d = 0.0;
-  int i = 0;
-  std::string text;
-  s.rate = rate ? *rate : (private_nh.getParam("rate", d) ? d : s.rate);
-  s.odom_timeout = timeout ? *timeout : (private_nh.getParam("odom_timeout", d) ? d : s.odom_timeout);
-  if (!s.plan_horizon && private_nh.getParam("plan_horizon", i)) s.plan_horizon = i;
-  s.frame_id = frame ? *frame : (private_nh.getParam("frame_id", text) ? text : s.frame_id);
-  if (!(s.rate > 0.0) || !std::isfinite(s.rate)) usage("rate must be positive");
-  if (!(s.odom_timeout > 0.0)) usage("odom_timeout must be positive");
-  if (s.plan_horizon && *s.plan_horizon <= 0) usage("plan_horizon must be a positive number of steps");
-  return s;
-}
 
 Pose poseOf(const geometry_msgs::Pose& p) {
   return {{p.position.x, p.position.y, p.position.z}, {p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w}};

@@ -1,0 +1,23 @@
+#pragma once
+// pilqr_ros's settings: plain flags (--scenario FILE --rate 20 ...) first,
+// then the node's private parameters (_scenario:=FILE _rate:=20.0 ...) for
+// what the flags left unset, then the defaults. Bad values end the process
+// with exit code 2 and a usage line.
+#include <ros/node_handle.h>
+
+#include <optional>
+#include <string>
+
+namespace pilqr::ros_adapter {
+
+struct Settings {
+  std::string scenario;
+  double rate = 20.0;
+  std::optional<int> plan_horizon;
+  double odom_timeout = 0.5;
+  std::string frame_id = "world";
+};
+
+Settings readSettings(int argc, char** argv, ros::NodeHandle& private_nh);
+
+}  // namespace pilqr::ros_adapter
