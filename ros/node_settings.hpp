@@ -3,8 +3,6 @@
 // then the node's private parameters (_scenario:=FILE _rate:=20.0 ...) for
 // what the flags left unset, then the defaults. Bad values end the process
 // with exit code 2 and a usage line.
-#include <ros/node_handle.h>
-
 #include <optional>
 #include <string>
 
@@ -18,6 +16,8 @@ struct Settings {
   std::string frame_id = "world";
 };
 
-Settings readSettings(int argc, char** argv, ros::NodeHandle& private_nh);
+// After ros::init. Reads parameters without waiting for a master, so flags,
+// help and bad values answer at once.
+Settings readSettings(int argc, char** argv);
 
 }  // namespace pilqr::ros_adapter

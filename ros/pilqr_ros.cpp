@@ -299,8 +299,7 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "pilqr_ros", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  ros::NodeHandle nh, private_nh("~");
-  const Settings settings = readSettings(argc, argv, private_nh);
+  const Settings settings = readSettings(argc, argv);
   pilqr::Game game;
   try {
     game = pilqr::loadScenarioFile(settings.scenario);
@@ -320,6 +319,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  ros::NodeHandle nh;  // connects to the master (waiting for it): after every check
   Node node(game, settings, nh);
   ROS_INFO("pilqr_ros: %s, %d agents, %.1f Hz", game.name.c_str(), game.agentCount(), settings.rate);
   while (ros::ok() && !g_stop) ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));

@@ -197,6 +197,15 @@ def test_shutdown_sends_zero_commands(ros_env):
         assert record["last_command"][agent] == [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], record["last_command"][agent]
 
 
+def test_every_odometry_stopped_gives_zero_commands(ros_env):
+    stops = [arg for car in ("car1", "car2", "car3") for arg in ("--stop-odom", car, "1.5")]
+    spec, record = run(ros_env, "intersection3", stops, 3.5)
+    assert any(s.get("status") == "all_stale" for t, s in record["statuses"])
+    for agent in ("car1", "car2", "car3"):
+        assert len(record["commands"][agent]) > 10, agent
+        assert record["last_command"][agent] == [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], record["last_command"][agent]
+
+
 @pytest.mark.parametrize("args, message", [
     (["--scenario", "/nonexistent.yaml"], "/nonexistent.yaml"),
     (["--scenario", "SCENARIO", "--rate", "-3"], "rate must be positive"),
