@@ -223,3 +223,13 @@ def test_bad_start_exits_2_naming_the_problem(ros_env, tmp_path, args, message):
     done = subprocess.run([str(NODE), *args], env=env, capture_output=True, text=True, timeout=30)
     assert done.returncode == 2, done
     assert message in done.stderr, done.stderr
+
+
+def test_help_and_bad_input_need_no_master():
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{free_port()}", ROS_IP="127.0.0.1",
+               ROS_HOME=tempfile.mkdtemp(prefix="pilqr-ros-"))
+    done = subprocess.run([str(NODE), "--help"], env=env, capture_output=True, text=True, timeout=30)
+    assert done.returncode == 0 and "--scenario FILE" in done.stdout, done
+    done = subprocess.run([str(NODE), "--scenario", "/nonexistent.yaml"], env=env, capture_output=True, text=True,
+                          timeout=30)
+    assert done.returncode == 2 and "/nonexistent.yaml" in done.stderr, done
