@@ -53,8 +53,14 @@ add_library(pilqr
   src/io/run_json.cpp
   src/io/result_reader.cpp
   src/version.cpp
+  src/viewer/viewer_page.cpp
 )
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS PILQR_VERSION="${PROJECT_VERSION}")
+# The browser viewer's template (three.js inlined by npm + node; skipped, with
+# a message, when npm or its registry is unreachable).
+add_subdirectory(viewer)
+set_source_files_properties(src/viewer/viewer_page.cpp PROPERTIES
+  COMPILE_DEFINITIONS PILQR_VIEWER_TEMPLATE_BUILD="${PILQR_VIEWER_TEMPLATE}")
 target_include_directories(pilqr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
@@ -65,13 +71,16 @@ if(PILQR_CHECK_NO_MALLOC)
 endif()
 
 add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/mpc_command.cpp apps/pilqr/bench_command.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
-  apps/pilqr/verify_command.cpp apps/pilqr/figure.cpp)
+  apps/pilqr/verify_command.cpp apps/pilqr/figure.cpp apps/pilqr/view_command.cpp)
 set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)
 if(TARGET CLI11::CLI11)
   target_link_libraries(pilqr_cli PRIVATE CLI11::CLI11)
 endif()
 target_compile_options(pilqr_cli PRIVATE -Wall -Wextra)
+if(TARGET pilqr_viewer)
+  add_dependencies(pilqr_cli pilqr_viewer)
+endif()
 
 if(PILQR_BUILD_TESTS)
   enable_testing()

@@ -19,5 +19,6 @@ Command addCheckCommand(CLI::App& app);
 Command addMpcCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
 Command addVerifyCommand(CLI::App& app);
+Command addViewCommand(CLI::App& app);
 
 }  // namespace pilqr::cli

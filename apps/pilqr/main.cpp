@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   commands[app.get_subcommand("mpc")] = mpc;
   const Command bench = addBenchCommand(app);
   commands[app.get_subcommand("bench")] = bench;
+  const Command view = addViewCommand(app);
+  commands[app.get_subcommand("view")] = view;
 
   try {
     app.parse(argc, argv);

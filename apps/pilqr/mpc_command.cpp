@@ -13,6 +13,7 @@
 #include "pilqr/io/run_json.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
+#include "view_option.hpp"
 
 namespace pilqr::cli {
 namespace {
@@ -44,7 +45,9 @@ Command addMpcCommand(CLI::App& app) {
   sub->add_option("--waypoints", f->waypoints, "Write t,agent,x,y,z,yaw rows here ('-': stream to stdout)");
   sub->add_flag("--no-plans", f->no_plans, "Leave the per-step plans out of RUN.json");
   sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
-  return [f]() {
+  const auto view = addViewOption(sub);
+  return [f, view]() {
+    requireViewerIfAsked(*view);
     const Game game = loadScenarioFile(f->scenario);
     const auto& d = game.mpc_defaults;
     MpcOptions options;
@@ -83,6 +86,7 @@ Command addMpcCommand(CLI::App& app) {
         });
     if (show_progress) std::fprintf(stderr, "\r%40s\r", "");
     if (!f->output.empty()) writeFileAtomically(f->output, runToJson(game, run));
+    if (!view->empty()) writeViewIfAsked(*view, runToJson(game, run), f->scenario);
 
     if (!f->quiet) {
       const SolveTimeSummary t = summarizeSolveTimes(run.solve_times_ms);

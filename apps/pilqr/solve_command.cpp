@@ -12,6 +12,7 @@
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/solve_game.hpp"
+#include "view_option.hpp"
 
 namespace pilqr::cli {
 namespace {
@@ -86,7 +87,9 @@ Command addSolveCommand(CLI::App& app) {
                   "none (zero controls)")
       ->check(CLI::IsMember({"none", "potential"}));
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors");
-  return [flags]() {
+  const auto view = addViewOption(sub);
+  return [flags, view]() {
+    requireViewerIfAsked(*view);
     const Game game = loadScenarioFile(flags->scenario);
     SolverOptions options;
     options.max_iterations =
@@ -111,6 +114,12 @@ Command addSolveCommand(CLI::App& app) {
       json_options.include_gains = flags->gains;
       json_options.nash = nash ? &*nash : nullptr;
       writeFileAtomically(flags->output, resultToJson(solution.game, result, json_options));
+    }
+    if (!view->empty()) {
+      ResultJsonOptions view_options;
+      view_options.solver = solution.solver;
+      view_options.nash = nash ? &*nash : nullptr;
+      writeViewIfAsked(*view, resultToJson(solution.game, result, view_options), flags->scenario);
     }
     if (!flags->quiet) printSummary(solution);
     if (!flags->quiet && nash) {

@@ -1,0 +1,83 @@
+// `pilqr view FILE... [--scenario S] -o VIEW.html`: results and runs as one
+// self-contained interactive page (docs/viewer.md); and --view for solve/mpc.
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "pilqr/io/result_json.hpp"
+#include "pilqr/viewer/viewer_page.hpp"
+#include "view_option.hpp"
+
+namespace pilqr::cli {
+namespace {
+
+struct ViewFlags {
+  std::vector<std::string> files;
+  std::vector<std::string> labels;
+  std::string scenario, output;
+  double max_megabytes = 8.0;
+  bool quiet = false;
+};
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+std::shared_ptr<std::string> addViewOption(CLI::App* sub) {
+  auto path = std::make_shared<std::string>();
+  sub->add_option("--view", *path, "Also write an interactive HTML viewer of the output here (docs/viewer.md)");
+  return path;
+}
+
+void requireViewerIfAsked(const std::string& view_path) {
+  if (!view_path.empty() && findViewerTemplate().empty())
+    throw std::runtime_error("--view: the viewer was not built (npm or its registry was unreachable at build time)");
+}
+
+void writeViewIfAsked(const std::string& view_path, const std::string& json_text, const std::string& scenario_path) {
+  if (view_path.empty()) return;
+  ViewerPageOptions options;
+  options.scenario_path = scenario_path;
+  writeFileAtomically(view_path, buildViewerPage({{"", json_text, scenario_path}}, options));
+}
+
+Command addViewCommand(CLI::App& app) {
+  auto* sub = app.add_subcommand("view", "Write an interactive HTML viewer of results and RUN.jsons (one layer each)");
+  auto f = std::make_shared<ViewFlags>();
+  sub->add_option("files", f->files, "Result JSONs and/or RUN.jsons, overlaid as layers")->required()->check(
+      CLI::ExistingFile);
+  sub->add_option("--scenario", f->scenario, "The scenario YAML: goals, d_prox circles, constraints, costs so far")
+      ->check(CLI::ExistingFile);
+  sub->add_option("-o,--output", f->output, "Write the HTML page here")->required();
+  sub->add_option("--label", f->labels, "Layer names, one per file, in order (default: scenario and solver)");
+  sub->add_option("--max-size-mb", f->max_megabytes,
+                  "Cap on the embedded arrays in MB (default 8): plans are thinned, then time steps decimated")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
+  return [f]() {
+    if (!f->labels.empty() && f->labels.size() != f->files.size())
+      throw std::invalid_argument("--label: " + std::to_string(f->labels.size()) + " labels for " +
+                                  std::to_string(f->files.size()) + " files");
+    std::vector<ViewerLayerInput> layers;
+    for (size_t i = 0; i < f->files.size(); ++i)
+      layers.push_back({f->labels.empty() ? "" : f->labels[i], readFile(f->files[i]), f->files[i]});
+    ViewerPageOptions options;
+    options.scenario_path = f->scenario;
+    options.max_data_megabytes = f->max_megabytes;
+    const std::string html = buildViewerPage(layers, options);
+    writeFileAtomically(f->output, html);
+    if (!f->quiet)
+      std::cout << "wrote " << f->output << " (" << f->files.size() << (f->files.size() == 1 ? " layer, " : " layers, ")
+                << (html.size() + 512) / 1024 << " KiB)\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace pilqr::cli

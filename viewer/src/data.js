@@ -1,0 +1,53 @@
+// The page's data: the JSON the CLI embedded (docs/viewer.md), with its
+// base64 float32 arrays decoded, and each agent's colour.
+import { agentColors } from './colors.js';
+
+export function decodeFloats(b64) {
+  const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+  return new Float32Array(bytes.buffer);
+}
+
+export const positionDim = (dynamics) => (dynamics === 'quadrotor6d' ? 3 : 2);
+
+export const STATE_NAMES = {
+  unicycle: ['x', 'y', 'θ', 'v'],
+  bicycle: ['x', 'y', 'θ', 'v'],
+  double_integrator: ['x', 'y', 'vx', 'vy'],
+  quadrotor6d: ['x', 'y', 'z', 'vx', 'vy', 'vz'],
+};
+export const CONTROL_NAMES = {
+  unicycle: ['ω', 'a'],
+  bicycle: ['δ', 'a'],
+  double_integrator: ['ax', 'ay'],
+  quadrotor6d: ['ux', 'uy', 'uz', 'τx', 'τy', 'τz'],
+};
+
+export function loadPage(doc) {
+  const scenario = doc.scenario || null;
+  const goals = new Map((scenario ? scenario.agents : []).map((a) => [a.name, a.goal]));
+  const layers = doc.layers.map((l, index) => {
+    const times = decodeFloats(l.times);
+    const colors = agentColors(l.agents.length);
+    const agents = l.agents.map((a, i) => {
+      const states = decodeFloats(a.states);
+      const last = (l.rows - 1) * a.nx;
+      return {
+        name: a.name, dynamics: a.dynamics, nx: a.nx, nu: a.nu, cost: a.cost, index: i,
+        dim: positionDim(a.dynamics), color: colors[i], states,
+        controls: a.controls ? decodeFloats(a.controls) : null,
+        costSoFar: a.cost_so_far ? decodeFloats(a.cost_so_far) : null,
+        // The scenario's goal when given, else where the path ends.
+        goal: goals.get(a.name) || Array.from(states.slice(last, last + positionDim(a.dynamics))),
+        goalFromScenario: goals.has(a.name),
+      };
+    });
+    const plans = l.plans.map((p) => ({ time: p.time, status: p.status, iterations: p.iterations,
+      states: p.states.map(decodeFloats) }));
+    return { index, label: l.label, kind: l.kind, meta: l.meta, dt: l.dt, rows: l.rows, times, agents, plans,
+      closest: l.closest, decimation: l.decimation, visible: true };
+  });
+  const threeD = layers.some((l) => l.agents.some((a) => a.dim === 3));
+  const end = Math.max(...layers.map((l) => l.times[l.rows - 1]));
+  return { scenario, layers, threeD, end, pairs: scenario ? scenario.pairs : null,
+    constraints: scenario && Array.isArray(scenario.constraints) ? scenario.constraints : [] };
+}

@@ -1,0 +1,66 @@
+// The side panel: one card per layer (toggle, status, iterations, potential,
+// per-agent costs, Nash certificate, closest approach) and the agent readout.
+import { CONTROL_NAMES, STATE_NAMES } from './data.js';
+import { controlAt, costSoFarAt, nearestNeighbour, stateAt } from './sample.js';
+
+const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
+const num = (v, digits = 4) => (typeof v === 'number' && isFinite(v) ? Number(v.toPrecision(digits)).toString() : '—');
+const row = (k, v) => `<tr><td>${esc(k)}</td><td class="num">${v}</td></tr>`;
+
+function certificate(nash) {
+  if (!nash || typeof nash !== 'object') return '';
+  const gap = nash.max_gap;
+  return row('Nash max gap', typeof gap === 'number' ? gap.toExponential(2) : 'not finite');
+}
+
+function solveTime(meta) {
+  const t = meta.solve_time_ms;
+  if (typeof t === 'number') return row('solve time', `${num(t, 3)} ms`);
+  if (t && typeof t === 'object') return row('solve time median / max', `${num(t.median, 3)} / ${num(t.max, 3)} ms`);
+  return '';
+}
+
+export function renderLayers(root, page, onToggle, onJump) {
+  root.innerHTML = '';
+  for (const l of page.layers) {
+    const m = l.meta || {};
+    const ok = m.status === 'converged' || (l.kind === 'run' && m.failed_steps === 0);
+    const card = document.createElement('div');
+    card.className = 'layer';
+    const c = l.closest;
+    const closest = c
+      ? `<a class="jump" data-time="${c.time}">${num(c.distance, 3)} m</a>, ${esc(l.agents[c.a].name)}–${esc(l.agents[c.b].name)}, t = ${num(c.time, 3)} s`
+      : '—';
+    const dec = l.decimation || {};
+    const note = dec.stride > 1 || dec.plan_stride > 1
+      ? `<p class="hint">decimated to fit the size cap: every ${dec.stride}. step of ${dec.source_rows}${dec.source_plans ? `, every ${dec.plan_stride}. plan of ${dec.source_plans}` : ''}</p>` : '';
+    card.innerHTML = `<label class="name"><input type="checkbox" ${l.visible ? 'checked' : ''}>
+        <span class="dash ${l.index ? 'dashed' : ''}"></span>${esc(l.label)}</label>
+      <table>
+        ${row(l.kind === 'run' ? 'closed loop' : 'status', `<span class="${ok ? 'status-converged' : 'status-bad'}">${esc(l.kind === 'run' ? `${m.failed_steps ?? '?'} failed solves` : m.status ?? '?')}</span>`)}
+        ${m.iterations !== undefined ? row('iterations', m.iterations) : ''}
+        ${m.potential !== undefined ? row('potential', num(m.potential, 8)) : ''}
+        ${solveTime(m)}
+        ${certificate(m.nash)}
+      </table>
+      <p>closest approach ${closest}</p>${note}
+      <div class="costs"><table>${l.agents.map((a) => `<tr><td><span class="swatch" style="background:${a.color}"></span>${esc(a.name)}</td>
+        <td class="num">${a.cost !== null && a.cost !== undefined ? `cost ${num(a.cost, 6)}` : ''}</td></tr>`).join('')}</table></div>`;
+    card.querySelector('input').addEventListener('change', (e) => onToggle(l, e.target.checked));
+    const jump = card.querySelector('a.jump');
+    if (jump) jump.addEventListener('click', () => onJump(Number(jump.dataset.time)));
+    root.appendChild(card);
+  }
+}
+
+const vector = (values, names) => values.map((v, i) => `${esc((names && names[i]) || `[${i}]`)} ${num(v, 4)}`).join(', ');
+
+export function readoutHtml(page, pick, t) {
+  const l = page.layers[pick.layer], a = l.agents[pick.agent];
+  const x = stateAt(l, a, t), u = controlAt(l, a, t), c = costSoFarAt(l, a, t), nn = nearestNeighbour(l, pick.agent, t);
+  return `<p><span class="swatch" style="background:${a.color}"></span><b>${esc(a.name)}</b> (${esc(a.dynamics || '?')}) · ${esc(l.label)}</p>
+    <table>${row('t', `${num(t, 4)} s`)}${row('state', vector(x, STATE_NAMES[a.dynamics]))}
+    ${u ? row('control', vector(u, CONTROL_NAMES[a.dynamics])) : ''}
+    ${c !== null ? row('cost so far', num(c, 6)) : ''}
+    ${nn ? row('nearest', `${num(nn.distance, 3)} m (${esc(nn.name)})`) : ''}</table>`;
+}
