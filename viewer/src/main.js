@@ -93,7 +93,6 @@ function resize() {
 }
 
 $('slider').max = String(page.end);
-$('slider').step = String(Math.min(...page.layers.map((l) => (l.rows > 1 ? l.times[1] - l.times[0] : 1))) / 10);
 $('slider').addEventListener('input', (e) => { setPlaying(false); setTime(e.target.value); });
 $('play').onclick = () => setPlaying(!playing);
 $('step-back').onclick = () => step(-1);
@@ -161,6 +160,12 @@ window.pilqrViewer = {
   })),
   rendered: () => view().drawn.map((d) => ({ layer: d.layer, agents: d.agents.map(({ name, x, y, z }) => ({ name, x, y, z })) })),
   frameTimes: () => frameTimes.slice(),
+  // Top-down view only: where a world point / a drawn agent is on the canvas (CSS px).
+  worldToScreen: (x, y) => view2d.toScreen(x, y),
+  screenPosition: (layer, agent) => {
+    const d = view2d.drawn.find((x) => x.layer === layer).agents[agent];
+    return [d.sx, d.sy];
+  },
   constraintsDrawn: () => (mode === '3d' ? view3d.constraintsDrawn : view2d.constraintsDrawn),
   play: () => setPlaying(true),
   pause: () => setPlaying(false),

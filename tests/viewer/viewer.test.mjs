@@ -1,0 +1,142 @@
+// The viewer in a real browser (Debian's Chromium, SwiftShader WebGL): the
+// pages of a fresh intersection result and a quad_swap closed-loop run.
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { launch, openViewer, pixelStats, skipReason } from './browser.mjs';
+import { OUT, constrainedScenario, expectedState, pilqr, pilqrStatus, readJson, scenario } from './fixtures.mjs';
+
+const reason = skipReason();
+if (reason && process.env.CI === 'true') {
+  test('browser available (CI=true)', () => assert.fail(`cannot run the browser tests under CI: ${reason}`));
+}
+if (reason) console.log(`# skipping the browser tests: ${reason}`);
+
+describe('viewer in Chromium', { skip: reason || false }, () => {
+  let browser;
+  const i3 = join(OUT, 'i3.json'), i3Html = join(OUT, 'i3.html');
+  const swap = join(OUT, 'swap.run.json'), swapHtml = join(OUT, 'swap.html');
+
+  before(async () => {
+    pilqr('solve', scenario('intersection3'), '-o', i3, '--view', i3Html, '-q');
+    pilqr('mpc', scenario('quad_swap'), '-o', swap, '--view', swapHtml, '-q');
+    browser = await launch();
+  });
+  after(async () => { if (browser) await browser.close(); });
+
+  test('the page carries a default-src none CSP and makes no request', async () => {
+    const html = readFileSync(i3Html, 'utf8');
+    assert.doesNotMatch(html, /https?:\/\//, 'the page names no URL');
+    const { page, errors, requests } = await openViewer(browser, i3Html);
+    const csp = await page.getAttribute('meta[http-equiv="Content-Security-Policy"]', 'content');
+    assert.match(csp, /default-src 'none'/);
+    assert.doesNotMatch(csp, /(connect|img|font|media|frame)-src/, 'nothing but inline script and style is allowed');
+    await page.evaluate(() => { window.pilqrViewer.play(); });
+    await page.waitForTimeout(500);
+    assert.deepEqual(requests, []);
+    assert.deepEqual(errors, []);
+    assert.match(html, /three\.js [\d.]+ \(threejs\.org\), bundled below under its MIT license/);
+    assert.match(html, /Permission is hereby granted, free of charge/);
+    await page.close();
+  });
+
+  test('moving the slider to t draws the result\'s states at t (linear between steps)', async () => {
+    const result = readJson(i3);
+    const { page, errors } = await openViewer(browser, i3Html);
+    assert.equal(await page.evaluate(() => window.pilqrViewer.mode()), '2d');
+    const before = await page.evaluate(() => window.pilqrViewer.rendered());
+    for (const t of [0, 1.234, 3.05, 5]) {
+      await page.$eval('#slider', (el, v) => { el.value = String(v); el.dispatchEvent(new Event('input')); }, t);
+      const drawn = await page.evaluate(() => window.pilqrViewer.rendered());
+      const hook = await page.evaluate((v) => window.pilqrViewer.state(v), t);
+      result.agents.forEach((a, i) => {
+        const want = expectedState(a.states, result.dt, t);
+        const got = drawn[0].agents[i];
+        assert.equal(got.name, a.name);
+        assert.ok(Math.abs(got.x - want[0]) < 1e-4 && Math.abs(got.y - want[1]) < 1e-4,
+          `${a.name} at t=${t}: drawn (${got.x}, ${got.y}), file (${want[0]}, ${want[1]})`);
+        hook[0].agents[i].state.forEach((v, c) => assert.ok(Math.abs(v - want[c]) < 1e-4, `state(${t})[${c}]`));
+      });
+    }
+    const end = await page.evaluate(() => window.pilqrViewer.rendered());
+    assert.notDeepEqual(end[0].agents[0], before[0].agents[0], 'the agents moved');
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('the 2D screenshot of the intersection is not blank', async () => {
+    const { page, errors } = await openViewer(browser, i3Html);
+    await page.evaluate(() => window.pilqrViewer.setTime(3.2));
+    const stats = await pixelStats(browser, await page.screenshot());
+    console.log(`# intersection3 2D screenshot: grey variance ${stats.variance.toFixed(0)}, ${(100 * stats.coloured).toFixed(1)}% non-white`);
+    assert.ok(stats.variance > 100 && stats.coloured > 0.01, JSON.stringify(stats));
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('quad_swap opens in 3D (WebGL), draws the run at t and is not blank', async () => {
+    const run = readJson(swap);
+    const { page, errors, requests } = await openViewer(browser, swapHtml);
+    assert.equal(await page.evaluate(() => window.pilqrViewer.mode()), '3d');
+    assert.ok(await page.$('#view3d canvas'), 'a WebGL canvas');
+    const t = 1.37;
+    await page.evaluate((v) => window.pilqrViewer.setTime(v), t);
+    const drawn = await page.evaluate(() => window.pilqrViewer.rendered());
+    run.agents.forEach((a, i) => {
+      const want = expectedState(a.states, run.plant_dt, t);
+      const got = drawn[0].agents[i];
+      for (const [c, v] of [[0, got.x], [1, got.y], [2, got.z]]) assert.ok(Math.abs(v - want[c]) < 1e-4, `${a.name}[${c}]`);
+    });
+    const stats = await pixelStats(browser, await page.screenshot());
+    console.log(`# quad_swap 3D screenshot: grey variance ${stats.variance.toFixed(0)}, ${(100 * stats.coloured).toFixed(1)}% non-white`);
+    assert.ok(stats.variance > 100 && stats.coloured > 0.01, JSON.stringify(stats));
+    assert.deepEqual(errors, []);
+    assert.deepEqual(requests, []);
+    await page.close();
+  });
+
+  test('two files are layers that can be toggled', async () => {
+    const cold = join(OUT, 'i3_cold.json'), html = join(OUT, 'two.html');
+    // Exit 1 (not converged) still writes the result.
+    assert.ok([0, 1].includes(pilqrStatus('solve', scenario('intersection3'), '-o', cold, '--solver', 'ilqgames', '--warm-start', 'none', '-q').status));
+    pilqr('view', i3, cold, '--scenario', scenario('intersection3'), '--label', 'potential', '--label', 'ilqgames cold', '-o', html, '-q');
+    const { page, errors } = await openViewer(browser, html);
+    assert.deepEqual((await page.evaluate(() => window.pilqrViewer.rendered())).map((l) => l.layer), [0, 1]);
+    await page.getByLabel('ilqgames cold').uncheck();
+    assert.deepEqual((await page.evaluate(() => window.pilqrViewer.rendered())).map((l) => l.layer), [0]);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('hovering an agent shows its state, control, cost so far and nearest neighbour', async () => {
+    const { page, errors } = await openViewer(browser, i3Html);
+    await page.evaluate(() => window.pilqrViewer.setTime(2));
+    const point = await page.evaluate(() => window.pilqrViewer.screenPosition(0, 0));
+    const box = await page.locator('#view2d').boundingBox();
+    await page.mouse.move(box.x + point[0], box.y + point[1]);
+    const text = await page.locator('#readout-body').innerText();
+    assert.match(text, /car1/);
+    assert.match(text, /state\s+x -?\d/);
+    assert.match(text, /control/);
+    assert.match(text, /cost so far/);
+    assert.match(text, /nearest\s+[\d.]+ m \(car\d\)/);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('a scenario\'s constraints are drawn (obstacle, wall, min_distance rings)', async () => {
+    const yaml = constrainedScenario(join(OUT, 'constrained.yaml')), html = join(OUT, 'constrained.html');
+    pilqr('view', i3, '--scenario', yaml, '-o', html, '-q');
+    const { page, errors } = await openViewer(browser, html);
+    assert.deepEqual(await page.evaluate(() => window.pilqrViewer.constraintsDrawn()), { obstacle: 1, halfplane: 1, min_distance: 1 });
+    // The obstacle's centre is grey on the screen.
+    const [x, y] = await page.evaluate(() => window.pilqrViewer.worldToScreen(3.0, -3.0));
+    const box = await page.locator('#view2d').boundingBox();
+    const shot = await page.screenshot({ clip: { x: box.x + x - 2, y: box.y + y - 2, width: 4, height: 4 } });
+    const stats = await pixelStats(browser, shot);
+    assert.ok(stats.coloured > 0.9, `obstacle centre drawn: ${JSON.stringify(stats)}`);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+});
