@@ -37,8 +37,9 @@ std::shared_ptr<std::string> addViewOption(CLI::App* sub) {
 }
 
 void requireViewerIfAsked(const std::string& view_path) {
-  if (!view_path.empty() && findViewerTemplate().empty())
-    throw std::runtime_error("--view: the viewer was not built (npm or its registry was unreachable at build time)");
+  if (view_path.empty()) return;
+  const std::string problem = viewerTemplateProblem();
+  if (!problem.empty()) throw std::runtime_error("--view: " + problem);
 }
 
 void writeViewIfAsked(const std::string& view_path, const std::string& json_text, const std::string& scenario_path) {

@@ -399,11 +399,13 @@ std::string renderViewerPage(const std::string& template_html, const std::vector
 std::string findViewerTemplate() {
   namespace fs = std::filesystem;
   std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("PILQR_VIEWER_TEMPLATE")) candidates.emplace_back(env);
+  std::error_code ec;
+  // An explicit path is the only one looked at.
+  if (const char* env = std::getenv("PILQR_VIEWER_TEMPLATE"))
+    return fs::is_regular_file(env, ec) ? std::string(env) : std::string();
 #ifdef PILQR_VIEWER_TEMPLATE_BUILD
   candidates.emplace_back(PILQR_VIEWER_TEMPLATE_BUILD);
 #endif
-  std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share/pilqr/viewer/template.html");
   for (const auto& c : candidates)
@@ -411,13 +413,18 @@ std::string findViewerTemplate() {
   return {};
 }
 
+std::string viewerTemplateProblem() {
+  if (!findViewerTemplate().empty()) return {};
+  if (const char* env = std::getenv("PILQR_VIEWER_TEMPLATE"))
+    return std::string("PILQR_VIEWER_TEMPLATE: no such file '") + env + "'";
+  return "the viewer was not built (npm or its registry was unreachable at build time): "
+         "rebuild with npm reachable, or set PILQR_VIEWER_TEMPLATE to a built template.html";
+}
+
 std::string buildViewerPage(const std::vector<ViewerLayerInput>& layers, const ViewerPageOptions& options) {
-  const std::string path = findViewerTemplate();
-  if (path.empty())
-    throw std::runtime_error(
-        "the viewer was not built (npm or its registry was unreachable at build time): "
-        "rebuild with npm reachable, or set PILQR_VIEWER_TEMPLATE to a built template.html");
-  return renderViewerPage(readText(path), layers, options);
+  const std::string problem = viewerTemplateProblem();
+  if (!problem.empty()) throw std::runtime_error(problem);
+  return renderViewerPage(readText(findViewerTemplate()), layers, options);
 }
 
 }  // namespace pilqr

@@ -31,6 +31,8 @@ std::string renderViewerPage(const std::string& template_html, const std::vector
 // share/pilqr/viewer/ next to an installed binary; empty when the viewer was
 // not built (npm unreachable at build time).
 std::string findViewerTemplate();
+// Why there is no template (what to do), or empty when there is one.
+std::string viewerTemplateProblem();
 
 // findViewerTemplate() + renderViewerPage(); throws std::runtime_error with
 // what to do when the viewer was not built.
