@@ -8,6 +8,7 @@ pybind11_add_module(_pilqr MODULE NO_EXTRAS
   src/game_bindings.cpp
   src/solve_bindings.cpp
   src/python_dynamics.cpp
+  src/view_bindings.cpp
 )
 target_link_libraries(_pilqr PRIVATE pilqr)
 # certificate_options.hpp: the Nash certificate's solver options, shared with the CLI.

@@ -26,6 +26,7 @@ from ._results import (
     load_run,
 )
 from ._api import mpc, solve, verify
+from .view import view
 
 from ._pilqr import __version__  # the project version in CMakeLists.txt
 
@@ -69,4 +70,5 @@ __all__ = [
     "mpc",
     "solve",
     "verify",
+    "view",
 ]
