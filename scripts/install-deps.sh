@@ -10,7 +10,11 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-scipy python3-pytest python3-yaml
   pybind11-dev python3-pybind11 python3-dev python3-matplotlib python3-pil
+  chromium   # the browser viewer's tests (tests/viewer, driven by playwright-core)
 )
+# node + npm build the viewer (three.js from npm) and run its tests; any
+# node that brings npm will do (Debian's nodejs and npm when there is none).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -2,7 +2,8 @@
 # Every test: builds, runs the C++ suite (ctest), the allocation checks under
 # EIGEN_RUNTIME_NO_MALLOC, the suite under sanitizers, bounded fuzzing, then
 # the Python checks that recompute results independently of the C++ code and
-# the tests of the pilqr Python package (build/python).
+# the tests of the pilqr Python package (build/python), and the browser
+# viewer's tests in Chromium.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -21,3 +22,5 @@ scripts/sanitizers.sh
 scripts/fuzz.sh
 
 PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python
+
+scripts/test-viewer.sh

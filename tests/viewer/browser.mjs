@@ -3,6 +3,7 @@
 // so every other request the page makes is counted (and refused).
 import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
+import { createRequire } from 'node:module';
 import { join } from 'node:path';
 
 export const CHROMIUM = process.env.PILQR_CHROMIUM || '/usr/bin/chromium';
@@ -12,7 +13,7 @@ const ORIGIN = 'http://viewer.pilqr.invalid';
 export function skipReason() {
   if (!existsSync(CHROMIUM)) return `Chromium not found at ${CHROMIUM} (Debian: apt-get install chromium)`;
   try {
-    import.meta.resolve('playwright-core');
+    createRequire(import.meta.url).resolve('playwright-core');
   } catch {
     return 'playwright-core is not installed (npm ci in tests/viewer)';
   }

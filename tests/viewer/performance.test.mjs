@@ -9,12 +9,16 @@ import { OUT, manyAgentsResult, pilqr, readJson } from './fixtures.mjs';
 
 const reason = skipReason();
 
-describe('100 agents x 1000 steps', () => {
+describe('100 agents x 1000 steps', { timeout: 300000 }, () => {
   const json = join(OUT, 'ring100.json'), html = join(OUT, 'ring100.html');
-  before(() => {
+  let browser = null;
+  before(async () => {
     manyAgentsResult(json);
     pilqr('view', json, '-o', html, '-q');
+    if (!reason) browser = await launch();
   });
+  // Also after a failure: an open browser would keep the test process alive.
+  after(async () => { if (browser) await browser.close(); });
 
   test('the page stays a few MB: float32 base64, not decimated under the default 8 MB cap', () => {
     const mb = statSync(html).size / 1e6, source = statSync(json).size / 1e6;
@@ -30,7 +34,6 @@ describe('100 agents x 1000 steps', () => {
     console.log(`# ring100 at --max-size-mb 1: page ${mb.toFixed(2)} MB`);
     assert.ok(mb < 1 + 0.7, `${mb} MB (cap 1 MB + the viewer)`);
     if (reason) return t.skip(reason);
-    const browser = await launch();
     const { page, errors } = await openViewer(browser, small);
     const end = await page.evaluate(() => window.pilqrViewer.end);
     const doc = readJson(json);
@@ -39,11 +42,10 @@ describe('100 agents x 1000 steps', () => {
     doc.agents[7].states.at(-1).forEach((v, c) => assert.ok(Math.abs(v - last[c]) < 1e-4));
     assert.match(await page.locator('#layers').innerText(), /decimated to fit the size cap: every \d+\. step of 1001/);
     assert.deepEqual(errors, []);
-    await browser.close();
+    await page.close();
   });
 
   test('frame time while playing stays under 33 ms', { skip: reason || false }, async () => {
-    const browser = await launch();
     const { page, errors } = await openViewer(browser, html);
     const intervals = await page.evaluate(() => new Promise((resolve) => {
       const stamps = [];
@@ -63,8 +65,7 @@ describe('100 agents x 1000 steps', () => {
     assert.ok(median(intervals) < 33, `median frame interval ${median(intervals)} ms`);
     assert.ok(median(render) < 33, `median draw ${median(render)} ms`);
     assert.deepEqual(errors, []);
-    await browser.close();
+    await page.close();
   });
 
-  after(() => {});
 });

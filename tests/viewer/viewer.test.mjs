@@ -13,7 +13,7 @@ if (reason && process.env.CI === 'true') {
 }
 if (reason) console.log(`# skipping the browser tests: ${reason}`);
 
-describe('viewer in Chromium', { skip: reason || false }, () => {
+describe('viewer in Chromium', { skip: reason || false, timeout: 300000 }, () => {
   let browser;
   const i3 = join(OUT, 'i3.json'), i3Html = join(OUT, 'i3.html');
   const swap = join(OUT, 'swap.run.json'), swapHtml = join(OUT, 'swap.html');
