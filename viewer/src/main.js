@@ -52,6 +52,7 @@ function draw() {
   $('slider').value = String(t);
   const pick = hovered || selected;
   if (pick) $('readout-body').innerHTML = readoutHtml(page, pick, t);
+  $('readout').classList.toggle('has-pick', !!pick);
 }
 
 function setTime(value) {
