@@ -38,10 +38,11 @@ export async function launch() {
 }
 
 // Opens an HTML file; returns the page, its console errors and the requests
-// it made beyond its own document.
-export async function openViewer(browser, htmlPath) {
+// it made beyond its own document. `init` runs in the page before its scripts.
+export async function openViewer(browser, htmlPath, init = null) {
   const html = readFileSync(htmlPath, 'utf8');
   const page = await browser.context.newPage();
+  if (init) await page.addInitScript(init);
   const errors = [], requests = [];
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
   page.on('pageerror', (e) => errors.push(String(e)));

@@ -96,6 +96,21 @@ describe('viewer in Chromium', { skip: reason || false, timeout: 300000 }, () =>
     await page.close();
   });
 
+  test('without WebGL the 3D run falls back to the top-down view', async () => {
+    const { page, errors } = await openViewer(browser, swapHtml, () => {
+      const original = HTMLCanvasElement.prototype.getContext;
+      HTMLCanvasElement.prototype.getContext = function (type, ...rest) {
+        return /webgl/.test(type) ? null : original.call(this, type, ...rest);
+      };
+    });
+    assert.equal(await page.evaluate(() => window.pilqrViewer.mode()), '2d');
+    assert.match(await page.locator('#notice').innerText(), /WebGL is unavailable/);
+    await page.evaluate(() => window.pilqrViewer.setTime(1));
+    assert.equal((await page.evaluate(() => window.pilqrViewer.rendered()))[0].agents.length, 2);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
   test('two files are layers that can be toggled', async () => {
     const cold = join(OUT, 'i3_cold.json'), html = join(OUT, 'two.html');
     // Exit 1 (not converged) still writes the result.

@@ -15,7 +15,17 @@ document.title = $('title').textContent;
 
 const view2d = new View2D($('view2d'), page);
 let view3d = null, mode = '2d';
-if (page.threeD) {
+// Probed first, so that a missing WebGL is a notice, not a three.js error.
+function webglAvailable() {
+  try {
+    const probe = document.createElement('canvas');
+    return !!(probe.getContext('webgl2') || probe.getContext('webgl'));
+  } catch (e) {
+    return false;
+  }
+}
+if (page.threeD && !webglAvailable()) showNotice('WebGL is unavailable: showing the top-down view');
+else if (page.threeD) {
   try {
     view3d = new View3D($('view3d'), page);
     mode = '3d';
