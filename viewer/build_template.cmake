@@ -3,7 +3,7 @@
 # leaves no template, but never fails the build.
 file(MAKE_DIRECTORY ${OUTPUT_DIR}/npm)
 file(COPY ${SOURCE_DIR}/package.json ${SOURCE_DIR}/package-lock.json DESTINATION ${OUTPUT_DIR}/npm)
-file(REMOVE ${OUTPUT_DIR}/template.html)
+file(REMOVE ${OUTPUT_DIR}/template.html ${OUTPUT_DIR}/template.stamp)
 # Short timeouts: an unreachable registry should cost seconds, not minutes.
 execute_process(
   COMMAND ${NPM} ci --no-audit --no-fund --prefer-offline --fetch-retries=1 --fetch-timeout=20000
@@ -16,7 +16,9 @@ endif()
 execute_process(
   COMMAND ${NODE} ${SOURCE_DIR}/inline.mjs ${SOURCE_DIR}/src ${OUTPUT_DIR}/npm/node_modules ${OUTPUT_DIR}/template.html
   RESULT_VARIABLE node_result ERROR_VARIABLE node_error)
-if(NOT node_result EQUAL 0)
+if(node_result EQUAL 0)
+  file(TOUCH ${OUTPUT_DIR}/template.stamp)
+else()
   file(REMOVE ${OUTPUT_DIR}/template.html)
   message(WARNING "pilqr viewer: inlining failed, building without the viewer:\n${node_error}")
 endif()

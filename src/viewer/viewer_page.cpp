@@ -129,8 +129,7 @@ Layer readLayer(const ViewerLayerInput& in) {
   for (const char* key : {"scenario", "solver", "status", "iterations", "solve_time_ms", "potential", "min_distance",
                           "nash", "equilibrium", "warm_start", "symmetrized", "failed_steps", "reached_goal",
                           "plan_horizon", "steps", "constraints", "stationarity"})
-    if (doc.contains(key) && key != std::string("solve_time_ms")) layer.meta[key] = doc[key];
-  if (doc.contains("solve_time_ms")) layer.meta["solve_time_ms"] = doc["solve_time_ms"];
+    if (doc.contains(key)) layer.meta[key] = doc[key];
   if (layer.run && doc.contains("plans") && doc["plans"].is_array()) {
     for (size_t p = 0; p < doc["plans"].size(); ++p) {
       const json& plan = doc["plans"][p];
