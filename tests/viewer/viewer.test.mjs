@@ -88,6 +88,9 @@ describe('viewer in Chromium', { skip: reason || false, timeout: 300000 }, () =>
       const got = drawn[0].agents[i];
       for (const [c, v] of [[0, got.x], [1, got.y], [2, got.z]]) assert.ok(Math.abs(v - want[c]) < 1e-4, `${a.name}[${c}]`);
     });
+    // The plan drawn is the last one computed at or before t.
+    const planTime = run.plans.map((p) => p.time).filter((s) => s <= t).at(-1);
+    assert.ok(Math.abs(drawn[0].planTime - planTime) < 1e-9, `plan of t=${drawn[0].planTime}, want ${planTime}`);
     const stats = await pixelStats(browser, await page.screenshot());
     console.log(`# quad_swap 3D screenshot: grey variance ${stats.variance.toFixed(0)}, ${(100 * stats.coloured).toFixed(1)}% non-white`);
     assert.ok(stats.variance > 100 && stats.coloured > 0.01, JSON.stringify(stats));

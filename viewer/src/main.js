@@ -169,7 +169,9 @@ window.pilqrViewer = {
       return { name: a.name, position: x.slice(0, a.dim), state: x };
     }),
   })),
-  rendered: () => view().drawn.map((d) => ({ layer: d.layer, agents: d.agents.map(({ name, x, y, z }) => ({ name, x, y, z })) })),
+  rendered: () => view().drawn.map((d) => ({
+    layer: d.layer, planTime: d.planTime, agents: d.agents.map(({ name, x, y, z }) => ({ name, x, y, z })),
+  })),
   frameTimes: () => frameTimes.slice(),
   // Top-down view only: where a world point / a drawn agent is on the canvas (CSS px).
   worldToScreen: (x, y) => view2d.toScreen(x, y),

@@ -188,7 +188,7 @@ export class View2D {
         }
         drawn.push({ name: a.name, x: p[0], y: p[1], z: a.dim === 3 ? p[2] : null, sx, sy });
       });
-      this.drawn.push({ layer: l.index, agents: drawn });
+      this.drawn.push({ layer: l.index, agents: drawn, planTime: plan ? plan.time : null });
     }
   }
 

@@ -148,7 +148,7 @@ export class View3D {
         }
         drawn.push({ name: s.a.name, x: p[0], y: p[1], z: s.a.dim === 3 ? p[2] : null });
       }
-      this.drawn.push({ layer: l.index, agents: drawn });
+      this.drawn.push({ layer: l.index, agents: drawn, planTime: plan ? plan.time : null });
     }
     this.renderer.render(this.scene, this.camera);
   }
