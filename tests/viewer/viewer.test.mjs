@@ -143,6 +143,20 @@ describe('viewer in Chromium', { skip: reason || false, timeout: 300000 }, () =>
     await page.close();
   });
 
+  test('hovering a quadrotor in the 3D view shows its xyz state', async () => {
+    const { page, errors } = await openViewer(browser, swapHtml);
+    await page.evaluate(() => window.pilqrViewer.setTime(1));
+    const point = await page.evaluate(() => window.pilqrViewer.screenPosition(0, 1));
+    const box = await page.locator('#view3d').boundingBox();
+    await page.mouse.move(box.x + point[0], box.y + point[1]);
+    const text = await page.locator('#readout-body').innerText();
+    assert.match(text, /cf2/);
+    assert.match(text, /state\s+x -?[\d.]+, y -?[\d.]+, z -?[\d.]+/);
+    assert.match(text, /nearest\s+[\d.]+ m \(cf1\)/);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
   test('a scenario\'s constraints are drawn (obstacle, wall, min_distance rings)', async () => {
     const yaml = constrainedScenario(join(OUT, 'constrained.yaml')), html = join(OUT, 'constrained.html');
     pilqr('view', i3, '--scenario', yaml, '-o', html, '-q');

@@ -173,9 +173,11 @@ window.pilqrViewer = {
     layer: d.layer, planTime: d.planTime, agents: d.agents.map(({ name, x, y, z }) => ({ name, x, y, z })),
   })),
   frameTimes: () => frameTimes.slice(),
-  // Top-down view only: where a world point / a drawn agent is on the canvas (CSS px).
+  // Where a world point is on the top-down canvas, and where a drawn agent is
+  // in the current view (CSS px).
   worldToScreen: (x, y) => view2d.toScreen(x, y),
   screenPosition: (layer, agent) => {
+    if (mode === '3d') return view3d.screenPosition(layer, agent);
     const d = view2d.drawn.find((x) => x.layer === layer).agents[agent];
     return [d.sx, d.sy];
   },

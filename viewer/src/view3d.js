@@ -153,6 +153,13 @@ export class View3D {
     this.renderer.render(this.scene, this.camera);
   }
 
+  // Where agent `agent` of layer `layer` is drawn on the canvas (CSS px).
+  screenPosition(layer, agent) {
+    const p = this.layers[layer].agents[agent].pose.position.clone().project(this.camera);
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    return [((p.x + 1) / 2) * rect.width, ((1 - p.y) / 2) * rect.height];
+  }
+
   pick(sx, sy) {
     const rect = this.renderer.domElement.getBoundingClientRect();
     this.raycaster.setFromCamera(new THREE.Vector2((sx / rect.width) * 2 - 1, -(sy / rect.height) * 2 + 1), this.camera);
