@@ -3,7 +3,7 @@
 // a drop line to the ground, starts as rings, goals as crosses.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { bracket, planAt, sampleRows } from './sample.js';
+import { bracket, planAt, sampleRows, stateAt } from './sample.js';
 import { addConstraints3d } from './constraints3d.js';
 
 
@@ -93,6 +93,7 @@ export class View3D {
         group.add(full, trail, pose, shell, drop, start, cross, planLine);
         return { a, all, trail, trailArray, pose, shell, drop, planLine };
       });
+      if (l.closest && l.index === 0) group.add(this.closestSegment(l));
       this.scene.add(group);
       return { l, group, agents };
     });
@@ -109,6 +110,18 @@ export class View3D {
     this.centre = c;
     this.camera.position.set(c.x + 0.8 * span, c.y - 1.5 * span, c.z + 0.9 * span);
     this.camera.lookAt(c);
+  }
+
+  // The closest approach: a dashed black segment between the pair at that time.
+  closestSegment(l) {
+    const at = (a) => {
+      const p = stateAt(l, a, l.closest.time);
+      return new THREE.Vector3(p[0], p[1], a.dim === 3 ? p[2] : 0);
+    };
+    const geometry = new THREE.BufferGeometry().setFromPoints([at(l.agents[l.closest.a]), at(l.agents[l.closest.b])]);
+    const segment = new THREE.Line(geometry, new THREE.LineDashedMaterial({ color: 0x000000, dashSize: 0.04, gapSize: 0.03 }));
+    segment.computeLineDistances();
+    return segment;
   }
 
   resize() {
