@@ -13,7 +13,11 @@ packages=(
   # ROS 1 (Debian's own): the optional pilqr_ros node and its integration test
   libroscpp-dev libnav-msgs-dev libgeometry-msgs-dev libstd-msgs-dev
   python3-rosmaster rosout python3-rospy python3-nav-msgs python3-geometry-msgs python3-std-msgs
+  chromium   # the browser viewer's tests (tests/viewer, driven by playwright-core)
 )
+# node + npm build the viewer (three.js from npm) and run its tests; any
+# node that brings npm will do (Debian's nodejs and npm when there is none).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -27,6 +27,7 @@ from ._results import (
 )
 from ._api import mpc, solve, verify
 from ._pilqr import Plan, Planner  # warm-started replans from measured state (docs/python.md)
+from .view import view
 
 from ._pilqr import __version__  # the project version in CMakeLists.txt
 
@@ -72,4 +73,5 @@ __all__ = [
     "mpc",
     "solve",
     "verify",
+    "view",
 ]

@@ -37,4 +37,5 @@ PYBIND11_MODULE(_pilqr, m) {
   pilqr::python::registerGame(m);
   pilqr::python::registerSolve(m);
   pilqr::python::registerPlanner(m);
+  pilqr::python::registerView(m);
 }
