@@ -47,6 +47,7 @@ add_library(pilqr
   src/solvers/solve_game.cpp
   src/solvers/negative_curvature.cpp
   src/solvers/solver_status.cpp
+  src/solvers/solver_option_table.cpp
   src/io/scenario_loader.cpp
   src/io/yaml_fields.cpp
   src/io/result_json.cpp
@@ -65,7 +66,7 @@ if(PILQR_CHECK_NO_MALLOC)
 endif()
 
 add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/mpc_command.cpp apps/pilqr/bench_command.cpp apps/pilqr/solve_command.cpp apps/pilqr/check_command.cpp
-  apps/pilqr/verify_command.cpp apps/pilqr/figure.cpp)
+  apps/pilqr/verify_command.cpp apps/pilqr/figure.cpp apps/pilqr/interrupts.cpp apps/pilqr/solver_flags.cpp)
 set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)
 if(TARGET CLI11::CLI11)

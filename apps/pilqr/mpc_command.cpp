@@ -2,13 +2,20 @@
 // and a waypoint stream.
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <optional>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "flag_checks.hpp"
+#include "interrupts.hpp"
+#include "solver_flags.hpp"
+#include "pilqr/io/io_error.hpp"
 #include "pilqr/io/result_json.hpp"
 #include "pilqr/io/run_json.hpp"
 #include "pilqr/io/scenario_loader.hpp"
@@ -22,6 +29,7 @@ struct MpcFlags {
   std::optional<int> horizon_steps, seed;
   std::optional<double> duration, noise, rate, goal_tolerance;
   bool no_plans = false, quiet = false;
+  std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
 };
 
 }  // namespace
@@ -32,18 +40,19 @@ Command addMpcCommand(CLI::App& app) {
   sub->add_option("scenario", f->scenario, "Scenario YAML file")->required();
   sub->add_option("-o,--output", f->output, "Write RUN.json here");
   sub->add_option("--horizon-steps", f->horizon_steps, "Plan horizon in steps (default: mpc.horizon_steps, else horizon)")
-      ->check(CLI::PositiveNumber);
+      ->check(flag_checks::positiveInteger());
   sub->add_option("--duration", f->duration, "Simulated seconds (default: mpc.duration, else 3 x horizon time)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--noise", f->noise, "Process noise std. dev. per plant step (default 0)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", f->seed, "Noise seed (default 1)");
+      ->check(flag_checks::positiveNumber());
+  sub->add_option("--noise", f->noise, "Process noise std. dev. per plant step (default 0)")->check(flag_checks::nonNegativeNumber());
+  sub->add_option("--seed", f->seed, "Noise seed (default 1)")->check(flag_checks::integerAtLeast(0));
   sub->add_option("--rate", f->rate, "Replans per second; the plant advances 1/rate between them (default 1/dt)")
-      ->check(CLI::PositiveNumber);
+      ->check(flag_checks::positiveNumber());
   sub->add_option("--goal-tolerance", f->goal_tolerance, "Stop when every agent is this close to its goal (m, default 0.1)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--waypoints", f->waypoints, "Write t,agent,x,y,z,yaw rows here ('-': stream to stdout)");
+      ->check(flag_checks::positiveNumber());
+  sub->add_option("--waypoints", f->waypoints, "Write t,agent,x,y,z,yaw rows here ('-': stream to stdout); a file appears, whole, when the run ends");
   sub->add_flag("--no-plans", f->no_plans, "Leave the per-step plans out of RUN.json");
   sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
+  addSolverOptionFlags(*sub, f->solver_options);
   return [f]() {
     const Game game = loadScenarioFile(f->scenario);
     const auto& d = game.mpc_defaults;
@@ -55,34 +64,62 @@ Command addMpcCommand(CLI::App& app) {
     if (f->rate || d.rate) options.rate = f->rate ? *f->rate : *d.rate;
     options.goal_tolerance = f->goal_tolerance.value_or(d.goal_tolerance.value_or(options.goal_tolerance));
     options.record_plans = !f->no_plans;
-    options.solver.max_iterations = game.solver_defaults.max_iterations.value_or(options.solver.max_iterations);
-    options.solver.tolerance = game.solver_defaults.tolerance.value_or(options.solver.tolerance);
+    options.solver = solverOptionsFor(game, *f->solver_options, options.solver);
 
-    // Waypoints: a file, or stdout line-buffered while the run goes on (the
-    // summary then goes to stderr so the stream stays clean).
+    // Waypoints: stdout line-buffered while the run goes on (the summary then
+    // goes to stderr so the stream stays clean), or a temporary file renamed
+    // over the target when the run ends, so a file is never half a run.
     const bool stream = f->waypoints == "-";
+    const std::string waypoint_temporary = f->waypoints + ".partial" + std::to_string(::getpid());
     std::ofstream waypoint_file;
+    std::optional<RemoveOnInterrupt> remove_partial;
     if (!f->waypoints.empty() && !stream) {
-      waypoint_file.open(f->waypoints);
-      if (!waypoint_file) throw std::runtime_error("cannot write '" + f->waypoints + "'");
+      remove_partial.emplace(waypoint_temporary);
+      waypoint_file.open(waypoint_temporary);
+      if (!waypoint_file) throw IoError(f->waypoints, std::strerror(errno));
     }
     std::ostream* waypoint_out = stream ? &std::cout : (waypoint_file.is_open() ? &waypoint_file : nullptr);
-    if (waypoint_out) *waypoint_out << kWaypointHeader << "\n" << std::flush;
+    auto checkWaypoints = [&] {
+      if (stream) {
+        std::cout.flush();
+        checkStdout();
+      } else if (waypoint_out && !*waypoint_out) {
+        std::remove(waypoint_temporary.c_str());
+        throw IoError(f->waypoints, "write failed");
+      }
+    };
+    if (waypoint_out) *waypoint_out << kWaypointHeader << "\n";
     std::ostream& log = stream ? std::cerr : std::cout;
 
     const bool show_progress = !f->quiet && isatty(STDERR_FILENO);
-    const MpcRun run = runClosedLoop(
-        game, options,
-        [&](const Waypoint& w) {
-          if (!waypoint_out) return;
-          *waypoint_out << waypointCsvRow(game, w) << "\n";
-          if (stream) std::cout.flush();
-        },
-        [&](double t, double total) {
-          if (show_progress) std::fprintf(stderr, "\rt = %.2f / %.2f s", t, total);
-        });
-    if (show_progress) std::fprintf(stderr, "\r%40s\r", "");
-    if (!f->output.empty()) writeFileAtomically(f->output, runToJson(game, run));
+    MpcRun run;
+    try {
+      run = runClosedLoop(
+          game, options,
+          [&](const Waypoint& w) {
+            if (!waypoint_out) return;
+            *waypoint_out << waypointCsvRow(game, w) << "\n";
+            checkWaypoints();
+          },
+          [&](double t, double total) {
+            if (show_progress) std::fprintf(stderr, "\rt = %.2f / %.2f s", t, total);
+          });
+      if (show_progress) std::fprintf(stderr, "\r%40s\r", "");
+      if (waypoint_file.is_open()) {
+        waypoint_file.close();
+        if (!waypoint_file) throw IoError(f->waypoints, "write failed");
+        HoldInterrupts hold;
+        if (std::rename(waypoint_temporary.c_str(), f->waypoints.c_str()) != 0)
+          throw IoError(f->waypoints, std::strerror(errno));
+      }
+    } catch (...) {
+      if (waypoint_file.is_open() || !f->waypoints.empty()) std::remove(waypoint_temporary.c_str());
+      throw;
+    }
+    if (!f->output.empty()) {
+      HoldInterrupts hold;
+      writeFileAtomically(f->output, runToJson(game, run));
+    }
 
     if (!f->quiet) {
       const SolveTimeSummary t = summarizeSolveTimes(run.solve_times_ms);

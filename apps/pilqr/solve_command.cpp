@@ -7,6 +7,9 @@
 
 #include "certificate_options.hpp"
 #include "commands.hpp"
+#include "interrupts.hpp"
+#include "solver_flags.hpp"
+#include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/result_json.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/objective.hpp"
@@ -19,8 +22,8 @@ namespace {
 struct SolveFlags {
   std::string scenario;
   std::string output;
-  std::optional<int> max_iterations;
-  std::optional<double> tolerance;
+  std::string init;
+  std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
   bool quiet = false;
   bool gains = false;
   bool verify = false;
@@ -38,24 +41,24 @@ std::string solverLabel(const GameSolution& s) {
   return label;
 }
 
-void printSummary(const GameSolution& solution) {
+void printSummary(const GameSolution& solution, std::ostream& out) {
   const Game& game = solution.game;
   const SolveResult& result = solution.result;
   const std::vector<double> costs = agentCosts(game, result.trajectory);
-  std::cout << game.name << ": " << statusName(result.status) << " after " << result.iterations
+  out << game.name << ": " << statusName(result.status) << " after " << result.iterations
             << " iterations in " << std::fixed << std::setprecision(3) << result.solve_time_ms << " ms ("
             << solverLabel(solution) << ")\n"
             << std::defaultfloat << std::setprecision(8);
   if (checkPotential(game).is_potential)
-    std::cout << "potential " << potentialCost(game, result.trajectory) << "\n";
+    out << "potential " << potentialCost(game, result.trajectory) << "\n";
   else
-    std::cout << "not a potential game (pilqr check names the asymmetric pairs)\n";
+    out << "not a potential game (pilqr check names the asymmetric pairs)\n";
   for (int i = 0; i < game.agentCount(); ++i)
-    std::cout << "  " << std::left << std::setw(12) << game.agents[i].name << " cost " << costs[i] << "\n";
+    out << "  " << std::left << std::setw(12) << game.agents[i].name << " cost " << costs[i] << "\n";
   if (!game.couplings.empty()) {
     double d_prox = 0.0;
     for (const auto& c : game.couplings) d_prox = std::max(d_prox, c.cost.d_prox);
-    std::cout << "min distance " << std::setprecision(4) << minPairDistance(game, result.trajectory.x)
+    out << "min distance " << std::setprecision(4) << minPairDistance(game, result.trajectory.x)
               << " m (largest d_prox " << d_prox << " m)\n";
   }
 }
@@ -66,11 +69,12 @@ Command addSolveCommand(CLI::App& app) {
   auto* sub = app.add_subcommand("solve", "Solve a scenario: Potential iLQR, or iLQGames for a non-potential game");
   auto flags = std::make_shared<SolveFlags>();
   sub->add_option("scenario", flags->scenario, "Scenario YAML file")->required();
-  sub->add_option("-o,--output", flags->output, "Write the result JSON here");
-  sub->add_option("--max-iterations", flags->max_iterations, "Iteration cap (default: scenario's, else 100)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--tolerance", flags->tolerance, "Relative cost-decrease tolerance (default 1e-6)")
-      ->check(CLI::PositiveNumber);
+  sub->add_option("-o,--output", flags->output, "Write the result JSON here ('-': standard output, the summary "
+                                                "then goes to standard error)");
+  sub->add_option("--init", flags->init,
+                  "Start from this result JSON's controls (docs/result-format.md; agents, horizon and dynamics "
+                  "must match the scenario's)");
+  addSolverOptionFlags(*sub, flags->solver_options);
   sub->add_flag("--gains", flags->gains, "Include feedback gains in the result JSON");
   sub->add_flag("--verify", flags->verify,
                 "Certify the result (each agent's best response) and add a \"nash\" block to the result JSON");
@@ -88,16 +92,16 @@ Command addSolveCommand(CLI::App& app) {
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors");
   return [flags]() {
     const Game game = loadScenarioFile(flags->scenario);
-    SolverOptions options;
-    options.max_iterations =
-        flags->max_iterations.value_or(game.solver_defaults.max_iterations.value_or(options.max_iterations));
-    options.tolerance = flags->tolerance.value_or(game.solver_defaults.tolerance.value_or(options.tolerance));
     SolveRequest request;
-    request.options = options;
+    request.options = solverOptionsFor(game, *flags->solver_options);
     request.solver = *parseSolverChoice(flags->solver);
     request.equilibrium = *parseEquilibrium(flags->equilibrium);
     request.symmetrize = flags->symmetrize;
     if (flags->warm_start) request.warm_start = parseWarmStart(*flags->warm_start);
+    if (!flags->init.empty()) request.initial_controls = readResultFile(flags->init, game).u;
+    const bool to_stdout = flags->output == "-";
+    std::ostream& log = to_stdout ? std::cerr : std::cout;
+
     const GameSolution solution = solveGame(game, request);
     const SolveResult& result = solution.result;
     std::optional<NashCertificate> nash;
@@ -110,15 +114,22 @@ Command addSolveCommand(CLI::App& app) {
       if (solution.warm_start == WarmStart::kPotential) json_options.warm_start = "potential";
       json_options.include_gains = flags->gains;
       json_options.nash = nash ? &*nash : nullptr;
-      writeFileAtomically(flags->output, resultToJson(solution.game, result, json_options));
+      const std::string json = resultToJson(solution.game, result, json_options);
+      HoldInterrupts hold;  // a result file is whole or absent
+      if (to_stdout) {
+        std::cout << json << std::flush;
+        checkStdout();
+      } else {
+        writeFileAtomically(flags->output, json);
+      }
     }
-    if (!flags->quiet) printSummary(solution);
+    if (!flags->quiet) printSummary(solution, log);
     if (!flags->quiet && nash) {
       double max_gap = nash->max_gap;
       for (const auto& a : nash->agents)
         if (!std::isfinite(a.gap)) max_gap = a.gap;
-      std::cout << "nash max gap " << std::scientific << std::setprecision(2) << max_gap << std::defaultfloat
-                << " (relative best-response improvement; pilqr verify for the table)\n";
+      log << "nash max gap " << std::scientific << std::setprecision(2) << max_gap << std::defaultfloat
+          << " (relative best-response improvement; pilqr verify for the table)\n";
     }
     return result.converged() ? kExitOk : kExitNotConverged;
   };

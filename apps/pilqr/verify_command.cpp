@@ -9,6 +9,7 @@
 
 #include "certificate_options.hpp"
 #include "commands.hpp"
+#include "flag_checks.hpp"
 #include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
@@ -69,7 +70,7 @@ Command addVerifyCommand(CLI::App& app) {
   sub->add_option("result", flags->result, "Result JSON file (docs/result-format.md)")->required();
   sub->add_option("--tolerance", flags->tolerance,
                   "Largest accepted relative gap (J_i - best-response J_i) / max(1, |J_i|) (default 1e-6)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(flag_checks::nonNegativeNumber());
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors; the exit code is the verdict");
   return [flags]() {
     const Game game = loadScenarioFile(flags->scenario);

@@ -2,6 +2,7 @@
 // A multi-agent game: agents with decoupled dynamics and own tracking costs,
 // coupled pairwise by proximity penalties. Horizon, dt and integrator are data.
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,9 +36,13 @@ struct ProximityCoupling {
   bool symmetric() const { return weight_first == weight_second; }
 };
 
+// The scenario's `solver:` block. `settings` holds every option it sets by
+// name (pilqr/solvers/solver_option_table.hpp: applySolverSettings); the two
+// most used are also kept typed.
 struct SolverDefaults {
   std::optional<int> max_iterations;
   std::optional<double> tolerance;
+  std::map<std::string, double> settings;
 };
 
 // Receding-horizon defaults a scenario may carry (`mpc:` block).

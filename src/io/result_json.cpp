@@ -6,9 +6,12 @@
 #include <nlohmann/json.hpp>
 
 #include "json_rows.hpp"
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 #include <unistd.h>
 
+#include "pilqr/io/io_error.hpp"
 #include "pilqr/objective.hpp"
 
 namespace pilqr {
@@ -94,19 +97,17 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
 void writeFileAtomically(const std::string& path, const std::string& contents) {
   // A name of its own per process, so concurrent runs never share one.
   const std::string temporary = path + ".tmp" + std::to_string(::getpid());
+  auto fail = [&](int error) {
+    std::remove(temporary.c_str());
+    throw IoError(path, error != 0 ? std::strerror(error) : "write failed");
+  };
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + path + "'");
+    if (!out) fail(errno);
     out << contents;
-    if (!out.flush()) {
-      std::remove(temporary.c_str());
-      throw std::runtime_error("cannot write '" + path + "'");
-    }
+    if (!out.flush()) fail(errno);
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot write '" + path + "'");
-  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) fail(errno);
 }
 
 }  // namespace pilqr

@@ -3,10 +3,12 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "pilqr/solvers/solver_option_table.hpp"
 #include "yaml_fields.hpp"
 
 namespace pilqr {
@@ -166,19 +168,25 @@ void parseCoupling(const Field& f, Game& game, const std::map<std::string, int>&
     }
 }
 
+// Every key is an option of the solver option table.
 void parseSolverBlock(const Field& f, Game& game) {
   if (f.node.IsNull()) return;
-  f.rejectUnknownKeys({"max_iterations", "tolerance"});
-  if (f.has("max_iterations")) {
-    const Field it = f.child("max_iterations");
-    game.solver_defaults.max_iterations = it.asInteger();
-    if (*game.solver_defaults.max_iterations <= 0) it.fail("must be positive");
+  std::set<std::string> names;
+  for (const auto& spec : solverOptionTable()) names.insert(spec.name);
+  f.rejectUnknownKeys(names);
+  for (const auto& spec : solverOptionTable()) {
+    if (!f.has(spec.name)) continue;
+    const Field v = f.child(spec.name);
+    const double value = spec.kind == OptionKind::kFlag      ? (v.asBool() ? 1.0 : 0.0)
+                         : spec.kind == OptionKind::kInteger ? v.asInteger()
+                                                             : v.asNumber();
+    const std::string problem = solverOptionProblem(spec, value);
+    if (!problem.empty()) v.fail("expected " + problem + ", got '" + v.node.Scalar() + "'");
+    game.solver_defaults.settings[spec.name] = value;
   }
-  if (f.has("tolerance")) {
-    const Field tol = f.child("tolerance");
-    game.solver_defaults.tolerance = tol.asNumber();
-    if (!(*game.solver_defaults.tolerance > 0.0)) tol.fail("must be positive");
-  }
+  const auto& settings = game.solver_defaults.settings;
+  if (settings.count("max_iterations")) game.solver_defaults.max_iterations = static_cast<int>(settings.at("max_iterations"));
+  if (settings.count("tolerance")) game.solver_defaults.tolerance = settings.at("tolerance");
 }
 
 void parseMpcBlock(const Field& f, Game& game) {
@@ -275,7 +283,10 @@ Game loadScenarioString(const std::string& yaml_text, const std::string& source)
   } catch (const YAML::ParserException& e) {
     throw InputError(source, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
   }
+  if (root.IsNull())
+    throw InputError(source, 0, "", "the scenario is empty (expected a YAML mapping with dt, horizon and agents)");
   try {
+    yaml_fields::rejectDuplicateKeys(root, source);
     return parseGame(root, source);
   } catch (const YAML::Exception& e) {
     throw InputError(source, e.mark.line + 1, "", "malformed YAML: " + e.msg);
@@ -283,8 +294,12 @@ Game loadScenarioString(const std::string& yaml_text, const std::string& source)
 }
 
 Game loadScenarioFile(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error))
+    throw InputError(path, 0, "", "is a directory, not a scenario file");
+  if (!std::filesystem::exists(path, error)) throw InputError(path, 0, "", "no such scenario file");
   std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "", "cannot open scenario file");
+  if (!in) throw InputError(path, 0, "", "cannot open scenario file (permission denied?)");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return loadScenarioString(buffer.str(), path);

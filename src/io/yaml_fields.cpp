@@ -1,7 +1,10 @@
 #include "yaml_fields.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <map>
 #include <limits>
 
 namespace pilqr::yaml_fields {
@@ -33,12 +36,15 @@ std::string kindOf(const YAML::Node& node) {
 }
 
 }  // namespace
+}  // namespace pilqr::yaml_fields
+
+namespace pilqr {
 
 std::string closestName(const std::string& word, const std::set<std::string>& names) {
   std::string best;
   std::size_t best_distance = std::numeric_limits<std::size_t>::max();
   for (const auto& name : names) {
-    const std::size_t d = editDistance(word, name);
+    const std::size_t d = yaml_fields::editDistance(word, name);
     if (d < best_distance) {
       best_distance = d;
       best = name;
@@ -46,6 +52,10 @@ std::string closestName(const std::string& word, const std::set<std::string>& na
   }
   return best_distance <= std::max<std::size_t>(2, word.size() / 3) ? best : "";
 }
+
+}  // namespace pilqr
+
+namespace pilqr::yaml_fields {
 
 void Field::fail(const std::string& message) const { throw InputError(*source, line(), path, message); }
 
@@ -86,7 +96,16 @@ std::string Field::asString() const {
 double Field::asNumber() const {
   if (!node.IsScalar()) fail("expected a number, got " + kindOf(node));
   double value = 0.0;
-  if (!YAML::convert<double>::decode(node, value)) fail("expected a number, got '" + node.Scalar() + "'");
+  if (!YAML::convert<double>::decode(node, value)) {
+    // yaml-cpp refuses 1e400 like 'abc': tell them apart.
+    const std::string& text = node.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    std::strtod(text.c_str(), &end);
+    if (!text.empty() && end == text.c_str() + text.size() && errno == ERANGE)
+      fail("number out of range: '" + text + "' (a double holds magnitudes from about 1e-308 to 1e308)");
+    fail("expected a number, got '" + text + "'");
+  }
   if (!std::isfinite(value)) fail("must be a finite number, got '" + node.Scalar() + "'");
   return value;
 }
@@ -96,6 +115,35 @@ int Field::asInteger() const {
   if (value != std::floor(value) || std::abs(value) > 2e9)
     fail("expected an integer, got '" + node.Scalar() + "'");
   return static_cast<int>(value);
+}
+
+bool Field::asBool() const {
+  bool value = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value))
+    fail("expected true or false, got " + kindOf(node));
+  return value;
+}
+
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& source, const std::string& path) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      rejectDuplicateKeys(node[i], source, path + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (const auto& entry : node) {
+    if (!entry.first.IsScalar()) continue;
+    const std::string key = entry.first.Scalar();
+    const std::string where = path.empty() ? key : path + "." + key;
+    const int line = entry.first.Mark().line + 1;
+    const auto [it, fresh] = first_line.emplace(key, line);
+    if (!fresh)
+      throw InputError(source, line, where,
+                       "duplicate key '" + key + "' (first given at line " + std::to_string(it->second) +
+                           "); give each key once");
+    rejectDuplicateKeys(entry.second, source, where);
+  }
 }
 
 Vector Field::asVector() const {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "pilqr/io/closest_name.hpp"
 #include "pilqr/io/input_error.hpp"
 #include "pilqr/types.hpp"
 
@@ -33,12 +34,16 @@ struct Field {
   std::string asString() const;
   double asNumber() const;    // finite
   int asInteger() const;
+  bool asBool() const;        // true/false (also yes/no, on/off)
   Vector asVector() const;    // finite entries
   // A diagonal (list of dim numbers) or a full dim x dim matrix (list of rows).
   Matrix asSquareMatrix(int dim) const;
 };
 
-// The allowed name closest to `word` by edit distance ("" if none is close).
-std::string closestName(const std::string& word, const std::set<std::string>& names);
+using pilqr::closestName;
+
+// Throws InputError for the first mapping key that appears twice in the same
+// mapping, anywhere under `node` (yaml-cpp keeps both and looks up the first).
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& source, const std::string& path = "");
 
 }  // namespace pilqr::yaml_fields

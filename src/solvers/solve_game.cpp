@@ -47,7 +47,7 @@ GameSolution solveGame(const Game& game, const SolveRequest& request) {
           ". Potential iLQR needs every pair's weights equal. Either solve the game itself with "
           "--solver ilqgames, or solve the symmetrized game (each pair's weights averaged) with --symmetrize");
     PotentialIlqr solver(g, request.options);
-    solution.result = solver.solve();
+    solution.result = request.initial_controls.empty() ? solver.solve() : solver.solve(request.initial_controls);
     solution.solver = "potential_ilqr";
     return solution;
   }
@@ -59,7 +59,10 @@ GameSolution solveGame(const Game& game, const SolveRequest& request) {
   // on crossings, from there it converges (docs/benchmarks.md).
   solution.warm_start = request.warm_start.value_or(WarmStart::kPotential);
   IlqGamesSolver solver(g, request.equilibrium, request.options);
-  if (solution.warm_start == WarmStart::kPotential) {
+  if (!request.initial_controls.empty()) {
+    solution.warm_start = WarmStart::kNone;
+    solution.result = solver.solve(request.initial_controls);
+  } else if (solution.warm_start == WarmStart::kPotential) {
     const Game averaged = symmetrized(g);
     PotentialIlqr warm(averaged, request.options);
     const SolveResult& start = warm.solve();

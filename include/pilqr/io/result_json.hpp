@@ -22,7 +22,7 @@ struct ResultJsonOptions {
 std::string resultToJson(const Game& game, const SolveResult& result, const ResultJsonOptions& options = {});
 
 // Writes through a temporary file and a rename, so a failed write never
-// leaves a half-written result behind. Throws std::runtime_error.
+// leaves a half-written result behind. Throws IoError (pilqr/io/io_error.hpp).
 void writeFileAtomically(const std::string& path, const std::string& contents);
 
 }  // namespace pilqr

@@ -27,6 +27,9 @@ struct SolveRequest {
   Equilibrium equilibrium = Equilibrium::kOpenLoop;  // for iLQGames
   bool symmetrize = false;  // average each pair's two weights and solve that potential game
   std::optional<WarmStart> warm_start;  // iLQGames' start; default kPotential
+  // When set (one joint control per step), the solve starts from these
+  // controls instead: no warm start runs.
+  std::vector<Vector> initial_controls;
   SolverOptions options;
 };
 
