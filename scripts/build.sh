@@ -1,7 +1,15 @@
 #!/usr/bin/env bash
 # Configures and builds pilqr (Release) into build/; the CLI lands at build/pilqr.
+# With arguments, builds only those targets (scripts/run.sh: the CLI and the
+# Python module); without, everything (tests too).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
-cmake --build build -j2
+if [ "$#" -gt 0 ]; then
+  targets=()
+  for target in "$@"; do targets+=(--target "$target"); done
+  cmake --build build -j2 "${targets[@]}"
+else
+  cmake --build build -j2
+fi
