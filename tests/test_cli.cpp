@@ -5,7 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/objective.hpp"
@@ -114,6 +119,164 @@ TEST_F(Cli, CheckTellsPotentialFromNot) {
   EXPECT_EQ(symmetrized.exit_code, 0) << symmetrized.output;
   EXPECT_EQ(test::readJson(out)["solver"], "potential_ilqr");
   EXPECT_EQ(test::readJson(out)["symmetrized"], true);
+}
+
+// Runs the CLI with stdout and stderr apart.
+struct SplitRun {
+  int exit_code;
+  std::string out, err;
+};
+
+SplitRun runSplit(const std::string& arguments, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string command = std::string(PILQR_CLI) + " " + arguments + " 2>" + err.string();
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buffer{};
+  while (fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
+  const int status = pclose(pipe);
+  std::ifstream in(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, std::string((std::istreambuf_iterator<char>(in)), {})};
+}
+
+int lineCount(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+TEST_F(Cli, FlagErrorsAreOneLineNamingTheFlagAndTheValue) {
+  const std::string s = test::scenarioPath("intersection3.yaml");
+  const std::string out = (dir_ / "r.json").string();
+  struct Case {
+    std::string args, expected;
+  };
+  for (const Case& c : {Case{"solve " + s + " --tolerance abc", "--tolerance: expected a positive number, got 'abc'"},
+                        Case{"solve " + s + " --tolerance -1", "--tolerance: expected a positive number, got '-1'"},
+                        Case{"solve " + s + " --tolerance nan", "--tolerance: expected a positive number, got 'nan'"},
+                        Case{"solve " + s + " --max-iterations 0", "--max-iterations: expected a positive integer, got '0'"},
+                        Case{"solve " + s + " --max-iterations 2.5", "--max-iterations: expected a positive integer, got '2.5'"},
+                        Case{"solve " + s + " --dynamics-curvature maybe", "--dynamics-curvature: expected true or false"},
+                        Case{"mpc " + s + " --noise nan", "--noise: expected a non-negative number, got 'nan'"},
+                        Case{"mpc " + s + " --noise inf", "--noise: expected a non-negative number, got 'inf'"},
+                        Case{"mpc " + s + " --duration 1e999", "--duration: expected a positive number, got '1e999'"},
+                        Case{"mpc " + s + " --seed x", "--seed: expected a non-negative integer, got 'x'"},
+                        Case{"verify " + s + " " + out + " --tolerance abc", "--tolerance: expected a non-negative number"}}) {
+    const CliRun run = runCli(c.args + " -o " + out);
+    EXPECT_EQ(run.exit_code, 2) << c.args;
+    EXPECT_EQ(lineCount(run.output), 1) << run.output;
+    EXPECT_NE(run.output.find(c.expected), std::string::npos) << run.output;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST_F(Cli, MistypedCommandGetsASuggestion) {
+  const CliRun run = runCli("sovle " + test::scenarioPath("intersection3.yaml"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("did you mean solve?"), std::string::npos) << run.output;
+  const CliRun far = runCli("frobnicate");
+  EXPECT_EQ(far.exit_code, 2);
+  EXPECT_EQ(far.output.find("did you mean"), std::string::npos) << far.output;
+}
+
+TEST_F(Cli, UnwritableOutputExitsThree) {
+  const std::string s = test::scenarioPath("intersection3.yaml");
+  const CliRun missing_dir = runCli("solve " + s + " -o /nonexistent/dir/x.json");
+  EXPECT_EQ(missing_dir.exit_code, 3) << missing_dir.output;
+  EXPECT_NE(missing_dir.output.find("cannot write '/nonexistent/dir/x.json'"), std::string::npos)
+      << missing_dir.output;
+  const CliRun waypoints = runCli("mpc " + s + " --duration 0.2 --waypoints /nonexistent/dir/w.csv");
+  EXPECT_EQ(waypoints.exit_code, 3) << waypoints.output;
+  // A directory in place of the file.
+  EXPECT_EQ(runCli("solve " + s + " -o " + dir_.string()).exit_code, 3);
+}
+
+TEST_F(Cli, ScenarioProblemsOfTheFileItselfExitTwo) {
+  std::ifstream in(test::scenarioPath("intersection3.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string duplicate = write("dup.yaml", std::string(text).replace(text.find("dt: 0.1"), 7, "dt: 0.1\ndt: 0.2"));
+  const CliRun dup = runCli("solve " + duplicate);
+  EXPECT_EQ(dup.exit_code, 2);
+  EXPECT_NE(dup.output.find("duplicate key 'dt'"), std::string::npos) << dup.output;
+  const CliRun empty = runCli("check " + write("empty.yaml", ""));
+  EXPECT_EQ(empty.exit_code, 2);
+  EXPECT_NE(empty.output.find("empty"), std::string::npos) << empty.output;
+  const CliRun directory = runCli("check " + dir_.string());
+  EXPECT_EQ(directory.exit_code, 2);
+  EXPECT_NE(directory.output.find("is a directory"), std::string::npos) << directory.output;
+}
+
+TEST_F(Cli, SolveToStandardOutputIsTheResultJson) {
+  const SplitRun run = runSplit("solve " + test::scenarioPath("intersection3.yaml") + " -o -", dir_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto doc = nlohmann::json::parse(run.out);  // throws unless the whole of stdout is the JSON
+  EXPECT_EQ(doc["status"], "converged");
+  EXPECT_EQ(doc["agents"].size(), 3u);
+  EXPECT_NE(run.err.find("converged after"), std::string::npos) << run.err;  // the summary moved to stderr
+}
+
+TEST_F(Cli, InitStartsFromAResultsControls) {
+  const std::string s = test::scenarioPath("intersection3.yaml");
+  const std::string first = (dir_ / "first.json").string(), second = (dir_ / "second.json").string();
+  ASSERT_EQ(runCli("solve " + s + " -o " + first).exit_code, 0);
+  ASSERT_EQ(runCli("solve " + s + " --init " + first + " -o " + second).exit_code, 0);
+  const auto cold = test::readJson(first), warm = test::readJson(second);
+  // Started at the solution: at most a polishing step, and the same potential.
+  EXPECT_LT(warm["iterations"].get<int>(), cold["iterations"].get<int>());
+  EXPECT_LT(test::relativeDifference(warm["potential"], cold["potential"]), 1e-8);
+  // A result of another scenario does not fit: exit 2 naming the file.
+  const std::string other = (dir_ / "other.json").string();
+  ASSERT_EQ(runCli("solve " + test::scenarioPath("quad_swap.yaml") + " -o " + other).exit_code, 0);
+  const CliRun mismatch = runCli("solve " + s + " --init " + other);
+  EXPECT_EQ(mismatch.exit_code, 2) << mismatch.output;
+  EXPECT_NE(mismatch.output.find(other), std::string::npos) << mismatch.output;
+}
+
+TEST_F(Cli, SolverOptionFlagsReachTheSolver) {
+  const std::string s = test::scenarioPath("intersection3.yaml");
+  const std::string out = (dir_ / "r.json").string();
+  // One line-search step and one iteration: visibly not the default solve.
+  const CliRun run = runCli("solve " + s + " --max-line-search-steps 1 --max-iterations 1 --final-gains false -o " + out);
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_EQ(test::readJson(out)["iterations"], 1);
+  EXPECT_NE(runCli("solve --help").output.find("--dynamics-curvature"), std::string::npos);
+}
+
+// Ctrl-C on a long run: exit 130 and no output file, whole or partial.
+TEST_F(Cli, InterruptExitsOneThirtyLeavingNoOutput) {
+  const std::string run_json = (dir_ / "run.json").string(), csv = (dir_ / "w.csv").string();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string scenario = test::scenarioPath("roundabout6.yaml");
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(PILQR_CLI, PILQR_CLI, "mpc", scenario.c_str(), "--duration", "1000", "--goal-tolerance", "1e-9", "-o",
+          run_json.c_str(), "--waypoints", csv.c_str(), static_cast<char*>(nullptr));
+    _exit(99);
+  }
+  // Until the run is under way: the partial waypoint file exists.
+  for (int i = 0; i < 200; ++i) {
+    bool started = false;
+    for (const auto& entry : fs::directory_iterator(dir_)) started = started || entry.path().string().find("w.csv.partial") != std::string::npos;
+    if (started) break;
+    usleep(20000);
+  }
+  usleep(300000);
+  kill(child, SIGINT);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_TRUE(fs::is_empty(dir_)) << "left behind: " << fs::directory_iterator(dir_)->path();
+}
+
+TEST_F(Cli, ClosedPipeEndsQuietly) {
+  const fs::path rc = dir_ / "rc", err = dir_ / "err";
+  const std::string command = "(" + std::string(PILQR_CLI) + " mpc " + test::scenarioPath("intersection3.yaml") +
+                              " -q --waypoints - 2>" + err.string() + "; echo $? >" + rc.string() + ") | head -n 2 >/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ifstream rc_in(rc), err_in(err);
+  int code = -1;
+  rc_in >> code;
+  EXPECT_EQ(code, 0);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(err_in)), {}), "");
 }
 
 TEST_F(Cli, HelpEverywhere) {

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <regex>
+#include <sstream>
 
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/solver_option_table.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
@@ -99,6 +101,49 @@ TEST_P(BrokenScenario, NamesTheField) {
   }
 }
 
+std::string exact(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+// Every option of the solver option table can be set in the solver block.
+TEST(ScenarioLoader, SolverBlockTakesEveryTableOption) {
+  std::string block = "solver:\n";
+  SolverOptions expected;
+  for (const auto& spec : solverOptionTable()) {
+    // A value other than the default, acceptable for the option.
+    const double d = getSolverOption(spec, SolverOptions{});
+    const double value = spec.kind == OptionKind::kFlag ? 1.0 - d : spec.kind == OptionKind::kInteger ? d + 3 : d * 1.5 + 0.5;
+    ASSERT_EQ(solverOptionProblem(spec, value), "") << spec.name;
+    block += std::string("  ") + spec.name + ": " +
+             (spec.kind == OptionKind::kFlag ? (value != 0.0 ? "true" : "false") : exact(value)) + "\n";
+    setSolverOption(spec, value, expected);
+  }
+  const Game game = loadScenarioString(kValid + block, "pair.yaml");
+  SolverOptions loaded;
+  applySolverSettings(game.solver_defaults.settings, loaded);
+  for (const auto& spec : solverOptionTable())
+    EXPECT_EQ(getSolverOption(spec, loaded), getSolverOption(spec, expected)) << spec.name;
+  EXPECT_EQ(game.solver_defaults.max_iterations, expected.max_iterations);
+}
+
+TEST(ScenarioLoader, DirectoryAndMissingFileHaveTheirOwnMessages) {
+  try {
+    loadScenarioFile(PILQR_SCENARIO_DIR);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  try {
+    loadScenarioFile(std::string(PILQR_SCENARIO_DIR) + "/no_such.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no such scenario file"), std::string::npos) << e.what();
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Cases, BrokenScenario,
     ::testing::Values(
@@ -137,7 +182,20 @@ INSTANTIATE_TEST_SUITE_P(
                    "no parameter 'wheelbas'", 0},
         BrokenCase{"wrong type", replaced("horizon: 20", "horizon: [1, 2]"), "horizon", "expected a number", 3},
         BrokenCase{"weight map missing agent", replaced("weight: 50.0", "weight: {a: 1.0}"),
-                   "couplings[0].weight", "no weight given for agent 'b'", 0}),
+                   "couplings[0].weight", "no weight given for agent 'b'", 0},
+        BrokenCase{"duplicate top-level key", replaced("horizon: 20", "horizon: 20\ndt: 0.2"), "dt",
+                   "duplicate key 'dt' (first given at line 2)", 4},
+        BrokenCase{"duplicate nested key", replaced("R: [1.0, 1.0]\n  - name: b", "R: [1.0, 1.0]\n    Q: [1, 1, 1, 1]\n  - name: b"),
+                   "agents[0].Q", "duplicate key 'Q' (first given at line 9)", 11},
+        BrokenCase{"number out of range", replaced("dt: 0.1", "dt: 1e400"), "dt", "out of range: '1e400'", 2},
+        BrokenCase{"empty", "", "", "the scenario is empty", 0},
+        BrokenCase{"comments only", "# nothing here\n", "", "the scenario is empty", 0},
+        BrokenCase{"unknown solver option", kValid + "solver: {dynamics_curvatur: false}\n", "solver.dynamics_curvatur",
+                   "did you mean 'dynamics_curvature'", 24},
+        BrokenCase{"solver option not a bool", kValid + "solver: {dynamics_curvature: 3}\n", "solver.dynamics_curvature",
+                   "expected true or false", 24},
+        BrokenCase{"solver option below its minimum", kValid + "solver: {regularization_factor: 0.5}\n",
+                   "solver.regularization_factor", "expected a number > 1", 24}),
     [](const ::testing::TestParamInfo<BrokenCase>& info) {
       return std::regex_replace(info.param.label, std::regex("[^A-Za-z0-9]"), "_");
     });

@@ -25,7 +25,7 @@ from ._results import (
     load_result,
     load_run,
 )
-from ._api import mpc, solve, verify
+from ._api import mpc, solve, solver_options, verify
 
 from ._pilqr import __version__  # the project version in CMakeLists.txt
 
@@ -68,5 +68,6 @@ __all__ = [
     "make_game",
     "mpc",
     "solve",
+    "solver_options",
     "verify",
 ]

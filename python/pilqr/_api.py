@@ -4,6 +4,8 @@ from __future__ import annotations
 import json
 import numbers
 import os
+
+import numpy as np
 from collections.abc import Callable, Mapping
 from typing import Any, Optional, Union
 
@@ -12,7 +14,7 @@ from ._game import as_game
 from ._pilqr import Game
 from ._results import Certificate, MpcResult, Result
 
-__all__ = ["solve", "verify", "mpc"]
+__all__ = ["solve", "verify", "mpc", "solver_options"]
 
 
 def _optional_int(name: str, value: Any) -> Optional[int]:
@@ -35,12 +37,13 @@ def solve(
     game: Union[Game, str, os.PathLike, Mapping],
     solver: str = "auto",
     equilibrium: str = "open_loop",
-    warm_start: Optional[str] = None,
+    warm_start: Union[str, Result, Any, None] = None,
     verify: bool = False,
     symmetrize: bool = False,
     max_iterations: Optional[int] = None,
     tolerance: Optional[float] = None,
     options: Optional[Mapping[str, Any]] = None,
+    **solver_options: Any,
 ) -> Result:
     """Solve a game, as ``pilqr solve`` does.
 
@@ -48,18 +51,26 @@ def solve(
     otherwise), ``"potential_ilqr"`` or ``"ilqgames"``; ``equilibrium`` (for
     iLQGames): ``"open_loop"`` or ``"feedback"``; ``warm_start`` (for
     iLQGames): ``"potential"`` (the default: from the symmetrized game's
-    Potential iLQR solution) or ``"none"``; ``symmetrize``: average each
-    pair's two weights and solve that potential game; ``verify``: add the Nash
-    certificate (``result.nash``). ``max_iterations`` and ``tolerance``
-    default to the scenario's ``solver:`` block, else 100 and 1e-6;
-    ``options`` sets further ``SolverOptions`` fields by name (e.g.
-    ``{"dynamics_curvature": False}``).
+    Potential iLQR solution) or ``"none"``, or the controls to start from
+    (either solver): a :class:`Result` (agents matched by name), a (K, m)
+    array of joint controls, or one (K, m_i) array per agent, like
+    ``pilqr solve --init``; ``symmetrize``: average each pair's two weights
+    and solve that potential game; ``verify``: add the Nash certificate
+    (``result.nash``). Every solver option (:func:`pilqr.solver_options`,
+    docs/solver-options.md) is a keyword, e.g. ``dynamics_curvature=False``,
+    or an entry of the ``options`` dict; unset ones default to the
+    scenario's ``solver:`` block, else the built-in defaults.
 
     The GIL is released while the C++ solver runs, unless an agent has a
     Python model. Raises ValueError with the CLI's message on bad input
     (e.g. Potential iLQR requested for a non-potential game).
     """
     g = as_game(game)
+    merged = dict(options) if options is not None else {}
+    merged.update(solver_options)
+    initial = None
+    if warm_start is not None and not isinstance(warm_start, str):
+        initial, warm_start = _initial_controls(g, warm_start), None
     native = _pilqr.solve(
         g,
         solver=solver,
@@ -69,9 +80,44 @@ def solve(
         verify=bool(verify),
         max_iterations=_optional_int("max_iterations", max_iterations),
         tolerance=_optional_float("tolerance", tolerance),
-        options=dict(options) if options is not None else None,
+        options=merged or None,
+        initial_controls=initial,
     )
     return Result(native)
+
+
+def solver_options() -> list:
+    """Every solver option, as the scenario's ``solver:`` block, the CLI
+    (``--name-with-dashes``) and :func:`solve`'s keywords take them: a list of
+    dicts with ``name``, ``description``, ``kind``, ``default`` and ``flag``."""
+    return _pilqr.solver_option_table()
+
+
+def _initial_controls(game: Game, start: Any) -> np.ndarray:
+    """``warm_start=`` as a (K, m) array of joint controls."""
+    if isinstance(start, Result):
+        by_name = {a.name: a.controls for a in start.agents}
+        names = game.agent_names
+        missing = [n for n in names if n not in by_name]
+        if missing:
+            raise _pilqr.InputError(f"warm_start: the result has no agent {missing[0]!r} (agents: {', '.join(by_name)})")
+        start = [by_name[n] for n in names]
+    if isinstance(start, (list, tuple)) and len(start) == len(game.agent_names) and all(
+        np.ndim(a) == 2 for a in start
+    ):
+        try:
+            start = np.hstack([np.asarray(a, dtype=float) for a in start])
+        except ValueError as e:
+            raise _pilqr.InputError(f"warm_start: per-agent control arrays do not line up: {e}") from None
+    try:
+        controls = np.asarray(start, dtype=float)
+    except (TypeError, ValueError):
+        raise _pilqr.InputError(
+            f"warm_start: expected 'potential', 'none', a Result or a (K, m) control array, got {type(start).__name__}"
+        ) from None
+    if controls.ndim != 2:
+        raise _pilqr.InputError(f"warm_start: expected a (K, m) control array, got shape {controls.shape}")
+    return controls
 
 
 def verify(
@@ -120,6 +166,7 @@ def mpc(
     on_waypoint: Optional[Callable[[dict], Any]] = None,
     progress: Optional[Callable[[float, float], Any]] = None,
     waypoints: Union[str, os.PathLike, None] = None,
+    **solver_options: Any,
 ) -> MpcResult:
     """Receding-horizon planning in closed loop, as ``pilqr mpc``.
 
@@ -133,9 +180,12 @@ def mpc(
     plant's step (model mismatch). ``on_waypoint(w)`` receives each waypoint
     as a dict (time, agent, x, y, z, yaw) as soon as it is planned;
     ``progress(t, duration)`` after each replan; ``waypoints`` writes the
-    waypoint CSV (``t,agent,x,y,z,yaw``) like ``--waypoints FILE``.
+    waypoint CSV (``t,agent,x,y,z,yaw``) like ``--waypoints FILE``. Solver
+    options: keywords or ``options``, as :func:`solve`.
     """
     g = as_game(game)
+    merged = dict(options) if options is not None else {}
+    merged.update(solver_options)
     d = g.mpc_defaults
 
     def positive(name, value, integer=False):
@@ -180,7 +230,7 @@ def mpc(
         plant_time_scale=float(scale),
         max_iterations=_optional_int("max_iterations", max_iterations),
         tolerance=_optional_float("tolerance", tolerance),
-        options=dict(options) if options is not None else None,
+        options=merged or None,
         on_waypoint=callback,
         progress=progress,
     )

@@ -125,6 +125,16 @@ class Certificate(NashCertificate):
     def __bool__(self) -> bool:
         return bool(self.is_nash)
 
+    def __repr__(self) -> str:
+        # Short: the per-agent arrays are attributes, not part of the picture.
+        verdict = "Nash equilibrium" if self.is_nash else "not a Nash equilibrium"
+        gap = "nan" if self.max_gap is None else f"{self.max_gap:.2e}"
+        failing = f", failing: {', '.join(self.failing)}" if self.failing else ""
+        return (
+            f"<pilqr.Certificate: {verdict}, max gap {gap} (tolerance {self.tolerance:.0e}), "
+            f"{len(self.agents)} agents{failing}>"
+        )
+
     @classmethod
     def _from_native(cls, d: dict) -> "Certificate":
         agents = [AgentCertificate(**a) for a in d["agents"]]
@@ -286,13 +296,48 @@ class Result:
         )
 
 
-def load_result(path: Union[str, os.PathLike]) -> Result:
-    """A result JSON file (``pilqr solve -o``) as a :class:`Result` (no game attached)."""
+def _input_error(path, message: str, line: int = 0) -> Exception:
+    where = os.fspath(path) + (f":{line}" if line else "")
+    error = _pilqr.InputError(f"{where}: {message}")
+    error.source, error.line, error.field = os.fspath(path), line, ""
+    return error
+
+
+# Keys only one of the two documents has: a result JSON (pilqr solve -o) and a
+# RUN.json (pilqr mpc -o).
+_RESULT_KEYS = ("status", "iterations")
+_RUN_KEYS = ("steps", "plant_dt")
+
+
+def _read_document(path: Union[str, os.PathLike], want: str) -> dict:
+    """The JSON document at ``path``, which must be a ``want`` ("result" or
+    "run"); pilqr.InputError naming the file otherwise."""
     with open(path) as f:
-        doc = json.load(f)
+        text = f.read()
+    if not text.strip():
+        raise _input_error(path, "the file is empty")
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise _input_error(path, f"not valid JSON: {e.msg} (column {e.colno})", e.lineno) from None
     if not isinstance(doc, dict) or "agents" not in doc:
-        raise ValueError(f"{os.fspath(path)}: not a pilqr result (no 'agents')")
-    return Result(doc=doc)
+        raise _input_error(path, f"not a pilqr {want} file (no 'agents')")
+    is_result = all(k in doc for k in _RESULT_KEYS)
+    is_run = all(k in doc for k in _RUN_KEYS)
+    if want == "result" and not is_result:
+        hint = " it is a RUN.json (pilqr mpc -o): use pilqr.load_run" if is_run else ""
+        raise _input_error(path, "not a pilqr result file (no 'status' and 'iterations');" + hint)
+    if want == "run" and not is_run:
+        hint = " it is a result JSON (pilqr solve -o): use pilqr.load_result" if is_result else ""
+        raise _input_error(path, "not a pilqr RUN.json (no 'steps' and 'plant_dt');" + hint)
+    return doc
+
+
+def load_result(path: Union[str, os.PathLike]) -> Result:
+    """A result JSON file (``pilqr solve -o``) as a :class:`Result` (no game
+    attached). Raises pilqr.InputError naming the file for anything else (a
+    RUN.json, invalid JSON)."""
+    return Result(doc=_read_document(path, "result"))
 
 
 # --- closed loop -----------------------------------------------------------
@@ -417,9 +462,7 @@ class MpcResult:
 
 
 def load_run(path: Union[str, os.PathLike]) -> MpcResult:
-    """A RUN.json file (``pilqr mpc -o``) as an :class:`MpcResult`."""
-    with open(path) as f:
-        doc = json.load(f)
-    if not isinstance(doc, dict) or "agents" not in doc:
-        raise ValueError(f"{os.fspath(path)}: not a pilqr run (no 'agents')")
-    return MpcResult(doc=doc)
+    """A RUN.json file (``pilqr mpc -o``) as an :class:`MpcResult`. Raises
+    pilqr.InputError naming the file for anything else (a result JSON,
+    invalid JSON)."""
+    return MpcResult(doc=_read_document(path, "run"))

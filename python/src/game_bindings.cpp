@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "bindings.hpp"
+#include "pilqr/solvers/solver_option_table.hpp"
 #include "pilqr/dynamics/registry.hpp"
 #include "pilqr/io/input_error.hpp"
 #include "pilqr/io/scenario_loader.hpp"
@@ -155,6 +156,14 @@ void registerGame(py::module_& m) {
                                py::dict d;
                                d["max_iterations"] = optionalObject(g.solver_defaults.max_iterations);
                                d["tolerance"] = optionalObject(g.solver_defaults.tolerance);
+                               // Every further option the scenario's solver block sets, typed.
+                               for (const auto& [name, value] : g.solver_defaults.settings) {
+                                 const SolverOptionSpec* spec = findSolverOption(name);
+                                 if (!spec || name == "max_iterations" || name == "tolerance") continue;
+                                 if (spec->kind == OptionKind::kFlag) d[name.c_str()] = value != 0.0;
+                                 else if (spec->kind == OptionKind::kInteger) d[name.c_str()] = static_cast<int>(value);
+                                 else d[name.c_str()] = value;
+                               }
                                return d;
                              })
       .def_property_readonly("mpc_defaults",

@@ -2,13 +2,35 @@
 // API is the pure-Python package around it (python/pilqr/__init__.py).
 #include <pybind11/pybind11.h>
 
+#include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "bindings.hpp"
 #include "pilqr/io/input_error.hpp"
+#include "pilqr/io/io_error.hpp"
 #include "pilqr/version.hpp"
 
 namespace pilqr::python {
+namespace {
+
+// The library's messages name the CLI's flags; Python users get keywords.
+std::string inPythonWords(std::string message) {
+  const std::pair<const char*, const char*> words[] = {
+      {"--solver ilqgames", "solver=\"ilqgames\""},
+      {"--solver potential_ilqr", "solver=\"potential_ilqr\""},
+      {"--symmetrize", "symmetrize=True"},
+      {"--warm-start", "warm_start="},
+      {"--max-iterations", "max_iterations="},
+      {"--tolerance", "tolerance="},
+  };
+  for (const auto& [flag, keyword] : words)
+    for (std::size_t at = message.find(flag); at != std::string::npos; at = message.find(flag, at))
+      message.replace(at, std::string(flag).size(), keyword);
+  return message;
+}
+
+}  // namespace
 
 void registerErrors(py::module_& m) {
   // pilqr.InputError(ValueError): a bad scenario, result or argument, with the
@@ -24,6 +46,10 @@ void registerErrors(py::module_& m) {
       error.attr("line") = e.line();
       error.attr("field") = e.field();
       PyErr_SetObject(input_error.ptr(), error.ptr());
+    } catch (const IoError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(PyExc_ValueError, inPythonWords(e.what()).c_str());
     }
   });
 }

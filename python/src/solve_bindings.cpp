@@ -19,6 +19,7 @@
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/solve_game.hpp"
+#include "pilqr/solvers/solver_option_table.hpp"
 #include "python_dynamics.hpp"
 
 namespace pilqr::python {
@@ -200,44 +201,37 @@ struct ClosedLoopRun {
 
 }  // namespace
 
+// Defaults < the scenario's solver block < max_iterations / tolerance <
+// `options` (a dict keyed by the solver option table's names).
 SolverOptions solverOptions(const Game& game, std::optional<int> max_iterations, std::optional<double> tolerance,
                             const py::object& extra) {
-  if (max_iterations && *max_iterations <= 0) throw std::invalid_argument("max_iterations must be positive");
-  if (tolerance && !(*tolerance > 0.0)) throw std::invalid_argument("tolerance must be positive");
   SolverOptions o;
-  o.max_iterations = max_iterations.value_or(game.solver_defaults.max_iterations.value_or(o.max_iterations));
-  o.tolerance = tolerance.value_or(game.solver_defaults.tolerance.value_or(o.tolerance));
-  if (extra.is_none()) return o;
-  if (!py::isinstance<py::dict>(extra)) throw py::type_error("options must be a dict of SolverOptions fields");
-  const std::map<std::string, double*> doubles = {
-      {"regularization_min", &o.regularization_min}, {"regularization_max", &o.regularization_max},
-      {"regularization_factor", &o.regularization_factor}, {"armijo", &o.armijo},
-      {"curvature_floor", &o.curvature_floor}, {"trust_region", &o.trust_region},
-      {"feedback_step", &o.feedback_step}, {"divergence_limit", &o.divergence_limit},
-      {"gauss_newton_switch", &o.gauss_newton_switch}, {"tolerance", &o.tolerance}};
-  const std::map<std::string, int*> ints = {{"max_line_search_steps", &o.max_line_search_steps},
-                                            {"max_saddle_escapes", &o.max_saddle_escapes},
-                                            {"max_iterations", &o.max_iterations}};
-  const std::map<std::string, bool*> bools = {{"dynamics_curvature", &o.dynamics_curvature},
-                                              {"final_gains", &o.final_gains}};
-  for (const auto& [key_handle, value] : extra.cast<py::dict>()) {
-    const std::string key = py::str(key_handle);
-    if (auto it = doubles.find(key); it != doubles.end()) {
-      *it->second = value.cast<double>();
-    } else if (auto it = ints.find(key); it != ints.end()) {
-      *it->second = value.cast<int>();
-    } else if (auto it = bools.find(key); it != bools.end()) {
-      *it->second = value.cast<bool>();
-    } else {
-      std::string known;
-      for (const auto& [k, v] : doubles) known += (known.empty() ? "" : ", ") + k;
-      for (const auto& [k, v] : ints) known += ", " + k;
-      for (const auto& [k, v] : bools) known += ", " + k;
-      throw std::invalid_argument("unknown solver option '" + key + "' (known: " + known + ")");
+  applySolverSettings(game.solver_defaults.settings, o);
+  SolverSettings given;
+  if (max_iterations) given["max_iterations"] = *max_iterations;
+  if (tolerance) given["tolerance"] = *tolerance;
+  if (!extra.is_none()) {
+    if (!py::isinstance<py::dict>(extra)) throw py::type_error("options must be a dict of solver options");
+    for (const auto& [key_handle, value] : extra.cast<py::dict>()) {
+      const std::string key = py::str(key_handle);
+      const SolverOptionSpec* spec = findSolverOption(key);
+      if (!spec) {
+        std::string known;
+        for (const auto& s : solverOptionTable()) known += (known.empty() ? "" : ", ") + std::string(s.name);
+        throw std::invalid_argument("unknown solver option '" + key + "' (known: " + known + ")");
+      }
+      const bool is_bool = py::isinstance<py::bool_>(value);
+      if ((spec->kind == OptionKind::kFlag) != is_bool || (!py::isinstance<py::float_>(value) && !py::isinstance<py::int_>(value)))
+        throw std::invalid_argument(key + ": expected " + solverOptionProblem(*spec, NAN) + ", got " +
+                                    std::string(py::repr(value)));
+      given[key] = value.cast<double>();
     }
   }
-  if (o.max_iterations <= 0) throw std::invalid_argument("max_iterations must be positive");
-  if (!(o.tolerance > 0.0)) throw std::invalid_argument("tolerance must be positive");
+  for (const auto& [key, value] : given) {
+    const std::string problem = solverOptionProblem(*findSolverOption(key), value);
+    if (!problem.empty()) throw std::invalid_argument(key + ": expected " + problem + ", got " + std::to_string(value));
+  }
+  applySolverSettings(given, o);
   return o;
 }
 
@@ -353,11 +347,42 @@ void registerSolve(py::module_& m) {
           py::arg("gains") = false, py::arg("log") = true);
 
   m.def(
+      "solver_option_table",
+      [] {
+        py::list rows;
+        for (const auto& spec : solverOptionTable()) {
+          py::dict row;
+          row["name"] = spec.name;
+          row["description"] = spec.description;
+          row["kind"] = spec.kind == OptionKind::kFlag ? "bool" : spec.kind == OptionKind::kInteger ? "int" : "float";
+          const double d = getSolverOption(spec, SolverOptions{});
+          if (spec.kind == OptionKind::kFlag) row["default"] = d != 0.0;
+          else if (spec.kind == OptionKind::kInteger) row["default"] = static_cast<int>(d);
+          else row["default"] = d;
+          row["flag"] = solverOptionFlag(spec);
+          rows.append(row);
+        }
+        return rows;
+      },
+      "Every solver option: name, description, kind, default, CLI flag");
+
+  m.def(
       "solve",
       [](const Game& game, const std::string& solver, const std::string& equilibrium,
          const std::optional<std::string>& warm_start, bool symmetrize, bool verify,
-         std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options) {
+         std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options,
+         const std::optional<Matrix>& initial_controls) {
         SolveRequest request;
+        if (initial_controls) {
+          const Matrix& U = *initial_controls;
+          if (U.rows() != game.horizon || U.cols() != game.controlDim())
+            throw InputError("", 0, "warm_start",
+                             "expected " + std::to_string(game.horizon) + " x " + std::to_string(game.controlDim()) +
+                                 " controls (horizon x joint control dimension), got " + std::to_string(U.rows()) +
+                                 " x " + std::to_string(U.cols()));
+          if (!U.allFinite()) throw InputError("", 0, "warm_start", "controls must be finite");
+          for (Eigen::Index k = 0; k < U.rows(); ++k) request.initial_controls.push_back(U.row(k).transpose());
+        }
         request.solver = parseChoice("solver", solver, parseSolverChoice(solver), "auto, potential_ilqr, ilqgames");
         request.equilibrium =
             parseChoice("equilibrium", equilibrium, parseEquilibrium(equilibrium), "open_loop, feedback");
@@ -375,7 +400,8 @@ void registerSolve(py::module_& m) {
       },
       py::arg("game"), py::arg("solver") = "auto", py::arg("equilibrium") = "open_loop",
       py::arg("warm_start") = py::none(), py::arg("symmetrize") = false, py::arg("verify") = false,
-      py::arg("max_iterations") = py::none(), py::arg("tolerance") = py::none(), py::arg("options") = py::none());
+      py::arg("max_iterations") = py::none(), py::arg("tolerance") = py::none(), py::arg("options") = py::none(),
+      py::arg("initial_controls") = py::none());
 
   m.def(
       "verify_file",
