@@ -85,7 +85,10 @@ def test_potential_ilqr_on_a_non_potential_game(tmp_path):
     assert "not a potential game" in expected
     with pytest.raises(ValueError) as e:
         pilqr.solve(pilqr.load_scenario(path), solver="potential_ilqr")
-    assert str(e.value) == expected
+    # The CLI's message in Python's words: keywords, not flags.
+    assert str(e.value) == expected.replace("--solver ilqgames", 'solver="ilqgames"').replace(
+        "--symmetrize", "symmetrize=True")
+    assert "--" not in str(e.value)
 
 
 def test_verify_rejects_mismatched_results_with_cli_messages(tmp_path):
@@ -131,9 +134,9 @@ def test_argument_errors():
         pilqr.solve(game, equilibrium="closed")
     with pytest.raises(ValueError, match="warm_start must be one of none, potential"):
         pilqr.solve(game, warm_start="hot")
-    with pytest.raises(ValueError, match="max_iterations must be positive"):
+    with pytest.raises(ValueError, match="max_iterations: expected a positive integer, got 0"):
         pilqr.solve(game, max_iterations=0)
-    with pytest.raises(ValueError, match="tolerance must be positive"):
+    with pytest.raises(ValueError, match="tolerance: expected a positive number, got -1"):
         pilqr.solve(game, tolerance=-1.0)
     with pytest.raises(ValueError, match="unknown solver option 'mu'"):
         pilqr.solve(game, options={"mu": 1.0})
