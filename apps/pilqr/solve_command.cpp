@@ -8,6 +8,7 @@
 #include "certificate_options.hpp"
 #include "commands.hpp"
 #include "interrupts.hpp"
+#include "progress_line.hpp"
 #include "solver_flags.hpp"
 #include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/result_json.hpp"
@@ -102,10 +103,16 @@ Command addSolveCommand(CLI::App& app) {
     const bool to_stdout = flags->output == "-";
     std::ostream& log = to_stdout ? std::cerr : std::cout;
 
-    const GameSolution solution = solveGame(game, request);
+    const GameSolution solution = [&] {
+      ProgressLine progress("solving " + game.name + " (" + std::to_string(game.horizon) + " steps)", !flags->quiet);
+      return solveGame(game, request);
+    }();
     const SolveResult& result = solution.result;
     std::optional<NashCertificate> nash;
-    if (flags->verify) nash = certifyNash(solution.game, result.trajectory, certificateOptions());
+    if (flags->verify) {
+      ProgressLine progress("certifying " + game.name, !flags->quiet);
+      nash = certifyNash(solution.game, result.trajectory, certificateOptions());
+    }
     if (!flags->output.empty()) {
       ResultJsonOptions json_options;
       json_options.solver = solution.solver;

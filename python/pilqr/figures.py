@@ -21,6 +21,7 @@ import csv
 import json
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence, Union
 
@@ -193,10 +194,23 @@ def _draw_paths(ax, scene: Scene, colors, upto: Optional[int] = None, alpha: flo
 
 
 def _draw_endpoints(ax, scene: Scene, colors):
+    """Start circles; goal crosses only when the goals are known (a scenario):
+    a path's last point is not its goal."""
     for i, p in enumerate(scene.positions):
         ax.plot(p[0, 0], p[0, 1], "o", ms=11, mfc="none", mec=colors[i], mew=2)
-        g = scene.goals[i]
-        ax.plot(g[0], g[1], "x", ms=11, color=colors[i], mew=2.5)
+        if scene.goals_from_scenario:
+            g = scene.goals[i]
+            ax.plot(g[0], g[1], "x", ms=11, color=colors[i], mew=2.5)
+
+
+def _warn_if_3d(scene: Scene, view: str) -> Optional[str]:
+    """Quadrotor paths drawn from above hide altitude, so two agents crossing
+    at different heights look like a collision: say so (and on the figure)."""
+    if not any(p.shape[1] > 2 for p in scene.positions):
+        return None
+    note = f"3D positions drawn as their x-y projection; `{view}` hides altitude (the quad view draws it in 3D)"
+    warnings.warn(f"{scene.title or 'run'}: {note}", stacklevel=3)
+    return "(x-y projection of 3D paths; altitude: pilqr.plot quad)"
 
 
 def _mark_closest(ax, scene: Scene, last: Optional[int], colors, times: Optional[np.ndarray] = None):
@@ -222,21 +236,21 @@ def _mark_closest(ax, scene: Scene, last: Optional[int], colors, times: Optional
     return d, i, j, k
 
 
-def _legend_handles(ax):
+def _legend_handles(ax, goals: bool = True):
     from matplotlib.lines import Line2D
 
-    extra = [
-        Line2D([], [], marker="o", ls="none", mfc="none", mec="0.3", mew=2, ms=9, label="start"),
-        Line2D([], [], marker="x", ls="none", color="0.3", mew=2.5, ms=9, label="goal"),
-        Line2D([], [], ls="--", color="k", lw=1.2, label="closest approach"),
-    ]
+    extra = [Line2D([], [], marker="o", ls="none", mfc="none", mec="0.3", mew=2, ms=9, label="start")]
+    if goals:
+        extra.append(Line2D([], [], marker="x", ls="none", color="0.3", mew=2.5, ms=9, label="goal"))
+    extra.append(Line2D([], [], ls="--", color="k", lw=1.2, label="closest approach"))
     handles, labels = ax.get_legend_handles_labels()
     return handles + extra
 
 
 def trajectories(source, scenario=None, size: Size = (1000, 800), dpi: int = DPI, title: Optional[str] = None):
-    """Every agent's path (positions xy), start circles, goal crosses (from
-    the scenario when given, else each path's last point), and the closest
+    """Every agent's path (positions xy; 3D paths warn and are projected),
+    start circles, goal crosses (only when the scenario is given or attached),
+    and the closest
     approach between watched pairs (coupled pairs with a scenario, all pairs
     without) marked with its distance and time."""
     res = load_any(source)
@@ -261,9 +275,12 @@ def trajectories(source, scenario=None, size: Size = (1000, 800), dpi: int = DPI
     if sub:
         lines.append("; ".join(sub))
     if not scene.goals_from_scenario:
-        lines.append("(goals: final positions; pass the scenario for the goals)")
+        lines.append("(no scenario given: goals not shown)")
+    projected = _warn_if_3d(scene, "plot trajectories")
+    if projected:
+        lines.append(projected)
     ax.set_title("\n".join(lines), fontsize=11)
-    ax.legend(handles=_legend_handles(ax), loc="best", fontsize=9)
+    ax.legend(handles=_legend_handles(ax, scene.goals_from_scenario), loc="best", fontsize=9)
     return fig
 
 
@@ -288,6 +305,7 @@ def animate_trajectories(source, scenario=None, size: Size = (800, 700), dpi: in
     positions with d_prox/2 circles when the scenario is known, the time)."""
     res = load_any(source)
     scene = _scene(res, scenario, title)
+    _warn_if_3d(scene, "plot trajectories --animate")
     colors = _colors(len(scene.names))
     fig = _figure(size, dpi, layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
@@ -366,6 +384,7 @@ def mpc_snapshots(source, scenario=None, snapshots: int = 4, size: Size = (1600,
     the last panel."""
     run = _run(source)
     scene = _scene(run, scenario, title)
+    projected = _warn_if_3d(scene, "plot mpc")
     colors = _colors(len(scene.names))
     steps = len(scene.times) - 1
     n = max(1, int(snapshots))
@@ -409,7 +428,9 @@ def mpc_snapshots(source, scenario=None, snapshots: int = 4, size: Size = (1600,
     info.append(f"{reached}/{len(run.agents)} reached their goals")
     if run.solve_time_ms:
         info.append(f"solve median {run.solve_time_ms['median']:.2f} ms")
-    fig.suptitle(f"{scene.title} (receding horizon): " + ", ".join(info), fontsize=11)
+    notes = [n for n in (projected, None if scene.goals_from_scenario else "(no scenario given: goals not shown)") if n]
+    fig.suptitle(f"{scene.title} (receding horizon): " + ", ".join(info) + "".join("\n" + n for n in notes),
+                 fontsize=11)
     return fig
 
 
@@ -418,6 +439,7 @@ def animate_mpc(source, scenario=None, size: Size = (800, 700), dpi: int = DPI, 
     """An animation of a closed-loop run: executed trails solid, each replan's plan dashed."""
     run = _run(source)
     scene = _scene(run, scenario, title)
+    _warn_if_3d(scene, "plot mpc --animate")
     colors = _colors(len(scene.names))
     fig = _figure(size, dpi, layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
@@ -473,9 +495,10 @@ def quad(source, scenario=None, size: Size = (1400, 600), dpi: int = DPI, title:
     for i, p in enumerate(scene.positions):
         ax3.plot(p[:, 0], p[:, 1], p[:, 2], "-", color=colors[i], lw=2, label=scene.names[i])
         ax3.scatter([p[0, 0]], [p[0, 1]], [p[0, 2]], s=70, facecolors="none", edgecolors=[colors[i]], linewidths=2)
-        g = scene.goals[i]
-        gz = g[2] if len(g) > 2 else p[-1, 2]
-        ax3.scatter([g[0]], [g[1]], [gz], marker="x", s=70, color=[colors[i]], linewidths=2.5)
+        if scene.goals_from_scenario:  # a path's last point is not its goal
+            g = scene.goals[i]
+            gz = g[2] if len(g) > 2 else p[-1, 2]
+            ax3.scatter([g[0]], [g[1]], [gz], marker="x", s=70, color=[colors[i]], linewidths=2.5)
         axz.plot(scene.times[: len(p)], p[:, 2], "-", color=colors[i], lw=2, label=scene.names[i])
     if ci >= 0:
         a, b = scene.positions[ci][ck], scene.positions[cj][ck]
@@ -494,7 +517,8 @@ def quad(source, scenario=None, size: Size = (1400, 600), dpi: int = DPI, title:
     axz.grid(True, alpha=0.3)
     axz.legend(fontsize=9)
     kind = "receding horizon" if isinstance(res, MpcResult) else (res.solver or "result")
-    fig.suptitle(f"{scene.title} ({kind})", fontsize=11)
+    note = "" if scene.goals_from_scenario else "\n(no scenario given: goals not shown)"
+    fig.suptitle(f"{scene.title} ({kind}){note}", fontsize=11)
     return fig
 
 

@@ -229,7 +229,11 @@ SolverOptions solverOptions(const Game& game, std::optional<int> max_iterations,
   }
   for (const auto& [key, value] : given) {
     const std::string problem = solverOptionProblem(*findSolverOption(key), value);
-    if (!problem.empty()) throw std::invalid_argument(key + ": expected " + problem + ", got " + std::to_string(value));
+    if (!problem.empty()) {
+      std::ostringstream got;
+      got << value;
+      throw std::invalid_argument(key + ": expected " + problem + ", got " + got.str());
+    }
   }
   applySolverSettings(given, o);
   return o;

@@ -217,3 +217,37 @@ def test_bench_scaling_draws_its_log_log_plot(tmp_path):
     p = run_cli("bench", "scaling", "--agents", "2,3", "--horizon", "10", "-o", out)
     assert p.returncode == 0, p.stderr
     assert_picture(out / "scaling.png", (1300, 560))
+
+
+def _goal_crosses(fig):
+    return sum(1 for ax in fig.axes for line in ax.get_lines() if line.get_marker() == "x" and len(line.get_xdata()))
+
+
+def test_goals_are_marked_only_when_known(results):
+    from pilqr import figures
+
+    doc = pilqr.load_result(results["intersection3"])
+    assert _goal_crosses(figures.trajectories(doc, scenario("intersection3"))) == 3
+    assert _goal_crosses(figures.trajectories(doc)) == 0  # a final position is not a goal
+    run = pilqr.load_run(results["i3_run"])
+    snapshots = figures.mpc_snapshots(run, snapshots=2)
+    assert _goal_crosses(snapshots) == 0 and "goals not shown" in snapshots._suptitle.get_text()
+    assert _goal_crosses(figures.mpc_snapshots(run, scenario("intersection3"), snapshots=2)) == 2 * 3
+
+
+def test_quadrotor_paths_in_a_top_view_warn(results):
+    from pilqr import figures
+
+    with pytest.warns(UserWarning, match="x-y projection"):
+        fig = figures.trajectories(pilqr.load_result(results["quad_result"]), scenario("quad_swap"))
+    assert "altitude" in fig.axes[0].get_title()
+    with pytest.warns(UserWarning, match="plot mpc"):
+        figures.mpc_snapshots(pilqr.load_run(results["quad_run"]), snapshots=2)
+    p = run_plot("mpc", results["quad_run"], "-o", results["dir"] / "quad_top.png")
+    assert p.returncode == 0 and "x-y projection" in p.stderr, p.stderr
+    # Planar agents: no warning.
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        figures.trajectories(pilqr.load_result(results["intersection3"]))

@@ -94,7 +94,9 @@ def test_every_solver_option_is_a_keyword_and_documented(game):
 
 
 def test_scenario_solver_block_takes_table_options(tmp_path):
-    text = scenario("intersection3").read_text() + "solver:\n  dynamics_curvature: false\n  max_line_search_steps: 8\n"
+    base = scenario("intersection3").read_text()
+    assert "\nsolver:\n" in base
+    text = base.replace("\nsolver:\n", "\nsolver:\n  dynamics_curvature: false\n  max_line_search_steps: 8\n")
     path = tmp_path / "s.yaml"
     path.write_text(text)
     g = pilqr.load_scenario(path)
