@@ -279,6 +279,23 @@ TEST_F(Cli, ClosedPipeEndsQuietly) {
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(err_in)), {}), "");
 }
 
+// On a terminal a solve shows a progress line (after PILQR_PROGRESS_DELAY);
+// into a pipe or a file, never.
+TEST_F(Cli, ProgressLineOnlyOnATerminal) {
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "util-linux 'script' not installed";
+  const std::string solve = std::string(PILQR_CLI) + " solve " + test::scenarioPath("intersection3.yaml");
+  const fs::path tty = dir_ / "tty.txt", piped = dir_ / "piped.txt";
+  const std::string on_terminal = "PILQR_PROGRESS_DELAY=0 script -qec '" + solve + "' /dev/null >" + tty.string();
+  ASSERT_EQ(std::system(on_terminal.c_str()), 0);
+  const std::string off_terminal = "PILQR_PROGRESS_DELAY=0 " + solve + " >" + piped.string() + " 2>&1";
+  ASSERT_EQ(std::system(off_terminal.c_str()), 0);
+  std::ifstream a(tty), b(piped);
+  const std::string shown((std::istreambuf_iterator<char>(a)), {}), hidden((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_NE(shown.find("solving intersection3 (50 steps): 0 s"), std::string::npos) << shown;
+  EXPECT_EQ(hidden.find("solving intersection3"), std::string::npos) << hidden;
+  EXPECT_NE(hidden.find("converged after"), std::string::npos) << hidden;
+}
+
 TEST_F(Cli, HelpEverywhere) {
   for (const char* args : {"--help", "solve --help", "check --help"}) {
     const CliRun run = runCli(args);

@@ -3,10 +3,13 @@
 // (a large horizon can pass the memory guard and still run for minutes):
 // after a grace period, stderr shows the elapsed seconds, redrawn each
 // second, and the line is cleared when the work ends. Nothing is shown when
-// stderr is not a terminal, so logs and pipes stay clean.
+// stderr is not a terminal, so logs and pipes stay clean. The grace period
+// is 2 s; PILQR_PROGRESS_DELAY (seconds) changes it (the tests use 0).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <condition_variable>
 #include <cstdio>
 #include <mutex>
@@ -32,22 +35,25 @@ class ProgressLine {
   ProgressLine& operator=(const ProgressLine&) = delete;
 
  private:
-  static constexpr auto kGrace = std::chrono::seconds(2);
+  static std::chrono::milliseconds grace() {
+    const char* text = std::getenv("PILQR_PROGRESS_DELAY");
+    const double seconds = text ? std::atof(text) : 2.0;
+    return std::chrono::milliseconds(static_cast<long long>(1000.0 * std::max(0.0, seconds)));
+  }
 
   void run() {
     const auto start = std::chrono::steady_clock::now();
     std::unique_lock<std::mutex> lock(mutex_);
-    if (wake_.wait_for(lock, kGrace, [this] { return done_; })) return;
-    bool shown = false;
-    while (!done_) {
+    const auto delay = grace();
+    if (delay.count() > 0 && wake_.wait_for(lock, delay, [this] { return done_; })) return;
+    do {  // at least once: with no delay, even a quick solve shows the line
       const auto seconds =
           std::chrono::duration_cast<std::chrono::seconds>(std::chrono::steady_clock::now() - start).count();
       std::fprintf(stderr, "\r%s: %lld s (Ctrl-C stops)", what_.c_str(), static_cast<long long>(seconds));
       std::fflush(stderr);
-      shown = true;
       wake_.wait_for(lock, std::chrono::seconds(1), [this] { return done_; });
-    }
-    if (shown) std::fprintf(stderr, "\r%*s\r", static_cast<int>(what_.size()) + 32, "");
+    } while (!done_);
+    std::fprintf(stderr, "\r%*s\r", static_cast<int>(what_.size()) + 32, "");
   }
 
   std::string what_;
