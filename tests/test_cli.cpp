@@ -209,6 +209,15 @@ TEST_F(Cli, SolveToStandardOutputIsTheResultJson) {
   EXPECT_EQ(doc["status"], "converged");
   EXPECT_EQ(doc["agents"].size(), 3u);
   EXPECT_NE(run.err.find("converged after"), std::string::npos) << run.err;  // the summary moved to stderr
+  // mpc likewise, RUN.json; not together with a waypoint stream.
+  const std::string s = test::scenarioPath("intersection3.yaml");
+  const SplitRun mpc = runSplit("mpc " + s + " --duration 0.5 --no-plans -o -", dir_);
+  ASSERT_EQ(mpc.exit_code, 1) << mpc.err;  // 0.5 s: the goals are not reached yet
+  EXPECT_EQ(nlohmann::json::parse(mpc.out)["agents"].size(), 3u);
+  EXPECT_NE(mpc.err.find("did not reach its goal"), std::string::npos) << mpc.err;
+  const CliRun both = runCli("mpc " + s + " -o - --waypoints -");
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_NE(both.output.find("cannot both be '-'"), std::string::npos) << both.output;
 }
 
 TEST_F(Cli, InitStartsFromAResultsControls) {

@@ -38,7 +38,8 @@ Command addMpcCommand(CLI::App& app) {
   auto* sub = app.add_subcommand("mpc", "Receding-horizon planning in closed loop (simulated plant)");
   auto f = std::make_shared<MpcFlags>();
   sub->add_option("scenario", f->scenario, "Scenario YAML file")->required();
-  sub->add_option("-o,--output", f->output, "Write RUN.json here");
+  sub->add_option("-o,--output", f->output, "Write RUN.json here ('-': standard output, the summary then goes to "
+                                            "standard error)");
   sub->add_option("--horizon-steps", f->horizon_steps, "Plan horizon in steps (default: mpc.horizon_steps, else horizon)")
       ->check(flag_checks::positiveInteger());
   sub->add_option("--duration", f->duration, "Simulated seconds (default: mpc.duration, else 3 x horizon time)")
@@ -54,6 +55,8 @@ Command addMpcCommand(CLI::App& app) {
   sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   addSolverOptionFlags(*sub, f->solver_options);
   return [f]() {
+    if (f->output == "-" && f->waypoints == "-")
+      throw std::invalid_argument("--output and --waypoints cannot both be '-' (standard output)");
     const Game game = loadScenarioFile(f->scenario);
     const auto& d = game.mpc_defaults;
     MpcOptions options;
@@ -89,7 +92,8 @@ Command addMpcCommand(CLI::App& app) {
       }
     };
     if (waypoint_out) *waypoint_out << kWaypointHeader << "\n";
-    std::ostream& log = stream ? std::cerr : std::cout;
+    const bool run_to_stdout = f->output == "-";
+    std::ostream& log = stream || run_to_stdout ? std::cerr : std::cout;
 
     const bool show_progress = !f->quiet && isatty(STDERR_FILENO);
     MpcRun run;
@@ -118,7 +122,12 @@ Command addMpcCommand(CLI::App& app) {
     }
     if (!f->output.empty()) {
       HoldInterrupts hold;
-      writeFileAtomically(f->output, runToJson(game, run));
+      if (run_to_stdout) {
+        std::cout << runToJson(game, run) << std::flush;
+        checkStdout();
+      } else {
+        writeFileAtomically(f->output, runToJson(game, run));
+      }
     }
 
     if (!f->quiet) {
