@@ -184,7 +184,27 @@ TEST_F(Cli, UnwritableOutputExitsThree) {
   const CliRun waypoints = runCli("mpc " + s + " --duration 0.2 --waypoints /nonexistent/dir/w.csv");
   EXPECT_EQ(waypoints.exit_code, 3) << waypoints.output;
   // A directory in place of the file.
-  EXPECT_EQ(runCli("solve " + s + " -o " + dir_.string()).exit_code, 3);
+  const CliRun directory = runCli("solve " + s + " -o " + dir_.string());
+  EXPECT_EQ(directory.exit_code, 3);
+  EXPECT_NE(directory.output.find("is a directory"), std::string::npos) << directory.output;
+  // Checked before the solve: no summary, the solve never ran.
+  EXPECT_EQ(missing_dir.output.find("converged"), std::string::npos) << missing_dir.output;
+  // A read-only place (root may write anywhere: then only as another user).
+  if (::geteuid() != 0) {
+    const fs::path locked = dir_ / "locked";
+    fs::create_directories(locked);
+    fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
+    EXPECT_EQ(runCli("solve " + s + " -o " + (locked / "x.json").string()).exit_code, 3);
+    fs::permissions(locked, fs::perms::owner_all);
+  } else if (test::runCli("--version", "runuser -u nobody -- ").exit_code == 0) {  // nobody can run the build
+    const std::string copy = (fs::temp_directory_path() / ("pilqr_ro_scenario_" + std::to_string(::getpid()) + ".yaml")).string();
+    fs::copy_file(s, copy, fs::copy_options::overwrite_existing);
+    fs::permissions(copy, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
+    const CliRun as_nobody = test::runCli("solve " + copy + " -o /x_pilqr_test.json", "runuser -u nobody -- ");
+    fs::remove(copy);
+    EXPECT_EQ(as_nobody.exit_code, 3) << as_nobody.output;
+    EXPECT_NE(as_nobody.output.find("Permission denied"), std::string::npos) << as_nobody.output;
+  }
 }
 
 TEST_F(Cli, ScenarioProblemsOfTheFileItselfExitTwo) {

@@ -49,8 +49,9 @@ struct CliRun {
   std::string output;
 };
 
-inline CliRun runCli(const std::string& arguments) {
-  const std::string command = std::string(PILQR_CLI) + " " + arguments + " 2>&1";
+// `prefix` goes before the executable (e.g. "runuser -u nobody -- ").
+inline CliRun runCli(const std::string& arguments, const std::string& prefix = "") {
+  const std::string command = prefix + std::string(PILQR_CLI) + " " + arguments + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
   std::array<char, 4096> buffer{};

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "flag_checks.hpp"
 #include "interrupts.hpp"
+#include "output_location.hpp"
 #include "solver_flags.hpp"
 #include "pilqr/io/io_error.hpp"
 #include "pilqr/io/result_json.hpp"
@@ -58,6 +59,8 @@ Command addMpcCommand(CLI::App& app) {
     if (f->output == "-" && f->waypoints == "-")
       throw std::invalid_argument("--output and --waypoints cannot both be '-' (standard output)");
     const Game game = loadScenarioFile(f->scenario);
+    requireWritableLocation(f->output);
+    requireWritableLocation(f->waypoints);
     const auto& d = game.mpc_defaults;
     MpcOptions options;
     options.plan_horizon = f->horizon_steps.value_or(d.horizon_steps.value_or(game.horizon));

@@ -8,6 +8,7 @@
 #include "certificate_options.hpp"
 #include "commands.hpp"
 #include "interrupts.hpp"
+#include "output_location.hpp"
 #include "progress_line.hpp"
 #include "solver_flags.hpp"
 #include "pilqr/io/result_reader.hpp"
@@ -93,6 +94,7 @@ Command addSolveCommand(CLI::App& app) {
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors");
   return [flags]() {
     const Game game = loadScenarioFile(flags->scenario);
+    requireWritableLocation(flags->output);
     SolveRequest request;
     request.options = solverOptionsFor(game, *flags->solver_options);
     request.solver = *parseSolverChoice(flags->solver);
