@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 from matplotlib import animation  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-from ._results import MpcResult, Result, load_result, load_run  # noqa: E402
+from ._results import MpcResult, Result, _input_error, load_result, load_run  # noqa: E402
 
 __all__ = [
     "DPI",
@@ -97,7 +97,11 @@ def load_any(source: Union[str, os.PathLike, Result, MpcResult]) -> Union[Result
     if isinstance(source, (Result, MpcResult)):
         return source
     with open(source) as f:
-        doc = json.load(f)
+        text = f.read()
+    try:
+        doc = json.loads(text) if text.strip() else None
+    except json.JSONDecodeError as e:
+        raise _input_error(source, f"not valid JSON: {e.msg} (column {e.colno})", e.lineno) from None
     if isinstance(doc, dict) and doc.get("mode") == "mpc":
         return load_run(source)
     return load_result(source)

@@ -251,3 +251,10 @@ def test_quadrotor_paths_in_a_top_view_warn(results):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         figures.trajectories(pilqr.load_result(results["intersection3"]))
+
+
+def test_invalid_json_names_the_file(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{\n  oops\n}\n")
+    p = run_plot("trajectories", bad)
+    assert p.returncode == 2 and f"error: {bad}:2: not valid JSON" in p.stderr, p.stderr
