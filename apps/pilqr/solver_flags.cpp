@@ -39,10 +39,11 @@ void addSolverOptionFlags(CLI::App& sub, const std::shared_ptr<SolverFlagValues>
           const std::string problem = value ? solverOptionProblem(*s, *value) : solverOptionProblem(*s, NAN);
           return problem.empty() ? "" : "expected " + problem + ", got '" + text + "'";
         },
-        spec.kind == OptionKind::kFlag ? "BOOL" : spec.kind == OptionKind::kInteger ? "INT" : "NUMBER");
+        "");
     sub.add_option(solverOptionFlag(spec), slot,
                    std::string(spec.description) + " (default: the scenario's, else " + defaultText(spec) + ")")
         ->check(check)
+        ->type_name(spec.kind == OptionKind::kFlag ? "BOOL" : spec.kind == OptionKind::kInteger ? "INT" : "NUMBER")
         ->group("Solver options (docs/solver-options.md)");
   }
 }
