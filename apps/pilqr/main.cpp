@@ -47,8 +47,18 @@ std::string usageFailure(const CLI::App*, const CLI::Error& e) {
 
 int main(int argc, char** argv) {
   installSignalHandlers();
+  // An exception escaping a worker thread ends here: report it, never abort.
   std::set_terminate([] {
-    internalError("unhandled failure");
+    std::string what = "unhandled failure";
+    if (const std::exception_ptr p = std::current_exception()) {
+      try {
+        std::rethrow_exception(p);
+      } catch (const std::exception& e) {
+        what = e.what();
+      } catch (...) {
+      }
+    }
+    internalError(what);
     std::_Exit(kExitInternal);
   });
   try {
