@@ -170,6 +170,9 @@ TEST_F(Cli, MistypedCommandGetsASuggestion) {
   const CliRun run = runCli("sovle " + test::scenarioPath("intersection3.yaml"));
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("did you mean solve?"), std::string::npos) << run.output;
+  const CliRun flag = runCli("solve " + test::scenarioPath("intersection3.yaml") + " --tolerence 1e-3");
+  EXPECT_EQ(flag.exit_code, 2);
+  EXPECT_NE(flag.output.find("--tolerence (did you mean --tolerance?)"), std::string::npos) << flag.output;
   const CliRun far = runCli("frobnicate");
   EXPECT_EQ(far.exit_code, 2);
   EXPECT_EQ(far.output.find("did you mean"), std::string::npos) << far.output;

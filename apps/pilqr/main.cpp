@@ -4,6 +4,7 @@
 #include <map>
 #include <new>
 #include <set>
+#include <sstream>
 #include <unistd.h>
 
 #include "commands.hpp"
@@ -38,9 +39,32 @@ bool rejectUnknownCommand(const CLI::App& app, int argc, char** argv) {
   return true;
 }
 
+// "--tolerence": the closest flag of the command being parsed.
+std::string flagHint(const CLI::App* app, const std::string& message) {
+  const std::string marker = "not expected: ";
+  const auto at = message.find(marker);
+  if (at == std::string::npos) return "";
+  // CLI11 lists the unexpected arguments (values too, in any order): take the flag.
+  std::istringstream listed(message.substr(at + marker.size()));
+  std::string word, token;
+  while (listed >> token)
+    if (token.rfind("--", 0) == 0) word = token.substr(0, token.find('='));
+  if (word.empty()) return "";
+  std::set<std::string> flags;
+  auto collect = [&](const CLI::App* a) {
+    for (const CLI::Option* o : a->get_options())
+      for (const auto& name : o->get_lnames()) flags.insert("--" + name);
+  };
+  collect(app);
+  for (const CLI::App* sub : app->get_subcommands([](const CLI::App*) { return true; }))
+    if (sub->parsed()) collect(sub);
+  const std::string hint = pilqr::closestName(word, flags);
+  return hint.empty() ? "" : " (did you mean " + hint + "?)";
+}
+
 // One line per usage error (CLI11's default adds a second).
-std::string usageFailure(const CLI::App*, const CLI::Error& e) {
-  return std::string("error: ") + e.what() + "\n";
+std::string usageFailure(const CLI::App* app, const CLI::Error& e) {
+  return std::string("error: ") + e.what() + flagHint(app, e.what()) + "\n";
 }
 
 }  // namespace
