@@ -64,7 +64,9 @@ std::string flagHint(const CLI::App* app, const std::string& message) {
 
 // One line per usage error (CLI11's default adds a second).
 std::string usageFailure(const CLI::App* app, const CLI::Error& e) {
-  return std::string("error: ") + e.what() + flagHint(app, e.what()) + "\n";
+  std::string hint = flagHint(app, e.what());
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && app->get_subcommands().empty()) hint = " (pilqr --help lists them)";
+  return std::string("error: ") + e.what() + hint + "\n";
 }
 
 }  // namespace
