@@ -157,6 +157,7 @@ TEST_F(Cli, FlagErrorsAreOneLineNamingTheFlagAndTheValue) {
                         Case{"mpc " + s + " --noise inf", "--noise: expected a non-negative number, got 'inf'"},
                         Case{"mpc " + s + " --duration 1e999", "--duration: expected a positive number, got '1e999'"},
                         Case{"mpc " + s + " --seed x", "--seed: expected a non-negative integer, got 'x'"},
+                        Case{"mpc " + s + " --horizon-steps 1e1", "--horizon-steps: expected a positive integer, got '1e1'"},
                         Case{"verify " + s + " " + out + " --tolerance abc", "--tolerance: expected a non-negative number"}}) {
     const CliRun run = runCli(c.args + " -o " + out);
     EXPECT_EQ(run.exit_code, 2) << c.args;

@@ -23,10 +23,15 @@ inline std::optional<double> finiteNumber(const std::string& text) {
   return value;
 }
 
+// Plain decimal digits (an optional sign), as CLI11 converts them to int.
 inline std::optional<long long> wholeNumber(const std::string& text) {
-  const auto value = finiteNumber(text);
-  if (!value || *value != std::floor(*value) || std::abs(*value) > 2e9) return std::nullopt;
-  return static_cast<long long>(*value);
+  if (text.empty() || text.find_first_not_of("+-0123456789") != std::string::npos) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const long long value = std::strtoll(text.c_str(), &end, 10);
+  if (end != text.c_str() + text.size() || errno == ERANGE || value > 2000000000 || value < -2000000000)
+    return std::nullopt;
+  return value;
 }
 
 inline std::string got(const std::string& text) { return "got '" + text + "'"; }
