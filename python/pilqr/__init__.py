@@ -25,7 +25,7 @@ from ._results import (
     load_result,
     load_run,
 )
-from ._api import mpc, solve, verify
+from ._api import mpc, solve, solver_options, verify
 from ._pilqr import Plan, Planner  # warm-started replans from measured state (docs/python.md)
 from .view import view
 
@@ -72,6 +72,7 @@ __all__ = [
     "make_game",
     "mpc",
     "solve",
+    "solver_options",
     "verify",
     "view",
 ]
