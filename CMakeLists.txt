@@ -41,7 +41,10 @@ add_library(pilqr
   src/mpc/closed_loop.cpp
   src/bench/monte_carlo.cpp
   src/bench/scaling.cpp
+  src/bench/statistics.cpp
+  src/bench/certified_time.cpp
   src/solvers/ilqr.cpp
+  src/solvers/iterate_recorder.cpp
   src/solvers/ilqgames.cpp
   src/solvers/best_response.cpp
   src/solvers/solve_game.cpp

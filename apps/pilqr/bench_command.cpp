@@ -25,7 +25,9 @@ struct BenchFlags {
   int n = 1000;
   unsigned seed = 1;
   int threads = 0;
-  std::string equilibrium = "feedback";
+  std::string equilibrium = "open_loop";
+  std::string baseline_stop = "tolerance";
+  double state_tolerance = 0.1;
   std::string agents = "2,4,8,16,32,64";
   int horizon = 50;
   bool quiet = false;
@@ -50,6 +52,24 @@ void printSolver(const char* name, const SolverSummary& s, int n) {
             << ", max " << s.max_ms << "; converged " << s.successes << "/" << n << "\n";
 }
 
+// Time to a certified equilibrium, per gap target.
+void printMatched(const MonteCarloSummary& s, const MonteCarloOptions& o) {
+  if (o.baseline_equilibrium != Equilibrium::kOpenLoop) {
+    std::cout << "  matched quality: not measured (no feedback certificate; use --equilibrium open_loop)\n";
+    return;
+  }
+  for (const auto& m : s.matched) {
+    std::cout << "  gap <= " << std::scientific << std::setprecision(0) << m.gap << std::fixed
+              << std::setprecision(3) << ": potential_ilqr median " << m.potential_ilqr.median_ms << " ms ("
+              << m.potential_ilqr.reached << " reached), ilqgames median " << m.ilqgames.median_ms << " ms ("
+              << m.ilqgames.reached << " reached)";
+    if (m.both_reached > 0)
+      std::cout << std::setprecision(2) << "; ratio median " << m.ratio_median << "x [95% CI " << m.ratio_ci95[0]
+                << ", " << m.ratio_ci95[1] << "] over " << m.both_reached << " both reached";
+    std::cout << "\n";
+  }
+}
+
 std::vector<int> parseAgents(const std::string& list) {
   std::vector<int> out;
   std::stringstream in(list);
@@ -72,13 +92,20 @@ Command addBenchCommand(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "Benchmarks: montecarlo (the paper's Fig. 2) and scaling");
   bench->require_subcommand(1);
   auto f = std::make_shared<BenchFlags>();
-  auto* mc = bench->add_subcommand("montecarlo", "Random initial conditions, Potential iLQR vs iLQGames (feedback)");
+  auto* mc = bench->add_subcommand("montecarlo", "Random initial conditions, Potential iLQR vs iLQGames: time to a certified equilibrium");
   mc->add_option("--scenario", f->scenario, "Base scenario (default scenarios/intersection3.yaml)");
   mc->add_option("--n", f->n, "Instances (default 1000)")->check(CLI::PositiveNumber);
   mc->add_option("--seed", f->seed, "Seed (default 1)");
   mc->add_option("--threads", f->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
-  mc->add_option("--equilibrium", f->equilibrium, "iLQGames equilibrium: feedback (default, the paper's baseline) | open_loop")
+  mc->add_option("--equilibrium", f->equilibrium,
+                 "iLQGames equilibrium: open_loop (default, like for like, certified) | feedback (the paper's baseline; "
+                 "no matched figures)")
       ->check(CLI::IsMember({"feedback", "open_loop"}));
+  mc->add_option("--baseline-stop", f->baseline_stop,
+                 "iLQGames stopping rule: tolerance (default, the scenario's) | state_change (the original iLQGames rule)")
+      ->check(CLI::IsMember({"tolerance", "state_change"}));
+  mc->add_option("--state-tolerance", f->state_tolerance, "Largest state change for --baseline-stop state_change (default 0.1)")
+      ->check(CLI::PositiveNumber);
   mc->add_option("-o,--output", f->output, "Output folder for results.csv, summary.json and histogram.png (default out/bench)");
   mc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   mc->add_flag("--no-plot", f->no_plot, "Do not draw histogram.png");
@@ -99,6 +126,12 @@ Command addBenchCommand(CLI::App& app) {
       options.seed = f->seed;
       options.threads = f->threads;
       options.baseline_equilibrium = *parseEquilibrium(f->equilibrium);
+      if (f->baseline_stop == "state_change") options.baseline_state_tolerance = f->state_tolerance;
+      const bool symmetrized = solvesSymmetrized(base);
+      if (symmetrized && !f->quiet)
+        std::cout << base.name << " is not a potential game (" << checkPotential(base).violations.front()
+                  << "): Potential iLQR solves the symmetrized game, iLQGames the scenario; both are certified on the "
+                     "scenario\n";
       options.solver.max_iterations = base.solver_defaults.max_iterations.value_or(100);
       options.solver.tolerance = base.solver_defaults.tolerance.value_or(1e-6);
       const auto rows = runMonteCarlo(base, options, [&](int done, int total) {
@@ -106,16 +139,19 @@ Command addBenchCommand(CLI::App& app) {
           std::fprintf(stderr, tty ? "\rinstance %d/%d" : "instance %d/%d\n", done, total);
       });
       if (!f->quiet && tty) std::fprintf(stderr, "\n");
-      const MonteCarloSummary s = summarize(rows, options.instances);
+      MonteCarloSummary s = summarize(rows, options.instances);
+      s.symmetrized = symmetrized;
       writeFileAtomically(f->output + "/results.csv", monteCarloCsv(rows));
       writeFileAtomically(f->output + "/summary.json", monteCarloSummaryJson(s, options));
       if (!f->quiet) {
         std::cout << base.name << " Monte Carlo, " << s.instances << " instances (seed " << f->seed << ")\n";
         printSolver("potential_ilqr", s.potential_ilqr, s.instances);
         printSolver("ilqgames", s.ilqgames, s.instances);
-        std::cout << std::setprecision(2) << "  time ratio iLQGames / Potential iLQR over the " << s.both_solved
-                  << " instances both solved: median " << s.ratio_median << "x, mean " << s.ratio_mean << "x\n"
-                  << "wrote " << f->output << "/results.csv and summary.json\n";
+        std::cout << std::setprecision(2) << "  time ratio " << baselineName(options) << " / Potential iLQR over the "
+                  << s.both_solved << " instances both converged (own stopping rules): median " << s.ratio_median
+                  << "x, mean " << s.ratio_mean << "x\n";
+        printMatched(s, options);
+        std::cout << "wrote " << f->output << "/results.csv and summary.json\n";
       }
       drawBenchFigure(*f, "histogram", "results.csv", "histogram.png");
       return kExitOk;

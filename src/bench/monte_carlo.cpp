@@ -4,53 +4,120 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
 
+#include "pilqr/bench/certified_time.hpp"
+#include "pilqr/bench/statistics.hpp"
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/solve_game.hpp"
 
 namespace pilqr {
 namespace {
 
-MonteCarloRow row(int instance, const char* solver, const Game& game, const SolveResult& r) {
-  return {instance, solver, r.solve_time_ms, r.iterations, r.status, potentialCost(game, r.trajectory),
-          minPairDistance(game, r.trajectory.x)};
-}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::max<size_t>(rank, 1) - 1];
+// Times are kept at the CSV's resolution (1e-6 ms), so the summary is
+// exactly what a re-computation from results.csv gives.
+double atCsvResolution(double ms) { return std::isfinite(ms) ? std::round(ms * 1e6) / 1e6 : kNaN; }
+
+MonteCarloRow row(int instance, const char* solver, const Game& solved, const SolveResult& r,
+                  const IterateRecorder& recorder, const GapFunction* gap) {
+  MonteCarloRow out{instance, solver, atCsvResolution(r.solve_time_ms - recorder.overheadMs()), r.iterations,
+                    r.status, potentialCost(solved, r.trajectory), minPairDistance(solved, r.trajectory.x)};
+  if (gap) {
+    const CertifiedTimes c = certifiedTimes(recorder, *gap);
+    out.final_gap = c.final_gap;
+    for (size_t t = 0; t < kMatchedGaps.size(); ++t) out.time_to_gap_ms[t] = atCsvResolution(c.time_to_gap_ms[t]);
+  }
+  return out;
 }
 
 SolverSummary summarizeSolver(const std::vector<MonteCarloRow>& rows, const std::string& solver, int instances) {
-  std::vector<double> t;
-  int ok = 0;
+  std::vector<double> t, converged;
   for (const auto& r : rows) {
     if (r.solver != solver) continue;
     t.push_back(r.time_ms);
-    ok += r.status == SolverStatus::kConverged;
+    if (r.status == SolverStatus::kConverged) converged.push_back(r.time_ms);
   }
   SolverSummary s;
   if (t.empty()) return s;
-  double sum = 0.0, sq = 0.0;
-  for (double x : t) sum += x;
-  s.mean_ms = sum / t.size();
-  for (double x : t) sq += (x - s.mean_ms) * (x - s.mean_ms);
-  s.sd_ms = t.size() > 1 ? std::sqrt(sq / (t.size() - 1)) : 0.0;
-  s.median_ms = percentile(t, 0.5);
-  s.p95_ms = percentile(t, 0.95);
+  s.mean_ms = stats::mean(t);
+  s.mean_converged_ms = stats::mean(converged);
+  s.sd_ms = stats::sampleSd(t);
+  s.median_ms = stats::median(t);
+  s.p95_ms = stats::percentile(t, 0.95);
   s.max_ms = *std::max_element(t.begin(), t.end());
-  s.successes = ok;
-  s.success_rate = static_cast<double>(ok) / std::max(1, instances);
+  s.successes = static_cast<int>(converged.size());
+  s.success_rate = static_cast<double>(converged.size()) / std::max(1, instances);
   return s;
 }
 
+// The two rows of instance i: {potential_ilqr, ilqgames}.
+std::pair<const MonteCarloRow*, const MonteCarloRow*> pair(const std::vector<MonteCarloRow>& rows, int i) {
+  const MonteCarloRow *p = nullptr, *g = nullptr;
+  for (const auto* r : {&rows[2 * i], &rows[2 * i + 1]}) (r->solver == "potential_ilqr" ? p : g) = r;
+  return {p, g};
+}
+
+ReachedSummary reached(const std::vector<MonteCarloRow>& rows, const std::string& solver, size_t target) {
+  std::vector<double> t;
+  for (const auto& r : rows)
+    if (r.solver == solver && std::isfinite(r.time_to_gap_ms[target])) t.push_back(r.time_to_gap_ms[target]);
+  return {static_cast<int>(t.size()), stats::median(t), stats::mean(t)};
+}
+
+MatchedSummary summarizeMatched(const std::vector<MonteCarloRow>& rows, int instances, size_t target) {
+  MatchedSummary m;
+  m.gap = kMatchedGaps[target];
+  m.potential_ilqr = reached(rows, "potential_ilqr", target);
+  m.ilqgames = reached(rows, "ilqgames", target);
+  std::vector<double> ratios;
+  for (int i = 0; i < instances; ++i) {
+    const auto [p, g] = pair(rows, i);
+    if (!p || !g) continue;
+    const double tp = p->time_to_gap_ms[target], tg = g->time_to_gap_ms[target];
+    if (std::isfinite(tp) && std::isfinite(tg) && tp > 0) ratios.push_back(tg / tp);
+  }
+  m.both_reached = static_cast<int>(ratios.size());
+  if (ratios.empty()) {
+    m.ratio_median = kNaN;
+    m.ratio_ci95 = {kNaN, kNaN};
+  } else {
+    m.ratio_median = stats::median(ratios);
+    m.ratio_ci95 = stats::bootstrapMedianCi95(ratios);
+  }
+  return m;
+}
+
+std::string stoppingRule(const MonteCarloOptions& o, bool potential) {
+  char text[160];
+  if (potential) {
+    std::snprintf(text, sizeof text, "relative cost decrease below %g (Potential iLQR)", o.solver.tolerance);
+  } else if (o.baseline_state_tolerance > 0) {
+    std::snprintf(text, sizeof text, "largest state change at most %g (original iLQGames)",
+                  o.baseline_state_tolerance);
+  } else if (o.baseline_equilibrium == Equilibrium::kOpenLoop) {
+    std::snprintf(text, sizeof text, "every agent's predicted unilateral improvement below %g (relative)",
+                  o.solver.tolerance);
+  } else {
+    std::snprintf(text, sizeof text, "every agent's cost change below step * %g (relative), mu = 0",
+                  o.solver.tolerance);
+  }
+  return text;
+}
+
 }  // namespace
+
+std::string baselineName(const MonteCarloOptions& o) {
+  return "ilqgames_" + std::string(equilibriumName(o.baseline_equilibrium));
+}
+
+bool solvesSymmetrized(const Game& base) { return !checkPotential(base).is_potential; }
 
 Game perturbedInstance(const Game& base, const MonteCarloOptions& o, int instance) {
   std::mt19937 rng(o.seed * 1000003u + static_cast<unsigned>(instance));
@@ -75,33 +142,63 @@ std::vector<MonteCarloRow> runMonteCarlo(const Game& base, const MonteCarloOptio
   std::vector<MonteCarloRow> rows(2 * static_cast<size_t>(options.instances));
   std::atomic<int> next{0}, done{0};
   std::mutex progress_mutex;
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  const bool symmetrize = solvesSymmetrized(base);
+  // The baseline does no iLQR work of its own during benchmarks.
   SolverOptions baseline = options.solver;
+  baseline.best_response_polishes = 0;
+  baseline.state_change_tolerance = options.baseline_state_tolerance;
+  // No feedback certificate yet: feedback iterates are not certified.
+  const bool certify_baseline = options.certify && options.baseline_equilibrium == Equilibrium::kOpenLoop;
+  const int capacity = 2 * std::max(options.solver.max_iterations, 1) + 2;
   auto worker = [&]() {
-    // Model/data split: each thread owns its games and solver workspaces;
-    // nothing mutable is shared but the row slots it alone writes.
-    for (int i = next++; i < options.instances; i = next++) {
-      const Game game = perturbedInstance(base, options, i);
-      PotentialIlqr potential(game, options.solver);
-      IlqGamesSolver game_solver(game, options.baseline_equilibrium, baseline);
-      // Interleaved: both solvers on the same instance back to back; the
-      // order alternates so neither always runs on a warmer cache.
-      if (i % 2 == 0) {
-        rows[2 * i] = row(i, "potential_ilqr", game, potential.solve());
-        rows[2 * i + 1] = row(i, "ilqgames", game, game_solver.solve());
-      } else {
-        rows[2 * i + 1] = row(i, "ilqgames", game, game_solver.solve());
-        rows[2 * i] = row(i, "potential_ilqr", game, potential.solve());
+    try {
+      // Model/data split: each thread owns its games and solver workspaces;
+      // nothing mutable is shared but the row slots it alone writes.
+      for (int i = next++; i < options.instances; i = next++) {
+        const Game game = perturbedInstance(base, options, i);
+        const Game potential_game = symmetrize ? symmetrized(game) : game;
+        PotentialIlqr potential(potential_game, options.solver);
+        IlqGamesSolver game_solver(game, options.baseline_equilibrium, baseline);
+        IterateRecorder potential_iterates(capacity, Trajectory::zeros(game));
+        IterateRecorder game_iterates(capacity, Trajectory::zeros(game));
+        potential.setIterateRecorder(&potential_iterates);
+        game_solver.setIterateRecorder(&game_iterates);
+        // Interleaved: both solvers on the same instance back to back; the
+        // order alternates so neither always runs on a warmer cache.
+        // Certification comes after both solves, outside the timed region.
+        const SolveResult *p = nullptr, *g = nullptr;
+        if (i % 2 == 0) {
+          p = &potential.solve();
+          g = &game_solver.solve();
+        } else {
+          g = &game_solver.solve();
+          p = &potential.solve();
+        }
+        // Both are certified on the game itself (for a non-potential game, the
+        // symmetrized solution is judged as an answer to the real game).
+        const GapFunction gap = openLoopGap(game);
+        rows[2 * i] = row(i, "potential_ilqr", potential_game, *p, potential_iterates,
+                          options.certify ? &gap : nullptr);
+        rows[2 * i + 1] = row(i, "ilqgames", game, *g, game_iterates,
+                              certify_baseline ? &gap : nullptr);
+        const int d = ++done;
+        if (progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          progress(d, options.instances);
+        }
       }
-      const int d = ++done;
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(d, options.instances);
-      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next = options.instances;  // the other workers stop after their current instance
     }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
   return rows;
 }
 
@@ -112,46 +209,77 @@ MonteCarloSummary summarize(const std::vector<MonteCarloRow>& rows, int instance
   s.ilqgames = summarizeSolver(rows, "ilqgames", instances);
   std::vector<double> ratios;
   for (int i = 0; i < instances; ++i) {
-    const MonteCarloRow *p = nullptr, *g = nullptr;
-    for (const auto* r : {&rows[2 * i], &rows[2 * i + 1]}) (r->solver == "potential_ilqr" ? p : g) = r;
+    const auto [p, g] = pair(rows, i);
     if (p && g && p->status == SolverStatus::kConverged && g->status == SolverStatus::kConverged && p->time_ms > 0)
       ratios.push_back(g->time_ms / p->time_ms);
   }
   s.both_solved = static_cast<int>(ratios.size());
-  if (!ratios.empty()) {
-    s.ratio_median = percentile(ratios, 0.5);
-    double sum = 0.0;
-    for (double r : ratios) sum += r;
-    s.ratio_mean = sum / ratios.size();
-  }
+  s.ratio_median = stats::median(ratios);
+  s.ratio_mean = stats::mean(ratios);
+  for (size_t t = 0; t < kMatchedGaps.size(); ++t) s.matched.push_back(summarizeMatched(rows, instances, t));
   return s;
 }
 
 std::string monteCarloCsv(const std::vector<MonteCarloRow>& rows) {
-  std::string out = "instance,solver,time_ms,iterations,status,potential,min_distance\n";
+  std::string out =
+      "instance,solver,time_ms,iterations,status,potential,min_distance,final_gap,"
+      "time_to_gap_1e-3_ms,time_to_gap_1e-6_ms\n";
+  auto optional = [](double v, const char* format) {
+    char text[64] = "";
+    if (std::isfinite(v)) std::snprintf(text, sizeof text, format, v);
+    return std::string(text);
+  };
   char line[256];
   for (const auto& r : rows) {
-    std::snprintf(line, sizeof line, "%d,%s,%.6f,%d,%s,%.10g,%.6g\n", r.instance, r.solver.c_str(), r.time_ms,
+    std::snprintf(line, sizeof line, "%d,%s,%.6f,%d,%s,%.10g,%.6g,", r.instance, r.solver.c_str(), r.time_ms,
                   r.iterations, std::string(statusName(r.status)).c_str(), r.potential, r.min_distance);
-    out += line;
+    out += line + optional(r.final_gap, "%.6g") + "," + optional(r.time_to_gap_ms[0], "%.6f") + "," +
+           optional(r.time_to_gap_ms[1], "%.6f") + "\n";
   }
   return out;
 }
 
 std::string monteCarloSummaryJson(const MonteCarloSummary& s, const MonteCarloOptions& o) {
   using nlohmann::json;
-  auto solver = [](const SolverSummary& x) {
-    return json{{"mean_ms", x.mean_ms}, {"sd_ms", x.sd_ms},     {"median_ms", x.median_ms},
-                {"p95_ms", x.p95_ms},   {"max_ms", x.max_ms},   {"success_rate", x.success_rate},
+  auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  auto solver = [](const SolverSummary& x, const std::string& rule) {
+    return json{{"stopping_rule", rule},
+                {"mean_ms", x.mean_ms},
+                {"mean_converged_ms", x.mean_converged_ms},
+                {"sd_ms", x.sd_ms},
+                {"median_ms", x.median_ms},
+                {"p95_ms", x.p95_ms},
+                {"max_ms", x.max_ms},
+                {"success_rate", x.success_rate},
                 {"successes", x.successes}};
   };
+  auto reached = [](const ReachedSummary& x) {
+    return json{{"reached", x.reached}, {"median_ms", x.median_ms}, {"mean_ms", x.mean_ms}};
+  };
+  json matched = json::array();
+  const bool certified_baseline = o.certify && o.baseline_equilibrium == Equilibrium::kOpenLoop;
+  for (const auto& m : s.matched)
+    matched.push_back({{"gap", m.gap},
+                       {"baseline", baselineName(o)},
+                       {"certificate", certified_baseline ? "open_loop" : "none (no feedback certificate)"},
+                       {"potential_ilqr", reached(m.potential_ilqr)},
+                       {"ilqgames", reached(m.ilqgames)},
+                       {"ratio_median", finite(m.ratio_median)},
+                       {"ratio_ci95", {finite(m.ratio_ci95[0]), finite(m.ratio_ci95[1])}},
+                       {"both_reached", m.both_reached}});
   json doc{{"instances", s.instances},
-           {"potential_ilqr", solver(s.potential_ilqr)},
-           {"ilqgames", solver(s.ilqgames)},
+           {"matched", matched},
+           {"potential_ilqr", solver(s.potential_ilqr, stoppingRule(o, true))},
+           {"ilqgames", solver(s.ilqgames, stoppingRule(o, false))},
            {"ratio_median", s.ratio_median},
            {"ratio_mean", s.ratio_mean},
+           {"ratio_over", "instances both converged under their own stopping rules"},
            {"both_solved", s.both_solved},
+           {"baseline", baselineName(o)},
+           {"potential_ilqr_game", s.symmetrized ? "symmetrized (the scenario is not a potential game)" : "scenario"},
            {"baseline_equilibrium", std::string(equilibriumName(o.baseline_equilibrium))},
+           {"baseline_stop", o.baseline_state_tolerance > 0 ? "state_change" : "tolerance"},
+           {"tolerance", o.solver.tolerance},
            {"seed", o.seed},
            {"distribution",
             {{"position_spread_m", o.position_spread},

@@ -1,5 +1,6 @@
 #include "pilqr/solvers/ilqgames.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -266,6 +267,7 @@ bool IlqGamesSolver::improveByBestResponse() {
 }
 
 void IlqGamesSolver::record(int iteration, double step_size) {
+  if (recorder_) recorder_->capture(result_.trajectory, detail::nowMs() - start_time_);
   if (result_.log.size() == result_.log.capacity()) return;
   result_.log.push_back({iteration, result_.cost, mu_, step_size, 0.0, detail::nowMs() - start_time_});
 }
@@ -344,7 +346,7 @@ const SolveResult& IlqGamesSolver::run() {
     if (!accepted) {
       // Open loop: where the LQ game's step no longer reduces the residual
       // (its Hessian model is not exact), a best response moves on.
-      if (open_loop && polishes < options_.max_saddle_escapes && improveByBestResponse()) {
+      if (open_loop && polishes < options_.best_response_polishes && improveByBestResponse()) {
         ++polishes;
         record(iter, 0.0);
         continue;
@@ -371,6 +373,12 @@ const SolveResult& IlqGamesSolver::run() {
                                   : std::abs(candidate_costs_[i] - agent_costs_[i]) < alpha * scale);
     }
     settled = settled && (open_loop || mu_ == 0.0);
+    if (options_.state_change_tolerance > 0.0) {
+      double largest = 0.0;
+      for (int k = 0; k <= K_; ++k)
+        largest = std::max(largest, (candidate_.x[k] - result_.trajectory.x[k]).cwiseAbs().maxCoeff());
+      settled = largest <= options_.state_change_tolerance;
+    }
     std::swap(result_.trajectory.x, candidate_.x);
     std::swap(result_.trajectory.u, candidate_.u);
     std::swap(agent_costs_, candidate_costs_);
@@ -380,7 +388,7 @@ const SolveResult& IlqGamesSolver::run() {
     factor = std::min(1.0 / options_.regularization_factor, factor / options_.regularization_factor);
     mu_ = mu_ * factor > options_.regularization_min ? mu_ * factor : 0.0;
     if (settled) {
-      if (open_loop && polishes < options_.max_saddle_escapes && improveByBestResponse()) {
+      if (open_loop && polishes < options_.best_response_polishes && improveByBestResponse()) {
         ++polishes;
         record(iter, 0.0);
         continue;

@@ -315,6 +315,7 @@ void IlqrSolver::decreaseRegularization() {
 }
 
 void IlqrSolver::record(int iteration, double step_size, double expected) {
+  if (recorder_) recorder_->capture(result_.trajectory, detail::nowMs() - start_time_);
   if (result_.log.size() == result_.log.capacity()) return;  // never reallocate inside solve()
   result_.log.push_back({iteration, result_.cost, mu_, step_size, expected, detail::nowMs() - start_time_});
 }

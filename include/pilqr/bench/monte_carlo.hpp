@@ -1,11 +1,18 @@
 #pragma once
 // The paper's Monte Carlo study (Fig. 2): random initial conditions around a
-// scenario, each instance solved cold by Potential iLQR and by iLQGames
-// (feedback Nash, same tolerances), interleaved so that machine drift hits
-// both solvers alike.
+// scenario, each instance solved cold by Potential iLQR and by iLQGames,
+// interleaved so that machine drift hits both solvers alike.
+//
+// Two comparisons: the solvers' own stopping rules at the scenario's
+// tolerance (time_ms), and matched solution quality: every iterate is
+// recorded, certified after the solve, and each solver's time to the first
+// iterate after which the Nash gap stays below 1e-3 (1e-6) is reported.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <limits>
 
 #include "pilqr/game.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
@@ -20,7 +27,13 @@ struct MonteCarloOptions {
   double position_spread = 1.0;  // m, each of px, py
   double heading_spread = 0.1;   // rad (unicycle/bicycle heading)
   double speed_spread = 0.5;     // m/s (unicycle/bicycle speed)
-  Equilibrium baseline_equilibrium = Equilibrium::kFeedback;
+  // Open loop (default): like for like with Potential iLQR, certified by
+  // certifyNash. Feedback: the paper's baseline; no feedback certificate yet,
+  // so its matched figures are empty.
+  Equilibrium baseline_equilibrium = Equilibrium::kOpenLoop;
+  // > 0: iLQGames stops on the largest state change (the original rule, 0.1).
+  double baseline_state_tolerance = 0.0;
+  bool certify = true;  // false: tolerance-based figures only
   SolverOptions solver;
 };
 
@@ -32,19 +45,50 @@ struct MonteCarloRow {
   SolverStatus status = SolverStatus::kConverged;
   double potential = 0.0;
   double min_distance = 0.0;
+  double final_gap = std::numeric_limits<double>::quiet_NaN();  // Nash gap of the returned iterate
+  // Per target of kMatchedGaps, NaN when never reached (certified_time.hpp).
+  std::array<double, 2> time_to_gap_ms{std::numeric_limits<double>::quiet_NaN(),
+                                       std::numeric_limits<double>::quiet_NaN()};
 };
 
+// Times under the solver's own stopping rule: mean_ms over all runs,
+// mean_converged_ms over converged runs only; the rest over all runs.
 struct SolverSummary {
-  double mean_ms = 0, sd_ms = 0, median_ms = 0, p95_ms = 0, max_ms = 0, success_rate = 0;
+  double mean_ms = 0, mean_converged_ms = 0, sd_ms = 0, median_ms = 0, p95_ms = 0, max_ms = 0, success_rate = 0;
   int successes = 0;
+};
+
+// One solver's times to a gap target, over the instances that reached it.
+struct ReachedSummary {
+  int reached = 0;
+  double median_ms = 0, mean_ms = 0;
+};
+
+struct MatchedSummary {
+  double gap = 0.0;
+  ReachedSummary potential_ilqr, ilqgames;
+  // Median over instances both reached of iLQGames' / Potential iLQR's time,
+  // and its bootstrap 95 % interval (statistics.hpp); NaN when none.
+  double ratio_median = 0.0;
+  std::array<double, 2> ratio_ci95{0.0, 0.0};
+  int both_reached = 0;
 };
 
 struct MonteCarloSummary {
   int instances = 0;
   SolverSummary potential_ilqr, ilqgames;
-  double ratio_median = 0.0, ratio_mean = 0.0;  // iLQGames / Potential iLQR over instances both solved
+  double ratio_median = 0.0, ratio_mean = 0.0;  // iLQGames / Potential iLQR over instances both converged
   int both_solved = 0;
+  std::vector<MatchedSummary> matched;  // one per kMatchedGaps
+  bool symmetrized = false;             // Potential iLQR solved the symmetrized game
 };
+
+// "ilqgames_open_loop" or "ilqgames_feedback".
+std::string baselineName(const MonteCarloOptions& options);
+
+// Potential iLQR runs on the symmetrized game when `base` is not a potential
+// game (iLQGames and every certificate on `base` itself).
+bool solvesSymmetrized(const Game& base);
 
 // The instance'th perturbed game (deterministic in seed and instance).
 Game perturbedInstance(const Game& base, const MonteCarloOptions& options, int instance);

@@ -32,6 +32,8 @@ class IlqGamesSolver {
   Equilibrium equilibrium() const { return equilibrium_; }
   // Each agent's J_i at the returned trajectory (SolveResult::cost is their sum).
   const std::vector<double>& agentCosts() const { return agent_costs_; }
+  // Copies the iterate after every iteration into `recorder` (null: none).
+  void setIterateRecorder(IterateRecorder* recorder) { recorder_ = recorder; }
 
  private:
   class Costs;  // the LqGameCosts view of the per-agent derivatives
@@ -79,6 +81,7 @@ class IlqGamesSolver {
   // Blocks of the dynamics curvature the LQ game has no place for.
   mutable std::vector<Matrix> discard_hxx_, discard_hux_, discard_huu_;
   double start_time_ = 0.0;
+  IterateRecorder* recorder_ = nullptr;
   SolveResult result_;
 };
 

@@ -9,6 +9,7 @@
 //
 // setup() (the constructor) sizes every buffer; solve() does not touch the heap.
 #include "pilqr/objective.hpp"
+#include "pilqr/solvers/iterate_recorder.hpp"
 #include "pilqr/solvers/block_propagation.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/solver_types.hpp"
@@ -37,6 +38,8 @@ class IlqrSolver {
   const Game& game() const { return *game_; }
   const ObjectiveEvaluator& objective() const { return evaluator_; }
   const SolveResult& result() const { return result_; }
+  // Copies the iterate after every iteration into `recorder` (null: none).
+  void setIterateRecorder(IterateRecorder* recorder) { recorder_ = recorder; }
 
  private:
   // The backward pass's Hessian model: second order (dynamics curvature and
@@ -84,6 +87,7 @@ class IlqrSolver {
   double mu_ = 0.0, mu_factor_ = 1.0;
   double expected_linear_ = 0.0, expected_quadratic_ = 0.0;
   double start_time_ = 0.0;
+  IterateRecorder* recorder_ = nullptr;
   SolveResult result_;
 };
 

@@ -34,6 +34,14 @@ struct SolverOptions {
   // the intersection's Monte Carlo instances: 0.25-0.33 converge, 0.4 and
   // above mostly circle the equilibrium (docs/benchmarks.md).
   double feedback_step = 0.3;
+  // iLQGames, open loop: how many iLQR best-response polishes one solve may
+  // take where the LQ game's step stalls or at convergence. Benchmarks set 0:
+  // the baseline then runs no iLQR work of its own.
+  int best_response_polishes = 10;
+  // iLQGames: when positive, converged once an accepted step moves no state
+  // entry by more than this (the original iLQGames stopping rule), in place
+  // of the cost (feedback) or predicted-improvement (open loop) test.
+  double state_change_tolerance = 0.0;
   // A state or control entry above this magnitude counts as a diverged rollout.
   double divergence_limit = 1e8;
   // Include the dynamics' curvature weighted by the costate (the second-order
