@@ -2,17 +2,20 @@
 // solution changes, on a family of asymmetric intersection variants:
 // iterations, time and success (converged and certified open-loop Nash).
 //
-//   build/pilqr_warm_start_study [SCENARIO] [--variants N] [--seed S]
+//   build/pilqr_warm_start_study [SCENARIO] [--variants N] [--seed S]   (--help)
 //
 // Each variant draws every agent's own weight on each pair from [50, 150]
 // (so pairs are asymmetric) and shifts each start position by up to 0.5 m.
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "pilqr/io/input_error.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/solve_game.hpp"
@@ -38,17 +41,68 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : s / v.size();
 }
 
+constexpr const char* kUsage =
+    "usage: pilqr_warm_start_study [SCENARIO] [--variants N] [--seed S]\n"
+    "  Open-loop iLQGames on N asymmetric variants of SCENARIO (default\n"
+    "  scenarios/intersection3.yaml, N = 40, S = 1), cold and warm-started from the\n"
+    "  symmetrized game's Potential iLQR solution; prints a Markdown table.\n";
+
+// A whole positive (or, for the seed, non-negative) number, else a usage error naming the flag.
+long parseCount(const std::string& flag, const char* text, long smallest) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(text, &end, 10);
+  if (errno != 0 || end == text || *end != '\0' || v < smallest || v > 1000000)
+    throw std::invalid_argument(flag + ": expected a whole number >= " + std::to_string(smallest) + ", got '" +
+                                text + "'");
+  return v;
+}
+
+int run(int argc, char** argv);
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "error: %s\n%s", e.what(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error: %s (please report)\n", e.what());
+    return 4;
+  }
+}
+
+namespace {
+
+int run(int argc, char** argv) {
   std::string path = "scenarios/intersection3.yaml";
   int variants = 40;
   unsigned seed = 1;
+  bool have_path = false;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
-    if (arg == "--variants" && a + 1 < argc) variants = std::atoi(argv[++a]);
-    else if (arg == "--seed" && a + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++a]));
-    else path = arg;
+    if (arg == "-h" || arg == "--help") {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+    if (arg == "--variants" || arg == "--seed") {
+      if (a + 1 >= argc) throw std::invalid_argument(arg + " needs a value");
+      const long v = parseCount(arg, argv[++a], arg == "--variants" ? 1 : 0);
+      if (arg == "--variants") variants = static_cast<int>(v);
+      else seed = static_cast<unsigned>(v);
+    } else if (!arg.empty() && arg[0] == '-') {
+      throw std::invalid_argument("unknown option '" + arg + "'");
+    } else if (have_path) {
+      throw std::invalid_argument("one scenario only, got '" + path + "' and '" + arg + "'");
+    } else {
+      path = arg;
+      have_path = true;
+    }
   }
   const Game base = loadScenarioFile(path);
   std::mt19937 rng(seed);
@@ -95,3 +149,5 @@ int main(int argc, char** argv) {
   std::printf("\nwarm start's own Potential iLQR solve: median %.2f ms (included above)\n", median(warm_start_ms));
   return 0;
 }
+
+}  // namespace

@@ -59,10 +59,15 @@ void printMatched(const MonteCarloSummary& s, const MonteCarloOptions& o) {
     return;
   }
   for (const auto& m : s.matched) {
-    std::cout << "  gap <= " << std::scientific << std::setprecision(0) << m.gap << std::fixed
-              << std::setprecision(3) << ": potential_ilqr median " << m.potential_ilqr.median_ms << " ms ("
-              << m.potential_ilqr.reached << " reached), ilqgames median " << m.ilqgames.median_ms << " ms ("
-              << m.ilqgames.reached << " reached)";
+    auto solver = [&](const char* name, const ReachedSummary& r) {
+      std::cout << name << " ";
+      if (r.reached == 0) std::cout << "never reached";
+      else std::cout << "median " << std::fixed << std::setprecision(3) << r.median_ms << " ms (" << r.reached << " reached)";
+    };
+    std::cout << "  gap <= " << std::scientific << std::setprecision(0) << m.gap << ": ";
+    solver("potential_ilqr", m.potential_ilqr);
+    std::cout << ", ";
+    solver("ilqgames", m.ilqgames);
     if (m.both_reached > 0)
       std::cout << std::setprecision(2) << "; ratio median " << m.ratio_median << "x [95% CI " << m.ratio_ci95[0]
                 << ", " << m.ratio_ci95[1] << "] over " << m.both_reached << " both reached";

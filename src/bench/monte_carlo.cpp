@@ -68,6 +68,7 @@ ReachedSummary reached(const std::vector<MonteCarloRow>& rows, const std::string
   std::vector<double> t;
   for (const auto& r : rows)
     if (r.solver == solver && std::isfinite(r.time_to_gap_ms[target])) t.push_back(r.time_to_gap_ms[target]);
+  if (t.empty()) return {0, kNaN, kNaN};
   return {static_cast<int>(t.size()), stats::median(t), stats::mean(t)};
 }
 
@@ -254,7 +255,9 @@ std::string monteCarloSummaryJson(const MonteCarloSummary& s, const MonteCarloOp
                 {"successes", x.successes}};
   };
   auto reached = [](const ReachedSummary& x) {
-    return json{{"reached", x.reached}, {"median_ms", x.median_ms}, {"mean_ms", x.mean_ms}};
+    return json{{"reached", x.reached},
+                {"median_ms", std::isfinite(x.median_ms) ? json(x.median_ms) : json(nullptr)},
+                {"mean_ms", std::isfinite(x.mean_ms) ? json(x.mean_ms) : json(nullptr)}};
   };
   json matched = json::array();
   const bool certified_baseline = o.certify && o.baseline_equilibrium == Equilibrium::kOpenLoop;

@@ -61,7 +61,7 @@ struct SolverSummary {
 // One solver's times to a gap target, over the instances that reached it.
 struct ReachedSummary {
   int reached = 0;
-  double median_ms = 0, mean_ms = 0;
+  double median_ms = 0, mean_ms = 0;  // NaN when none reached
 };
 
 struct MatchedSummary {
