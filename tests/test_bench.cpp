@@ -4,7 +4,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pilqr/bench/certified_time.hpp"
 #include "pilqr/bench/monte_carlo.hpp"
+#include "pilqr/bench/statistics.hpp"
 #include "pilqr/bench/scaling.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "test_support.hpp"
@@ -49,8 +51,97 @@ TEST(MonteCarlo, RowsAndSummary) {
   for (const char* key : {"mean_ms", "sd_ms", "median_ms", "p95_ms", "max_ms", "success_rate"})
     EXPECT_TRUE(doc["ilqgames"].contains(key)) << key;
   const std::string csv = monteCarloCsv(rows);
-  EXPECT_EQ(csv.rfind("instance,solver,time_ms,iterations,status,potential,min_distance\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("instance,solver,time_ms,iterations,status,potential,min_distance,final_gap,"
+                      "time_to_gap_1e-3_ms,time_to_gap_1e-6_ms\n",
+                      0),
+            0u);
+  // Potential iLQR's answers are certified open-loop Nash equilibria, reached within the solve.
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LE(rows[2 * i].final_gap, 1e-6);
+    EXPECT_LE(rows[2 * i].time_to_gap_ms[0], rows[2 * i].time_to_gap_ms[1]);
+    EXPECT_LE(rows[2 * i].time_to_gap_ms[1], rows[2 * i].time_ms);
+  }
+  ASSERT_EQ(s.matched.size(), 2u);
+  EXPECT_EQ(s.matched[0].potential_ilqr.reached, 4);
+  EXPECT_EQ(doc["matched"][0]["gap"], 1e-3);
+  EXPECT_EQ(doc["matched"][0]["baseline"], "ilqgames_open_loop");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+}
+
+// A recorder holding iterates whose controls encode a prescribed gap, with
+// times 1, 2, 3, ... ms.
+IterateRecorder syntheticIterates(const std::vector<double>& gaps) {
+  Trajectory shape;
+  shape.x.assign(2, Vector::Zero(1));
+  shape.u.assign(1, Vector::Zero(1));
+  IterateRecorder recorder(static_cast<int>(gaps.size()), shape);
+  for (size_t i = 0; i < gaps.size(); ++i) {
+    shape.u[0](0) = gaps[i];
+    recorder.capture(shape, static_cast<double>(i + 1));
+  }
+  return recorder;
+}
+
+TEST(CertifiedTime, FirstIterateAfterWhichTheGapStaysBelow) {
+  // Not monotone: below 1e-3 at iterate 1, above again at 2, below for good from 3.
+  const auto recorder = syntheticIterates({0.5, 1e-4, 2e-3, 5e-4, 1e-7, 1e-5, 1e-8, 1e-9});
+  int calls = 0;
+  const auto c = certifiedTimes(recorder, [&](const Trajectory& t) {
+    ++calls;
+    return t.u[0](0);
+  });
+  EXPECT_NEAR(c.time_to_gap_ms[0], 4.0, 1e-3);  // iterate 3
+  EXPECT_NEAR(c.time_to_gap_ms[1], 7.0, 1e-3);  // iterate 6: 1e-5 at iterate 5 breaks 1e-6
+  EXPECT_DOUBLE_EQ(c.final_gap, 1e-9);
+  EXPECT_EQ(calls, 6);  // the walk back stops at the first iterate above 1e-3
+}
+
+TEST(CertifiedTime, NeverReachedAndRepeatedIterates) {
+  const auto above = syntheticIterates({0.5, 0.1, 2e-3});
+  const auto c = certifiedTimes(above, [](const Trajectory& t) { return t.u[0](0); });
+  EXPECT_TRUE(std::isnan(c.time_to_gap_ms[0]));
+  EXPECT_TRUE(std::isnan(c.time_to_gap_ms[1]));
+  // A rejected step repeats the iterate: one certificate, the earliest time.
+  const auto repeated = syntheticIterates({0.5, 1e-7, 1e-7, 1e-7});
+  int calls = 0;
+  const auto r = certifiedTimes(repeated, [&](const Trajectory& t) {
+    ++calls;
+    return t.u[0](0);
+  });
+  EXPECT_NEAR(r.time_to_gap_ms[1], 2.0, 1e-3);
+  EXPECT_EQ(calls, 2);
+  // A NaN gap is no certificate.
+  const auto nan = syntheticIterates({1e-9, std::nan("")});
+  EXPECT_TRUE(std::isnan(certifiedTimes(nan, [](const Trajectory& t) { return t.u[0](0); }).time_to_gap_ms[0]));
+}
+
+TEST(Statistics, OneDefinitionEach) {
+  EXPECT_DOUBLE_EQ(stats::median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_DOUBLE_EQ(stats::median({4.0, 1.0, 2.0, 3.0}), 2.5);
+  EXPECT_DOUBLE_EQ(stats::percentile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 0.95), 10.0);
+  EXPECT_DOUBLE_EQ(stats::percentile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 0.5), 5.0);
+  const std::vector<double> v{1.0, 1.2, 0.9, 5.0, 1.1, 1.05, 0.95, 1.3, 0.8, 1.15};
+  const auto ci = stats::bootstrapMedianCi95(v);
+  EXPECT_LT(ci[0], stats::median(v));
+  EXPECT_GT(ci[1], stats::median(v));
+  EXPECT_GE(ci[0], 0.8);
+  EXPECT_LE(ci[1], 1.3);  // the median resists the outlier
+  EXPECT_EQ(ci, stats::bootstrapMedianCi95(v));  // deterministic
+  EXPECT_NEAR(stats::logLogSlope({2, 4, 8}, {0.04, 0.16, 0.64}), 2.0, 1e-12);
+}
+
+TEST(MonteCarlo, NonPotentialGameRunsAgainstSymmetrizedPotentialIlqr) {
+  const Game base = loadScenarioFile(test::dataPath("asymmetric_merge3.yaml"));
+  ASSERT_FALSE(checkPotential(base).is_potential);
+  EXPECT_TRUE(solvesSymmetrized(base));
+  MonteCarloOptions o;
+  o.instances = 2;
+  o.threads = 1;
+  const auto rows = runMonteCarlo(base, o);
+  ASSERT_EQ(rows.size(), 4u);
+  // The symmetrized solution is judged on the real game: a positive gap.
+  EXPECT_GT(rows[0].final_gap, 0.0);
+  EXPECT_TRUE(std::isfinite(rows[0].potential));
 }
 
 TEST(Scaling, GamesAndExponent) {
