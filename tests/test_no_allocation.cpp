@@ -81,3 +81,29 @@ TEST(NoAllocation, IlqGamesSolveDoesNotAllocate) {
 
 }  // namespace
 }  // namespace pilqr
+
+namespace pilqr {
+namespace {
+
+// Recording every iterate (the benchmarks' time to a certified gap) keeps
+// solve() allocation-free: the recorder's buffers are sized beforehand.
+TEST(NoAllocation, RecordedSolvesDoNotAllocate) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  IterateRecorder recorder(2 * SolverOptions{}.max_iterations + 2, Trajectory::zeros(game));
+  PotentialIlqr potential(game);
+  IlqGamesSolver open_loop(game, Equilibrium::kOpenLoop);
+  potential.setIterateRecorder(&recorder);
+  open_loop.setIterateRecorder(&recorder);
+  long before = g_allocations.load();
+  const int iterations = potential.solve().iterations;
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GE(recorder.size(), iterations);  // one iterate per iteration at least
+  recorder.clear();
+  before = g_allocations.load();
+  open_loop.solve();
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(recorder.size(), 1);
+}
+
+}  // namespace
+}  // namespace pilqr
