@@ -28,6 +28,17 @@ void StageDerivatives::resize(const Game& game) {
   lx.setZero(game.stateDim());
   lu.setZero(game.controlDim());
   couplings.assign(game.couplings.size(), ProximityDerivatives{});
+  coupling_index.resize(game.couplings.size());
+  for (size_t c = 0; c < coupling_index.size(); ++c) coupling_index[c] = static_cast<int>(c);
+}
+
+void StageDerivatives::resize(const Game& game, const Objective& objective) {
+  lx.setZero(game.stateDim());
+  lu.setZero(game.controlDim());
+  coupling_index.clear();
+  for (size_t c = 0; c < game.couplings.size(); ++c)
+    if (objective.coupling_weight[c] != 0.0) coupling_index.push_back(static_cast<int>(c));
+  couplings.assign(coupling_index.size(), ProximityDerivatives{});
 }
 
 ObjectiveEvaluator::ObjectiveEvaluator(const Game& game, Objective objective)
@@ -101,8 +112,9 @@ void ObjectiveEvaluator::stageDerivatives(const ConstVectorRef& x, const ConstVe
     a.tracking.addStageGradient(x.segment(x_offset_[i], nx), u.segment(u_offset_[i], nu), dt * s,
                                 out.lx.segment(x_offset_[i], nx), out.lu.segment(u_offset_[i], nu));
   }
-  for (size_t c = 0; c < game_->couplings.size(); ++c) {
-    auto& d = out.couplings[c];
+  for (size_t s = 0; s < out.couplings.size(); ++s) {
+    const int c = out.coupling_index[s];
+    auto& d = out.couplings[s];
     const double w = objective_.coupling_weight[c];
     const auto& coupling = game_->couplings[c];
     if (w == 0.0) {
@@ -158,9 +170,10 @@ void ObjectiveEvaluator::addTerminalHessian(MatrixRef hxx) const {
 
 void ObjectiveEvaluator::addCouplingHessians(const StageDerivatives& d, MatrixRef hxx,
                                              bool gauss_newton) const {
-  for (size_t c = 0; c < game_->couplings.size(); ++c) {
-    const auto& pd = d.couplings[c];
+  for (size_t s = 0; s < d.couplings.size(); ++s) {
+    const auto& pd = d.couplings[s];
     if (!pd.active) continue;
+    const int c = d.coupling_index[s];
     const auto& coupling = game_->couplings[c];
     const int dim = coupling.cost.dim;
     const int oi = x_offset_[coupling.first], oj = x_offset_[coupling.second];

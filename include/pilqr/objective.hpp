@@ -29,9 +29,17 @@ struct Objective {
 struct StageDerivatives {
   Vector lx;  // n
   Vector lu;  // m
-  std::vector<ProximityDerivatives> couplings;  // scaled by dt * w_c; inactive ones are zero
+  // Of the couplings game.couplings[coupling_index[s]], scaled by dt * w_c;
+  // inactive ones are zero.
+  std::vector<ProximityDerivatives> couplings;
+  std::vector<int> coupling_index;
 
+  // Room for every coupling of the game.
   void resize(const Game& game);
+  // Room for the couplings `objective` weighs only (an agent's own pairs):
+  // N - 1 per agent instead of N (N - 1) / 2, for the game solvers that
+  // keep one set per agent and step. An evaluator of that objective fills it.
+  void resize(const Game& game, const Objective& objective);
 };
 
 // Stateless given the game; safe to share between threads.

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "pilqr/solvers/ilqgames.hpp"
 #include "yaml_fields.hpp"
 
 namespace pilqr {
@@ -259,7 +260,9 @@ std::string workspaceSizeProblem(const Game& game) {
   // Per step: gains, dynamics blocks, trajectories and derivatives (x3 for
   // nominal, candidate and result copies), plus a few dense n x n buffers.
   const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
-  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n;
+  // Plus iLQGames' own workspace: `pilqr solve` runs it on games that are not
+  // potential games, `bench montecarlo` on every instance.
+  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n + ilqGamesWorkspaceBytes(game);
   if (bytes <= kMaxWorkspaceBytes) return "";
   std::ostringstream msg;
   msg.precision(3);

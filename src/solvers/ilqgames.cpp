@@ -94,6 +94,15 @@ std::vector<int> controlDims(const Game& g) {
 }
 }  // namespace
 
+double ilqGamesWorkspaceBytes(const Game& game) {
+  const double N = game.agentCount(), n = game.stateDim(), m = game.controlDim();
+  double own_pairs = 0.0;  // summed over agents: 2 per pair
+  for (const auto& c : game.couplings) own_pairs += (c.weight_first != 0.0) + (c.weight_second != 0.0);
+  const double derivatives = 8.0 * N * (n + m) + sizeof(ProximityDerivatives) * own_pairs;
+  const double per_step = 2.0 * (derivatives + 8.0 * N * n) + 2.0 * 8.0 * m * n;
+  return per_step * game.horizon + 3.0 * 8.0 * N * n * n + 8.0 * 8.0 * std::max(n, m) * std::max(n, m);
+}
+
 IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, SolverOptions options)
     : game_(&game),
       equilibrium_(equilibrium),
@@ -173,10 +182,11 @@ void IlqGamesSolver::sizeLinearization(Linearization& l) const {
       l.A[k].emplace_back(dynamics_.stateDim(i), dynamics_.stateDim(i));
       l.B[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
     }
+  // Each agent keeps its own pairs only: O(N^2 K) in all, not O(N^3 K).
   l.stage.resize(N_);
-  for (auto& per_agent : l.stage) {
-    per_agent.resize(K_);
-    for (auto& d : per_agent) d.resize(*game_);
+  for (int i = 0; i < N_; ++i) {
+    l.stage[i].resize(K_);
+    for (auto& d : l.stage[i]) d.resize(*game_, agent_objectives_[i]);
   }
   l.terminal_gradient.assign(N_, Vector::Zero(n_));
   l.costate.assign(N_, std::vector<Vector>(K_ + 1, Vector::Zero(n_)));

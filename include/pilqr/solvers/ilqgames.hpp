@@ -21,6 +21,11 @@ enum class Equilibrium { kFeedback, kOpenLoop };
 std::string_view equilibriumName(Equilibrium e);
 std::optional<Equilibrium> parseEquilibrium(std::string_view name);
 
+// Bytes of IlqGamesSolver's own workspace (its best-response iLQR aside):
+// per step, every agent's derivatives of its own pairs and its costate, twice
+// (nominal and trial), and the policy; the LQ game's per-agent value matrices.
+double ilqGamesWorkspaceBytes(const Game& game);
+
 class IlqGamesSolver {
  public:
   IlqGamesSolver(const Game& game, Equilibrium equilibrium, SolverOptions options = {});
