@@ -157,5 +157,19 @@ TEST(Scaling, GamesAndExponent) {
   EXPECT_NEAR(fittedExponent(rows, "s", "v"), 2.5, 1e-9);
 }
 
+TEST(Scaling, RepeatReportsMediansWithoutTheFinalGainsSolve) {
+  ScalingOptions o;
+  o.agents = {2, 3};
+  o.horizon = 10;
+  o.repeat = 3;
+  const auto rows = runScaling(o);
+  ASSERT_EQ(rows.size(), 8u);  // one row per variant, N and solver, not per repeat
+  for (const auto& r : rows) {
+    EXPECT_GT(r.per_iteration_ms, 0.0);
+    // Iterations' time alone: below the whole solve, which adds the final gains.
+    EXPECT_LE(r.per_iteration_ms * r.iterations, r.per_solve_ms) << r.solver << " N=" << r.agents;
+  }
+}
+
 }  // namespace
 }  // namespace pilqr

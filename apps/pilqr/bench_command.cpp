@@ -30,6 +30,7 @@ struct BenchFlags {
   double state_tolerance = 0.1;
   std::string agents = "2,4,8,16,32,64";
   int horizon = 50;
+  int repeat = 1;
   bool quiet = false;
   bool no_plot = false;
 };
@@ -117,6 +118,8 @@ Command addBenchCommand(CLI::App& app) {
   auto* sc = bench->add_subcommand("scaling", "N unicycles, per-iteration and per-solve times of both solvers");
   sc->add_option("--agents", f->agents, "Agent counts (default 2,4,8,16,32,64)");
   sc->add_option("--horizon", f->horizon, "Steps (default 50)")->check(CLI::PositiveNumber);
+  sc->add_option("--repeat", f->repeat, "Solves per point; rows report the medians (default 1)")
+      ->check(CLI::PositiveNumber);
   sc->add_option("-o,--output", f->output, "Output folder for scaling.csv and scaling.png (default out/bench)");
   sc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   sc->add_flag("--no-plot", f->no_plot, "Do not draw scaling.png");
@@ -164,6 +167,7 @@ Command addBenchCommand(CLI::App& app) {
     ScalingOptions options;
     options.agents = parseAgents(f->agents);
     options.horizon = f->horizon;
+    options.repeat = f->repeat;
     const auto rows = runScaling(options, [&](const ScalingRow& r) {
       if (!f->quiet)
         std::fprintf(stderr, "%-6s N=%-3d %-15s %8.3f ms/iteration, %9.2f ms/solve, %3d iterations (%s)\n",

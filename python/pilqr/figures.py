@@ -547,7 +547,7 @@ def histogram(path, size: Size = (1000, 600), dpi: int = DPI, bins: int = 40, ti
         t = np.array([_num(r["time_ms"]) for r in ok])
         t = t[np.isfinite(t) & (t > 0)]
         failed = len(rs) - len(ok)
-        label = (f"{name}: mean {t.mean():.3g} ms (sd {t.std(ddof=1) if len(t) > 1 else 0:.2g}), "
+        label = (f"{name}: mean (converged) {t.mean():.3g} ms (sd {t.std(ddof=1) if len(t) > 1 else 0:.2g}), "
                  f"median {np.median(t):.3g} ms, n = {len(t)}" + (f", {failed} failed" if failed else "")) \
             if len(t) else f"{name}: no converged solves ({failed} failed)"
         ax.hist(t, bins=edges, color=color, alpha=0.6, label=label, edgecolor=color)
@@ -593,7 +593,10 @@ def scaling(path, size: Size = (1300, 560), dpi: int = DPI, title: Optional[str]
         for ax, column in zip(axes, ("per_solve_ms", "per_iteration_ms")):
             y = np.array([np.median([_num(r[column]) for r in by_n[int(n)]]) for n in ns])
             ok = np.array([all(r["status"] == "converged" for r in by_n[int(n)]) for n in ns])
-            slope = _fit_exponent(ns[ok], y[ok]) if ok.any() else None
+            # Per iteration: every point, as `bench scaling` fits it (a cost per
+            # iteration means the same converged or not); per solve: converged ones.
+            fit = np.ones_like(ok) if column == "per_iteration_ms" else ok
+            slope = _fit_exponent(ns[fit], y[fit]) if fit.any() else None
             label = f"{solver} ({variant})" + (f", exponent {slope:.2f}" if slope is not None else "")
             ax.plot(ns, y, "-", color=colors[g], lw=1.5, label=label)
             m = markers[g % len(markers)]

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "pilqr/bench/statistics.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 
@@ -52,6 +53,14 @@ Game scalingGame(int agents, int horizon, ScalingVariant variant) {
   return g;
 }
 
+namespace {
+// The log's last entry is the last iteration; the final gains solve comes after it.
+double perIterationMs(const SolveResult& r) {
+  if (r.log.empty() || r.log.back().iteration == 0) return r.solve_time_ms / std::max(1, r.iterations);
+  return r.log.back().time_ms / r.log.back().iteration;
+}
+}  // namespace
+
 std::vector<ScalingRow> runScaling(const ScalingOptions& options,
                                    const std::function<void(const ScalingRow&)>& progress) {
   std::vector<ScalingRow> rows;
@@ -59,20 +68,25 @@ std::vector<ScalingRow> runScaling(const ScalingOptions& options,
     const std::string variant_name = variant == ScalingVariant::kCircle ? "circle" : "spread";
     for (int n : options.agents) {
       const Game game = scalingGame(n, options.horizon, variant);
-      auto record = [&](const char* solver, const SolveResult& r) {
-        ScalingRow row{n, solver, variant_name, r.solve_time_ms / std::max(1, r.iterations), r.solve_time_ms,
-                       r.iterations, r.status};
-        rows.push_back(row);
-        if (progress) progress(row);
-      };
-      {
-        PotentialIlqr solver(game, options.solver);
-        record("potential_ilqr", solver.solve());
-      }
       SolverOptions baseline = options.solver;
       if (n > options.baseline_full_solve_max_agents) baseline.max_iterations = options.baseline_probe_iterations;
-      IlqGamesSolver solver(game, Equilibrium::kFeedback, baseline);
-      record("ilqgames", solver.solve());
+      PotentialIlqr potential(game, options.solver);
+      IlqGamesSolver game_solver(game, Equilibrium::kFeedback, baseline);
+      for (const char* solver : {"potential_ilqr", "ilqgames"}) {
+        std::vector<double> per_iteration, per_solve;
+        ScalingRow row{n, solver, variant_name, 0.0, 0.0, 0, SolverStatus::kConverged};
+        for (int r = 0; r < std::max(1, options.repeat); ++r) {
+          const SolveResult& result = std::string(solver) == "potential_ilqr" ? potential.solve() : game_solver.solve();
+          per_iteration.push_back(perIterationMs(result));
+          per_solve.push_back(result.solve_time_ms);
+          row.iterations = result.iterations;  // deterministic: the same every repeat
+          row.status = result.status;
+        }
+        row.per_iteration_ms = stats::median(per_iteration);
+        row.per_solve_ms = stats::median(per_solve);
+        rows.push_back(row);
+        if (progress) progress(row);
+      }
     }
   }
   return rows;
@@ -90,19 +104,13 @@ std::string scalingCsv(const std::vector<ScalingRow>& rows) {
 }
 
 double fittedExponent(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  int n = 0;
+  std::vector<double> agents, per_iteration;
   for (const auto& r : rows) {
-    if (r.solver != solver || r.variant != variant || r.per_iteration_ms <= 0) continue;
-    const double x = std::log(r.agents), y = std::log(r.per_iteration_ms);
-    sx += x;
-    sy += y;
-    sxx += x * x;
-    sxy += x * y;
-    ++n;
+    if (r.solver != solver || r.variant != variant) continue;
+    agents.push_back(r.agents);
+    per_iteration.push_back(r.per_iteration_ms);
   }
-  if (n < 2) return 0.0;
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  return stats::logLogSlope(agents, per_iteration);
 }
 
 }  // namespace pilqr

@@ -19,6 +19,7 @@ struct ScalingRow {
   int agents = 0;
   std::string solver;
   std::string variant;
+  // Up to the last iteration: the final gains solve after it is left out.
   double per_iteration_ms = 0.0;
   double per_solve_ms = 0.0;
   int iterations = 0;
@@ -33,13 +34,17 @@ struct ScalingOptions {
   // `baseline_probe_iterations` iterations, enough for its per-iteration time.
   int baseline_full_solve_max_agents = 16;
   int baseline_probe_iterations = 3;
+  // Solves per (variant, N, solver); each row reports the medians.
+  int repeat = 1;
   SolverOptions solver;
 };
 
 std::vector<ScalingRow> runScaling(const ScalingOptions& options,
                                    const std::function<void(const ScalingRow&)>& progress = {});
 std::string scalingCsv(const std::vector<ScalingRow>& rows);
-// Least-squares slope of log(per-iteration time) against log(N).
+// Least-squares slope of log(per-iteration time) against log(N), over every
+// row of that solver and variant, converged or not (a per-iteration cost
+// means the same either way); python/pilqr/figures.py fits the same.
 double fittedExponent(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant);
 
 }  // namespace pilqr
