@@ -9,6 +9,7 @@
 #include "pilqr/bench/statistics.hpp"
 #include "pilqr/bench/scaling.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/ilqgames.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
@@ -155,6 +156,30 @@ TEST(Scaling, GamesAndExponent) {
   std::vector<ScalingRow> rows;
   for (int n : {2, 4, 8, 16}) rows.push_back({n, "s", "v", 0.01 * std::pow(n, 2.5), 0.0, 1, SolverStatus::kConverged});
   EXPECT_NEAR(fittedExponent(rows, "s", "v"), 2.5, 1e-9);
+}
+
+TEST(BaselineOptions, NoPolishAndTheOriginalStoppingRule) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  SolverOptions polished, plain;
+  plain.best_response_polishes = 0;
+  IlqGamesSolver with(game, Equilibrium::kOpenLoop, polished), without(game, Equilibrium::kOpenLoop, plain);
+  // From zero controls the LQ games' steps stall on this crossing: the
+  // default moves on by best responses (another iterate), the benchmark's
+  // baseline cannot.
+  const SolveResult& a = with.solve();
+  const SolveResult& b = without.solve();
+  EXPECT_TRUE(a.iterations != b.iterations || a.cost != b.cost) << a.iterations << " " << a.cost;
+  // Original rule: a state-change bound no step can exceed stops at the first accepted step.
+  SolverOptions loose;
+  loose.state_change_tolerance = 1e9;
+  IlqGamesSolver feedback(game, Equilibrium::kFeedback, loose);
+  const SolveResult& r = feedback.solve();
+  EXPECT_EQ(r.status, SolverStatus::kConverged);
+  EXPECT_EQ(r.iterations, 1);
+  // A tight bound does not stop there.
+  loose.state_change_tolerance = 1e-9;
+  IlqGamesSolver tight(game, Equilibrium::kFeedback, loose);
+  EXPECT_GT(tight.solve().iterations, 1);
 }
 
 TEST(Scaling, RepeatReportsMediansWithoutTheFinalGainsSolve) {
