@@ -48,8 +48,12 @@ void drawBenchFigure(const BenchFlags& f, const std::string& kind, const std::st
 }
 
 void printSolver(const char* name, const SolverSummary& s, int n) {
+  std::ostringstream converged_mean;
+  if (s.successes > 0) converged_mean << std::fixed << std::setprecision(3) << s.mean_converged_ms;
+  else converged_mean << "-";
   std::cout << "  " << std::left << std::setw(15) << name << std::right << std::fixed << std::setprecision(3)
-            << "mean " << s.mean_ms << " ms, sd " << s.sd_ms << ", median " << s.median_ms << ", p95 " << s.p95_ms
+            << "mean " << s.mean_ms << " ms (all runs), "
+            << converged_mean.str() << " ms (converged), sd " << s.sd_ms << ", median " << s.median_ms << ", p95 " << s.p95_ms
             << ", max " << s.max_ms << "; converged " << s.successes << "/" << n << "\n";
 }
 

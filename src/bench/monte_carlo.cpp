@@ -47,7 +47,7 @@ SolverSummary summarizeSolver(const std::vector<MonteCarloRow>& rows, const std:
   SolverSummary s;
   if (t.empty()) return s;
   s.mean_ms = stats::mean(t);
-  s.mean_converged_ms = stats::mean(converged);
+  s.mean_converged_ms = converged.empty() ? kNaN : stats::mean(converged);
   s.sd_ms = stats::sampleSd(t);
   s.median_ms = stats::median(t);
   s.p95_ms = stats::percentile(t, 0.95);
@@ -243,10 +243,12 @@ std::string monteCarloCsv(const std::vector<MonteCarloRow>& rows) {
 std::string monteCarloSummaryJson(const MonteCarloSummary& s, const MonteCarloOptions& o) {
   using nlohmann::json;
   auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  auto solver = [](const SolverSummary& x, const std::string& rule) {
+  auto solver = [&finite](const SolverSummary& x, const std::string& rule) {
     return json{{"stopping_rule", rule},
+                {"statistics", "time_ms of results.csv; mean_ms over all runs, mean_converged_ms over converged runs "
+                               "(the histogram's legend), the rest over all runs"},
                 {"mean_ms", x.mean_ms},
-                {"mean_converged_ms", x.mean_converged_ms},
+                {"mean_converged_ms", finite(x.mean_converged_ms)},
                 {"sd_ms", x.sd_ms},
                 {"median_ms", x.median_ms},
                 {"p95_ms", x.p95_ms},

@@ -52,7 +52,7 @@ struct MonteCarloRow {
 };
 
 // Times under the solver's own stopping rule: mean_ms over all runs,
-// mean_converged_ms over converged runs only; the rest over all runs.
+// mean_converged_ms over converged runs only (NaN when none); the rest over all runs.
 struct SolverSummary {
   double mean_ms = 0, mean_converged_ms = 0, sd_ms = 0, median_ms = 0, p95_ms = 0, max_ms = 0, success_rate = 0;
   int successes = 0;
