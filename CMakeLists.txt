@@ -42,7 +42,10 @@ add_library(pilqr
   src/mpc/planner.cpp
   src/bench/monte_carlo.cpp
   src/bench/scaling.cpp
+  src/bench/statistics.cpp
+  src/bench/certified_time.cpp
   src/solvers/ilqr.cpp
+  src/solvers/iterate_recorder.cpp
   src/solvers/ilqgames.cpp
   src/solvers/best_response.cpp
   src/solvers/solve_game.cpp

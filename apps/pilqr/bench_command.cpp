@@ -25,9 +25,12 @@ struct BenchFlags {
   int n = 1000;
   unsigned seed = 1;
   int threads = 0;
-  std::string equilibrium = "feedback";
+  std::string equilibrium = "open_loop";
+  std::string baseline_stop = "tolerance";
+  double state_tolerance = 0.1;
   std::string agents = "2,4,8,16,32,64";
   int horizon = 50;
+  int repeat = 1;
   bool quiet = false;
   bool no_plot = false;
 };
@@ -45,9 +48,36 @@ void drawBenchFigure(const BenchFlags& f, const std::string& kind, const std::st
 }
 
 void printSolver(const char* name, const SolverSummary& s, int n) {
+  std::ostringstream converged_mean;
+  if (s.successes > 0) converged_mean << std::fixed << std::setprecision(3) << s.mean_converged_ms;
+  else converged_mean << "-";
   std::cout << "  " << std::left << std::setw(15) << name << std::right << std::fixed << std::setprecision(3)
-            << "mean " << s.mean_ms << " ms, sd " << s.sd_ms << ", median " << s.median_ms << ", p95 " << s.p95_ms
+            << "mean " << s.mean_ms << " ms (all runs), "
+            << converged_mean.str() << " ms (converged), sd " << s.sd_ms << ", median " << s.median_ms << ", p95 " << s.p95_ms
             << ", max " << s.max_ms << "; converged " << s.successes << "/" << n << "\n";
+}
+
+// Time to a certified equilibrium, per gap target.
+void printMatched(const MonteCarloSummary& s, const MonteCarloOptions& o) {
+  if (o.baseline_equilibrium != Equilibrium::kOpenLoop) {
+    std::cout << "  matched quality: not measured (no feedback certificate; use --equilibrium open_loop)\n";
+    return;
+  }
+  for (const auto& m : s.matched) {
+    auto solver = [&](const char* name, const ReachedSummary& r) {
+      std::cout << name << " ";
+      if (r.reached == 0) std::cout << "never reached";
+      else std::cout << "median " << std::fixed << std::setprecision(3) << r.median_ms << " ms (" << r.reached << " reached)";
+    };
+    std::cout << "  gap <= " << std::scientific << std::setprecision(0) << m.gap << ": ";
+    solver("potential_ilqr", m.potential_ilqr);
+    std::cout << ", ";
+    solver("ilqgames", m.ilqgames);
+    if (m.both_reached > 0)
+      std::cout << std::setprecision(2) << "; ratio median " << m.ratio_median << "x [95% CI " << m.ratio_ci95[0]
+                << ", " << m.ratio_ci95[1] << "] over " << m.both_reached << " both reached";
+    std::cout << "\n";
+  }
 }
 
 std::vector<int> parseAgents(const std::string& list) {
@@ -72,19 +102,28 @@ Command addBenchCommand(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "Benchmarks: montecarlo (the paper's Fig. 2) and scaling");
   bench->require_subcommand(1);
   auto f = std::make_shared<BenchFlags>();
-  auto* mc = bench->add_subcommand("montecarlo", "Random initial conditions, Potential iLQR vs iLQGames (feedback)");
+  auto* mc = bench->add_subcommand("montecarlo", "Random initial conditions, Potential iLQR vs iLQGames: time to a certified equilibrium");
   mc->add_option("--scenario", f->scenario, "Base scenario (default scenarios/intersection3.yaml)");
   mc->add_option("--n", f->n, "Instances (default 1000)")->check(CLI::PositiveNumber);
   mc->add_option("--seed", f->seed, "Seed (default 1)");
   mc->add_option("--threads", f->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
-  mc->add_option("--equilibrium", f->equilibrium, "iLQGames equilibrium: feedback (default, the paper's baseline) | open_loop")
+  mc->add_option("--equilibrium", f->equilibrium,
+                 "iLQGames equilibrium: open_loop (default, like for like, certified) | feedback (the paper's baseline; "
+                 "no matched figures)")
       ->check(CLI::IsMember({"feedback", "open_loop"}));
+  mc->add_option("--baseline-stop", f->baseline_stop,
+                 "iLQGames stopping rule: tolerance (default, the scenario's) | state_change (the original iLQGames rule)")
+      ->check(CLI::IsMember({"tolerance", "state_change"}));
+  mc->add_option("--state-tolerance", f->state_tolerance, "Largest state change for --baseline-stop state_change (default 0.1)")
+      ->check(CLI::PositiveNumber);
   mc->add_option("-o,--output", f->output, "Output folder for results.csv, summary.json and histogram.png (default out/bench)");
   mc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   mc->add_flag("--no-plot", f->no_plot, "Do not draw histogram.png");
   auto* sc = bench->add_subcommand("scaling", "N unicycles, per-iteration and per-solve times of both solvers");
   sc->add_option("--agents", f->agents, "Agent counts (default 2,4,8,16,32,64)");
   sc->add_option("--horizon", f->horizon, "Steps (default 50)")->check(CLI::PositiveNumber);
+  sc->add_option("--repeat", f->repeat, "Solves per point; rows report the medians (default 1)")
+      ->check(CLI::PositiveNumber);
   sc->add_option("-o,--output", f->output, "Output folder for scaling.csv and scaling.png (default out/bench)");
   sc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   sc->add_flag("--no-plot", f->no_plot, "Do not draw scaling.png");
@@ -99,6 +138,12 @@ Command addBenchCommand(CLI::App& app) {
       options.seed = f->seed;
       options.threads = f->threads;
       options.baseline_equilibrium = *parseEquilibrium(f->equilibrium);
+      if (f->baseline_stop == "state_change") options.baseline_state_tolerance = f->state_tolerance;
+      const bool symmetrized = solvesSymmetrized(base);
+      if (symmetrized && !f->quiet)
+        std::cout << base.name << " is not a potential game (" << checkPotential(base).violations.front()
+                  << "): Potential iLQR solves the symmetrized game, iLQGames the scenario; both are certified on the "
+                     "scenario\n";
       options.solver.max_iterations = base.solver_defaults.max_iterations.value_or(100);
       options.solver.tolerance = base.solver_defaults.tolerance.value_or(1e-6);
       const auto rows = runMonteCarlo(base, options, [&](int done, int total) {
@@ -106,16 +151,19 @@ Command addBenchCommand(CLI::App& app) {
           std::fprintf(stderr, tty ? "\rinstance %d/%d" : "instance %d/%d\n", done, total);
       });
       if (!f->quiet && tty) std::fprintf(stderr, "\n");
-      const MonteCarloSummary s = summarize(rows, options.instances);
+      MonteCarloSummary s = summarize(rows, options.instances);
+      s.symmetrized = symmetrized;
       writeFileAtomically(f->output + "/results.csv", monteCarloCsv(rows));
       writeFileAtomically(f->output + "/summary.json", monteCarloSummaryJson(s, options));
       if (!f->quiet) {
         std::cout << base.name << " Monte Carlo, " << s.instances << " instances (seed " << f->seed << ")\n";
         printSolver("potential_ilqr", s.potential_ilqr, s.instances);
         printSolver("ilqgames", s.ilqgames, s.instances);
-        std::cout << std::setprecision(2) << "  time ratio iLQGames / Potential iLQR over the " << s.both_solved
-                  << " instances both solved: median " << s.ratio_median << "x, mean " << s.ratio_mean << "x\n"
-                  << "wrote " << f->output << "/results.csv and summary.json\n";
+        std::cout << std::setprecision(2) << "  time ratio " << baselineName(options) << " / Potential iLQR over the "
+                  << s.both_solved << " instances both converged (own stopping rules): median " << s.ratio_median
+                  << "x, mean " << s.ratio_mean << "x\n";
+        printMatched(s, options);
+        std::cout << "wrote " << f->output << "/results.csv and summary.json\n";
       }
       drawBenchFigure(*f, "histogram", "results.csv", "histogram.png");
       return kExitOk;
@@ -123,6 +171,7 @@ Command addBenchCommand(CLI::App& app) {
     ScalingOptions options;
     options.agents = parseAgents(f->agents);
     options.horizon = f->horizon;
+    options.repeat = f->repeat;
     const auto rows = runScaling(options, [&](const ScalingRow& r) {
       if (!f->quiet)
         std::fprintf(stderr, "%-6s N=%-3d %-15s %8.3f ms/iteration, %9.2f ms/solve, %3d iterations (%s)\n",

@@ -1,5 +1,6 @@
 #include "pilqr/solvers/ilqgames.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -93,6 +94,15 @@ std::vector<int> controlDims(const Game& g) {
 }
 }  // namespace
 
+double ilqGamesWorkspaceBytes(const Game& game) {
+  const double N = game.agentCount(), n = game.stateDim(), m = game.controlDim();
+  double own_pairs = 0.0;  // summed over agents: 2 per pair
+  for (const auto& c : game.couplings) own_pairs += (c.weight_first != 0.0) + (c.weight_second != 0.0);
+  const double derivatives = 8.0 * N * (n + m) + sizeof(ProximityDerivatives) * own_pairs;
+  const double per_step = 2.0 * (derivatives + 8.0 * N * n) + 2.0 * 8.0 * m * n;
+  return per_step * game.horizon + 3.0 * 8.0 * N * n * n + 8.0 * 8.0 * std::max(n, m) * std::max(n, m);
+}
+
 IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, SolverOptions options)
     : game_(&game),
       equilibrium_(equilibrium),
@@ -172,10 +182,11 @@ void IlqGamesSolver::sizeLinearization(Linearization& l) const {
       l.A[k].emplace_back(dynamics_.stateDim(i), dynamics_.stateDim(i));
       l.B[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
     }
+  // Each agent keeps its own pairs only: O(N^2 K) in all, not O(N^3 K).
   l.stage.resize(N_);
-  for (auto& per_agent : l.stage) {
-    per_agent.resize(K_);
-    for (auto& d : per_agent) d.resize(*game_);
+  for (int i = 0; i < N_; ++i) {
+    l.stage[i].resize(K_);
+    for (auto& d : l.stage[i]) d.resize(*game_, agent_objectives_[i]);
   }
   l.terminal_gradient.assign(N_, Vector::Zero(n_));
   l.costate.assign(N_, std::vector<Vector>(K_ + 1, Vector::Zero(n_)));
@@ -266,6 +277,7 @@ bool IlqGamesSolver::improveByBestResponse() {
 }
 
 void IlqGamesSolver::record(int iteration, double step_size) {
+  if (recorder_) recorder_->capture(result_.trajectory, detail::nowMs() - start_time_);
   if (result_.log.size() == result_.log.capacity()) return;
   result_.log.push_back({iteration, result_.cost, mu_, step_size, 0.0, detail::nowMs() - start_time_});
 }
@@ -344,7 +356,7 @@ const SolveResult& IlqGamesSolver::run() {
     if (!accepted) {
       // Open loop: where the LQ game's step no longer reduces the residual
       // (its Hessian model is not exact), a best response moves on.
-      if (open_loop && polishes < options_.max_saddle_escapes && improveByBestResponse()) {
+      if (open_loop && polishes < options_.best_response_polishes && improveByBestResponse()) {
         ++polishes;
         record(iter, 0.0);
         continue;
@@ -371,6 +383,12 @@ const SolveResult& IlqGamesSolver::run() {
                                   : std::abs(candidate_costs_[i] - agent_costs_[i]) < alpha * scale);
     }
     settled = settled && (open_loop || mu_ == 0.0);
+    if (options_.state_change_tolerance > 0.0) {
+      double largest = 0.0;
+      for (int k = 0; k <= K_; ++k)
+        largest = std::max(largest, (candidate_.x[k] - result_.trajectory.x[k]).cwiseAbs().maxCoeff());
+      settled = largest <= options_.state_change_tolerance;
+    }
     std::swap(result_.trajectory.x, candidate_.x);
     std::swap(result_.trajectory.u, candidate_.u);
     std::swap(agent_costs_, candidate_costs_);
@@ -380,7 +398,7 @@ const SolveResult& IlqGamesSolver::run() {
     factor = std::min(1.0 / options_.regularization_factor, factor / options_.regularization_factor);
     mu_ = mu_ * factor > options_.regularization_min ? mu_ * factor : 0.0;
     if (settled) {
-      if (open_loop && polishes < options_.max_saddle_escapes && improveByBestResponse()) {
+      if (open_loop && polishes < options_.best_response_polishes && improveByBestResponse()) {
         ++polishes;
         record(iter, 0.0);
         continue;

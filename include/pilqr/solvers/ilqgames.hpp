@@ -21,6 +21,11 @@ enum class Equilibrium { kFeedback, kOpenLoop };
 std::string_view equilibriumName(Equilibrium e);
 std::optional<Equilibrium> parseEquilibrium(std::string_view name);
 
+// Bytes of IlqGamesSolver's own workspace (its best-response iLQR aside):
+// per step, every agent's derivatives of its own pairs and its costate, twice
+// (nominal and trial), and the policy; the LQ game's per-agent value matrices.
+double ilqGamesWorkspaceBytes(const Game& game);
+
 class IlqGamesSolver {
  public:
   IlqGamesSolver(const Game& game, Equilibrium equilibrium, SolverOptions options = {});
@@ -32,6 +37,8 @@ class IlqGamesSolver {
   Equilibrium equilibrium() const { return equilibrium_; }
   // Each agent's J_i at the returned trajectory (SolveResult::cost is their sum).
   const std::vector<double>& agentCosts() const { return agent_costs_; }
+  // Copies the iterate after every iteration into `recorder` (null: none).
+  void setIterateRecorder(IterateRecorder* recorder) { recorder_ = recorder; }
 
  private:
   class Costs;  // the LqGameCosts view of the per-agent derivatives
@@ -79,6 +86,7 @@ class IlqGamesSolver {
   // Blocks of the dynamics curvature the LQ game has no place for.
   mutable std::vector<Matrix> discard_hxx_, discard_hux_, discard_huu_;
   double start_time_ = 0.0;
+  IterateRecorder* recorder_ = nullptr;
   SolveResult result_;
 };
 
