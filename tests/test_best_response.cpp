@@ -48,6 +48,48 @@ TEST(BestResponse, PerturbedControlsDoNotCertify) {
   EXPECT_GT(c.max_gap, 1e-3);
 }
 
+// The certificate is of the controls: states that do not belong to them
+// (here an equilibrium's states with zero controls) cannot fake a zero gap.
+TEST(BestResponse, CertifiesTheRolloutNotTheHandedStates) {
+  const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
+  PotentialIlqr solver(game, tight());
+  Trajectory mismatched = solver.solve().trajectory;
+  for (auto& u : mismatched.u) u.setZero();
+  Trajectory honest = mismatched;
+  honest.x = rollout(game, honest.u);
+  const NashCertificate faked = certifyNash(game, mismatched, tight());
+  const NashCertificate real = certifyNash(game, honest, tight());
+  EXPECT_GT(faked.max_gap, 1e-3);
+  for (int i = 0; i < game.agentCount(); ++i) {
+    EXPECT_DOUBLE_EQ(faked.agents[i].cost, real.agents[i].cost);
+    EXPECT_DOUBLE_EQ(faked.agents[i].gap, real.agents[i].gap);
+  }
+}
+
+// A best response that cannot take a single step (no line search) stops
+// line_search_failed with gap 0: that is no evidence of an equilibrium.
+TEST(BestResponse, AbnormalBestResponseFailsTheVerdict) {
+  const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
+  Trajectory zero;
+  zero.u.assign(game.horizon, Vector::Zero(game.controlDim()));
+  zero.x = rollout(game, zero.u);
+  SolverOptions crippled = tight();
+  crippled.max_line_search_steps = 0;
+  crippled.regularization_max = 1e-4;
+  const NashCertificate c = certifyNash(game, zero, crippled);
+  for (const auto& a : c.agents) {
+    EXPECT_EQ(a.best_response_status, SolverStatus::kLineSearchFailed);
+    EXPECT_FALSE(a.best_response_ok);
+    EXPECT_EQ(a.gap, 0.0);
+  }
+  // The same controls with a working best response: normal stops, real gaps.
+  const NashCertificate working = certifyNash(game, zero, tight());
+  for (const auto& a : working.agents) {
+    EXPECT_TRUE(a.best_response_ok);
+    EXPECT_GT(a.gap, 1e-3);
+  }
+}
+
 // The adjoint gradient of J_i matches finite differences of J_i.
 TEST(BestResponse, OwnCostGradientMatchesFiniteDifferences) {
   const Game game = loadScenarioFile(test::dataPath("t_junction3.yaml"));

@@ -38,13 +38,23 @@ TEST_P(NoAllocation, SolveDoesNotAllocate) {
   const Game game = loadScenarioFile(test::scenarioPath(GetParam()));
   PotentialIlqr solver(game);
   const std::vector<Vector> warm(game.horizon, Vector::Zero(game.controlDim()));
-  const long before = g_allocations.load();
-  const SolveResult& cold = solver.solve();
+  long before = g_allocations.load();
+  solver.solve();
+  long during = g_allocations.load() - before;
+  // solve() returns the solver's own result: copy it before solving again.
+  const SolveResult cold = solver.result();
+  before = g_allocations.load();
   const SolveResult& again = solver.solve(warm);
-  const long during = g_allocations.load() - before;
+  during += g_allocations.load() - before;
   EXPECT_EQ(during, 0) << "heap allocations inside solve()";
-  EXPECT_TRUE(again.converged());
+  EXPECT_TRUE(cold.converged());
   EXPECT_GT(cold.iterations, 1);  // the hot loop really ran
+  // A zero warm start is the cold start: the workspace's reuse changes nothing.
+  EXPECT_EQ(again.status, cold.status);
+  EXPECT_EQ(again.iterations, cold.iterations);
+  EXPECT_EQ(again.cost, cold.cost);
+  EXPECT_EQ(again.stationarity, cold.stationarity);
+  for (int k = 0; k < game.horizon; ++k) EXPECT_TRUE(again.trajectory.u[k] == cold.trajectory.u[k]) << "step " << k;
 }
 
 // The best-response solver (a frozen-agent iLQR) shares the same discipline.

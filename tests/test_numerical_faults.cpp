@@ -20,12 +20,14 @@ bool finite(const Trajectory& t) {
   return true;
 }
 
-void expectHonest(const SolveResult& r) {
-  if (r.converged()) {
-    EXPECT_TRUE(finite(r.trajectory));
-    EXPECT_TRUE(std::isfinite(r.cost));
-  }
-  if (r.status != SolverStatus::kDiverged) EXPECT_TRUE(finite(r.trajectory)) << statusName(r.status);
+// Every status but diverged returns a finite best iterate with a finite cost
+// and stationarity; the status itself is asserted by each test.
+void expectFiniteBestIterate(const SolveResult& r) {
+  EXPECT_TRUE(finite(r.trajectory)) << statusName(r.status);
+  EXPECT_TRUE(std::isfinite(r.cost)) << statusName(r.status);
+  EXPECT_TRUE(std::isfinite(r.stationarity)) << statusName(r.status);
+  ASSERT_FALSE(r.log.empty());
+  EXPECT_LE(r.cost, r.log.front().cost);  // never worse than where it started
 }
 
 // Euler-angle singularity of the 6D quadrotor: pitch exactly pi/2.
@@ -34,8 +36,10 @@ TEST(NumericalFaults, QuadrotorAtSingularPitch) {
   game.agents[0].x0(4) = M_PI / 2;
   PotentialIlqr solver(game);
   const SolveResult& r = solver.solve();
-  expectHonest(r);
-  EXPECT_TRUE(finite(r.trajectory));
+  // The cost stalls with mu above 1 and a huge gradient: an honest cap, not "converged".
+  EXPECT_EQ(r.status, SolverStatus::kMaxIterations) << statusName(r.status);
+  EXPECT_GT(r.stationarity, solver.options().stationarity_tolerance);
+  expectFiniteBestIterate(r);
 }
 
 // A warm start that explodes the rollout: diverged, and no step is taken.
@@ -43,7 +47,11 @@ TEST(NumericalFaults, ExplodingWarmStartIsDiverged) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
   const std::vector<Vector> huge(game.horizon, Vector::Constant(game.controlDim(), 1e9));
   PotentialIlqr potential(game);
-  EXPECT_EQ(potential.solve(huge).status, SolverStatus::kDiverged);
+  const SolveResult& r = potential.solve(huge);
+  EXPECT_EQ(r.status, SolverStatus::kDiverged);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_FALSE(std::isfinite(r.cost));  // no finite iterate exists: none is claimed
+  EXPECT_TRUE(std::isnan(r.stationarity));
   IlqGamesSolver games(game, Equilibrium::kOpenLoop);
   EXPECT_EQ(games.solve(huge).status, SolverStatus::kDiverged);
   std::vector<Vector> nan(game.horizon, Vector::Constant(game.controlDim(), std::nan("")));
@@ -57,7 +65,11 @@ TEST(NumericalFaults, SteeringNearSingularity) {
   std::vector<Vector> warm(game.horizon, Vector::Zero(game.controlDim()));
   for (auto& u : warm) u(game.controlOffset(1)) = 1.5707;
   PotentialIlqr solver(game);
-  expectHonest(solver.solve(warm));
+  const SolveResult& r = solver.solve(warm);
+  // Steering pinned near pi/2 keeps mu above its converged threshold: the cap, honestly.
+  EXPECT_EQ(r.status, SolverStatus::kMaxIterations) << statusName(r.status);
+  EXPECT_GT(r.log.back().regularization, solver.options().converged_regularization_max);
+  expectFiniteBestIterate(r);
 }
 
 }  // namespace

@@ -9,7 +9,9 @@
 #include <fstream>
 #include <sys/wait.h>
 
+#include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/best_response.hpp"
 #include "pilqr/trajectory.hpp"
 #include "test_support.hpp"
 
@@ -174,12 +176,21 @@ TEST_F(VerifyCli, SolveVerifyWritesTheNashBlock) {
   const json& nash = doc["nash"];
   ASSERT_EQ(nash["gap"].size(), 3u);
   ASSERT_EQ(nash["grad"].size(), 3u);
+  // The block is the certificate of the written controls: recompute it in
+  // process from the file (the CLI's best-response options: 1e-12, 500 iterations).
+  const Game game = loadScenarioFile(scenario);
+  SolverOptions certificate_options;
+  certificate_options.tolerance = 1e-12;
+  certificate_options.max_iterations = 500;
+  const NashCertificate expected = certifyNash(game, readResultFile(out, game), certificate_options);
   double largest = 0.0;
-  for (const auto& g : nash["gap"]) {
-    EXPECT_GE(g.get<double>(), 0.0);
-    largest = std::max(largest, g.get<double>());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(nash["gap"][i].get<double>(), expected.agents[i].gap, 1e-12) << "agent " << i;
+    EXPECT_NEAR(nash["grad"][i].get<double>(), expected.agents[i].gradient_norm,
+                1e-9 * expected.agents[i].gradient_norm)
+        << "agent " << i;
+    largest = std::max(largest, nash["gap"][i].get<double>());
   }
-  for (const auto& g : nash["grad"]) EXPECT_GT(g.get<double>(), 0.0);
   EXPECT_EQ(nash["max_gap"].get<double>(), largest);
   EXPECT_LE(nash["max_gap"].get<double>(), 1e-6);
 

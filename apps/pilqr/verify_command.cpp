@@ -104,7 +104,7 @@ Command addVerifyCommand(CLI::App& app) {
     double max_gap = 0.0;
     for (int i = 0; i < game.agentCount(); ++i) {
       const AgentCertificate& a = certificate.agents[i];
-      const bool ok = std::isfinite(a.cost) && std::isfinite(a.gap) && a.gap <= flags->tolerance;
+      const bool ok = a.best_response_ok && std::isfinite(a.gap) && a.gap <= flags->tolerance;
       if (!ok) failing.push_back(game.agents[i].name);
       if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
     }

@@ -150,7 +150,8 @@ class Certificate(NashCertificate):
 
 class Result:
     """A solve's result, with the result JSON's fields as attributes:
-    ``status``, ``iterations``, ``solve_time_ms``, ``potential`` (None for a
+    ``status``, ``iterations``, ``stationarity`` (iLQR's first-order measure,
+    None for iLQGames), ``solve_time_ms``, ``potential`` (None for a
     non-potential game), ``min_distance`` (None without couplings),
     ``solver``, ``agents`` (list of :class:`AgentResult`), ``nash`` (with
     ``verify=True``), ``log``, and ``equilibrium``/``symmetrized``/
@@ -166,6 +167,7 @@ class Result:
             self.scenario = self.game.name
             self.status = native.status
             self.iterations = native.iterations
+            self.stationarity = native.stationarity
             self.solve_time_ms = native.solve_time_ms
             self.potential = native.potential
             self.min_distance = native.min_distance
@@ -201,6 +203,7 @@ class Result:
             self.scenario = doc.get("scenario")
             self.status = doc.get("status")
             self.iterations = doc.get("iterations")
+            self.stationarity = _float(doc.get("stationarity"))
             self.solve_time_ms = doc.get("solve_time_ms")
             self.potential = _float(doc.get("potential"))
             self.min_distance = _float(doc.get("min_distance"))

@@ -162,7 +162,7 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
   py::list agents;
   for (int i = 0; i < game.agentCount(); ++i) {
     const AgentCertificate& a = c.agents[i];
-    const bool ok = std::isfinite(a.cost) && std::isfinite(a.gap) && a.gap <= tolerance;
+    const bool ok = a.best_response_ok && std::isfinite(a.gap) && a.gap <= tolerance;
     if (!ok) failing.push_back(game.agents[i].name);
     if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
     py::dict d;
@@ -214,7 +214,9 @@ SolverOptions solverOptions(const Game& game, std::optional<int> max_iterations,
       {"regularization_factor", &o.regularization_factor}, {"armijo", &o.armijo},
       {"curvature_floor", &o.curvature_floor}, {"trust_region", &o.trust_region},
       {"feedback_step", &o.feedback_step}, {"divergence_limit", &o.divergence_limit},
-      {"gauss_newton_switch", &o.gauss_newton_switch}, {"tolerance", &o.tolerance}};
+      {"gauss_newton_switch", &o.gauss_newton_switch}, {"tolerance", &o.tolerance},
+      {"stationarity_tolerance", &o.stationarity_tolerance},
+      {"converged_regularization_max", &o.converged_regularization_max}};
   const std::map<std::string, int*> ints = {{"max_line_search_steps", &o.max_line_search_steps},
                                             {"max_saddle_escapes", &o.max_saddle_escapes},
                                             {"max_iterations", &o.max_iterations}};
@@ -247,6 +249,8 @@ void registerSolve(py::module_& m) {
       .def_property_readonly("status", [](const Solution& s) { return std::string(statusName(s.solution.result.status)); })
       .def_property_readonly("converged", [](const Solution& s) { return s.solution.result.converged(); })
       .def_property_readonly("iterations", [](const Solution& s) { return s.solution.result.iterations; })
+      .def_property_readonly("stationarity",
+                             [](const Solution& s) { return finiteOrNone(s.solution.result.stationarity); })
       .def_property_readonly("solve_time_ms", [](const Solution& s) { return s.solution.result.solve_time_ms; })
       .def_property_readonly("objective", [](const Solution& s) { return s.solution.result.cost; })
       .def_property_readonly("backward_passes", [](const Solution& s) { return s.solution.result.backward_passes; })

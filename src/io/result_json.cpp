@@ -32,6 +32,8 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
   if (!options.warm_start.empty()) doc["warm_start"] = options.warm_start;
   doc["status"] = std::string(statusName(result.status));
   doc["iterations"] = result.iterations;
+  // iLQR's first-order measure at the returned iterate; null for a solver without one.
+  doc["stationarity"] = finiteOrNull(result.stationarity);
   doc["solve_time_ms"] = result.solve_time_ms;
   doc["dt"] = game.dt;
   doc["horizon"] = game.horizon;

@@ -39,7 +39,11 @@ Vector ownCostGradient(const Game& game, const Trajectory& trajectory, int agent
   return gradient;
 }
 
-NashCertificate certifyNash(const Game& game, const Trajectory& trajectory, SolverOptions options) {
+NashCertificate certifyNash(const Game& game, const Trajectory& reported, SolverOptions options) {
+  // States handed in may not be those of the controls: roll the controls out.
+  Trajectory trajectory;
+  trajectory.u = reported.u;
+  trajectory.x = rollout(game, trajectory.u);
   NashCertificate certificate;
   for (int i = 0; i < game.agentCount(); ++i) {
     IlqrSolver solver(game, Objective::agentCost(game, i), options);
@@ -56,6 +60,10 @@ NashCertificate certifyNash(const Game& game, const Trajectory& trajectory, Solv
                                   : std::numeric_limits<double>::infinity();
     a.gradient_norm = ownCostGradient(game, trajectory, i).norm();
     a.best_response_status = br.status;
+    // Divergence, a line search that ran out of regularization or a
+    // non-finite cost is no evidence that no better deviation exists.
+    const bool normal_stop = br.status == SolverStatus::kConverged || br.status == SolverStatus::kMaxIterations;
+    a.best_response_ok = normal_stop && std::isfinite(br.cost) && std::isfinite(a.cost);
     certificate.max_gap = std::max(certificate.max_gap, a.gap);
     certificate.agents.push_back(a);
   }

@@ -84,7 +84,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   result_.trajectory = candidate_;
   result_.gains.assign(K_, Matrix::Zero(m_, n_));
   result_.log.reserve(capacity_iterations_ + 1);
-  for (Vector* v : {&Vx_, &Vx_next_, &Qx_, &dx_}) v->setZero(n_);
+  for (Vector* v : {&Vx_, &Vx_next_, &Qx_, &dx_, &lambda_, &lambda_next_}) v->setZero(n_);
   for (Vector* v : {&Qu_, &w_, &direction_}) v->setZero(m_);
   for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_, &Qxx_}) M->setZero(n_, n_);
   for (Matrix* M : {&Quu_, &Quu_reg_}) M->setZero(m_, m_);
@@ -319,6 +319,42 @@ void IlqrSolver::record(int iteration, double step_size, double expected) {
   result_.log.push_back({iteration, result_.cost, mu_, step_size, expected, detail::nowMs() - start_time_});
 }
 
+double IlqrSolver::stationarityMeasure() {
+  // Adjoint recursion: lambda_K = dJ/dx_K, lambda_k = l_x + A_k' lambda_{k+1},
+  // dJ/du_k = l_u + B_k' lambda_{k+1}; plain loops over the per-agent blocks
+  // keep it allocation-free.
+  const int N = game_->agentCount();
+  evaluator_.terminalGradient(result_.trajectory.x[K_], lambda_);
+  double squared = 0.0;
+  for (int k = K_ - 1; k >= 0; --k) {
+    const auto& d = derivatives_[k];
+    for (int i = 0; i < N; ++i) {
+      const int oi = layout_.x_offset[i], ni = layout_.nx[i], pi = layout_.u_offset[i], mi = layout_.nu[i];
+      const Matrix& A = A_[k][i];
+      const Matrix& B = B_[k][i];
+      if (controlled_[i]) {
+        for (int c = 0; c < mi; ++c) {
+          double g = d.lu[pi + c];
+          for (int r = 0; r < ni; ++r) g += B(r, c) * lambda_[oi + r];
+          squared += g * g;
+        }
+      }
+      for (int c = 0; c < ni; ++c) {
+        double v = d.lx[oi + c];
+        for (int r = 0; r < ni; ++r) v += A(r, c) * lambda_[oi + r];
+        lambda_next_[oi + c] = v;
+      }
+    }
+    lambda_.swap(lambda_next_);
+  }
+  return std::sqrt(squared) / std::max(1.0, std::abs(result_.cost));
+}
+
+bool IlqrSolver::stationaryEnough(double mu) {
+  result_.stationarity = stationarityMeasure();
+  return result_.stationarity <= options_.stationarity_tolerance && mu <= options_.converged_regularization_max;
+}
+
 const SolveResult& IlqrSolver::run() {
   [[maybe_unused]] NoMallocGuard no_malloc;
   start_time_ = detail::nowMs();
@@ -330,6 +366,7 @@ const SolveResult& IlqrSolver::run() {
   mu_factor_ = 1.0;
 
   result_.cost = rolloutNominal();
+  result_.stationarity = std::numeric_limits<double>::quiet_NaN();
   record(0, 0.0, 0.0);
   if (!std::isfinite(result_.cost)) {
     result_.status = SolverStatus::kDiverged;
@@ -379,6 +416,7 @@ const SolveResult& IlqrSolver::run() {
       // A stationary point: the model predicts no decrease worth taking.
       const double scale = std::max(1.0, std::abs(result_.cost));
       if (-(expected_linear_ + expected_quadratic_) < options_.tolerance * scale * 1e-2) {
+        const double mu_used = mu_;
         const bool escaped = escapes < options_.max_saddle_escapes && escapeSaddle();
         have_gains = false;  // the saddle test's backward pass replaced the gains
         if (escaped) {
@@ -386,9 +424,13 @@ const SolveResult& IlqrSolver::run() {
           record(iter, 0.0, 0.0);
           continue;
         }
-        result_.status = SolverStatus::kConverged;
-        record(iter, 0.0, 0.0);
-        break;
+        // A model that predicts nothing only because mu is large, or a
+        // gradient still too large, is no stationary point: mu keeps growing below.
+        if (stationaryEnough(mu_used)) {
+          result_.status = SolverStatus::kConverged;
+          record(iter, 0.0, 0.0);
+          break;
+        }
       }
       record(iter, 0.0, expected);
       increaseRegularization();
@@ -400,6 +442,7 @@ const SolveResult& IlqrSolver::run() {
     }
 
     const double decrease = result_.cost - new_cost;
+    const double mu_used = mu_;
     std::swap(result_.trajectory.x, candidate_.x);
     std::swap(result_.trajectory.u, candidate_.u);
     result_.cost = new_cost;
@@ -417,10 +460,14 @@ const SolveResult& IlqrSolver::run() {
         record(iter, 0.0, 0.0);
         continue;
       }
-      result_.status = SolverStatus::kConverged;
-      break;
+      // Otherwise iterate on: the cap reports a stall honestly (max_iterations).
+      if (stationaryEnough(mu_used)) {
+        result_.status = SolverStatus::kConverged;
+        break;
+      }
     }
   }
+  if (result_.status != SolverStatus::kConverged) result_.stationarity = stationarityMeasure();
   // Feedback gains of the returned trajectory (the last ones were computed
   // around the previous iterate).
   if (!have_gains && options_.final_gains) {

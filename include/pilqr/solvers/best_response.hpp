@@ -1,7 +1,9 @@
 #pragma once
-// The Nash certificate: for each agent, its best response to the others'
-// fixed controls (single-agent iLQR on J_i started from its own reported
-// controls) and the first-order residual of J_i in its own controls.
+// The Nash certificate, a *local* one: for each agent, its best response to
+// the others' fixed controls (single-agent iLQR on J_i started from its own
+// reported controls, so it finds the best deviation nearby, not a global one)
+// and the first-order residual of J_i in its own controls. Everything is
+// evaluated on the rollout of the controls from x0; states are never trusted.
 #include <vector>
 
 #include "pilqr/solvers/solver_types.hpp"
@@ -14,6 +16,9 @@ struct AgentCertificate {
   double gap = 0.0;                // (cost - best_response_cost) / max(1, |cost|)
   double gradient_norm = 0.0;      // ||grad_{u_i} J_i(u*)|| by the adjoint
   SolverStatus best_response_status = SolverStatus::kConverged;
+  // The best response stopped normally (converged or at its iteration cap)
+  // with finite costs; otherwise its gap proves nothing and the verdict fails.
+  bool best_response_ok = true;
 };
 
 struct NashCertificate {
@@ -22,7 +27,8 @@ struct NashCertificate {
 };
 
 // `options` are those of each best-response solve (a tight tolerance is
-// advisable: the gap cannot be resolved below it).
+// advisable: the gap cannot be resolved below it). Only trajectory.u is
+// used: the states are rolled out from x0.
 NashCertificate certifyNash(const Game& game, const Trajectory& trajectory, SolverOptions options = {});
 
 // grad_{u_k} of an agent's own cost J_i at a trajectory, stacked over k (K * m_i).

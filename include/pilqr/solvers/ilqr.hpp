@@ -57,6 +57,10 @@ class IlqrSolver {
   void increaseRegularization();
   void decreaseRegularization();
   void record(int iteration, double step_size, double expected);
+  // ||grad_u J|| / max(1, |J|) at the nominal, by the adjoint over the stored derivatives.
+  double stationarityMeasure();
+  // The stationarity and mu tests that a small cost decrease must pass to count as convergence.
+  bool stationaryEnough(double mu);
 
   const Game* game_;
   ObjectiveEvaluator evaluator_;
@@ -76,6 +80,7 @@ class IlqrSolver {
   Trajectory candidate_;
   // backward-pass scratch
   Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_, direction_;
+  Vector lambda_, lambda_next_;  // costates of the stationarity measure
   Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, G_;
   detail::SmallCholesky cholesky_;
   int failed_step_ = -1;  // step where the last backward pass failed

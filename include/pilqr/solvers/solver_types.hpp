@@ -1,5 +1,6 @@
 #pragma once
 // What every pilqr solver takes and returns: options, status, per-iteration log, result.
+#include <limits>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -15,8 +16,17 @@ std::string_view statusName(SolverStatus status);
 struct SolverOptions {
   int max_iterations = 100;
   // Converged when an accepted full step lowers the cost by less than
-  // tolerance * max(1, |cost|).
+  // tolerance * max(1, |cost|), and the two tests below hold.
   double tolerance = 1e-6;
+  // ... and the first-order stationarity measure, ||grad_u J|| / max(1, |J|)
+  // (the adjoint gradient over the free agents' controls at every step), is at
+  // most this: a small cost decrease alone only bounds the gradient by
+  // about sqrt(tolerance) (docs/algorithm.md, "When iLQR stops").
+  double stationarity_tolerance = 1e-3;
+  // ... and the regularization mu of the last backward pass is at most this:
+  // a heavily regularized step is short because of mu, not because the
+  // point is stationary.
+  double converged_regularization_max = 1e-2;
   // Levenberg-Marquardt regularization mu, added as mu I to Q_uu; it grows
   // on failure and shrinks on success (Tassa et al. 2012's schedule).
   double regularization_min = 1e-8;
@@ -61,6 +71,8 @@ struct SolveResult {
   SolverStatus status = SolverStatus::kMaxIterations;
   int iterations = 0;
   double cost = 0.0;  // objective of the returned (best) iterate
+  // ||grad_u J|| / max(1, |J|) at the returned iterate (NaN when it diverged).
+  double stationarity = std::numeric_limits<double>::quiet_NaN();
   double solve_time_ms = 0.0;
   int backward_passes = 0;  // including those rejected for an indefinite Q_uu
   int forward_passes = 0;   // line-search rollouts
