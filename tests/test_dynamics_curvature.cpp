@@ -74,32 +74,39 @@ TEST_P(Curvature, ContinuousModelMatchesFiniteDifferences) {
   }
 }
 
+// Absolute error of the discrete map's curvature against finite differences.
+double discreteCurvatureError(const DynamicsModel& model, const std::shared_ptr<const DynamicsModel>& shared,
+                              Integrator integrator, double dt, const Point& p) {
+  const int nx = model.stateDim(), nu = model.controlDim();
+  DiscreteDynamics discrete(shared, dt, integrator);
+  const Matrix expected = numericHessian(p, nx, nu, [&](const Vector& x, const Vector& u) {
+    Matrix A(nx, nx), B(nx, nu), J(nx, nx + nu);
+    discrete.linearize(x, u, A, B);
+    J << A, B;
+    return J;
+  });
+  Matrix hxx = Matrix::Zero(nx, nx), hux = Matrix::Zero(nu, nx), huu = Matrix::Zero(nu, nu);
+  discrete.addCurvature(p.x, p.u, p.lambda, hxx, hux, huu);
+  return (assembled(hxx, hux, huu) - expected).cwiseAbs().maxCoeff();
+}
+
 // Euler: F = x + dt f, so the discrete curvature is exactly dt times the
-// continuous one; RK4's differs by O(dt^2), which the solver accepts as a
-// Hessian approximation (it changes the step, not the solution).
+// continuous one. RK4: the solver uses that same Euler part, dt lambda' d2f,
+// whose absolute error is O(dt^2) (docs/algorithm.md) — O(dt) relative to the
+// curvature's own size O(dt). Checked as an order: halving dt divides the
+// error by about 4. It shapes the step, never the solution.
 TEST_P(Curvature, DiscreteMapCurvature) {
-  const auto model = makeDynamics(GetParam());
-  const int nx = model->stateDim(), nu = model->controlDim();
+  const std::shared_ptr<const DynamicsModel> model = makeDynamics(GetParam());
   std::mt19937 rng(5);
-  for (Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {
-    const double dt = 0.05;
-    DiscreteDynamics discrete(model, dt, integrator);
+  for (int trial = 0; trial < 3; ++trial) {
     const Point p = randomPoint(*model, rng);
-    const Matrix expected = numericHessian(p, nx, nu, [&](const Vector& x, const Vector& u) {
-      Matrix A(nx, nx), B(nx, nu), J(nx, nx + nu);
-      discrete.linearize(x, u, A, B);
-      J << A, B;
-      return J;
-    });
-    Matrix hxx = Matrix::Zero(nx, nx), hux = Matrix::Zero(nu, nx), huu = Matrix::Zero(nu, nu);
-    discrete.addCurvature(p.x, p.u, p.lambda, hxx, hux, huu);
-    const double scale = std::max(1e-3, expected.cwiseAbs().maxCoeff());
-    const double error = (assembled(hxx, hux, huu) - expected).cwiseAbs().maxCoeff() / scale;
-    if (integrator == Integrator::kEuler) {
-      EXPECT_LT(error, 1e-6);
-    } else {
-      EXPECT_LT(error, 0.1);  // O(dt) relative at dt = 0.05
-    }
+    EXPECT_LT(discreteCurvatureError(*model, model, Integrator::kEuler, 0.05, p), 1e-7) << "trial " << trial;
+    const double coarse = discreteCurvatureError(*model, model, Integrator::kRk4, 0.05, p);
+    const double fine = discreteCurvatureError(*model, model, Integrator::kRk4, 0.025, p);
+    if (coarse < 1e-7) continue;  // a model whose Euler part is exact here (e.g. linear)
+    EXPECT_GT(coarse / fine, 3.0) << "trial " << trial << ": not second order in dt";
+    EXPECT_LT(coarse / fine, 5.5) << "trial " << trial << ": not second order in dt";
+    EXPECT_LT(coarse, 0.05 * 0.05 * 10.0) << "trial " << trial;  // C dt^2 with C below 10 for |lambda| <= 3
   }
 }
 

@@ -71,7 +71,27 @@ TEST_P(ReferenceSolution, FromZeroReachesReferenceOrABetterEquilibrium) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(External, ReferenceSolution, ::testing::Values("head_on2", "t_junction3"));
+INSTANTIATE_TEST_SUITE_P(External, ReferenceSolution, ::testing::Values("head_on2", "t_junction3", "pass_by2"));
+
+// Two-sided: pass_by2 has one clear basin (the offset decides the side), so a
+// correct Potential iLQR from zero controls must land on the external
+// reference itself: its potential to 1e-6 relative and its trajectory.
+TEST(ReferenceSolutionOneBasin, FromZeroMatchesTheReference) {
+  const Game game = loadScenarioFile(test::dataPath("pass_by2.yaml"));
+  const nlohmann::json reference = test::readJson(test::dataPath("pass_by2.reference.json"));
+  const Trajectory expected = test::trajectoryFromJson(game, reference);
+  SolverOptions options;
+  options.tolerance = 1e-10;
+  PotentialIlqr solver(game, options);
+  const SolveResult& result = solver.solve();
+  ASSERT_EQ(result.status, SolverStatus::kConverged);
+  EXPECT_LT(test::relativeDifference(result.cost, reference["potential"]), 1e-6);
+  // L-BFGS-B with numerical gradients agrees to about 5e-7 in the controls.
+  for (int k = 0; k < game.horizon; ++k)
+    EXPECT_LT((result.trajectory.u[k] - expected.u[k]).cwiseAbs().maxCoeff(), 1e-5) << "control step " << k;
+  for (int k = 0; k <= game.horizon; ++k)
+    EXPECT_LT((result.trajectory.x[k] - expected.x[k]).cwiseAbs().maxCoeff(), 1e-5) << "state step " << k;
+}
 
 }  // namespace
 }  // namespace pilqr
