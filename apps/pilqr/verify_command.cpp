@@ -100,12 +100,13 @@ Command addVerifyCommand(CLI::App& app) {
     }
 
     const NashCertificate certificate = certifyNash(game, trajectory, certificateOptions());
-    std::vector<std::string> failing;
+    std::vector<std::string> failing, abnormal;
     double max_gap = 0.0;
     for (int i = 0; i < game.agentCount(); ++i) {
       const AgentCertificate& a = certificate.agents[i];
       const bool ok = a.best_response_ok && std::isfinite(a.gap) && a.gap <= flags->tolerance;
       if (!ok) failing.push_back(game.agents[i].name);
+    if (!a.best_response_ok) abnormal.push_back(game.agents[i].name + " (" + std::string(statusName(a.best_response_status)) + ")");
       if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
     }
 
@@ -135,7 +136,11 @@ Command addVerifyCommand(CLI::App& app) {
         for (const auto& n : failing) names += (names.empty() ? "" : ", ") + n;
         std::cout << "verdict: not a Nash equilibrium: max gap " << scientific(max_gap) << " > tolerance "
                   << scientific(flags->tolerance) << "; " << names
-                  << (failing.size() == 1 ? " lowers its" : " lower their") << " own cost by deviating alone\n";
+                  << (failing.size() == 1 ? " lowers its" : " lower their") << " own cost by deviating alone";
+        // A best response that stopped abnormally proves nothing either way.
+        for (size_t j = 0; j < abnormal.size(); ++j)
+          std::cout << (j == 0 ? "; best response stopped abnormally: " : ", ") << abnormal[j];
+        std::cout << "\n";
       }
     }
     return failing.empty() ? kExitOk : kExitNotConverged;

@@ -157,13 +157,14 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
   }
   out["diverged_at"] = py::none();
   const NashCertificate& c = *o.certificate;
-  std::vector<std::string> failing;
+  std::vector<std::string> failing, abnormal;
   double max_gap = 0.0;
   py::list agents;
   for (int i = 0; i < game.agentCount(); ++i) {
     const AgentCertificate& a = c.agents[i];
     const bool ok = a.best_response_ok && std::isfinite(a.gap) && a.gap <= tolerance;
     if (!ok) failing.push_back(game.agents[i].name);
+    if (!a.best_response_ok) abnormal.push_back(game.agents[i].name + " (" + std::string(statusName(a.best_response_status)) + ")");
     if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
     py::dict d;
     d["name"] = game.agents[i].name;
@@ -188,6 +189,8 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
     verdict = "not a Nash equilibrium: max gap " + scientific(max_gap) + " > tolerance " + scientific(tolerance) +
               "; " + names + (failing.size() == 1 ? " lowers its" : " lower their") +
               " own cost by deviating alone";
+    for (size_t j = 0; j < abnormal.size(); ++j)
+      verdict += (j == 0 ? "; best response stopped abnormally: " : ", ") + abnormal[j];
   }
   out["verdict"] = verdict;
   return out;
