@@ -2,6 +2,8 @@
 // open-loop Nash equilibria of asymmetric games.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/best_response.hpp"
@@ -84,6 +86,44 @@ INSTANTIATE_TEST_SUITE_P(Variants, AsymmetricGame,
                          ::testing::Combine(::testing::Values("head_on2.yaml", "t_junction3.yaml"),
                                             ::testing::Values(0.5, 0.2)));
 
+// Agent i's cost when every agent plays its affine feedback policy
+// u_j = ū_j + K_j (x − x̄) from x0, except that agent i adds `deviation` to
+// its control at step `step` (and follows its policy again afterwards).
+double costWithOneStepDeviation(const Game& game, const SolveResult& r, int agent, int step,
+                                const Vector& deviation) {
+  const ObjectiveEvaluator J(game, Objective::agentCost(game, agent));
+  JointDynamics dynamics(game);
+  const int pi = game.controlOffset(agent);
+  std::vector<Vector> x(game.horizon + 1), u(game.horizon);
+  x[0] = game.jointInitialState();
+  for (int k = 0; k < game.horizon; ++k) {
+    u[k] = r.trajectory.u[k] + r.gains[k] * (x[k] - r.trajectory.x[k]);
+    if (k == step) u[k].segment(pi, deviation.size()) += deviation;
+    x[k + 1].resize(x[0].size());
+    dynamics.step(x[k], u[k], x[k + 1]);
+  }
+  return J.total(x, u);
+}
+
+// Largest relative gain any agent gets from a one-step deviation of size h
+// (each control entry, both signs) at a spread of steps; <= 0 up to
+// O(h^2 curvature) at a feedback Nash equilibrium.
+double bestOneStepDeviationGain(const Game& game, const SolveResult& r, double h) {
+  double best = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const int mi = game.agents[i].dynamics->controlDim();
+    const double base = costWithOneStepDeviation(game, r, i, 0, Vector::Zero(mi));
+    for (int k = 0; k < game.horizon; k += 5)
+      for (int c = 0; c < mi; ++c)
+        for (double sign : {1.0, -1.0}) {
+          Vector d = Vector::Zero(mi);
+          d(c) = sign * h;
+          best = std::max(best, (base - costWithOneStepDeviation(game, r, i, k, d)) / std::max(1.0, std::abs(base)));
+        }
+  }
+  return best;
+}
+
 TEST(IlqGames, FeedbackEquilibriumOfHeadOnSwap) {
   const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
   IlqGamesSolver solver(game, Equilibrium::kFeedback);
@@ -97,6 +137,15 @@ TEST(IlqGames, FeedbackEquilibriumOfHeadOnSwap) {
   // The sum of the agents' costs that SolveResult::cost reports.
   const auto costs = agentCosts(game, result.trajectory);
   EXPECT_NEAR(result.cost, costs[0] + costs[1], 1e-9 * result.cost);
+  // The feedback Nash condition: with the others' affine policies folded in,
+  // no agent gains by deviating from its own policy at one step.
+  // (measured: every deviation costs, best -8e-8; the off policy below gains 8e-5)
+  EXPECT_LE(bestOneStepDeviationGain(game, result, 1e-2), 1e-7);
+  // The same check sees a profitable deviation when one policy is off.
+  SolveResult off = result;
+  for (int k = 0; k < game.horizon; ++k) off.trajectory.u[k](0) += 0.05;
+  off.trajectory.x = rollout(game, off.trajectory.u);
+  EXPECT_GT(bestOneStepDeviationGain(game, off, 1e-2), 1e-5);
 }
 
 TEST(SolveGame, PotentialIlqrRefusesAsymmetricGamesNamingThePair) {
