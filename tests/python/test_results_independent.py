@@ -50,6 +50,22 @@ def asymmetric_scenario(seed):
 
 
 ASYMMETRIC = 4
+# The C++ iLQGames tests' asymmetric games (tests/test_ilqgames.cpp): open-loop
+# iLQGames polishes with pilqr's own best responses, so its output is
+# certified here, independently, rather than by certifyNash.
+ASYMMETRIC_DATA = {"head_on2": 0.5, "t_junction3": 0.2}
+
+
+def asymmetric_data_scenario(name, ratio):
+    """The data scenario with each coupling's first agent keeping its weight and the others' scaled by ratio."""
+    doc = yaml.safe_load((ROOT / "tests" / "data" / f"{name}.yaml").read_text())
+    names = [a["name"] for a in doc["agents"]]
+    doc["name"] = f"asymmetric_{name}"
+    for c in doc["couplings"]:
+        members = names if c["agents"] == "all" else list(c["agents"])
+        w = float(c["weight"])
+        c["weight"] = {m: (w if j == 0 else ratio * w) for j, m in enumerate(members)}
+    return doc
 
 
 def scenario_files(tmp_path_factory):
@@ -62,6 +78,10 @@ def scenario_files(tmp_path_factory):
     for seed in range(ASYMMETRIC):
         path = folder / f"asymmetric{seed}.yaml"
         path.write_text(yaml.safe_dump(asymmetric_scenario(seed)))
+        files.append(path)
+    for name, ratio in ASYMMETRIC_DATA.items():
+        path = folder / f"asymmetric_{name}.yaml"
+        path.write_text(yaml.safe_dump(asymmetric_data_scenario(name, ratio)))
         files.append(path)
     return files
 
@@ -112,7 +132,7 @@ def solved(cli, tmp_path_factory):
 
 def cases():
     return ([p.stem for p in SHIPPED] + [f"random{s}" for s in range(4)] +
-            [f"asymmetric{s}" for s in range(ASYMMETRIC)])
+            [f"asymmetric{s}" for s in range(ASYMMETRIC)] + [f"asymmetric_{n}" for n in ASYMMETRIC_DATA])
 
 
 @pytest.mark.parametrize("name", cases())
