@@ -1,4 +1,5 @@
-// The LQ game solvers against references computed differently, in dense
+// The LQ game solvers against references computed differently, on coupled
+// (dense joint Q), mixed-size (nx 2, 3, 2) and time-varying (A_k, B_k) games, in dense
 // joint matrices: open-loop Nash from the stacked first-order conditions of
 // the whole horizon solved as one linear system; feedback Nash from the
 // textbook per-step coupled equations, plus its defining property (no player
@@ -17,8 +18,8 @@ struct DenseLqGame : LqGameCosts {
   std::vector<int> nx{2, 3, 2}, nu{1, 2, 2};
   int N = 3, n = 7, m = 5, K = 6;
   std::vector<std::vector<Matrix>> A, B;  // per-agent blocks
-  Matrix A_joint;
-  std::vector<Matrix> B_joint;            // n x m_i, agent i's columns
+  std::vector<Matrix> A_joint;                // [k]: time-varying
+  std::vector<std::vector<Matrix>> B_joint;  // [k][i]: n x m_i, agent i's columns
   std::vector<Matrix> Q, QK, R;           // per player
   std::vector<Vector> q, qK, r;
 
@@ -41,19 +42,17 @@ struct DenseLqGame : LqGameCosts {
         A[k].push_back(Ai);
         B[k].push_back(random(nx[i], nu[i], 0.5));
       }
-    // Time-invariant joint matrices for the dense references: use step 0's
-    // blocks everywhere (the solver is given the same A[k] = A[0]).
-    for (int k = 1; k < K; ++k) {
-      A[k] = A[0];
-      B[k] = B[0];
-    }
-    A_joint = Matrix::Zero(n, n);
-    for (int i = 0; i < N; ++i) {
-      A_joint.block(xo(i), xo(i), nx[i], nx[i]) = A[0][i];
-      Matrix Bi = Matrix::Zero(n, nu[i]);
-      Bi.block(xo(i), 0, nx[i], nu[i]) = B[0][i];
-      B_joint.push_back(Bi);
-    }
+    // Time-varying (A_k, B_k), written out as dense joint matrices per step
+    // for the references.
+    A_joint.assign(K, Matrix::Zero(n, n));
+    B_joint.resize(K);
+    for (int k = 0; k < K; ++k)
+      for (int i = 0; i < N; ++i) {
+        A_joint[k].block(xo(i), xo(i), nx[i], nx[i]) = A[k][i];
+        Matrix Bi = Matrix::Zero(n, nu[i]);
+        Bi.block(xo(i), 0, nx[i], nu[i]) = B[k][i];
+        B_joint[k].push_back(Bi);
+      }
     for (int i = 0; i < N; ++i) {
       const Matrix G = random(n, n, 1.0), GK = random(n, n, 1.0), H = random(nu[i], nu[i], 1.0);
       Q.push_back(0.1 * G * G.transpose());
@@ -80,9 +79,9 @@ struct DenseLqGame : LqGameCosts {
     return J + 0.5 * x[K].dot(QK[i] * x[K]) + qK[i].dot(x[K]);
   }
 
-  Vector step(const Vector& x, const Vector& u) const {
-    Vector next = A_joint * x;
-    for (int j = 0; j < N; ++j) next += B_joint[j] * u.segment(uo(j), nu[j]);
+  Vector step(int k, const Vector& x, const Vector& u) const {
+    Vector next = A_joint[k] * x;
+    for (int j = 0; j < N; ++j) next += B_joint[k][j] * u.segment(uo(j), nu[j]);
     return next;
   }
 };
@@ -95,7 +94,7 @@ void rolloutPolicy(const DenseLqGame& g, const LqGamePolicy& p, const Vector& x0
   x[0] = x0;
   for (int k = 0; k < g.K; ++k) {
     u[k] = p.K[k] * x[k] + p.k[k];
-    x[k + 1] = g.step(x[k], u[k]);
+    x[k + 1] = g.step(k, x[k], u[k]);
   }
 }
 
@@ -113,16 +112,16 @@ Vector stackedOpenLoopControls(const DenseLqGame& g, const Vector& x0) {
   int row = 0;
   for (int k = 0; k < g.K; ++k, row += g.n) {  // dynamics
     M.block(row, X(k + 1), g.n, g.n) = Matrix::Identity(g.n, g.n);
-    if (k > 0) M.block(row, X(k), g.n, g.n) = -g.A_joint;
-    else rhs.segment(row, g.n) = g.A_joint * x0;
-    for (int j = 0; j < g.N; ++j) M.block(row, U(k, j), g.n, g.nu[j]) = -g.B_joint[j];
+    if (k > 0) M.block(row, X(k), g.n, g.n) = -g.A_joint[k];
+    else rhs.segment(row, g.n) = g.A_joint[0] * x0;
+    for (int j = 0; j < g.N; ++j) M.block(row, U(k, j), g.n, g.nu[j]) = -g.B_joint[k][j];
   }
   for (int i = 0; i < g.N; ++i)
     for (int k = 1; k <= g.K; ++k, row += g.n) {  // costates
       M.block(row, L(i, k), g.n, g.n) = Matrix::Identity(g.n, g.n);
       if (k < g.K) {
         M.block(row, X(k), g.n, g.n) = -g.Q[i];
-        M.block(row, L(i, k + 1), g.n, g.n) = -g.A_joint.transpose();
+        M.block(row, L(i, k + 1), g.n, g.n) = -g.A_joint[k].transpose();
         rhs.segment(row, g.n) = g.q[i];
       } else {
         M.block(row, X(k), g.n, g.n) = -g.QK[i];
@@ -132,7 +131,7 @@ Vector stackedOpenLoopControls(const DenseLqGame& g, const Vector& x0) {
   for (int k = 0; k < g.K; ++k)
     for (int i = 0; i < g.N; row += g.nu[i], ++i) {  // stationarity
       M.block(row, U(k, i), g.nu[i], g.nu[i]) = g.R[i];
-      M.block(row, L(i, k + 1), g.nu[i], g.n) = g.B_joint[i].transpose();
+      M.block(row, L(i, k + 1), g.nu[i], g.n) = g.B_joint[k][i].transpose();
       rhs.segment(row, g.nu[i]) = -g.r[i];
     }
   EXPECT_EQ(row, size);
@@ -169,18 +168,19 @@ std::vector<Matrix> textbookFeedbackGains(const DenseLqGame& g, std::vector<Vect
     Matrix S = Matrix::Zero(g.m, g.m), Y = Matrix::Zero(g.m, g.n);
     Vector y = Vector::Zero(g.m);
     for (int i = 0; i < g.N; ++i) {
-      for (int j = 0; j < g.N; ++j) S.block(g.uo(i), g.uo(j), g.nu[i], g.nu[j]) = g.B_joint[i].transpose() * Z[i] * g.B_joint[j];
+      for (int j = 0; j < g.N; ++j)
+        S.block(g.uo(i), g.uo(j), g.nu[i], g.nu[j]) = g.B_joint[k][i].transpose() * Z[i] * g.B_joint[k][j];
       S.block(g.uo(i), g.uo(i), g.nu[i], g.nu[i]) += g.R[i];
-      Y.middleRows(g.uo(i), g.nu[i]) = g.B_joint[i].transpose() * Z[i] * g.A_joint;
-      y.segment(g.uo(i), g.nu[i]) = g.B_joint[i].transpose() * z[i] + g.r[i];
+      Y.middleRows(g.uo(i), g.nu[i]) = g.B_joint[k][i].transpose() * Z[i] * g.A_joint[k];
+      y.segment(g.uo(i), g.nu[i]) = g.B_joint[k][i].transpose() * z[i] + g.r[i];
     }
     const Matrix Pk = S.fullPivLu().solve(Y);
     const Vector ak = S.fullPivLu().solve(y);
-    Matrix F = g.A_joint;
+    Matrix F = g.A_joint[k];
     Vector beta = Vector::Zero(g.n);
     for (int j = 0; j < g.N; ++j) {
-      F -= g.B_joint[j] * Pk.middleRows(g.uo(j), g.nu[j]);
-      beta -= g.B_joint[j] * ak.segment(g.uo(j), g.nu[j]);
+      F -= g.B_joint[k][j] * Pk.middleRows(g.uo(j), g.nu[j]);
+      beta -= g.B_joint[k][j] * ak.segment(g.uo(j), g.nu[j]);
     }
     for (int i = 0; i < g.N; ++i) {
       const Matrix Pi = Pk.middleRows(g.uo(i), g.nu[i]);
