@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "flag_checks.hpp"
 #include "figure.hpp"
 #include "pilqr/bench/monte_carlo.hpp"
 #include "pilqr/bench/scaling.hpp"
@@ -104,9 +105,9 @@ Command addBenchCommand(CLI::App& app) {
   auto f = std::make_shared<BenchFlags>();
   auto* mc = bench->add_subcommand("montecarlo", "Random initial conditions, Potential iLQR vs iLQGames: time to a certified equilibrium");
   mc->add_option("--scenario", f->scenario, "Base scenario (default scenarios/intersection3.yaml)");
-  mc->add_option("--n", f->n, "Instances (default 1000)")->check(CLI::PositiveNumber);
-  mc->add_option("--seed", f->seed, "Seed (default 1)");
-  mc->add_option("--threads", f->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  mc->add_option("--n", f->n, "Instances (default 1000)")->check(flag_checks::positiveInteger());
+  mc->add_option("--seed", f->seed, "Seed (default 1)")->check(flag_checks::integerAtLeast(0));
+  mc->add_option("--threads", f->threads, "Worker threads (default: every core)")->check(flag_checks::integerAtLeast(0));
   mc->add_option("--equilibrium", f->equilibrium,
                  "iLQGames equilibrium: open_loop (default, like for like, certified) | feedback (the paper's baseline; "
                  "no matched figures)")
@@ -115,15 +116,15 @@ Command addBenchCommand(CLI::App& app) {
                  "iLQGames stopping rule: tolerance (default, the scenario's) | state_change (the original iLQGames rule)")
       ->check(CLI::IsMember({"tolerance", "state_change"}));
   mc->add_option("--state-tolerance", f->state_tolerance, "Largest state change for --baseline-stop state_change (default 0.1)")
-      ->check(CLI::PositiveNumber);
+      ->check(flag_checks::positiveNumber());
   mc->add_option("-o,--output", f->output, "Output folder for results.csv, summary.json and histogram.png (default out/bench)");
   mc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   mc->add_flag("--no-plot", f->no_plot, "Do not draw histogram.png");
   auto* sc = bench->add_subcommand("scaling", "N unicycles, per-iteration and per-solve times of both solvers");
   sc->add_option("--agents", f->agents, "Agent counts (default 2,4,8,16,32,64)");
-  sc->add_option("--horizon", f->horizon, "Steps (default 50)")->check(CLI::PositiveNumber);
+  sc->add_option("--horizon", f->horizon, "Steps (default 50)")->check(flag_checks::positiveInteger());
   sc->add_option("--repeat", f->repeat, "Solves per point; rows report the medians (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(flag_checks::positiveInteger());
   sc->add_option("-o,--output", f->output, "Output folder for scaling.csv and scaling.png (default out/bench)");
   sc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   sc->add_flag("--no-plot", f->no_plot, "Do not draw scaling.png");

@@ -158,13 +158,14 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
   }
   out["diverged_at"] = py::none();
   const NashCertificate& c = *o.certificate;
-  std::vector<std::string> failing;
+  std::vector<std::string> failing, abnormal;
   double max_gap = 0.0;
   py::list agents;
   for (int i = 0; i < game.agentCount(); ++i) {
     const AgentCertificate& a = c.agents[i];
-    const bool ok = std::isfinite(a.cost) && std::isfinite(a.gap) && a.gap <= tolerance;
+    const bool ok = a.best_response_ok && std::isfinite(a.gap) && a.gap <= tolerance;
     if (!ok) failing.push_back(game.agents[i].name);
+    if (!a.best_response_ok) abnormal.push_back(game.agents[i].name + " (" + std::string(statusName(a.best_response_status)) + ")");
     if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
     py::dict d;
     d["name"] = game.agents[i].name;
@@ -189,6 +190,8 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
     verdict = "not a Nash equilibrium: max gap " + scientific(max_gap) + " > tolerance " + scientific(tolerance) +
               "; " + names + (failing.size() == 1 ? " lowers its" : " lower their") +
               " own cost by deviating alone";
+    for (size_t j = 0; j < abnormal.size(); ++j)
+      verdict += (j == 0 ? "; best response stopped abnormally: " : ", ") + abnormal[j];
   }
   out["verdict"] = verdict;
   return out;
@@ -245,6 +248,8 @@ void registerSolve(py::module_& m) {
       .def_property_readonly("status", [](const Solution& s) { return std::string(statusName(s.solution.result.status)); })
       .def_property_readonly("converged", [](const Solution& s) { return s.solution.result.converged(); })
       .def_property_readonly("iterations", [](const Solution& s) { return s.solution.result.iterations; })
+      .def_property_readonly("stationarity",
+                             [](const Solution& s) { return finiteOrNone(s.solution.result.stationarity); })
       .def_property_readonly("solve_time_ms", [](const Solution& s) { return s.solution.result.solve_time_ms; })
       .def_property_readonly("objective", [](const Solution& s) { return s.solution.result.cost; })
       .def_property_readonly("backward_passes", [](const Solution& s) { return s.solution.result.backward_passes; })

@@ -45,6 +45,17 @@ const std::vector<SolverOptionSpec>& solverOptionTable() {
        &O::max_saddle_escapes},
       {"final_gains", "Recompute feedback gains at the returned trajectory", K::kFlag, 0, false,
        &O::final_gains},
+      {"stationarity_tolerance",
+       "Converged also needs ||grad_u P|| / max(1, |P|) at most this (first-order stationarity)", K::kNumber, 0,
+       true, &O::stationarity_tolerance},
+      {"converged_regularization_max", "Converged also needs the last backward pass's mu at most this", K::kNumber,
+       0, false, &O::converged_regularization_max},
+      {"best_response_polishes",
+       "Open-loop iLQGames: iLQR best-response polishes of a stalled iterate (0: the plain game iteration)",
+       K::kInteger, 0, false, &O::best_response_polishes},
+      {"state_change_tolerance",
+       "iLQGames: also stop when no state entry moves by more than this (the original rule; 0: off)", K::kNumber,
+       0, false, &O::state_change_tolerance},
   };
   return table;
 }
