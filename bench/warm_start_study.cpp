@@ -128,7 +128,7 @@ int run(int argc, char** argv) {
       request.warm_start = ws;
       const GameSolution s = solveGame(game, request);
       const bool certified =
-          s.result.converged() && certifyNash(game, s.result.trajectory, certify).max_gap <= 1e-4;
+          s.result.converged() && certifyNash(game, s.result.trajectory, certify).holds(1e-4);
       Tally& t = ws == WarmStart::kNone ? cold : warm;
       t.success += certified;
       t.iterations.push_back(s.result.iterations);

@@ -105,9 +105,8 @@ Command addVerifyCommand(CLI::App& app) {
     double max_gap = 0.0;
     for (int i = 0; i < game.agentCount(); ++i) {
       const AgentCertificate& a = certificate.agents[i];
-      const bool ok = a.best_response_ok && std::isfinite(a.gap) && a.gap <= flags->tolerance;
-      if (!ok) failing.push_back(game.agents[i].name);
-    if (!a.best_response_ok) abnormal.push_back(game.agents[i].name + " (" + std::string(statusName(a.best_response_status)) + ")");
+      if (!a.passes(flags->tolerance)) failing.push_back(game.agents[i].name);
+      if (!a.best_response_ok) abnormal.push_back(game.agents[i].name + " (" + std::string(statusName(a.best_response_status)) + ")");
       if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
     }
 

@@ -163,8 +163,7 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
   py::list agents;
   for (int i = 0; i < game.agentCount(); ++i) {
     const AgentCertificate& a = c.agents[i];
-    const bool ok = a.best_response_ok && std::isfinite(a.gap) && a.gap <= tolerance;
-    if (!ok) failing.push_back(game.agents[i].name);
+    if (!a.passes(tolerance)) failing.push_back(game.agents[i].name);
     if (!a.best_response_ok) abnormal.push_back(game.agents[i].name + " (" + std::string(statusName(a.best_response_status)) + ")");
     if (!(a.gap <= max_gap)) max_gap = a.gap;  // NaN propagates
     py::dict d;

@@ -4,6 +4,7 @@
 // reported controls, so it finds the best deviation nearby, not a global one)
 // and the first-order residual of J_i in its own controls. Everything is
 // evaluated on the rollout of the controls from x0; states are never trusted.
+#include <cmath>
 #include <vector>
 
 #include "pilqr/solvers/solver_types.hpp"
@@ -19,11 +20,21 @@ struct AgentCertificate {
   // The best response stopped normally (converged or at its iteration cap)
   // with finite costs; otherwise its gap proves nothing and the verdict fails.
   bool best_response_ok = true;
+
+  // The agent's part of the verdict: a normal best response that improves by at most `tolerance`.
+  bool passes(double tolerance) const { return best_response_ok && std::isfinite(gap) && gap <= tolerance; }
 };
 
 struct NashCertificate {
   std::vector<AgentCertificate> agents;
   double max_gap = 0.0;
+
+  // The verdict of `pilqr verify`: every agent passes.
+  bool holds(double tolerance) const {
+    for (const auto& a : agents)
+      if (!a.passes(tolerance)) return false;
+    return !agents.empty();
+  }
 };
 
 // `options` are those of each best-response solve (a tight tolerance is
