@@ -22,6 +22,9 @@ endif()
 # Defines EIGEN_RUNTIME_NO_MALLOC so that the solver's hot loop asserts on any
 # Eigen heap allocation; the no-allocation test also counts operator new.
 option(PILQR_CHECK_NO_MALLOC "Assert that solve() performs no Eigen heap allocation" OFF)
+# Static by default: one self-contained libpilqr.a, nothing to find at run time
+# (the CLI, the Python module and downstream programs each carry their copy).
+option(BUILD_SHARED_LIBS "Build libpilqr as a shared library" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -56,10 +59,14 @@ add_library(pilqr
 )
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS PILQR_VERSION="${PROJECT_VERSION}")
 target_include_directories(pilqr PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_compile_features(pilqr PUBLIC cxx_std_20)
+# nlohmann_json is header-only and used by src/ alone: nothing of it is exported.
+target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(pilqr PRIVATE -Wall -Wextra -Wpedantic)
-set_target_properties(pilqr PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(pilqr PROPERTIES POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 if(PILQR_CHECK_NO_MALLOC)
   target_compile_definitions(pilqr PUBLIC EIGEN_RUNTIME_NO_MALLOC PILQR_CHECK_NO_MALLOC)
 endif()
@@ -115,3 +122,7 @@ endif()
 if(PILQR_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# cmake --install (headers, library, CLI, CMake package, pkg-config) and cpack -G DEB.
+include(cmake/install.cmake)
+include(cmake/packaging.cmake)

@@ -28,8 +28,9 @@ endforeach()
 add_custom_target(pilqr_python_files ALL DEPENDS ${PILQR_PY_OUTPUTS})
 add_dependencies(_pilqr pilqr_python_files)
 
-# Optional install: cmake --install build (into Python's site-packages by
-# default; -DPILQR_PYTHON_INSTALL_DIR=... elsewhere).
-set(PILQR_PYTHON_INSTALL_DIR "${Python3_SITEARCH}" CACHE PATH "Where cmake --install puts the pilqr package")
-install(TARGETS _pilqr LIBRARY DESTINATION ${PILQR_PYTHON_INSTALL_DIR}/pilqr)
-install(FILES ${PILQR_PY_SOURCES} DESTINATION ${PILQR_PYTHON_INSTALL_DIR}/pilqr)
+# cmake --install puts the package in Debian's layout under the prefix,
+# PREFIX/lib/python3/dist-packages/pilqr (with the .deb's prefix /usr, a plain
+# `import pilqr` in /usr/bin/python3); a relative directory is taken under the prefix.
+set(PILQR_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE PATH "Where cmake --install puts the pilqr package")
+install(TARGETS _pilqr LIBRARY DESTINATION ${PILQR_PYTHON_INSTALL_DIR}/pilqr COMPONENT python)
+install(FILES ${PILQR_PY_SOURCES} DESTINATION ${PILQR_PYTHON_INSTALL_DIR}/pilqr COMPONENT python)

@@ -1,0 +1,49 @@
+# cmake --install build --prefix P: headers, libpilqr, the CLI, the CMake
+# package P/lib/cmake/pilqr (find_package(pilqr CONFIG) -> pilqr::pilqr) and
+# P/lib/pkgconfig/pilqr.pc. Components: cli, dev, python (python/CMakeLists.txt).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+set(PILQR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pilqr)
+get_target_property(PILQR_LIBRARY_TYPE pilqr TYPE)
+if(PILQR_LIBRARY_TYPE STREQUAL "STATIC_LIBRARY")
+  set(PILQR_STATIC ON)
+else()
+  set(PILQR_STATIC OFF)
+  # The CLI finds a shared libpilqr next to it in PREFIX/lib.
+  set_target_properties(pilqr_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
+
+install(TARGETS pilqr_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)
+install(TARGETS pilqr EXPORT pilqrTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/pilqr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+install(EXPORT pilqrTargets NAMESPACE pilqr:: DESTINATION ${PILQR_CMAKE_DIR} COMPONENT dev)
+
+configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/pilqrConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/pilqrConfig.cmake INSTALL_DESTINATION ${PILQR_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pilqrConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pilqrConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/pilqrConfigVersion.cmake
+  DESTINATION ${PILQR_CMAKE_DIR} COMPONENT dev)
+
+# pkg-config: a static libpilqr needs yaml-cpp and -pthread on every link line,
+# a shared one only its own.
+if(PILQR_STATIC)
+  set(PILQR_PC_REQUIRES "eigen3 yaml-cpp")
+  set(PILQR_PC_REQUIRES_PRIVATE "")
+  set(PILQR_PC_LIBS "-lpilqr -pthread")
+  set(PILQR_PC_LIBS_PRIVATE "")
+else()
+  set(PILQR_PC_REQUIRES "eigen3")
+  set(PILQR_PC_REQUIRES_PRIVATE "yaml-cpp")
+  set(PILQR_PC_LIBS "-lpilqr")
+  set(PILQR_PC_LIBS_PRIVATE "-pthread")
+endif()
+# Relocatable: the prefix is found from the .pc file's own place, so that
+# `cmake --install --prefix P` (chosen after configuring) stays right.
+file(RELATIVE_PATH PILQR_PC_TO_PREFIX /P/${CMAKE_INSTALL_LIBDIR}/pkgconfig /P)
+string(REGEX REPLACE "/$" "" PILQR_PC_TO_PREFIX "${PILQR_PC_TO_PREFIX}")
+configure_file(${CMAKE_CURRENT_LIST_DIR}/pilqr.pc.in ${CMAKE_CURRENT_BINARY_DIR}/pilqr.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pilqr.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT dev)
