@@ -7,6 +7,7 @@ pybind11_add_module(_pilqr MODULE NO_EXTRAS
   src/module.cpp
   src/game_bindings.cpp
   src/solve_bindings.cpp
+  src/batch_bindings.cpp
   src/python_dynamics.cpp
 )
 target_link_libraries(_pilqr PRIVATE pilqr)

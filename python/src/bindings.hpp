@@ -15,6 +15,7 @@ namespace py = pybind11;
 void registerErrors(py::module_& m);
 void registerGame(py::module_& m);
 void registerSolve(py::module_& m);
+void registerBatch(py::module_& m);
 
 // SolverOptions as the CLI builds them: the scenario's solver defaults, then
 // the explicit values; `extra` sets further fields by name (ValueError on an

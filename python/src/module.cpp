@@ -36,4 +36,5 @@ PYBIND11_MODULE(_pilqr, m) {
   pilqr::python::registerErrors(m);
   pilqr::python::registerGame(m);
   pilqr::python::registerSolve(m);
+  pilqr::python::registerBatch(m);
 }
