@@ -1,0 +1,418 @@
+"""Batch studies on a Dask cluster: ``python3 -m pilqr.batch montecarlo|sweep|dataset``.
+
+    python3 -m pilqr.batch montecarlo --n 100000 --seed 1 --scheduler tcp://HOST:8786 -o out/mc
+    python3 -m pilqr.batch sweep --grid weight=50,100,200 --grid d_prox=2,2.4 --scheduler local --workers 2 -o out/sw
+    python3 -m pilqr.batch dataset --n 1000 --scheduler-file sched.json -o out/ds
+
+Instances are split into chunks (``--chunk`` per task). A task receives the
+scenario's YAML text and its instance indices (plain data, never a pickled
+pybind object), solves them in the worker process and writes one shard,
+``shards/chunk-NNNNNN.npz``, under a temporary name then renamed: a task run
+again after its worker died rewrites the same shard, so no instance is lost or
+written twice. Only this client writes ``manifest.json`` (every instance
+once, with its status) and ``results.csv``. A chunk that keeps killing
+workers (Dask's KilledWorker) is recorded as failed, and ``--resume`` runs
+only the chunks not yet done. Documentation: docs/batch.md.
+"""
+import argparse
+import csv
+import itertools
+import json
+import math
+import os
+import sys
+import time
+import uuid
+
+import numpy as np
+
+STUDIES = ("montecarlo", "sweep", "dataset")
+SOLVERS = ("potential_ilqr", "ilqgames")
+ROW_COLUMNS = ("instance", "solver", "time_ms", "iterations", "status", "potential", "min_distance")
+MANIFEST = "manifest.json"
+# The parameters a sweep's grid may set, besides x0.AGENT.INDEX (an agent's start).
+SWEEP_KEYS = ("weight", "d_prox", "horizon", "dt")
+
+
+# --------------------------------------------------------------------------
+# Worker side: plain-data arguments in, one shard file out.
+
+_games = {}  # scenario text -> parsed base game, once per worker process
+
+
+def _base_game(text):
+    game = _games.get(text)
+    if game is None:
+        from . import loads_scenario
+
+        game = _games[text] = loads_scenario(text, "<study scenario>")
+    return game
+
+
+def _grid_points(grid):
+    """Every combination of a sweep grid ([(key, [values])]), in order."""
+    keys = [k for k, _ in grid]
+    return [dict(zip(keys, values)) for values in itertools.product(*[v for _, v in grid])]
+
+
+def _apply_point(doc, point):
+    """The scenario dict with a sweep point's values set (ValueError naming a bad key)."""
+    for key, value in point.items():
+        if key in ("weight", "d_prox"):
+            for c in doc.get("couplings", []):
+                c[key] = value
+        elif key == "horizon":
+            doc["horizon"] = int(value)
+        elif key == "dt":
+            doc["dt"] = value
+        elif key.startswith("x0."):
+            _, agent, index = (key.split(".") + ["", ""])[:3]
+            matches = [a for a in doc["agents"] if a["name"] == agent]
+            if not matches or not index.isdigit() or int(index) >= len(matches[0]["x0"]):
+                raise ValueError(f"--grid {key}: no agent '{agent}' with a state entry {index!r}")
+            matches[0]["x0"][int(index)] = value
+        else:
+            raise ValueError(f"--grid {key}: unknown parameter (one of {', '.join(SWEEP_KEYS)}, x0.AGENT.INDEX)")
+    return doc
+
+
+def _montecarlo_rows(spec, indices):
+    from . import _pilqr
+
+    base = _base_game(spec["scenario"])
+    rows = []
+    for i in indices:
+        for solver in spec["solvers"]:
+            rows.append(_pilqr.monte_carlo_row(base, spec["seed"], i, solver, spec["equilibrium"]))
+    return rows, {}
+
+
+def _sweep_rows(spec, indices):
+    from . import game_from_dict, solve
+
+    base = _base_game(spec["scenario"])
+    points = _grid_points(spec["grid"])
+    rows = []
+    for i in indices:
+        try:
+            game = game_from_dict(_apply_point(base.to_dict(), points[i]), f"<sweep point {i}>")
+            r = solve(game)
+            row = {"instance": i, "solver": r.solver, "time_ms": r.solve_time_ms, "iterations": r.iterations,
+                   "status": r.status, "potential": r.potential, "min_distance": r.min_distance}
+        except Exception as e:  # a point the solver refuses is recorded, not fatal
+            row = {"instance": i, "solver": "", "time_ms": math.nan, "iterations": 0,
+                   "status": f"error: {e}", "potential": math.nan, "min_distance": math.nan}
+        rows.append(row)
+    return rows, {}
+
+
+def _dataset_rows(spec, indices):
+    from . import _pilqr, solve
+
+    base = _base_game(spec["scenario"])
+    n, m, agents, K = base.state_dim, base.control_dim, base.agent_count, base.horizon
+    states = np.full((len(indices), K + 1, n), np.nan)
+    controls = np.full((len(indices), K, m), np.nan)
+    costs = np.full((len(indices), agents), np.nan)
+    gaps = np.full((len(indices), agents), np.nan)
+    rows = []
+    for j, i in enumerate(indices):
+        game = _pilqr.perturbed_instance(base, spec["seed"], i)
+        r = solve(game, verify=True)
+        states[j] = np.concatenate([a.states for a in r.agents], axis=1)
+        controls[j] = np.concatenate([a.controls for a in r.agents], axis=1)
+        costs[j] = [a.cost for a in r.agents]
+        gaps[j] = r.nash.gap
+        rows.append({"instance": i, "solver": r.solver, "time_ms": r.solve_time_ms, "iterations": r.iterations,
+                     "status": r.status, "potential": r.potential, "min_distance": r.min_distance})
+    return rows, {"states": states, "controls": controls, "costs": costs, "gap": gaps}
+
+
+_STUDY_ROWS = {"montecarlo": _montecarlo_rows, "sweep": _sweep_rows, "dataset": _dataset_rows}
+
+
+def shard_name(chunk):
+    return f"chunk-{chunk:06d}.npz"
+
+
+def run_chunk(spec, chunk, indices):
+    """Solves one chunk and writes its shard; returns {instance: status}."""
+    for i in indices:
+        if i in spec.get("fault_injection", ()):  # tests: this instance kills its worker
+            os._exit(17)
+    rows, arrays = _STUDY_ROWS[spec["study"]](spec, indices)
+    columns = {c: np.array([r[c] for r in rows]) for c in ROW_COLUMNS}
+    folder = os.path.join(spec["output"], "shards")
+    os.makedirs(folder, exist_ok=True)
+    final = os.path.join(folder, shard_name(chunk))
+    temporary = f"{final}.{uuid.uuid4().hex}.tmp.npz"
+    np.savez(temporary, **columns, **arrays)
+    os.replace(temporary, final)  # atomic: a shard is whole or absent
+    return {int(i): _instance_status([r for r in rows if r["instance"] == i]) for i in indices}
+
+
+def _instance_status(rows):
+    bad = [r for r in rows if r["status"] != "converged"]
+    if not bad:
+        return "converged"
+    return ",".join(f"{r['solver']}:{r['status']}" if r["solver"] else r["status"] for r in bad)
+
+
+# --------------------------------------------------------------------------
+# Client side.
+
+
+def connect(scheduler="local", workers=2, scheduler_file=None):
+    """(Client, cluster or None): a LocalCluster of `workers` single-thread
+    processes for "local", else the scheduler at that address or in that file."""
+    from distributed import Client, LocalCluster
+
+    if scheduler_file:
+        return Client(scheduler_file=scheduler_file), None
+    if scheduler == "local":
+        if workers < 1:
+            raise ValueError(f"--workers: must be >= 1, got {workers}")
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None)
+        return Client(cluster), cluster
+    return Client(scheduler), None
+
+
+def _killed_worker_type():
+    try:
+        from distributed import KilledWorker
+    except ImportError:
+        from distributed.scheduler import KilledWorker
+    return KilledWorker
+
+
+def _write_json(path, doc):
+    temporary = f"{path}.tmp"
+    with open(temporary, "w") as f:
+        json.dump(doc, f, indent=1)
+    os.replace(temporary, path)
+
+
+def _chunks(n, chunk):
+    return [(c, list(range(c * chunk, min(n, (c + 1) * chunk)))) for c in range(math.ceil(n / chunk))]
+
+
+def _check_resumable(old, study):
+    for field in ("study", "scenario", "n", "chunk", "seed", "solvers", "equilibrium", "grid"):
+        if old["study"].get(field) != study.get(field):
+            raise ValueError(f"--resume: the manifest's {field} differs from this study's; use another -o")
+
+
+class _Progress:
+    def __init__(self, total_chunks, n, quiet):
+        self.total, self.n, self.quiet = total_chunks, n, quiet
+        self.tty = sys.stderr.isatty()
+        self.start, self.last = time.monotonic(), 0.0
+
+    def update(self, chunks_done, instances_done, failed, final=False):
+        now = time.monotonic()
+        if self.quiet or not (final or (self.tty and now - self.last > 0.2) or now - self.last > 10):
+            return
+        self.last = now
+        rate = instances_done / max(now - self.start, 1e-9)
+        line = (f"chunks {chunks_done}/{self.total}, instances {instances_done}/{self.n}"
+                f" ({failed} failed), {rate:.1f} instances/s")
+        print(("\r" + line) if self.tty else line, end="\n" if final or not self.tty else "", file=sys.stderr,
+              flush=True)
+
+
+def run_study(study, scenario, output, n=None, *, client, chunk=10, seed=1, solvers=SOLVERS,
+              equilibrium="feedback", grid=None, resume=False, quiet=False, fault_injection=()):
+    """Runs a study on `client` and returns its manifest (a dict).
+
+    `scenario` is a path to a YAML file. `n` instances (for a sweep: the
+    grid's size). Writes OUTPUT/manifest.json, OUTPUT/shards/*.npz and, for
+    montecarlo and sweep, OUTPUT/results.csv. ValueError names a bad argument."""
+    if study not in STUDIES:
+        raise ValueError(f"study: '{study}' is not one of {', '.join(STUDIES)}")
+    with open(scenario) as f:
+        text = f.read()
+    base = _base_game(text)  # bad YAML fails here, with the field named, before any task
+    grid = [[k, [float(v) for v in values]] for k, values in (grid or [])]  # as JSON gives it back
+    if study == "sweep":
+        if not grid:
+            raise ValueError("--grid: a sweep needs at least one KEY=V1,V2,...")
+        points = _grid_points(grid)
+        _apply_point(base.to_dict(), points[0])
+        n = len(points)
+    if n is None or n < 1:
+        raise ValueError(f"--n: must be >= 1, got {n}")
+    if chunk < 1:
+        raise ValueError(f"--chunk: must be >= 1, got {chunk}")
+    for s in solvers:
+        if s not in SOLVERS:
+            raise ValueError(f"--solver: '{s}' is not one of {', '.join(SOLVERS)}")
+    output = os.path.abspath(output)
+    os.makedirs(os.path.join(output, "shards"), exist_ok=True)
+    spec = {"study": study, "scenario": text, "n": n, "chunk": chunk, "seed": seed, "solvers": list(solvers),
+            "equilibrium": equilibrium, "grid": grid}
+    manifest_path = os.path.join(output, MANIFEST)
+    chunks = _chunks(n, chunk)
+    state = {c: {"chunk": c, "first": idx[0], "count": len(idx), "status": "pending"} for c, idx in chunks}
+    statuses = {}
+    if os.path.exists(manifest_path):
+        if not resume:
+            raise ValueError(f"-o {output}: already holds a study ({MANIFEST}); pass --resume or another folder")
+        with open(manifest_path) as f:
+            old = json.load(f)
+        _check_resumable(old, spec)
+        for entry in old["chunks"]:
+            if entry["status"] == "done" and os.path.exists(os.path.join(output, "shards", entry["shard"])):
+                state[entry["chunk"]] = entry
+        for entry in old["instances"]:
+            if state[entry["chunk"]]["status"] == "done":
+                statuses[entry["instance"]] = entry["status"]
+
+    def save():
+        instances = []
+        for c, idx in chunks:
+            for i in idx:
+                status = statuses.get(i, "failed" if state[c]["status"] == "failed" else "pending")
+                instances.append({"instance": i, "chunk": c, "status": status})
+        _write_json(manifest_path, {"study": spec, "chunks": [state[c] for c, _ in chunks], "instances": instances})
+
+    todo = [(c, idx) for c, idx in chunks if state[c]["status"] != "done"]
+    task_spec = dict(spec, output=output, fault_injection=list(fault_injection))
+    token = uuid.uuid4().hex[:8]
+    futures = {client.submit(run_chunk, task_spec, c, idx, key=f"pilqr-{study}-{token}-{c:06d}", pure=False): c
+               for c, idx in todo}
+    from distributed import as_completed
+
+    killed_worker = _killed_worker_type()
+    progress = _Progress(len(chunks), n, quiet)
+    last_save = time.monotonic()
+    try:
+        for future in as_completed(futures):
+            c = futures[future]
+            try:
+                statuses.update(future.result())
+                state[c].update(status="done", shard=shard_name(c))
+                state[c].pop("error", None)
+            except killed_worker as e:  # the chunk killed its workers again and again
+                state[c].update(status="failed", error=f"KilledWorker: {e}")
+            except Exception as e:
+                state[c].update(status="failed", error=f"{type(e).__name__}: {e}")
+            done = [s for s in state.values() if s["status"] != "pending"]
+            failed = sum(s["count"] for s in done if s["status"] == "failed")
+            progress.update(len(done), sum(s["count"] for s in done), failed)
+            if time.monotonic() - last_save > 2.0:
+                save()
+                last_save = time.monotonic()
+    finally:
+        save()  # an interrupted study resumes from here
+    done = [s for s in state.values() if s["status"] != "pending"]
+    progress.update(len(done), sum(s["count"] for s in done),
+                    sum(s["count"] for s in done if s["status"] == "failed"), final=True)
+    if study != "dataset":
+        _write_results_csv(output, [state[c] for c, _ in chunks], grid)
+    with open(manifest_path) as f:
+        return json.load(f)
+
+
+def _number(value):
+    return "%.17g" % value
+
+
+def _write_results_csv(output, chunk_states, grid):
+    """results.csv from the shards of the chunks done, in instance order."""
+    points = _grid_points(grid) if grid else None
+    keys = [k for k, _ in grid] if grid else []
+    temporary = os.path.join(output, "results.csv.tmp")
+    with open(temporary, "w", newline="") as f:
+        out = csv.writer(f, lineterminator="\n")
+        out.writerow(list(ROW_COLUMNS) + keys)
+        for entry in chunk_states:
+            if entry["status"] != "done":
+                continue
+            with np.load(os.path.join(output, "shards", entry["shard"])) as shard:
+                columns = [shard[c] for c in ROW_COLUMNS]
+            for values in zip(*columns):
+                row = dict(zip(ROW_COLUMNS, values))
+                line = [int(row["instance"]), row["solver"], _number(row["time_ms"]), int(row["iterations"]),
+                        row["status"], _number(row["potential"]), _number(row["min_distance"])]
+                if points:
+                    line += [_number(points[int(row["instance"])][k]) for k in keys]
+                out.writerow(line)
+    os.replace(temporary, os.path.join(output, "results.csv"))
+
+
+# --------------------------------------------------------------------------
+# Command line.
+
+
+def _grid_option(text):
+    key, sep, values = text.partition("=")
+    if not sep or not values:
+        raise argparse.ArgumentTypeError(f"--grid: '{text}' is not KEY=V1,V2,...")
+    try:
+        return key, [float(v) for v in values.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--grid {key}: '{values}' is not a list of numbers") from None
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="python3 -m pilqr.batch", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="study", required=True)
+    for name, help_text in (("montecarlo", "the instances of `pilqr bench montecarlo`, both solvers"),
+                            ("sweep", "a scenario over a parameter grid"),
+                            ("dataset", "N random instances solved and certified, trajectories in .npz shards")):
+        s = sub.add_parser(name, help=help_text)
+        s.add_argument("--scenario", default="scenarios/intersection3.yaml", help="base scenario")
+        s.add_argument("-o", "--output", required=True, help="study folder (manifest.json, shards/, results.csv)")
+        s.add_argument("--scheduler", default="local", help="tcp://HOST:8786, or local (default)")
+        s.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+        s.add_argument("--scheduler-file", help="the scheduler's JSON file (dask-scheduler --scheduler-file)")
+        s.add_argument("--chunk", type=int, default=10, help="instances per task (default 10)")
+        s.add_argument("--resume", action="store_true", help="run only the chunks the manifest lacks")
+        s.add_argument("-q", "--quiet", action="store_true", help="no progress")
+        if name != "sweep":
+            s.add_argument("--n", type=int, required=True, help="instances")
+            s.add_argument("--seed", type=int, default=1, help="seed (default 1), as pilqr bench montecarlo")
+        if name == "montecarlo":
+            s.add_argument("--solver", action="append", choices=SOLVERS, help="only this solver (repeatable)")
+            s.add_argument("--equilibrium", default="feedback", choices=("feedback", "open_loop"),
+                           help="iLQGames' equilibrium (default feedback, as the CLI)")
+        if name == "sweep":
+            s.add_argument("--grid", type=_grid_option, action="append", required=True,
+                           help="KEY=V1,V2,... (weight, d_prox, horizon, dt, x0.AGENT.INDEX); repeat for a product")
+    return p
+
+
+def main(argv=None):
+    args = _parser().parse_args(argv)
+    try:
+        client, cluster = connect(args.scheduler, args.workers, args.scheduler_file)
+    except (OSError, ValueError) as e:
+        print(f"error: --scheduler: cannot connect: {e}", file=sys.stderr)
+        return 2
+    try:
+        manifest = run_study(args.study, args.scenario, args.output, getattr(args, "n", None), client=client,
+                             chunk=args.chunk, seed=getattr(args, "seed", 1),
+                             solvers=getattr(args, "solver", None) or SOLVERS,
+                             equilibrium=getattr(args, "equilibrium", "feedback"), grid=getattr(args, "grid", None),
+                             resume=args.resume, quiet=args.quiet)
+    except (OSError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    failed = sum(1 for i in manifest["instances"] if i["status"] in ("failed", "pending"))
+    if not args.quiet:
+        print(f"wrote {args.output}/{MANIFEST}" + ("" if args.study == "dataset" else " and results.csv")
+              + (f"; {failed} instances failed (--resume retries them)" if failed else ""))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    # Through the package module, so that Dask ships tasks by reference to
+    # pilqr.batch (installed on every worker), never this script by value.
+    from pilqr.batch import main as _main
+
+    sys.exit(_main())
