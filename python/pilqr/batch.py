@@ -400,6 +400,9 @@ def main(argv=None):
         print(f"error: {e}", file=sys.stderr)
         return 2
     finally:
+        import logging
+
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)  # shutdown races are not the study's errors
         client.close()
         if cluster is not None:
             cluster.close()
