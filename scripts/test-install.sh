@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The installed package, used from outside the build tree: installs build/
+# into a temporary prefix, builds examples/downstream against it (CMake
+# package and pkg-config) and runs both programs, imports the Python package
+# with PYTHONPATH set to the prefix's site directory only, then runs the
+# batch tests on that installed package. With --deb (as root) it also builds
+# the .deb packages, checks them with lintian, installs them, imports pilqr
+# with no PYTHONPATH, runs the CLI, and removes them again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+prefix=$(mktemp -d /tmp/pilqr-prefix.XXXXXX)
+work=$(mktemp -d /tmp/pilqr-downstream.XXXXXX)
+trap 'rm -rf "$prefix" "$work"' EXIT
+
+cmake --install build --prefix "$prefix" >/dev/null
+test -f "$prefix/lib/cmake/pilqr/pilqrConfig.cmake"
+test -f "$prefix/lib/pkgconfig/pilqr.pc"
+
+# The downstream project sees the prefix only (a copy of its sources, away from the tree).
+cp -r examples/downstream "$work/src"
+cmake -S "$work/src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build "$work/build" -j2 >/dev/null
+"$work/build/crossing_game"
+"$work/build/solve_scenario" scenarios/intersection3.yaml
+if "$work/build/solve_scenario" "$work/missing.yaml" 2>/dev/null; then echo "bad file accepted" >&2; exit 1; fi
+export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
+# shellcheck disable=SC2046
+c++ -O1 "$work/src/solve_scenario.cpp" -o "$work/solve_pc" $(pkg-config --cflags --libs pilqr)
+"$work/solve_pc" scenarios/quad_swap.yaml >/dev/null
+"$prefix/bin/pilqr" --version
+
+site="$prefix/lib/python3/dist-packages"
+(cd "$work" && PYTHONPATH="$site" /usr/bin/python3 -c "
+import pilqr, sys
+assert pilqr.__file__.startswith('$site'), pilqr.__file__
+print('installed Python package', pilqr.__version__, 'from', pilqr.__file__)")
+(cd "$work" && PILQR_CLI="$prefix/bin/pilqr" PYTHONPATH="$site" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
+  "$root/tests/python/test_batch.py")
+
+if [ "${1:-}" = "--deb" ]; then
+  scripts/test-deb.sh
+fi
