@@ -21,6 +21,11 @@ foreach(file pilqr.1 changelog)
 endforeach()
 
 install(FILES ${PILQR_PACKAGING_OUT}/pilqr.1.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT cli)
+# One layout for prefix installs and the .deb (PREFIX/lib/pkgconfig, not the
+# multiarch lib/x86_64-linux-gnu): lintian's cross-compilation warning is
+# overridden, the packages are built natively (docs/cpp.md).
+install(FILES ${PILQR_PACKAGING_DIR}/pilqr-dev.lintian-overrides DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/lintian/overrides
+        RENAME pilqr-dev COMPONENT dev)
 foreach(pair "cli;pilqr" "dev;pilqr-dev" "python;python3-pilqr")
   list(GET pair 0 component)
   list(GET pair 1 package)
@@ -48,18 +53,18 @@ set(CPACK_DEBIAN_CLI_FILE_NAME pilqr_${PILQR_DEB_SUFFIX})
 set(CPACK_DEBIAN_CLI_PACKAGE_DEPENDS "${PILQR_RUNTIME_DEPENDS}")
 set(CPACK_DEBIAN_CLI_PACKAGE_RECOMMENDS "python3-pilqr (= ${PROJECT_VERSION}-1)")  # bench figures
 set(CPACK_COMPONENT_CLI_DESCRIPTION "multi-agent trajectory planning by Potential iLQR (command line)
- pilqr builds a multi-agent game from a YAML scenario, solves it by Potential
- iLQR (or iLQGames for games that are not potential games), certifies the
- open-loop Nash equilibrium and runs it in closed loop.")
+pilqr builds a multi-agent game from a YAML scenario, solves it by Potential
+iLQR (or iLQGames for games that are not potential games), certifies the
+open-loop Nash equilibrium and runs it in closed loop.")
 
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME pilqr-dev)
 set(CPACK_DEBIAN_DEV_FILE_NAME pilqr-dev_${PILQR_DEB_SUFFIX})
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev (>= 3.4), libyaml-cpp-dev (>= 0.7)")
 set(CPACK_COMPONENT_DEV_DESCRIPTION "multi-agent trajectory planning by Potential iLQR (C++ development files)
- The C++20 headers and static library of pilqr, with a CMake package
- (find_package(pilqr CONFIG) and the target pilqr::pilqr) and a pkg-config
- file (pilqr.pc).")
+The C++20 headers and static library of pilqr, with a CMake package
+(find_package(pilqr CONFIG) and the target pilqr::pilqr) and a pkg-config
+file (pilqr.pc).")
 
 set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-pilqr)
 set(CPACK_DEBIAN_PYTHON_FILE_NAME pilqr-python3_${PILQR_DEB_SUFFIX})
@@ -69,8 +74,8 @@ set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
 set(CPACK_DEBIAN_PYTHON_PACKAGE_RECOMMENDS "python3-matplotlib, python3-pil, python3-yaml")
 set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS "python3-distributed")
 set(CPACK_COMPONENT_PYTHON_DESCRIPTION "multi-agent trajectory planning by Potential iLQR (Python 3)
- The pilqr Python package over the same C++ core as the pilqr command:
- scenarios, solves, Nash certificates and closed-loop runs with NumPy
- arrays, plots, and batch studies on a Dask cluster (pilqr.batch).")
+The pilqr Python package over the same C++ core as the pilqr command:
+scenarios, solves, Nash certificates and closed-loop runs with NumPy
+arrays, plots, and batch studies on a Dask cluster (pilqr.batch).")
 
 include(CPack)
