@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-scipy python3-pytest python3-yaml
   pybind11-dev python3-pybind11 python3-dev python3-matplotlib python3-pil
+  python3-distributed pkg-config lintian
 )
 
 missing=()

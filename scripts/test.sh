@@ -2,7 +2,8 @@
 # Every test: builds, runs the C++ suite (ctest), the allocation checks under
 # EIGEN_RUNTIME_NO_MALLOC, the suite under sanitizers, bounded fuzzing, then
 # the Python checks that recompute results independently of the C++ code and
-# the tests of the pilqr Python package (build/python).
+# the tests of the pilqr Python package (build/python), then the installed
+# package (scripts/test-install.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -20,4 +21,10 @@ for t in "${no_malloc_tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; do
 scripts/sanitizers.sh
 scripts/fuzz.sh
 
-PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python
+# test_batch.py runs in test-install.sh, on the installed package.
+PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python \
+  --ignore=tests/python/test_batch.py
+
+# The installed package: prefix install, downstream builds, installed Python
+# package and batch studies; then the .deb packages (as root).
+scripts/test-install.sh --deb
