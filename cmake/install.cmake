@@ -12,6 +12,9 @@ else()
   set(PILQR_STATIC OFF)
   # The CLI finds a shared libpilqr next to it in PREFIX/lib.
   set_target_properties(pilqr_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  if(TARGET _pilqr)  # PREFIX/lib/python3/dist-packages/pilqr -> PREFIX/lib
+    set_target_properties(_pilqr PROPERTIES INSTALL_RPATH "$ORIGIN/../../..")
+  endif()
 endif()
 
 install(TARGETS pilqr_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)
