@@ -31,6 +31,11 @@ c++ -O1 "$work/src/solve_scenario.cpp" -o "$work/solve_pc" $(pkg-config --cflags
 "$prefix/bin/pilqr" --version
 
 site="$prefix/lib/python3/dist-packages"
+if [ ! -f "$site/pilqr/__init__.py" ]; then
+  echo "test-install: no Python package in $site (a build/ configured before the install layout" \
+       "changed keeps the old PILQR_PYTHON_INSTALL_DIR: cmake -S . -B build -UPILQR_PYTHON_INSTALL_DIR)" >&2
+  exit 1
+fi
 (cd "$work" && PYTHONPATH="$site" /usr/bin/python3 -c "
 import pilqr, sys
 assert pilqr.__file__.startswith('$site'), pilqr.__file__
