@@ -2,8 +2,8 @@
 # Every test: builds, runs the C++ suite (ctest), the allocation checks under
 # EIGEN_RUNTIME_NO_MALLOC, the suite under sanitizers, bounded fuzzing, then
 # the Python checks that recompute results independently of the C++ code and
-# the tests of the pilqr Python package (build/python), and the browser
-# viewer's tests in Chromium.
+# the tests of the pilqr Python package (build/python), the installed package
+# (scripts/test-install.sh), the ROS 1 node and the browser viewer's tests in Chromium.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -21,7 +21,13 @@ for t in "${no_malloc_tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; do
 scripts/sanitizers.sh
 scripts/fuzz.sh
 
-PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python
+# test_batch.py runs in test-install.sh, on the installed package.
+PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python \
+  --ignore=tests/python/test_batch.py
+
+# The installed package: prefix install, downstream builds, installed Python
+# package and batch studies; then the .deb packages (as root).
+scripts/test-install.sh --deb
 
 # The ROS 1 node against a real master on loopback (serial, real time: ~50 s).
 scripts/test-ros.sh

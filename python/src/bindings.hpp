@@ -17,6 +17,7 @@ void registerGame(py::module_& m);
 void registerSolve(py::module_& m);
 void registerPlanner(py::module_& m);
 void registerView(py::module_& m);
+void registerBatch(py::module_& m);
 
 // SolverOptions as the CLI builds them: the scenario's solver defaults, then
 // the explicit values; `extra` sets further fields by name (ValueError on an

@@ -64,4 +64,5 @@ PYBIND11_MODULE(_pilqr, m) {
   pilqr::python::registerSolve(m);
   pilqr::python::registerPlanner(m);
   pilqr::python::registerView(m);
+  pilqr::python::registerBatch(m);
 }
