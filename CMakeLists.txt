@@ -71,7 +71,9 @@ set_source_files_properties(src/viewer/viewer_page.cpp PROPERTIES
   COMPILE_DEFINITIONS PILQR_VIEWER_TEMPLATE_BUILD="${PILQR_VIEWER_TEMPLATE}")
 target_include_directories(pilqr PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_compile_features(pilqr PUBLIC cxx_std_20)
+# Users of the installed package need C++20 for the headers; inside this build
+# CMAKE_CXX_STANDARD sets it, and the ROS node alone stays C++17 (ros/).
+target_compile_features(pilqr INTERFACE $<INSTALL_INTERFACE:cxx_std_20>)
 # nlohmann_json is header-only and used by src/ alone: nothing of it is exported.
 target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

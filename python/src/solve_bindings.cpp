@@ -173,7 +173,7 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
     d["gap"] = a.gap;
     d["gradient_norm"] = a.gradient_norm;
     d["best_response_status"] = std::string(statusName(a.best_response_status));
-    d["ok"] = ok;
+    d["ok"] = a.passes(tolerance);
     agents.append(d);
   }
   out["agents"] = agents;
