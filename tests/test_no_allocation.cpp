@@ -4,30 +4,12 @@
 // -DPILQR_CHECK_NO_MALLOC=ON, where Eigen aborts on any allocation in solve().
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace pilqr {
 namespace {

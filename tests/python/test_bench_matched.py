@@ -139,7 +139,7 @@ def warm_start_study():
 
 @pytest.mark.parametrize("args, code, text", [
     (["--help"], 0, "usage: pilqr_warm_start_study"),
-    (["/no/such/scenario.yaml"], 2, "cannot open"),
+    (["/no/such/scenario.yaml"], 2, "no such scenario file"),
     (["--variants", "abc"], 2, "--variants"),
     (["--frobnicate"], 2, "unknown option '--frobnicate'"),
 ])
