@@ -48,6 +48,7 @@ add_library(pilqr
   src/solvers/iterate_recorder.cpp
   src/solvers/ilqgames.cpp
   src/solvers/best_response.cpp
+  src/solvers/feedback_best_response.cpp
   src/solvers/solve_game.cpp
   src/solvers/negative_curvature.cpp
   src/solvers/solver_status.cpp
