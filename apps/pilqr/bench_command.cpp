@@ -59,10 +59,8 @@ void printSolver(const char* name, const SolverSummary& s, int n) {
 
 // Time to a certified equilibrium, per gap target.
 void printMatched(const MonteCarloSummary& s, const MonteCarloOptions& o) {
-  if (o.baseline_equilibrium != Equilibrium::kOpenLoop) {
-    std::cout << "  matched quality: not measured (no feedback certificate; use --equilibrium open_loop)\n";
-    return;
-  }
+  if (o.baseline_equilibrium == Equilibrium::kFeedback)
+    std::cout << "  matched quality (Potential iLQR: open-loop certificate; iLQGames: feedback certificate)\n";
   for (const auto& m : s.matched) {
     auto solver = [&](const char* name, const ReachedSummary& r) {
       std::cout << name << " ";
@@ -109,7 +107,7 @@ Command addBenchCommand(CLI::App& app) {
   mc->add_option("--threads", f->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   mc->add_option("--equilibrium", f->equilibrium,
                  "iLQGames equilibrium: open_loop (default, like for like, certified) | feedback (the paper's baseline; "
-                 "no matched figures)")
+                 "certified by the feedback certificate)")
       ->check(CLI::IsMember({"feedback", "open_loop"}));
   mc->add_option("--baseline-stop", f->baseline_stop,
                  "iLQGames stopping rule: tolerance (default, the scenario's) | state_change (the original iLQGames rule)")

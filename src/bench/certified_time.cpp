@@ -1,6 +1,10 @@
 #include "pilqr/bench/certified_time.hpp"
 
+#include <memory>
+
 #include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/feedback_best_response.hpp"
+#include "pilqr/solvers/ilqgames.hpp"
 
 namespace pilqr {
 namespace {
@@ -41,6 +45,25 @@ GapFunction openLoopGap(const Game& game) {
   SolverOptions certify;
   certify.tolerance = 1e-10;  // the gap cannot be resolved below the best response's tolerance
   return [&game, certify](const Trajectory& t) { return certifyNash(game, t, certify).max_gap; };
+}
+
+GapFunction feedbackGap(const Game& game) {
+  SolverOptions certify;
+  certify.tolerance = 1e-10;
+  // No iterations: a solve only rolls out the given controls and computes the gains there.
+  SolverOptions gains_only;
+  gains_only.max_iterations = 0;
+  auto gains = std::make_shared<IlqGamesSolver>(game, Equilibrium::kFeedback, gains_only);
+  auto model = std::shared_ptr<FeedbackGameModel>(makeFeedbackGameModel(game, certify.curvature_floor));
+  return [gains, model, certify](const Trajectory& t) {
+    const SolveResult& r = gains->solve(t.u);
+    // The gains' LQ game had no solution there (the gains are then not
+    // computed, and all zero gains are no feedback policy): no verdict.
+    bool any = false;
+    for (const Matrix& K : r.gains) any = any || !K.isZero(0.0);
+    if (!any) return std::numeric_limits<double>::infinity();
+    return certifyFeedbackNash(*model, r.trajectory, r.gains, certify).max_gap;
+  };
 }
 
 }  // namespace pilqr

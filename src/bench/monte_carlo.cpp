@@ -150,8 +150,7 @@ std::vector<MonteCarloRow> runMonteCarlo(const Game& base, const MonteCarloOptio
   SolverOptions baseline = options.solver;
   baseline.best_response_polishes = 0;
   baseline.state_change_tolerance = options.baseline_state_tolerance;
-  // No feedback certificate yet: feedback iterates are not certified.
-  const bool certify_baseline = options.certify && options.baseline_equilibrium == Equilibrium::kOpenLoop;
+  const bool feedback_baseline = options.baseline_equilibrium == Equilibrium::kFeedback;
   const int capacity = 2 * std::max(options.solver.max_iterations, 1) + 2;
   auto worker = [&]() {
     try {
@@ -180,10 +179,12 @@ std::vector<MonteCarloRow> runMonteCarlo(const Game& base, const MonteCarloOptio
         // Both are certified on the game itself (for a non-potential game, the
         // symmetrized solution is judged as an answer to the real game).
         const GapFunction gap = openLoopGap(game);
+        // A feedback equilibrium is judged by the feedback certificate.
+        const GapFunction baseline_gap = feedback_baseline ? feedbackGap(game) : gap;
         rows[2 * i] = row(i, "potential_ilqr", potential_game, *p, potential_iterates,
                           options.certify ? &gap : nullptr);
         rows[2 * i + 1] = row(i, "ilqgames", game, *g, game_iterates,
-                              certify_baseline ? &gap : nullptr);
+                              options.certify ? &baseline_gap : nullptr);
         const int d = ++done;
         if (progress) {
           std::lock_guard<std::mutex> lock(progress_mutex);
@@ -262,11 +263,12 @@ std::string monteCarloSummaryJson(const MonteCarloSummary& s, const MonteCarloOp
                 {"mean_ms", std::isfinite(x.mean_ms) ? json(x.mean_ms) : json(nullptr)}};
   };
   json matched = json::array();
-  const bool certified_baseline = o.certify && o.baseline_equilibrium == Equilibrium::kOpenLoop;
+  const char* certificate = !o.certify ? "none"
+                            : o.baseline_equilibrium == Equilibrium::kFeedback ? "feedback" : "open_loop";
   for (const auto& m : s.matched)
     matched.push_back({{"gap", m.gap},
                        {"baseline", baselineName(o)},
-                       {"certificate", certified_baseline ? "open_loop" : "none (no feedback certificate)"},
+                       {"certificate", certificate},
                        {"potential_ilqr", reached(m.potential_ilqr)},
                        {"ilqgames", reached(m.ilqgames)},
                        {"ratio_median", finite(m.ratio_median)},

@@ -95,6 +95,27 @@ def test_matched_figures_are_recomputed_from_results_csv(tmp_path):
             assert lo <= theirs["ratio_median"] <= hi
 
 
+def test_feedback_baseline_is_certified_by_the_feedback_certificate(tmp_path):
+    p, out = bench(tmp_path, "--n", "4", "--equilibrium", "feedback")
+    assert p.returncode == 0, p.stderr
+    with open(out / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    summary = json.loads((out / "summary.json").read_text())
+    matched = summary["matched"]
+    assert all(m["baseline"] == "ilqgames_feedback" and m["certificate"] == "feedback" for m in matched)
+    # Every feedback iterate sequence is certified: its final gap is filled in.
+    baseline = [r for r in rows if r["solver"] == "ilqgames"]
+    assert len(baseline) == 4 and all(r["final_gap"] != "" for r in baseline)
+    assert matched[0]["ilqgames"]["reached"] > 0
+    for mine, theirs in zip(recompute_matched(rows), matched):
+        for key in ("gap", "both_reached", "ratio_median", "ratio_ci95", "potential_ilqr", "ilqgames"):
+            assert mine[key] == theirs[key], (mine["gap"], key, mine[key], theirs[key])
+    for r in baseline:
+        if r["time_to_gap_1e-3_ms"] != "":
+            assert float(r["time_to_gap_1e-3_ms"]) <= float(r["time_ms"])
+            assert float(r["final_gap"]) <= 1e-3
+
+
 def test_time_to_gap_is_within_the_solve_and_certified(tmp_path):
     p, out = bench(tmp_path, "--n", "4")
     assert p.returncode == 0, p.stderr

@@ -34,4 +34,10 @@ CertifiedTimes certifiedTimes(const IterateRecorder& recorder, const GapFunction
 // The open-loop certificate (certifyNash) with tight best responses.
 GapFunction openLoopGap(const Game& game);
 
+// The feedback certificate (certifyFeedbackNash) with tight best responses.
+// An iterate's gains are those feedback iLQGames would report had it stopped
+// there: the feedback LQ game's at that iterate. The function holds scratch:
+// one copy per thread.
+GapFunction feedbackGap(const Game& game);
+
 }  // namespace pilqr

@@ -28,8 +28,8 @@ struct MonteCarloOptions {
   double heading_spread = 0.1;   // rad (unicycle/bicycle heading)
   double speed_spread = 0.5;     // m/s (unicycle/bicycle speed)
   // Open loop (default): like for like with Potential iLQR, certified by
-  // certifyNash. Feedback: the paper's baseline; no feedback certificate yet,
-  // so its matched figures are empty.
+  // certifyNash. Feedback: the paper's baseline, certified by
+  // certifyFeedbackNash (Potential iLQR still by certifyNash).
   Equilibrium baseline_equilibrium = Equilibrium::kOpenLoop;
   // > 0: iLQGames stops on the largest state change (the original rule, 0.1).
   double baseline_state_tolerance = 0.0;
