@@ -9,6 +9,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "pilqr/bench/certified_time.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/lq/lq_game.hpp"
 #include "pilqr/solvers/best_response.hpp"
@@ -151,6 +152,19 @@ TEST(FeedbackCertificate, LqFeedbackNashPassesAndOpenLoopNashPassesOnlyOpenLoop)
   }
 }
 
+// A policy whose closed loop blows up has no finite J_i: an infinite gap, never a pass.
+TEST(FeedbackCertificate, DivergingPolicyFailsTheVerdict) {
+  LqGame game(5);
+  Trajectory fb;
+  std::vector<Matrix> gains;
+  game.realize(game.solve(true), fb, gains);
+  for (auto& K : gains) K *= 1e4;
+  fb.x[0](0) += 1.0;  // the closed loop is driven away from the nominal from the start
+  const NashCertificate c = certifyFeedbackNash(game, fb, gains, tight());
+  EXPECT_TRUE(std::isinf(c.max_gap));
+  EXPECT_EQ(c.agents[0].best_response_status, SolverStatus::kDiverged);
+}
+
 // Agent 0's cost, the other on its feedback policy, as a function of agent
 // 0's open-loop controls: written out independently of the certificate.
 double agentZeroCost(const LqGame& g, const Trajectory& bar, const std::vector<Matrix>& gains, const Vector& v) {
@@ -220,6 +234,20 @@ TEST(FeedbackCertificate, ConvergedFeedbackIlqGamesOnTheIntersection) {
   // The same solution is no open-loop equilibrium: the certificates differ.
   EXPECT_GT(certifyNash(game, result.trajectory, tight()).max_gap, 100.0 * std::max(c.max_gap, 1e-10));
   for (const auto& a : c.agents) EXPECT_TRUE(std::isfinite(a.cost));
+}
+
+// The benchmark's gap of an iterate uses the gains feedback iLQGames would
+// report had it stopped there: on an unfinished solve, exactly its gains.
+TEST(FeedbackCertificate, BenchmarkGapUsesTheGainsTheSolverReports) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  SolverOptions options;
+  options.max_iterations = 8;
+  IlqGamesSolver solver(game, Equilibrium::kFeedback, options);
+  const SolveResult& result = solver.solve();
+  ASSERT_EQ(result.status, SolverStatus::kMaxIterations);
+  const double reported = certifyFeedbackNash(game, result.trajectory, result.gains, tight()).max_gap;
+  EXPECT_GT(reported, 1e-6);
+  EXPECT_NEAR(feedbackGap(game)(result.trajectory), reported, 1e-12 * std::max(1.0, reported));
 }
 
 // With zero gains the feedback certificate is the open-loop one: on the
