@@ -203,3 +203,47 @@ TEST_F(VerifyCli, Help) {
 
 }  // namespace
 }  // namespace pilqr
+
+namespace pilqr {
+namespace {
+
+// `pilqr verify --feedback`: the feedback certificate with the result's gains.
+TEST(VerifyFeedbackCli, FeedbackResultIsCertifiedOnlyWithItsGains) {
+  const std::string scenario = test::scenarioPath("intersection3.yaml");
+  const fs::path dir = fs::temp_directory_path() / ("pilqr_verify_feedback_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string with_gains = (dir / "fb.json").string(), without = (dir / "fb_nogains.json").string();
+  const std::string solve = "solve " + scenario + " --quiet --solver ilqgames --equilibrium feedback -o ";
+  ASSERT_EQ(runCli(solve + with_gains + " --gains").exit_code, 0);
+  ASSERT_EQ(runCli(solve + without).exit_code, 0);
+
+  const CliRun feedback = runCli("verify " + scenario + " " + with_gains + " --feedback");
+  EXPECT_EQ(feedback.exit_code, 0) << feedback.output;
+  EXPECT_TRUE(contains(feedback.output, "verdict: feedback Nash equilibrium")) << feedback.output;
+  // The same answer is no open-loop equilibrium.
+  EXPECT_EQ(runCli("verify " + scenario + " " + with_gains + " -q").exit_code, 1);
+
+  // With the gains zeroed the others play open loop: no longer certified.
+  json doc = test::readJson(with_gains);
+  for (auto& agent : doc["agents"])
+    for (auto& K : agent["gains"])
+      for (auto& row : K)
+        for (auto& v : row) v = 0.0;
+  const std::string zeroed = (dir / "fb_zero.json").string();
+  std::ofstream(zeroed) << doc.dump();
+  EXPECT_EQ(runCli("verify " + scenario + " " + zeroed + " --feedback -q").exit_code, 1);
+
+  const CliRun missing = runCli("verify " + scenario + " " + without + " --feedback");
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_TRUE(contains(missing.output, "agents[0].gains: missing")) << missing.output;
+  doc["agents"][1]["gains"][3][0][2] = "x";
+  const std::string bad = (dir / "fb_bad.json").string();
+  std::ofstream(bad) << doc.dump();
+  const CliRun malformed = runCli("verify " + scenario + " " + bad + " --feedback");
+  EXPECT_EQ(malformed.exit_code, 2) << malformed.output;
+  EXPECT_TRUE(contains(malformed.output, "agents[1].gains[3][0][2]: not a finite number")) << malformed.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pilqr

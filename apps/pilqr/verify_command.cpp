@@ -1,7 +1,9 @@
 // `pilqr verify SCENARIO RESULT`: is a result an open-loop Nash equilibrium of
 // the scenario? Each agent's best response to the others' reported controls,
 // on the trajectory rolled out from the scenario's x0 under the reported
-// controls (the reported states are only compared with it).
+// controls (the reported states are only compared with it). With --feedback:
+// is it a feedback Nash equilibrium, each agent's best response against the
+// others' affine feedback policies (the result's gains)?
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -13,6 +15,8 @@
 #include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/feedback_best_response.hpp"
+#include "result_gains.hpp"
 
 namespace pilqr::cli {
 namespace {
@@ -25,6 +29,7 @@ struct VerifyFlags {
   std::string result;
   double tolerance = 1e-6;
   bool quiet = false;
+  bool feedback = false;
 };
 
 std::string scientific(double value, int digits = 2) {
@@ -71,6 +76,9 @@ Command addVerifyCommand(CLI::App& app) {
   sub->add_option("--tolerance", flags->tolerance,
                   "Largest accepted relative gap (J_i - best-response J_i) / max(1, |J_i|) (default 1e-6)")
       ->check(flag_checks::nonNegativeNumber());
+  sub->add_flag("--feedback", flags->feedback,
+                "Certify a feedback Nash equilibrium: best responses against the others' feedback policies, "
+                "the result's gains (pilqr solve --gains)");
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors; the exit code is the verdict");
   return [flags]() {
     const Game game = loadScenarioFile(flags->scenario);
@@ -100,7 +108,12 @@ Command addVerifyCommand(CLI::App& app) {
       return kExitNotConverged;
     }
 
-    const NashCertificate certificate = certifyNash(game, trajectory, certificateOptions());
+    const NashCertificate certificate =
+        flags->feedback
+            ? certifyFeedbackNash(game, trajectory, readResultGains(flags->result, game), certificateOptions())
+            : certifyNash(game, trajectory, certificateOptions());
+    const char* kind = flags->feedback ? "feedback " : "open-loop ";
+    const char* not_kind = flags->feedback ? "feedback " : "";
     std::vector<std::string> failing;
     double max_gap = 0.0;
     for (int i = 0; i < game.agentCount(); ++i) {
@@ -112,7 +125,8 @@ Command addVerifyCommand(CLI::App& app) {
 
     if (!flags->quiet) {
       std::cout << game.name << ": Nash certificate of " << flags->result
-                << " (each agent's best response to the others' reported controls)\n";
+                << (flags->feedback ? " (each agent's best response to the others' reported feedback policies)\n"
+                                    : " (each agent's best response to the others' reported controls)\n");
       std::cout << "  " << std::left << std::setw(14) << "agent" << std::right << std::setw(18) << "J_i"
                 << std::setw(20) << "best-response J_i" << std::setw(11) << "gap" << std::setw(11)
                 << "||grad||" << "  best response\n";
@@ -123,18 +137,18 @@ Command addVerifyCommand(CLI::App& app) {
         br << std::setprecision(10) << a.best_response_cost;
         std::cout << "  " << std::left << std::setw(14) << game.agents[i].name << std::right << std::setw(18)
                   << cost.str() << std::setw(20) << br.str() << std::setw(11) << scientific(a.gap)
-                  << std::setw(11) << scientific(a.gradient_norm) << "  " << statusName(a.best_response_status)
+                  << std::setw(11) << (flags->feedback ? std::string("-") : scientific(a.gradient_norm)) << "  " << statusName(a.best_response_status)
                   << "\n";
       }
       std::cout << "(gap = (J_i - best-response J_i) / max(1, |J_i|); ||grad|| = norm of J_i's gradient in the "
                    "agent's own controls)\n";
       if (failing.empty()) {
-        std::cout << "verdict: open-loop Nash equilibrium: max gap " << scientific(max_gap) << " <= tolerance "
+        std::cout << "verdict: " << kind << "Nash equilibrium: max gap " << scientific(max_gap) << " <= tolerance "
                   << scientific(flags->tolerance) << "\n";
       } else {
         std::string names;
         for (const auto& n : failing) names += (names.empty() ? "" : ", ") + n;
-        std::cout << "verdict: not a Nash equilibrium: max gap " << scientific(max_gap) << " > tolerance "
+        std::cout << "verdict: not a " << not_kind << "Nash equilibrium: max gap " << scientific(max_gap) << " > tolerance "
                   << scientific(flags->tolerance) << "; " << names
                   << (failing.size() == 1 ? " lowers its" : " lower their") << " own cost by deviating alone\n";
       }
