@@ -201,8 +201,8 @@ TEST(FeedbackCertificate, PerturbedPolicyGapMatchesBruteForceMinimum) {
     grad(a) = 0.5 * (agentZeroCost(game, perturbed, gains, ea) - agentZeroCost(game, perturbed, gains, -ea));
     for (int b = 0; b < K; ++b) {
       const Vector eb = Vector::Unit(K, b);
-      hess(a, b) = 0.25 * (agentZeroCost(game, perturbed, gains, ea + eb) - agentZeroCost(game, perturbed, gains, ea - eb) -
-                           agentZeroCost(game, perturbed, gains, eb - ea) + agentZeroCost(game, perturbed, gains, -ea - eb));
+      auto f = [&](const Vector& v) { return agentZeroCost(game, perturbed, gains, v); };
+      hess(a, b) = 0.25 * (f(ea + eb) - f(ea - eb) - f(eb - ea) + f(-ea - eb));
     }
   }
   const Vector best = -hess.llt().solve(grad);

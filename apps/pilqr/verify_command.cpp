@@ -137,8 +137,8 @@ Command addVerifyCommand(CLI::App& app) {
         br << std::setprecision(10) << a.best_response_cost;
         std::cout << "  " << std::left << std::setw(14) << game.agents[i].name << std::right << std::setw(18)
                   << cost.str() << std::setw(20) << br.str() << std::setw(11) << scientific(a.gap)
-                  << std::setw(11) << (flags->feedback ? std::string("-") : scientific(a.gradient_norm)) << "  " << statusName(a.best_response_status)
-                  << "\n";
+                  << std::setw(11) << (flags->feedback ? std::string("-") : scientific(a.gradient_norm))
+                  << "  " << statusName(a.best_response_status) << "\n";
       }
       std::cout << "(gap = (J_i - best-response J_i) / max(1, |J_i|); ||grad|| = norm of J_i's gradient in the "
                    "agent's own controls)\n";
@@ -148,8 +148,8 @@ Command addVerifyCommand(CLI::App& app) {
       } else {
         std::string names;
         for (const auto& n : failing) names += (names.empty() ? "" : ", ") + n;
-        std::cout << "verdict: not a " << not_kind << "Nash equilibrium: max gap " << scientific(max_gap) << " > tolerance "
-                  << scientific(flags->tolerance) << "; " << names
+        std::cout << "verdict: not a " << not_kind << "Nash equilibrium: max gap " << scientific(max_gap)
+                  << " > tolerance " << scientific(flags->tolerance) << "; " << names
                   << (failing.size() == 1 ? " lowers its" : " lower their") << " own cost by deviating alone\n";
       }
     }
