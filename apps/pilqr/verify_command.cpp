@@ -69,7 +69,8 @@ int firstNonFiniteStep(const std::vector<Vector>& x) {
 
 Command addVerifyCommand(CLI::App& app) {
   auto* sub = app.add_subcommand(
-      "verify", "Check that a result is an open-loop Nash equilibrium of a scenario (each agent's best response)");
+      "verify", "Check that a result is an open-loop (or, with --feedback, a feedback) Nash equilibrium of a scenario "
+                "(each agent's best response)");
   auto flags = std::make_shared<VerifyFlags>();
   sub->add_option("scenario", flags->scenario, "Scenario YAML file")->required();
   sub->add_option("result", flags->result, "Result JSON file (docs/result-format.md)")->required();
