@@ -93,7 +93,7 @@ const Plan& Planner::update(double t, const ConstVectorRef& measured_state) {
     const auto xi = measured_state.segment(game_.stateOffset(i), game_.agents[i].dynamics->stateDim());
     if (!xi.allFinite()) throw std::invalid_argument("measured state of agent '" + game_.agents[i].name + "' is not finite");
   }
-  const NoMallocGuard no_malloc;  // after the checks: their messages allocate
+  [[maybe_unused]] const NoMallocGuard no_malloc;  // after the checks: their messages allocate
   if (!started_) {
     // Until a solve succeeds, the plan holds the measured state.
     for (auto& x : plan_.states) x = measured_state;
@@ -144,7 +144,7 @@ void Planner::setGoal(int agent, const ConstVectorRef& goal) {
     throw std::invalid_argument("goal of agent '" + game_.agents[agent].name + "' needs " +
                                 std::to_string(tracking.goal.size()) + " entries, got " + std::to_string(goal.size()));
   if (!goal.allFinite()) throw std::invalid_argument("goal of agent '" + game_.agents[agent].name + "' is not finite");
-  const NoMallocGuard no_malloc;
+  [[maybe_unused]] const NoMallocGuard no_malloc;
   tracking.goal = goal;  // the solvers read the goal from game_ at each evaluation
 }
 
