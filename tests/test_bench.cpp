@@ -70,7 +70,8 @@ TEST(MonteCarlo, RowsAndSummary) {
 }
 
 // A recorder holding iterates whose controls encode a prescribed gap, with
-// times 1, 2, 3, ... ms.
+// times 1, 2, 3, ... ms (less the recorder's own copying time, measured on a
+// real clock: expectTimeNear allows for it).
 IterateRecorder syntheticIterates(const std::vector<double>& gaps) {
   Trajectory shape;
   shape.x.assign(2, Vector::Zero(1));
@@ -83,6 +84,13 @@ IterateRecorder syntheticIterates(const std::vector<double>& gaps) {
   return recorder;
 }
 
+// A recorded time is the given one less the copying time before it: within
+// [expected - total overhead, expected].
+void expectTimeNear(double recorded, double expected, const IterateRecorder& recorder) {
+  EXPECT_LE(recorded, expected);
+  EXPECT_GE(recorded, expected - recorder.overheadMs() - 1e-12);
+}
+
 TEST(CertifiedTime, FirstIterateAfterWhichTheGapStaysBelow) {
   // Not monotone: below 1e-3 at iterate 1, above again at 2, below for good from 3.
   const auto recorder = syntheticIterates({0.5, 1e-4, 2e-3, 5e-4, 1e-7, 1e-5, 1e-8, 1e-9});
@@ -91,8 +99,8 @@ TEST(CertifiedTime, FirstIterateAfterWhichTheGapStaysBelow) {
     ++calls;
     return t.u[0](0);
   });
-  EXPECT_NEAR(c.time_to_gap_ms[0], 4.0, 1e-3);  // iterate 3
-  EXPECT_NEAR(c.time_to_gap_ms[1], 7.0, 1e-3);  // iterate 6: 1e-5 at iterate 5 breaks 1e-6
+  expectTimeNear(c.time_to_gap_ms[0], 4.0, recorder);  // iterate 3
+  expectTimeNear(c.time_to_gap_ms[1], 7.0, recorder);  // iterate 6: 1e-5 at iterate 5 breaks 1e-6
   EXPECT_DOUBLE_EQ(c.final_gap, 1e-9);
   EXPECT_EQ(calls, 6);  // the walk back stops at the first iterate above 1e-3
 }
@@ -109,7 +117,7 @@ TEST(CertifiedTime, NeverReachedAndRepeatedIterates) {
     ++calls;
     return t.u[0](0);
   });
-  EXPECT_NEAR(r.time_to_gap_ms[1], 2.0, 1e-3);
+  expectTimeNear(r.time_to_gap_ms[1], 2.0, repeated);
   EXPECT_EQ(calls, 2);
   // A NaN gap is no certificate.
   const auto nan = syntheticIterates({1e-9, std::nan("")});
