@@ -19,7 +19,8 @@ cmake --build build-nomalloc -j2 --target "${no_malloc_tests[@]}"
 for t in "${no_malloc_tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; done
 
 scripts/sanitizers.sh
-scripts/fuzz.sh
+# Bounded fuzzing: 30 s per target here (scripts/fuzz.sh alone: 60 s, or FUZZ_SECONDS).
+FUZZ_SECONDS=${FUZZ_SECONDS:-30} scripts/fuzz.sh
 
 # test_batch.py runs in test-install.sh, on the installed package.
 PILQR_CLI="$PWD/build/pilqr" PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python \

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "flag_checks.hpp"
 #include "pilqr/io/result_json.hpp"
 #include "pilqr/viewer/viewer_page.hpp"
 #include "view_option.hpp"
@@ -22,7 +23,7 @@ struct ViewFlags {
 
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  if (!in) throw std::invalid_argument("cannot read '" + path + "'");
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
@@ -39,7 +40,8 @@ std::shared_ptr<std::string> addViewOption(CLI::App* sub) {
 void requireViewerIfAsked(const std::string& view_path) {
   if (view_path.empty()) return;
   const std::string problem = viewerTemplateProblem();
-  if (!problem.empty()) throw std::runtime_error("--view: " + problem);
+  // A viewer that was not built is a usage problem of this build (exit 2), not an internal error.
+  if (!problem.empty()) throw std::invalid_argument("--view: " + problem);
 }
 
 void writeViewIfAsked(const std::string& view_path, const std::string& json_text, const std::string& scenario_path) {
@@ -60,9 +62,10 @@ Command addViewCommand(CLI::App& app) {
   sub->add_option("--label", f->labels, "Layer names, one per file, in order (default: scenario and solver)");
   sub->add_option("--max-size-mb", f->max_megabytes,
                   "Cap on the embedded arrays in MB (default 8): plans are thinned, then time steps decimated")
-      ->check(CLI::PositiveNumber);
+      ->check(flag_checks::positiveNumber());
   sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   return [f]() {
+    if (const std::string problem = viewerTemplateProblem(); !problem.empty()) throw std::invalid_argument(problem);
     if (!f->labels.empty() && f->labels.size() != f->files.size())
       throw std::invalid_argument("--label: " + std::to_string(f->labels.size()) + " labels for " +
                                   std::to_string(f->files.size()) + " files");
