@@ -5,8 +5,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPILQR_SANITIZE=address,undefined \
-  -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF >/dev/null
+# -O1 -g1: line tables are all a report needs, and the build takes ~11 min
+# instead of ~18 at RelWithDebInfo's -O2 -g on 2 cores (same suite, same result).
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+  -DPILQR_SANITIZE=address,undefined -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF >/dev/null
 cmake --build build-asan -j2
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j2
