@@ -38,6 +38,7 @@ add_library(pilqr
   src/dynamics/registry.cpp
   src/costs/tracking_cost.cpp
   src/game.cpp
+  src/constraints/constraint_spec.cpp
   src/objective.cpp
   src/trajectory.cpp
   src/lq/lq_game.cpp

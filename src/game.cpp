@@ -34,6 +34,44 @@ Vector Game::jointInitialState() const {
   return x;
 }
 
+bool Game::constrained() const {
+  if (!constraints.empty()) return true;
+  for (const auto& a : agents)
+    if (a.hasControlBounds() || a.hasStateBounds()) return true;
+  return false;
+}
+
+Game subGame(const Game& game, const std::vector<int>& agents) {
+  Game sub;
+  sub.name = game.name;
+  sub.dt = game.dt;
+  sub.horizon = game.horizon;
+  sub.integrator = game.integrator;
+  sub.solver_defaults = game.solver_defaults;
+  sub.mpc_defaults = game.mpc_defaults;
+  std::vector<int> local(game.agentCount(), -1);
+  for (std::size_t s = 0; s < agents.size(); ++s) {
+    local[agents[s]] = static_cast<int>(s);
+    sub.agents.push_back(game.agents[agents[s]]);
+  }
+  for (const auto& c : game.couplings) {
+    if (local[c.first] < 0 || local[c.second] < 0) continue;
+    ProximityCoupling copy = c;
+    copy.first = local[c.first];
+    copy.second = local[c.second];
+    sub.couplings.push_back(copy);
+  }
+  for (const auto& c : game.constraints) {
+    ConstraintSpec copy = c;
+    copy.agents.clear();
+    for (int a : c.agents)
+      if (local[a] >= 0) copy.agents.push_back(local[a]);
+    const std::size_t needed = c.type == ConstraintType::kMinDistance ? 2 : 1;
+    if (copy.agents.size() >= needed) sub.constraints.push_back(copy);
+  }
+  return sub;
+}
+
 PotentialCheck checkPotential(const Game& game) {
   PotentialCheck check;
   for (const auto& c : game.couplings) {

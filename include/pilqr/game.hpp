@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "pilqr/constraints/constraint_spec.hpp"
 #include "pilqr/costs/proximity_cost.hpp"
 #include "pilqr/costs/tracking_cost.hpp"
 #include "pilqr/dynamics/discrete_dynamics.hpp"
@@ -22,6 +23,13 @@ struct Agent {
   std::shared_ptr<const DynamicsModel> dynamics;
   Vector x0;  // nx
   TrackingCost tracking;
+  // Bounds (docs/constraints.md): empty means none; otherwise nu (controls) or
+  // nx (states, enforced at x_1..x_K) entries, +-infinity where unbounded.
+  Vector u_min, u_max;
+  Vector x_min, x_max;
+
+  bool hasControlBounds() const { return u_min.size() > 0 || u_max.size() > 0; }
+  bool hasStateBounds() const { return x_min.size() > 0 || x_max.size() > 0; }
 };
 
 // One proximity term between agents `first` < `second`; each agent weighs it
@@ -62,6 +70,7 @@ struct Game {
   Integrator integrator = Integrator::kRk4;
   std::vector<Agent> agents;
   std::vector<ProximityCoupling> couplings;
+  std::vector<ConstraintSpec> constraints;  // hard constraints, shared by the agents each names
   SolverDefaults solver_defaults;
   MpcDefaults mpc_defaults;
 
@@ -71,7 +80,15 @@ struct Game {
   int stateOffset(int agent) const;
   int controlOffset(int agent) const;
   Vector jointInitialState() const;
+  // Any bound or hard constraint: the solve is then a generalized Nash problem.
+  bool constrained() const;
 };
+
+// The game restricted to some agents (ascending indices): their bounds, the
+// couplings among them and the constraints restricted to them (a min_distance
+// keeps the pairs inside the subset; one left with fewer than two agents, or
+// an obstacle/halfplane left with none, is dropped). Same dt, horizon, integrator.
+Game subGame(const Game& game, const std::vector<int>& agents);
 
 // Whether the game is a potential game (Theorem 2): every coupling symmetric.
 struct PotentialCheck {

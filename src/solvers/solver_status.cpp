@@ -8,6 +8,7 @@ std::string_view statusName(SolverStatus status) {
     case SolverStatus::kMaxIterations: return "max_iterations";
     case SolverStatus::kLineSearchFailed: return "line_search_failed";
     case SolverStatus::kDiverged: return "diverged";
+    case SolverStatus::kConstraintViolation: return "constraint_violation";
   }
   return "unknown";
 }

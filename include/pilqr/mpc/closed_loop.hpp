@@ -55,6 +55,7 @@ struct MpcRun {
   std::vector<double> solve_times_ms;  // one per replan
   std::vector<int> iterations;         // one per replan
   int failed_steps = 0;                // replans whose solve did not converge
+  int infeasible_steps = 0;            // replans that came back constraint_violation (the shifted plan was kept)
   double min_distance = 0.0;           // over executed states, among coupled pairs
   std::vector<bool> reached_goal;      // per agent, at the end
 };

@@ -2,6 +2,8 @@
 // What every pilqr solver takes and returns: options, status, per-iteration log, result.
 #include <limits>
 #include <optional>
+#include <map>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -9,7 +11,10 @@
 
 namespace pilqr {
 
-enum class SolverStatus { kConverged, kMaxIterations, kLineSearchFailed, kDiverged };
+// kConstraintViolation: the augmented-Lagrangian outer loop stalled with a
+// constraint violated beyond constraint_tolerance (a local verdict, so not
+// called "infeasible"); ConstraintReport::worst names it.
+enum class SolverStatus { kConverged, kMaxIterations, kLineSearchFailed, kDiverged, kConstraintViolation };
 
 std::string_view statusName(SolverStatus status);
 
@@ -64,6 +69,17 @@ struct SolverOptions {
   int max_saddle_escapes = 10;
   // After convergence, recompute feedback gains at the returned trajectory.
   bool final_gains = true;
+
+  // Constrained games (docs/constraints.md): the augmented Lagrangian's outer loop.
+  // Converged needs the largest violation at most this, in the constraint's
+  // own units (m, m/s, rad).
+  double constraint_tolerance = 1e-4;
+  // Penalty rho: its first value, its growth factor when a violation does not
+  // shrink enough, and its cap.
+  double penalty_initial = 10.0;
+  double penalty_growth = 10.0;
+  double penalty_max = 1e8;
+  int max_outer_iterations = 30;
 };
 
 struct IterationRecord {
@@ -73,6 +89,32 @@ struct IterationRecord {
   double step_size = 0.0;       // accepted alpha, 0 when the line search failed
   double expected_decrease = 0.0;
   double time_ms = 0.0;         // since the start of solve()
+};
+
+// How a (constrained) solution meets its bounds and hard constraints, over the
+// knots k = 1..K (controls: k = 0..K-1). Violations are in the constraint's
+// own units (m, m/s, rad, ...); 0 when satisfied.
+struct ConstraintWorst {
+  int index = -1;            // into game.constraints; -1 for a u/x bound
+  std::string type;          // "u_bounds", "x_bounds", "min_distance", "obstacle", "halfplane"
+  std::vector<int> agents;   // the agent (bounds, obstacle, halfplane) or pair (min_distance)
+  int step = 0;              // knot k (a control's step for u_bounds)
+  int entry = -1;            // bound entry (u/x index), -1 otherwise
+  double violation = 0.0;
+};
+
+struct ConstraintReport {
+  bool present = false;  // the game has bounds or hard constraints
+  double max_violation = 0.0;
+  double tolerance = 1e-4;
+  // Largest violation per type; every one of the five keys is present.
+  std::map<std::string, double> by_type;
+  ConstraintWorst worst;
+  // multipliers[c][k - 1][j]: constraint c's multiplier at knot k for its
+  // j-th pair (min_distance, pairs in (a, b) order, a < b, over its agents) or
+  // j-th agent (obstacle, halfplane); in game.constraints' order.
+  std::vector<std::vector<std::vector<double>>> multipliers;
+  int outer_iterations = 0;
 };
 
 struct SolveResult {
@@ -87,6 +129,7 @@ struct SolveResult {
   Trajectory trajectory;                // the best iterate found
   std::vector<Matrix> gains;            // K_k (m x n): u = u_k + K_k (x - x_k)
   std::vector<IterationRecord> log;     // entry 0 is the initial rollout
+  ConstraintReport constraints;         // present only for a constrained game
 
   bool converged() const { return status == SolverStatus::kConverged; }
 };
