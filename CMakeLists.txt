@@ -58,6 +58,8 @@ add_library(pilqr
   src/solvers/solver_status.cpp
   src/solvers/solver_option_table.cpp
   src/io/scenario_loader.cpp
+  src/io/scenario_constraints.cpp
+  src/io/scenario_warnings.cpp
   src/io/yaml_fields.cpp
   src/io/result_json.cpp
   src/io/run_json.cpp

@@ -23,6 +23,44 @@ using json_rows::rows;
 
 json finiteOrNull(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
+// The "constraints" block (docs/result-format.md): how the solution meets the
+// bounds and hard constraints over k = 1..K, and the multipliers.
+json constraintBlock(const Game& game, const ConstraintReport& report) {
+  json by_type = json::object();
+  for (const char* key : {"u_bounds", "x_bounds", "min_distance", "obstacle", "halfplane"}) {
+    const auto it = report.by_type.find(key);
+    by_type[key] = finiteOrNull(it == report.by_type.end() ? 0.0 : it->second);
+  }
+  json worst = nullptr;
+  if (!report.worst.type.empty()) {
+    json names = json::array();
+    for (int i : report.worst.agents)
+      if (i >= 0 && i < game.agentCount()) names.push_back(game.agents[i].name);
+    worst = {{"index", report.worst.index},
+             {"type", report.worst.type},
+             {"agents", std::move(names)},
+             {"step", report.worst.step},
+             {"violation", finiteOrNull(report.worst.violation)}};
+    if (report.worst.entry >= 0) worst["entry"] = report.worst.entry;
+  }
+  json multipliers = json::array();
+  for (const auto& per_step : report.multipliers) {
+    json steps = json::array();
+    for (const auto& values : per_step) {
+      json row = json::array();
+      for (double v : values) row.push_back(finiteOrNull(v));
+      steps.push_back(std::move(row));
+    }
+    multipliers.push_back(std::move(steps));
+  }
+  return {{"max_violation", finiteOrNull(report.max_violation)},
+          {"tolerance", report.tolerance},
+          {"by_type", std::move(by_type)},
+          {"worst", std::move(worst)},
+          {"multipliers", std::move(multipliers)},
+          {"outer_iterations", report.outer_iterations}};
+}
+
 }  // namespace
 
 std::string resultToJson(const Game& game, const SolveResult& result, const ResultJsonOptions& options) {
@@ -72,6 +110,7 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
     agents.push_back(std::move(agent));
   }
   doc["agents"] = std::move(agents);
+  if (game.constrained()) doc["constraints"] = constraintBlock(game, result.constraints);
   if (options.nash) {
     json gap = json::array(), grad = json::array();
     double max_gap = options.nash->max_gap;
@@ -81,6 +120,8 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
       if (!std::isfinite(a.gap)) max_gap = a.gap;  // a non-finite gap is no certificate: null
     }
     doc["nash"] = {{"gap", std::move(gap)}, {"grad", std::move(grad)}, {"max_gap", finiteOrNull(max_gap)}};
+    // Under bounds or shared constraints the certificate is of a generalized Nash equilibrium.
+    if (game.constrained()) doc["nash"]["generalized"] = true;
   }
   if (options.include_log) {
     json log = json::array();

@@ -63,6 +63,8 @@ std::string runToJson(const Game& game, const MpcRun& run) {
   const SolveTimeSummary t = summarizeSolveTimes(run.solve_times_ms);
   doc["solve_time_ms"] = {{"median", t.median}, {"p99", t.p99}, {"max", t.max}};
   doc["failed_steps"] = run.failed_steps;
+  // Replans that came back constraint_violation (the shifted plan was kept).
+  if (game.constrained()) doc["infeasible_steps"] = run.infeasible_steps;
   doc["min_distance"] = std::isfinite(run.min_distance) ? json(run.min_distance) : json(nullptr);
   json reached = json::object();
   for (int i = 0; i < game.agentCount(); ++i) reached[game.agents[i].name] = static_cast<bool>(run.reached_goal[i]);

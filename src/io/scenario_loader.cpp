@@ -10,6 +10,8 @@
 
 #include "pilqr/solvers/solver_option_table.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
+#include "pilqr/io/scenario_warnings.hpp"
+#include "scenario_constraints.hpp"
 #include "yaml_fields.hpp"
 
 namespace pilqr {
@@ -57,7 +59,8 @@ Vector sizedVector(const Field& f, int dim, const std::string& what) {
 
 Agent parseAgent(const Field& f) {
   f.requireMap();
-  f.rejectUnknownKeys({"name", "dynamics", "params", "x0", "goal", "u_ref", "Q", "R", "Qf"});
+  f.rejectUnknownKeys(
+      {"name", "dynamics", "params", "x0", "goal", "u_ref", "Q", "R", "Qf", "u_min", "u_max", "x_min", "x_max"});
   Agent agent;
   agent.name = f.child("name").asString();
   if (agent.name.empty()) f.child("name").fail("must not be empty");
@@ -96,6 +99,7 @@ Agent parseAgent(const Field& f) {
   t.Q = weightMatrix(f.child("Q"), nx, false);
   t.R = weightMatrix(f.child("R"), nu, true);
   t.Qf = f.has("Qf") ? weightMatrix(f.child("Qf"), nx, false) : t.Q;
+  scenario_constraints::parseBounds(f, agent);
   return agent;
 }
 
@@ -221,7 +225,8 @@ void checkWorkspaceSize(const Field& horizon, const Game& game) {
 Game parseGame(const YAML::Node& root, const std::string& source) {
   const Field top{root, "", &source};
   if (!root.IsMap()) top.fail("a scenario must be a YAML mapping with dt, horizon and agents");
-  top.rejectUnknownKeys({"name", "dt", "horizon", "integrator", "agents", "couplings", "solver", "mpc"});
+  top.rejectUnknownKeys(
+      {"name", "dt", "horizon", "integrator", "agents", "couplings", "constraints", "solver", "mpc"});
   Game game;
   game.name = top.has("name") ? top.child("name").asString() : "scenario";
   const Field dt = top.child("dt");
@@ -255,6 +260,14 @@ Game parseGame(const YAML::Node& root, const std::string& source) {
       for (std::size_t c = 0; c < couplings.node.size(); ++c) parseCoupling(couplings.element(c), game, index);
     }
   }
+  if (top.has("constraints")) {
+    const Field constraints = top.child("constraints");
+    if (!constraints.node.IsNull()) {
+      constraints.requireSequence();
+      for (std::size_t c = 0; c < constraints.node.size(); ++c)
+        scenario_constraints::parseConstraint(constraints.element(c), game, index);
+    }
+  }
   if (top.has("solver")) parseSolverBlock(top.child("solver"), game);
   if (top.has("mpc")) parseMpcBlock(top.child("mpc"), game);
   checkWorkspaceSize(horizon, game);
@@ -277,6 +290,19 @@ std::string workspaceSizeProblem(const Game& game) {
   msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
       << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
   return msg.str();
+}
+
+Game loadScenarioString(const std::string& yaml_text, const std::string& source,
+                        std::vector<std::string>* warnings) {
+  Game game = loadScenarioString(yaml_text, source);
+  if (warnings) *warnings = scenarioWarnings(game);
+  return game;
+}
+
+Game loadScenarioFile(const std::string& path, std::vector<std::string>* warnings) {
+  Game game = loadScenarioFile(path);
+  if (warnings) *warnings = scenarioWarnings(game);
+  return game;
 }
 
 Game loadScenarioString(const std::string& yaml_text, const std::string& source) {

@@ -106,7 +106,9 @@ double Field::asNumber() const {
       fail("number out of range: '" + text + "' (a double holds magnitudes from about 1e-308 to 1e308)");
     fail("expected a number, got '" + text + "'");
   }
-  if (!std::isfinite(value)) fail("must be a finite number, got '" + node.Scalar() + "'");
+  if (!std::isfinite(value))
+    fail("must be a finite number, got '" + node.Scalar() + "'" +
+         (std::isinf(value) ? " (.inf / -.inf are allowed in u_min, u_max, x_min and x_max only)" : ""));
   return value;
 }
 
@@ -150,6 +152,21 @@ Vector Field::asVector() const {
   requireSequence();
   Vector v(static_cast<Eigen::Index>(node.size()));
   for (std::size_t i = 0; i < node.size(); ++i) v(static_cast<Eigen::Index>(i)) = element(i).asNumber();
+  return v;
+}
+
+double Field::asNumberOrInfinity() const {
+  if (node.IsScalar()) {
+    double value = 0.0;
+    if (YAML::convert<double>::decode(node, value) && std::isinf(value)) return value;
+  }
+  return asNumber();
+}
+
+Vector Field::asBoundVector() const {
+  requireSequence();
+  Vector v(static_cast<Eigen::Index>(node.size()));
+  for (std::size_t i = 0; i < node.size(); ++i) v(static_cast<Eigen::Index>(i)) = element(i).asNumberOrInfinity();
   return v;
 }
 

@@ -36,6 +36,9 @@ struct Field {
   int asInteger() const;
   bool asBool() const;        // true/false (also yes/no, on/off)
   Vector asVector() const;    // finite entries
+  // Bounds only: finite entries or .inf / -.inf (never .nan).
+  double asNumberOrInfinity() const;
+  Vector asBoundVector() const;
   // A diagonal (list of dim numbers) or a full dim x dim matrix (list of rows).
   Matrix asSquareMatrix(int dim) const;
 };

@@ -1,0 +1,19 @@
+#pragma once
+// The constrained part of a scenario (docs/constraints.md): per-agent bounds
+// (u_min, u_max, x_min, x_max) and the top-level `constraints:` list.
+#include <map>
+#include <string>
+
+#include "pilqr/game.hpp"
+#include "yaml_fields.hpp"
+
+namespace pilqr::scenario_constraints {
+
+// Reads the agent's optional bounds (its dynamics already set). Given one side
+// only, the other is filled with infinities, so both have the full length.
+void parseBounds(const yaml_fields::Field& agent_field, Agent& agent);
+
+// Appends one entry of `constraints:` to game.constraints.
+void parseConstraint(const yaml_fields::Field& f, Game& game, const std::map<std::string, int>& index);
+
+}  // namespace pilqr::scenario_constraints
