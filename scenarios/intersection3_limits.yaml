@@ -1,0 +1,57 @@
+# The paper's intersection (intersection3.yaml) with actuator limits a real
+# car can follow: |omega| <= 1 rad/s, |a| <= 2 m/s^2, 0 <= v <= 4 m/s, and a
+# hard separation of 2 m at every knot on top of the soft proximity cost.
+# At v <= 4 m/s and dt 0.1 s an agent moves at most 0.4 m between knots
+# (docs/constraints.md, "Between knots").
+name: intersection3_limits
+dt: 0.1
+horizon: 50
+integrator: rk4
+agents:
+  - name: car1            # northbound
+    dynamics: unicycle
+    x0:   [0.0, -8.0, 1.5708, 2.0]
+    goal: [0.0,  8.0, 1.5708, 0.0]
+    Q:  [1.0, 1.0, 0.0, 1.0]
+    R:  [1.0, 1.0]
+    Qf: [10.0, 10.0, 0.0, 10.0]
+    u_min: [-1.0, -2.0]                 # omega rad/s, a m/s^2
+    u_max: [ 1.0,  2.0]
+    x_min: [-.inf, -.inf, -.inf, 0.0]   # 0 <= v <= 4 m/s
+    x_max: [ .inf,  .inf,  .inf, 4.0]
+  - name: car2            # westbound
+    dynamics: unicycle
+    x0:   [8.0, 0.0, 3.1416, 2.0]
+    goal: [-8.0, 0.0, 3.1416, 0.0]
+    Q:  [1.0, 1.0, 0.0, 1.0]
+    R:  [1.0, 1.0]
+    Qf: [10.0, 10.0, 0.0, 10.0]
+    u_min: [-1.0, -2.0]
+    u_max: [ 1.0,  2.0]
+    x_min: [-.inf, -.inf, -.inf, 0.0]
+    x_max: [ .inf,  .inf,  .inf, 4.0]
+  - name: car3            # north-east diagonal
+    dynamics: unicycle
+    x0:   [-5.66, -5.66, 0.7854, 2.0]
+    goal: [5.66, 5.66, 0.7854, 0.0]
+    Q:  [1.0, 1.0, 0.0, 1.0]
+    R:  [1.0, 1.0]
+    Qf: [10.0, 10.0, 0.0, 10.0]
+    u_min: [-1.0, -2.0]
+    u_max: [ 1.0,  2.0]
+    x_min: [-.inf, -.inf, -.inf, 0.0]
+    x_max: [ .inf,  .inf,  .inf, 4.0]
+couplings:
+  - type: proximity
+    agents: all
+    d_prox: 2.4
+    weight: 100.0
+constraints:
+  - type: min_distance
+    agents: all
+    distance: 2.0         # m, below the soft d_prox 2.4
+solver:
+  max_iterations: 100
+  tolerance: 1.0e-6
+mpc:
+  horizon_steps: 10
