@@ -319,6 +319,18 @@ TEST(ConstraintResultJson, WritesThePinnedBlock) {
   EXPECT_EQ(back.x.back(), result.trajectory.x.back());
 }
 
+TEST(ConstraintResultJson, AReportNotFilledIsUnknownNotZero) {
+  const Game game = loadScenarioString(kConstrained, "fenced.yaml");
+  SolveResult result;
+  result.trajectory.u.assign(game.horizon, Vector::Zero(game.controlDim()));
+  result.trajectory.x = rollout(game, result.trajectory.u);
+  const nlohmann::json block = nlohmann::json::parse(resultToJson(game, result))["constraints"];
+  EXPECT_TRUE(block["max_violation"].is_null());
+  EXPECT_TRUE(block["by_type"]["min_distance"].is_null());
+  EXPECT_EQ(block["by_type"].size(), 5u);
+  EXPECT_TRUE(block["worst"].is_null());
+}
+
 TEST(ConstraintResultJson, UnconstrainedResultsHaveNoBlock) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
   SolveResult result;

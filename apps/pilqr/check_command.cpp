@@ -2,7 +2,8 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "pilqr/io/scenario_loader.hpp"
+#include "constraint_summary.hpp"
+#include "scenario_input.hpp"
 
 namespace pilqr::cli {
 
@@ -11,10 +12,11 @@ Command addCheckCommand(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   sub->add_option("scenario", *path, "Scenario YAML file")->required();
   return [path]() {
-    const Game game = loadScenarioFile(*path);
+    const Game game = loadScenarioReportingWarnings(*path);
     std::cout << game.name << ": valid scenario, " << game.agentCount() << " agents, "
               << game.couplings.size() << " coupled pairs, horizon " << game.horizon << " x dt "
               << game.dt << " s (" << integratorName(game.integrator) << ")\n";
+    printConstraintList(game, std::cout);
     const PotentialCheck check = checkPotential(game);
     if (check.is_potential) {
       std::cout << "potential game: yes (every pair's proximity weights agree, Theorem 2)\n";

@@ -21,6 +21,7 @@
 #include "pilqr/io/run_json.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
+#include "scenario_input.hpp"
 #include "view_option.hpp"
 
 namespace pilqr::cli {
@@ -61,7 +62,7 @@ Command addMpcCommand(CLI::App& app) {
     requireViewerIfAsked(*view);
     if (f->output == "-" && f->waypoints == "-")
       throw std::invalid_argument("--output and --waypoints cannot both be '-' (standard output)");
-    const Game game = loadScenarioFile(f->scenario);
+    const Game game = loadScenarioReportingWarnings(f->scenario, f->quiet);
     requireWritableLocation(f->output);
     requireWritableLocation(f->waypoints);
     const auto& d = game.mpc_defaults;
@@ -145,6 +146,8 @@ Command addMpcCommand(CLI::App& app) {
           << std::fixed << std::setprecision(3) << "solve time median " << t.median << " ms, p99 " << t.p99
           << " ms, max " << t.max << " ms (budget " << budget_ms << " ms per replan)\n"
           << "min distance " << run.min_distance << " m\n" << std::defaultfloat;
+      if (game.constrained())  // replans that came back constraint_violation kept the shifted plan
+        log << run.infeasible_steps << " replans with a constraint violated (the shifted plan was kept)\n";
       for (int i = 0; i < game.agentCount(); ++i)
         log << "  " << std::left << std::setw(12) << game.agents[i].name
             << (run.reached_goal[i] ? " reached its goal\n" : " did not reach its goal\n");

@@ -18,6 +18,9 @@
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/solve_game.hpp"
 #include "view_option.hpp"
+// Constraints (docs/constraints.md): warnings on load, the violation in the summary.
+#include "constraint_summary.hpp"
+#include "scenario_input.hpp"
 
 namespace pilqr::cli {
 namespace {
@@ -64,6 +67,7 @@ void printSummary(const GameSolution& solution, std::ostream& out) {
     out << "min distance " << std::setprecision(4) << minPairDistance(game, result.trajectory.x)
               << " m (largest d_prox " << d_prox << " m)\n";
   }
+  printConstraintSummary(game, result.constraints, out);
 }
 
 }  // namespace
@@ -96,7 +100,7 @@ Command addSolveCommand(CLI::App& app) {
   const auto view = addViewOption(sub);
   return [flags, view]() {
     requireViewerIfAsked(*view);
-    const Game game = loadScenarioFile(flags->scenario);
+    const Game game = loadScenarioReportingWarnings(flags->scenario, flags->quiet);
     requireWritableLocation(flags->output);
     SolveRequest request;
     request.options = solverOptionsFor(game, *flags->solver_options);

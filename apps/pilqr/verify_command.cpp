@@ -17,6 +17,7 @@
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/feedback_best_response.hpp"
 #include "result_gains.hpp"
+#include "scenario_input.hpp"
 
 namespace pilqr::cli {
 namespace {
@@ -82,7 +83,7 @@ Command addVerifyCommand(CLI::App& app) {
                 "the result's gains (pilqr solve --gains)");
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors; the exit code is the verdict");
   return [flags]() {
-    const Game game = loadScenarioFile(flags->scenario);
+    const Game game = loadScenarioReportingWarnings(flags->scenario, flags->quiet);
     std::vector<std::string> warnings;
     const Trajectory reported = readResultFile(flags->result, game, &warnings);
 
@@ -113,8 +114,10 @@ Command addVerifyCommand(CLI::App& app) {
         flags->feedback
             ? certifyFeedbackNash(game, trajectory, readResultGains(flags->result, game), certificateOptions())
             : certifyNash(game, trajectory, certificateOptions());
-    const char* kind = flags->feedback ? "feedback " : "open-loop ";
-    const char* not_kind = flags->feedback ? "feedback " : "";
+    // Bounds or shared constraints: a generalized Nash equilibrium (docs/constraints.md).
+    const std::string generalized = game.constrained() ? "generalized " : "";
+    const std::string kind = (flags->feedback ? "feedback " : "open-loop ") + generalized;
+    const std::string not_kind = (flags->feedback ? "feedback " : "") + generalized;
     std::vector<std::string> failing, abnormal;
     double max_gap = 0.0;
     for (int i = 0; i < game.agentCount(); ++i) {
@@ -143,6 +146,8 @@ Command addVerifyCommand(CLI::App& app) {
       }
       std::cout << "(gap = (J_i - best-response J_i) / max(1, |J_i|); ||grad|| = norm of J_i's gradient in the "
                    "agent's own controls)\n";
+      if (game.constrained())
+        std::cout << "(generalized: each best response keeps the agent's bounds and the constraints it shares)\n";
       if (failing.empty()) {
         std::cout << "verdict: " << kind << "Nash equilibrium: max gap " << scientific(max_gap) << " <= tolerance "
                   << scientific(flags->tolerance) << "\n";

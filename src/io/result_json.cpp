@@ -24,12 +24,14 @@ using json_rows::rows;
 json finiteOrNull(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
 // The "constraints" block (docs/result-format.md): how the solution meets the
-// bounds and hard constraints over k = 1..K, and the multipliers.
+// bounds and hard constraints over k = 1..K, and the multipliers. A solver
+// that did not evaluate them (report.present false) leaves the figures null:
+// unknown, not zero.
 json constraintBlock(const Game& game, const ConstraintReport& report) {
   json by_type = json::object();
   for (const char* key : {"u_bounds", "x_bounds", "min_distance", "obstacle", "halfplane"}) {
     const auto it = report.by_type.find(key);
-    by_type[key] = finiteOrNull(it == report.by_type.end() ? 0.0 : it->second);
+    by_type[key] = !report.present ? json(nullptr) : finiteOrNull(it == report.by_type.end() ? 0.0 : it->second);
   }
   json worst = nullptr;
   if (!report.worst.type.empty()) {
@@ -53,7 +55,7 @@ json constraintBlock(const Game& game, const ConstraintReport& report) {
     }
     multipliers.push_back(std::move(steps));
   }
-  return {{"max_violation", finiteOrNull(report.max_violation)},
+  return {{"max_violation", report.present ? finiteOrNull(report.max_violation) : json(nullptr)},
           {"tolerance", report.tolerance},
           {"by_type", std::move(by_type)},
           {"worst", std::move(worst)},
