@@ -349,6 +349,9 @@ def game_to_dict(game: Game) -> dict:
             R=a["R"].tolist(),
             Qf=a["Qf"].tolist(),
         )
+        for key in ("u_min", "u_max", "x_min", "x_max"):
+            if a.get(key) is not None:
+                d[key] = a[key].tolist()
         agents.append(d)
     couplings = []
     for c in game.couplings:
@@ -359,6 +362,12 @@ def game_to_dict(game: Game) -> dict:
                  "agents": agents}
     if couplings:
         doc["couplings"] = couplings
+    constraints = []
+    for c in game.constraints:
+        entry = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in c.items() if k != "agent_indices"}
+        constraints.append(entry)
+    if constraints:
+        doc["constraints"] = constraints
     solver = {k: v for k, v in game.solver_defaults.items() if v is not None}
     if solver:
         doc["solver"] = solver

@@ -93,17 +93,20 @@ class AgentCertificate:
 @dataclass
 class NashCertificate:
     """Each agent's best-response gap and own-cost gradient norm (the ``nash``
-    block of the result JSON: ``gap``, ``grad``, ``max_gap``)."""
+    block of the result JSON: ``gap``, ``grad``, ``max_gap``; ``generalized``
+    when the game has bounds or constraints, docs/constraints.md)."""
 
     gap: list
     grad: list
     max_gap: Optional[float]
     agents: list = field(default_factory=list)
+    generalized: bool = False
 
     @classmethod
     def _from(cls, d: dict) -> "NashCertificate":
         agents = [AgentCertificate(**a) for a in d.get("agents", [])]
-        return cls(gap=list(d["gap"]), grad=list(d["grad"]), max_gap=d["max_gap"], agents=agents)
+        return cls(gap=list(d["gap"]), grad=list(d["grad"]), max_gap=d["max_gap"], agents=agents,
+                   generalized=bool(d.get("generalized", False)))
 
 
 @dataclass
@@ -147,6 +150,7 @@ class Certificate(NashCertificate):
             grad=[finite(a.gradient_norm) for a in agents],
             max_gap=d["max_gap"],
             agents=agents,
+            generalized=bool(d.get("generalized", False)),
             is_nash=bool(d["is_nash"]),
             tolerance=float(d["tolerance"]),
             failing=list(d["failing"]),
@@ -165,7 +169,9 @@ class Result:
     non-potential game), ``min_distance`` (None without couplings),
     ``solver``, ``agents`` (list of :class:`AgentResult`), ``nash`` (with
     ``verify=True``), ``log``, and ``equilibrium``/``symmetrized``/
-    ``warm_start`` as the JSON has them. ``game`` is the game solved (the
+    ``warm_start`` as the JSON has them, and ``constraints`` (the result
+    JSON's constraints block as a dict, docs/constraints.md; None for an
+    unconstrained game). ``game`` is the game solved (the
     symmetrized copy with ``symmetrize=True``; None for a result read from a
     file)."""
 
@@ -208,6 +214,10 @@ class Result:
                 )
             self.nash = NashCertificate._from(native.nash) if native.nash is not None else None
             self.log = native.log
+            # The block exactly as the result JSON writes it (one writer, src/io/result_json.cpp).
+            self.constraints = (
+                json.loads(native.to_json(False, False)).get("constraints") if self.game.constrained else None
+            )
         elif doc is not None:
             self.game = None
             self.scenario = doc.get("scenario")
@@ -241,8 +251,14 @@ class Result:
                     )
                 )
             nash = doc.get("nash")
-            self.nash = NashCertificate(gap=nash["gap"], grad=nash["grad"], max_gap=nash["max_gap"]) if nash else None
+            self.nash = (
+                NashCertificate(gap=nash["gap"], grad=nash["grad"], max_gap=nash["max_gap"],
+                                generalized=bool(nash.get("generalized", False)))
+                if nash
+                else None
+            )
             self.log = doc.get("log", [])
+            self.constraints = doc.get("constraints")
         else:
             raise TypeError("Result needs a native solution or a result document")
 
@@ -379,7 +395,7 @@ class MpcResult:
     ``dt`` (the planner's step), ``plant_dt`` (1/rate), ``plan_horizon``,
     ``steps``, ``agents`` (list of :class:`MpcAgent`), ``plans`` (list of
     :class:`MpcPlan`), ``solve_time_ms`` ({median, p99, max}),
-    ``failed_steps``, ``min_distance``, ``reached_goal`` ({name: bool}); from
+    ``failed_steps``, ``infeasible_steps`` (constrained games, else None), ``min_distance``, ``reached_goal`` ({name: bool}); from
     a run in this process also ``solve_times_ms`` and ``iterations`` per replan."""
 
     def __init__(self, native: Optional["_pilqr.ClosedLoopRun"] = None, doc: Optional[dict] = None):
@@ -408,6 +424,7 @@ class MpcResult:
             self.solve_times_ms = np.array(native.solve_times_ms, dtype=float)
             self.iterations = np.array(native.iterations, dtype=int)
             self.failed_steps = native.failed_steps
+            self.infeasible_steps = native.infeasible_steps if game.constrained else None
             self.min_distance = native.min_distance
             self.reached_goal = dict(zip(names, native.reached_goal))
         elif doc is not None:
@@ -432,6 +449,7 @@ class MpcResult:
             self.solve_times_ms = np.array([p.solve_time_ms for p in self.plans], dtype=float) if self.plans else None
             self.iterations = np.array([p.iterations for p in self.plans], dtype=int) if self.plans else None
             self.failed_steps = doc.get("failed_steps")
+            self.infeasible_steps = doc.get("infeasible_steps")
             self.min_distance = _float(doc.get("min_distance"))
             self.reached_goal = dict(doc.get("reached_goal", {}))
         else:

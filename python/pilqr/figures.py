@@ -22,6 +22,7 @@ import json
 import math
 import os
 import warnings
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence, Union
 
@@ -33,6 +34,7 @@ import numpy as np  # noqa: E402
 from matplotlib import animation  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
+from ._constraint_drawing import draw_constraints  # noqa: E402
 from ._results import MpcResult, Result, _input_error, load_result, load_run  # noqa: E402
 
 __all__ = [
@@ -119,6 +121,9 @@ class Scene:
     pairs: list      # (i, j, d_prox or None, dim)
     goals_from_scenario: bool
     title: str
+    # The scenario's hard constraints (game.constraints' dicts, each with
+    # "members": the scene's indices of its agents); empty without a scenario.
+    constraints: list = dataclasses.field(default_factory=list)
 
     def closest_approach(self, last: Optional[int] = None):
         """(distance, i, j, k) of the closest pair over steps < last (all by default)."""
@@ -170,6 +175,7 @@ def _scene(source, scenario=None, title: Optional[str] = None) -> Scene:
         for c in game.couplings:
             first, second = c["agents"]
             pairs.append((index[first], index[second], c["d_prox"], c["dim"]))
+        constraints = [dict(c, members=[index[n] for n in c["agents"] if n in index]) for c in game.constraints]
         from_scenario = True
     else:
         goals = [p[-1] for p in positions]
@@ -177,8 +183,9 @@ def _scene(source, scenario=None, title: Optional[str] = None) -> Scene:
             for j in range(i + 1, len(names)):
                 dim = min(positions[i].shape[1], positions[j].shape[1])
                 pairs.append((i, j, None, dim))
+        constraints = []
         from_scenario = False
-    return Scene(names, positions, goals, times, pairs, from_scenario, title or (res.scenario or ""))
+    return Scene(names, positions, goals, times, pairs, from_scenario, title or (res.scenario or ""), constraints)
 
 
 def _last_for_min(res) -> Optional[int]:
@@ -265,6 +272,7 @@ def trajectories(source, scenario=None, size: Size = (1000, 800), dpi: int = DPI
     _draw_paths(ax, scene, colors)
     _draw_endpoints(ax, scene, colors)
     _mark_closest(ax, scene, _last_for_min(res), colors)
+    draw_constraints(ax, scene.constraints, scene.positions, colors, extra=scene.goals)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -317,6 +325,7 @@ def animate_trajectories(source, scenario=None, size: Size = (800, 700), dpi: in
         ax.plot(p[:, 0], p[:, 1], "-", color=colors[i], lw=1, alpha=0.2)
     _draw_endpoints(ax, scene, colors)
     _limits(ax, scene.positions + [np.array(scene.goals)])
+    draw_constraints(ax, scene.constraints, scene.positions, colors, extra=scene.goals, circles=False)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -414,6 +423,9 @@ def mpc_snapshots(source, scenario=None, snapshots: int = 4, size: Size = (1600,
         if ax is axes[-1]:
             _mark_closest(ax, scene, None, colors)
         _limits(ax, everything)
+        if scene.constraints:  # min_distance circles around the agents as they are at this snapshot
+            draw_constraints(ax, scene.constraints, scene.positions, colors,
+                             extra=np.vstack([e[:, :2] for e in everything if len(e)]), knots=[k])
         ax.set_aspect("equal", adjustable="box")
         ax.set_title(f"t = {scene.times[k]:.1f} s", fontsize=10)
         ax.set_xlabel("x [m]")
@@ -452,6 +464,9 @@ def animate_mpc(source, scenario=None, size: Size = (800, 700), dpi: int = DPI, 
         everything += [np.asarray(s)[:, :2] for s in p.states.values()]
     _draw_endpoints(ax, scene, colors)
     _limits(ax, everything)
+    if scene.constraints:
+        draw_constraints(ax, scene.constraints, scene.positions, colors,
+                         extra=np.vstack([e[:, :2] for e in everything if len(e)]), circles=False)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -483,6 +498,29 @@ def animate_mpc(source, scenario=None, size: Size = (800, 700), dpi: int = DPI, 
 # --- quadcopters -------------------------------------------------------------
 
 
+def _draw_obstacles_3d(ax3, scene: Scene) -> None:
+    """Obstacles in the 3D view: a cylinder (2-entry center) as its outline
+    over the paths' altitude range, a sphere as three great circles."""
+    z = np.concatenate([p[:, 2] for p in scene.positions])
+    t = np.linspace(0.0, 2.0 * math.pi, 60)
+    for c in scene.constraints:
+        if c["type"] != "obstacle":
+            continue
+        ctr, r = np.asarray(c["center"], dtype=float), float(c["radius"])
+        if len(ctr) == 2:
+            for h in (float(z.min()), float(z.max())):
+                ax3.plot(ctr[0] + r * np.cos(t), ctr[1] + r * np.sin(t), np.full_like(t, h), "-", color="0.35",
+                         lw=1.2, gid="pilqr-obstacle")
+            for a in np.linspace(0.0, 2.0 * math.pi, 8, endpoint=False):
+                ax3.plot([ctr[0] + r * math.cos(a)] * 2, [ctr[1] + r * math.sin(a)] * 2,
+                         [float(z.min()), float(z.max())], "-", color="0.35", lw=0.8, gid="pilqr-obstacle")
+        else:
+            zeros = np.zeros_like(t)
+            for u, v, w in ((np.cos(t), np.sin(t), zeros), (np.cos(t), zeros, np.sin(t)), (zeros, np.cos(t), np.sin(t))):
+                ax3.plot(ctr[0] + r * u, ctr[1] + r * v, ctr[2] + r * w, "-", color="0.35", lw=1.0,
+                         gid="pilqr-obstacle")
+
+
 def quad(source, scenario=None, size: Size = (1400, 600), dpi: int = DPI, title: Optional[str] = None):
     """3D paths (start circles, goal crosses) and altitude over time, the
     closest approach marked in both (the paper's Fig. 4). Takes a closed-loop
@@ -512,6 +550,7 @@ def quad(source, scenario=None, size: Size = (1400, 600), dpi: int = DPI, title:
         axz.annotate(f"closest {d:.2f} m at t = {t:.2f} s\naltitude gap {abs(a[2] - b[2]):.2f} m",
                      xy=(t, 0.5 * (a[2] + b[2])), xytext=(10, 10), textcoords="offset points", fontsize=9,
                      bbox=dict(boxstyle="round,pad=0.3", fc="white", ec="0.6", alpha=0.9))
+    _draw_obstacles_3d(ax3, scene)
     ax3.set_xlabel("x [m]")
     ax3.set_ylabel("y [m]")
     ax3.set_zlabel("z [m]")

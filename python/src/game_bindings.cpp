@@ -11,6 +11,7 @@
 #include "pilqr/dynamics/registry.hpp"
 #include "pilqr/io/input_error.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/io/scenario_warnings.hpp"
 #include "pilqr/solvers/solve_game.hpp"
 #include "python_dynamics.hpp"
 
@@ -50,6 +51,12 @@ py::dict agentDict(const Game& game, int i) {
   d["state_dim"] = a.dynamics->stateDim();
   d["control_dim"] = a.dynamics->controlDim();
   d["position_dim"] = a.dynamics->positionDim();
+  // Bounds: None when the scenario sets none, else full-length arrays (+-inf where unbounded).
+  auto bound = [](const Vector& v) { return v.size() ? py::cast(v) : py::none(); };
+  d["u_min"] = bound(a.u_min);
+  d["u_max"] = bound(a.u_max);
+  d["x_min"] = bound(a.x_min);
+  d["x_max"] = bound(a.x_max);
   d["state_offset"] = game.stateOffset(i);
   d["control_offset"] = game.controlOffset(i);
   return d;
@@ -66,6 +73,26 @@ py::dict couplingDict(const Game& game, const ProximityCoupling& c) {
   d["weight_first"] = c.weight_first;
   d["weight_second"] = c.weight_second;
   d["symmetric"] = c.symmetric();
+  return d;
+}
+
+// One entry of the scenario's `constraints:` list, in its own words.
+py::dict constraintDict(const Game& game, const ConstraintSpec& c) {
+  py::dict d;
+  d["type"] = std::string(constraintTypeName(c.type));
+  std::vector<std::string> names;
+  for (int i : c.agents) names.push_back(game.agents[i].name);
+  d["agents"] = names;
+  d["agent_indices"] = c.agents;
+  if (c.type == ConstraintType::kMinDistance) d["distance"] = c.distance;
+  if (c.type == ConstraintType::kObstacle) {
+    d["center"] = c.center;
+    d["radius"] = c.radius;
+  }
+  if (c.type == ConstraintType::kHalfplane) {
+    d["normal"] = c.normal;  // unit length
+    d["offset"] = c.offset;
+  }
   return d;
 }
 
@@ -148,6 +175,14 @@ void registerGame(py::module_& m) {
                                for (const auto& c : g.couplings) out.append(couplingDict(g, c));
                                return out;
                              })
+      .def_property_readonly("constraints",
+                             [](const Game& g) {
+                               py::list out;
+                               for (const auto& c : g.constraints) out.append(constraintDict(g, c));
+                               return out;
+                             })
+      .def_property_readonly("constrained", &Game::constrained,
+                             "Any bound or hard constraint: a generalized Nash problem")
       .def_property_readonly("is_potential", [](const Game& g) { return checkPotential(g).is_potential; })
       .def_property_readonly("potential_violations", [](const Game& g) { return checkPotential(g).violations; })
       .def_property_readonly("has_python_dynamics", &hasPythonDynamics)
@@ -189,8 +224,12 @@ void registerGame(py::module_& m) {
         return out.str();
       });
 
-  m.def("load_scenario_file", &loadScenarioFile, py::arg("path"));
-  m.def("load_scenario_string", &loadScenarioString, py::arg("text"), py::arg("source") = "<string>");
+  m.def("load_scenario_file", [](const std::string& path) { return loadScenarioFile(path); }, py::arg("path"));
+  m.def(
+      "load_scenario_string", [](const std::string& text, const std::string& source) { return loadScenarioString(text, source); },
+      py::arg("text"), py::arg("source") = "<string>");
+  m.def("scenario_warnings", &scenarioWarnings, py::arg("game"),
+        "One line per start outside its bounds, inside an obstacle, behind a wall or closer than a min_distance");
 
   // A copy of `game` with agent `index`'s model (and its vectors and weights)
   // replaced: how games with Python models are assembled after the loader has

@@ -93,6 +93,7 @@ py::dict nashDict(const Game& game, const NashCertificate& nash) {
   out["grad"] = grad;
   out["max_gap"] = finiteOrNone(max_gap);
   out["agents"] = agents;
+  out["generalized"] = game.constrained();
   return out;
 }
 
@@ -137,6 +138,7 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
   py::dict out;
   out["tolerance"] = tolerance;
   out["warnings"] = warnings;
+  out["generalized"] = game.constrained();  // bounds or shared constraints: a generalized Nash certificate
   // The certified trajectory: the rollout of the reported controls.
   py::list states, controls;
   for (int i = 0; i < game.agentCount(); ++i) {
@@ -181,12 +183,13 @@ py::dict certify(const Game& game, const Trajectory& reported, std::vector<std::
   out["failing"] = failing;
   out["is_nash"] = failing.empty();
   std::string verdict;
+  const std::string generalized = game.constrained() ? "generalized " : "";
   if (failing.empty()) {
-    verdict = "open-loop Nash equilibrium: max gap " + scientific(max_gap) + " <= tolerance " + scientific(tolerance);
+    verdict = "open-loop " + generalized + "Nash equilibrium: max gap " + scientific(max_gap) + " <= tolerance " + scientific(tolerance);
   } else {
     std::string names;
     for (const auto& n : failing) names += (names.empty() ? "" : ", ") + n;
-    verdict = "not a Nash equilibrium: max gap " + scientific(max_gap) + " > tolerance " + scientific(tolerance) +
+    verdict = "not a " + generalized + "Nash equilibrium: max gap " + scientific(max_gap) + " > tolerance " + scientific(tolerance) +
               "; " + names + (failing.size() == 1 ? " lowers its" : " lower their") +
               " own cost by deviating alone";
     for (size_t j = 0; j < abnormal.size(); ++j)
@@ -474,6 +477,7 @@ void registerSolve(py::module_& m) {
       .def_property_readonly("solve_times_ms", [](const ClosedLoopRun& r) { return r.run.solve_times_ms; })
       .def_property_readonly("iterations", [](const ClosedLoopRun& r) { return r.run.iterations; })
       .def_property_readonly("failed_steps", [](const ClosedLoopRun& r) { return r.run.failed_steps; })
+      .def_property_readonly("infeasible_steps", [](const ClosedLoopRun& r) { return r.run.infeasible_steps; })
       .def_property_readonly("min_distance", [](const ClosedLoopRun& r) { return finiteOrNone(r.run.min_distance); })
       .def_property_readonly("reached_goal",
                              [](const ClosedLoopRun& r) {

@@ -1,0 +1,120 @@
+"""Constrained scenarios in Python and in the figures (docs/constraints.md):
+a scenario-built game exposes its bounds and constraints, results their
+constraints block, and the plots draw obstacles, walls and min_distance
+circles where the scenario puts them."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pilqr_support import pilqr, scenario
+
+from pilqr import figures
+from pilqr._constraint_drawing import MIN_DISTANCE_GID, OBSTACLE_GID, WALL_GID
+
+
+def straight_result(game):
+    """A result document whose agents move straight from x0 to their goal
+    positions (no solver involved: the figure, not the plan, is under test)."""
+    K = game.horizon
+    agents = []
+    for i in range(game.agent_count):
+        a = game.agent(i)
+        s = np.linspace(0.0, 1.0, K + 1)[:, None]
+        states = (1 - s) * a["x0"][None, :] + s * a["goal"][None, :]
+        agents.append({"name": a["name"], "dynamics": a["dynamics"], "states": states.tolist(),
+                       "controls": np.zeros((K, a["control_dim"])).tolist()})
+    return pilqr.Result(doc={"scenario": game.name, "dt": game.dt, "horizon": K, "agents": agents})
+
+
+def with_gid(fig, gid):
+    out = []
+    for ax in fig.axes:
+        out += [p for p in ax.patches if p.get_gid() == gid]
+        out += [line for line in ax.lines if line.get_gid() == gid]
+    return out
+
+
+def test_game_exposes_bounds_and_constraints():
+    game = pilqr.load_scenario(scenario("bottleneck4"))
+    assert game.constrained
+    a = game.agent(0)
+    assert a["u_min"].tolist() == [-2.0, -2.0] and a["u_max"].tolist() == [2.0, 2.0]
+    assert a["x_min"][0] == -math.inf and a["x_max"][2] == 2.5
+    kinds = [c["type"] for c in game.constraints]
+    assert kinds == ["halfplane", "halfplane", "obstacle", "obstacle", "min_distance"]
+    assert game.constraints[1]["normal"].tolist() == [0.0, -1.0] and game.constraints[1]["offset"] == -3.0
+    assert game.constraints[4]["agents"] == ["a1", "a2", "a3", "a4"]
+    assert game.constraints[2]["radius"] == 1.1
+    plain = pilqr.load_scenario(scenario("intersection3"))
+    assert not plain.constrained and plain.constraints == [] and plain.agent(0)["u_min"] is None
+    # The dict form keeps them (round trip through game_from_dict).
+    again = pilqr.game_from_dict(pilqr.game_to_dict(game))
+    assert [c["type"] for c in again.constraints] == kinds
+    assert again.agent(3)["x_max"].tolist() == a["x_max"].tolist()
+
+
+def test_scenario_warnings():
+    text = open(scenario("bottleneck4")).read().replace("x0:   [-6.0, -1.5, 0.0, 0.0]", "x0:   [0.0, 1.5, 0.0, 0.0]")
+    lines = pilqr.scenario_warnings(pilqr.loads_scenario(text))
+    assert any("constraints[2] (obstacle): agent 'a1' starts inside it" in w for w in lines), lines
+    assert pilqr.scenario_warnings(pilqr.load_scenario(scenario("bottleneck4"))) == []
+
+
+def test_result_exposes_the_constraints_block():
+    game = pilqr.load_scenario(scenario("bottleneck4"))
+    result = pilqr.solve(game, max_iterations=2)
+    block = result.constraints
+    assert isinstance(block, dict)
+    assert set(block["by_type"]) == {"u_bounds", "x_bounds", "min_distance", "obstacle", "halfplane"}
+    assert block == json.loads(result.to_json())["constraints"]
+    assert pilqr.solve(scenario("intersection3"), max_iterations=2).constraints is None
+
+
+def test_certificates_say_generalized():
+    game = pilqr.load_scenario(scenario("quad_swap_obstacle"))
+    result = pilqr.solve(game, max_iterations=3, verify=True)
+    assert result.nash.generalized is True
+    assert json.loads(result.to_json())["nash"]["generalized"] is True
+    certificate = pilqr.verify(game, result)
+    assert certificate.generalized is True and "generalized Nash equilibrium" in certificate.verdict
+    plain = pilqr.solve(scenario("quad_swap"), max_iterations=3, verify=True)
+    assert plain.nash.generalized is False
+
+
+def test_trajectories_draw_obstacles_walls_and_min_distance_circles():
+    game = pilqr.load_scenario(scenario("bottleneck4"))
+    fig = figures.trajectories(straight_result(game), scenario=game)
+    obstacles = with_gid(fig, OBSTACLE_GID)
+    assert sorted((o.center, o.radius) for o in obstacles) == [((0.0, -1.9), 1.1), ((0.0, 1.9), 1.1)]
+    walls = [w for w in with_gid(fig, WALL_GID) if hasattr(w, "get_xydata")]
+    assert len(walls) == 2
+    for line, c in zip(walls, game.constraints[:2]):
+        pts = np.asarray(line.get_xydata())
+        assert np.allclose(pts @ c["normal"], c["offset"])  # the wall n . p = offset itself
+    shades = [w for w in with_gid(fig, WALL_GID) if not hasattr(w, "get_xydata")]
+    assert len(shades) == 2
+    for shade, c in zip(shades, game.constraints[:2]):
+        inside = shade.get_xy().mean(axis=0)
+        assert inside @ c["normal"] < c["offset"]  # the shaded side is the forbidden one
+    rings = with_gid(fig, MIN_DISTANCE_GID)
+    assert len(rings) == 4 * 4  # four agents at four knots
+    assert {r.radius for r in rings} == {0.3}  # distance / 2: touching rings are at the separation
+    ax = fig.axes[0]
+    assert ax.get_ylim()[0] < -3.0 and ax.get_ylim()[1] > 3.0  # both walls in view
+    # Without constraints nothing of the kind is drawn.
+    plain = pilqr.load_scenario(scenario("intersection3"))
+    fig2 = figures.trajectories(straight_result(plain), scenario=plain)
+    assert not with_gid(fig2, OBSTACLE_GID) and not with_gid(fig2, WALL_GID) and not with_gid(fig2, MIN_DISTANCE_GID)
+
+
+def test_quad_draws_the_cylinder():
+    game = pilqr.load_scenario(scenario("quad_swap_obstacle"))
+    fig = figures.quad(straight_result(game), scenario=game)
+    outline = with_gid(fig, OBSTACLE_GID)
+    assert outline, "the cylinder is drawn"
+    xs, ys, _ = outline[0].get_data_3d()
+    assert np.allclose(np.hypot(np.asarray(xs) - 0.75, np.asarray(ys) - 0.5), 0.25)
+    top_down = figures.trajectories(straight_result(game), scenario=game)
+    assert [(o.center, o.radius) for o in with_gid(top_down, OBSTACLE_GID)] == [((0.75, 0.5), 0.25)]
