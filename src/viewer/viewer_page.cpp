@@ -4,7 +4,6 @@
 #include "pilqr/viewer/viewer_page.hpp"
 
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdint>
@@ -160,52 +159,36 @@ struct ScenarioInfo {
   json page;
 };
 
-json yamlToJson(const YAML::Node& node) {
-  if (node.IsSequence()) {
-    json out = json::array();
-    for (const auto& n : node) out.push_back(yamlToJson(n));
-    return out;
+// A scenario's hard constraints as the page draws them (viewer/src/constraints2d.js):
+// as loaded, so a wall's normal is already a unit vector and "all" is spelled out.
+json constraintsJson(const Game& game) {
+  json out = json::array();
+  for (const auto& c : game.constraints) {
+    json names = json::array();
+    for (int i : c.agents) names.push_back(game.agents[i].name);
+    json entry = {{"type", std::string(constraintTypeName(c.type))}, {"agents", std::move(names)}};
+    auto vec = [](const Vector& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+    switch (c.type) {
+      case ConstraintType::kMinDistance: entry["distance"] = c.distance; break;
+      case ConstraintType::kObstacle:
+        entry["center"] = vec(c.center);
+        entry["radius"] = c.radius;
+        break;
+      case ConstraintType::kHalfplane:
+        entry["normal"] = vec(c.normal);
+        entry["offset"] = c.offset;
+        break;
+    }
+    out.push_back(std::move(entry));
   }
-  if (node.IsMap()) {
-    json out = json::object();
-    for (const auto& kv : node) out[kv.first.as<std::string>()] = yamlToJson(kv.second);
-    return out;
-  }
-  if (!node.IsScalar()) return nullptr;
-  const std::string s = node.Scalar();
-  double value;
-  if (YAML::convert<double>::decode(node, value)) return std::isfinite(value) ? json(value) : json(s);
-  return s;
+  return out;
 }
 
 ScenarioInfo readScenario(const std::string& path) {
   ScenarioInfo info;
   if (path.empty()) return info;
   info.present = true;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, e.mark.line + 1, "", e.msg);
-  }
-  // Hard constraints (issue 12's format) are drawn here even where the
-  // loader does not know them yet: it then reads the scenario without them.
-  bool constrained = root.IsMap() && root["constraints"];
-  if (root.IsMap() && root["agents"].IsSequence())
-    for (const auto& a : root["agents"])
-      for (const char* key : {"u_min", "u_max", "x_min", "x_max"}) constrained = constrained || (a.IsMap() && a[key]);
-  if (!constrained) {
-    info.game = loadScenarioFile(path);
-  } else {
-    YAML::Node plain = YAML::Clone(root);
-    plain.remove("constraints");
-    for (auto a : plain["agents"])
-      for (const char* key : {"u_min", "u_max", "x_min", "x_max"})
-        if (a.IsMap()) a.remove(key);
-    YAML::Emitter text;
-    text << plain;
-    info.game = loadScenarioString(text.c_str(), path);
-  }
+  info.game = loadScenarioFile(path);
   json agents = json::array();
   for (const auto& a : info.game.agents) {
     const int dim = positionDim(a.dynamics_name);
@@ -219,7 +202,7 @@ ScenarioInfo readScenario(const std::string& path) {
                      {"d_prox", c.cost.d_prox},
                      {"dim", c.cost.dim}});
   info.page = {{"name", info.game.name}, {"dt", info.game.dt}, {"agents", agents}, {"pairs", pairs},
-               {"constraints", root["constraints"] ? yamlToJson(root["constraints"]) : json::array()}};
+               {"constraints", constraintsJson(info.game)}};
   return info;
 }
 
