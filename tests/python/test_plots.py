@@ -258,3 +258,18 @@ def test_invalid_json_names_the_file(tmp_path):
     bad.write_text("{\n  oops\n}\n")
     p = run_plot("trajectories", bad)
     assert p.returncode == 2 and f"error: {bad}:2: not valid JSON" in p.stderr, p.stderr
+
+
+def test_constrained_scenario_figures(tmp_path):
+    """The command line draws a constrained scenario's obstacles, walls and
+    min_distance circles (what is drawn: tests/python/test_constraint_plots.py)."""
+    result = tmp_path / "bottleneck4.json"
+    cli_solve(scenario("bottleneck4"), result)
+    png = tmp_path / "b.png"
+    plot("trajectories", result, "--scenario", scenario("bottleneck4"), "-o", png, "--size", "800x500")
+    assert_picture(png, (800, 500))
+    without = tmp_path / "b0.png"
+    plot("trajectories", result, "-o", without, "--size", "800x500")
+    with Image.open(png) as a, Image.open(without) as b:
+        # Obstacles and shaded walls cover a good share of the picture.
+        assert np.mean(np.asarray(a.convert("L")) != np.asarray(b.convert("L"))) > 0.05
