@@ -125,7 +125,8 @@ def make_game(
 
 # --- the scenario document -------------------------------------------------
 
-_MODEL_KEYS = ("dynamics", "params", "x0", "goal", "u_ref", "Q", "R", "Qf")
+# Validated against the model itself (not the stand-in), bounds included.
+_MODEL_KEYS = ("dynamics", "params", "x0", "goal", "u_ref", "Q", "R", "Qf", "u_min", "u_max", "x_min", "x_max")
 # The built-in stand-in an agent with a model object enters the loader as.
 _STAND_IN = {"dynamics": "double_integrator", "x0": [0.0] * 4, "goal": [0.0] * 4, "Q": [1.0] * 4, "R": [1.0] * 2}
 
@@ -249,8 +250,11 @@ def _with_model(game: Game, i: int, model: Dynamics, agent: Mapping, source: str
     Q = _weight_matrix(agent["Q"], f"{path}.Q", nx, False, fail)
     R = _weight_matrix(agent["R"], f"{path}.R", nu, True, fail)
     Qf = _weight_matrix(agent["Qf"], f"{path}.Qf", nx, False, fail) if "Qf" in agent else Q
+    u_min, u_max = _bounds(agent, path, "u_min", "u_max", nu, control, fail)
+    x_min, x_max = _bounds(agent, path, "x_min", "x_max", nx, state, fail)
     try:
-        return _pilqr.with_agent_model(game, i, model, model.name, x0, goal, u_ref, Q, R, Qf)
+        return _pilqr.with_agent_model(game, i, model, model.name, x0, goal, u_ref, Q, R, Qf, u_min, u_max, x_min,
+                                       x_max)
     except InputError as e:
         raise _strip_line(e, source) from None
 
@@ -287,6 +291,38 @@ def _vector(value: Any, field: str, fail) -> np.ndarray:
     if not isinstance(value, (list, tuple)):
         fail(field, f"expected a list, got {_kind(value)}")
     return np.array([_number(v, f"{field}[{k}]", fail) for k, v in enumerate(value)], dtype=float)
+
+
+def _bounds(agent: Mapping, path: str, lo_key: str, hi_key: str, dim: int, what: str, fail):
+    """A Python model's bounds, by the loader's rules (docs/constraints.md):
+    empty arrays when neither is given, else both of length dim."""
+    if lo_key not in agent and hi_key not in agent:
+        return np.zeros(0), np.zeros(0)
+    out = []
+    for key, lower in ((lo_key, True), (hi_key, False)):
+        field = f"{path}.{key}"
+        if key not in agent:
+            out.append(np.full(dim, -math.inf if lower else math.inf))
+            continue
+        value = _plain(agent[key])
+        if not isinstance(value, (list, tuple)):
+            fail(field, f"expected a list, got {_kind(value)}")
+        v = []
+        for k, e in enumerate(value):
+            x = float(e) if isinstance(e, numbers.Real) and not isinstance(e, bool) and math.isinf(e) else _number(
+                e, f"{field}[{k}]", fail)
+            if x == (math.inf if lower else -math.inf):
+                fail(f"{field}[{k}]", f"a {'lower' if lower else 'upper'} bound of {'.inf' if lower else '-.inf'} "
+                     f"admits no value (use {'-.inf' if lower else '.inf'} for none)")
+            v.append(x)
+        if len(v) != dim:
+            fail(field, f"has {len(v)} entries, but {what} has {dim}")
+        out.append(np.array(v, dtype=float))
+    for e in range(dim):
+        if out[0][e] > out[1][e]:
+            fail(f"{path}.{lo_key if lo_key in agent else hi_key}[{e}]",
+                 f"{lo_key}[{e}] = {_g(out[0][e])} is above {hi_key}[{e}] = {_g(out[1][e])}")
+    return out[0], out[1]
 
 
 def _sized_vector(value: Any, field: str, dim: int, what: str, fail) -> np.ndarray:

@@ -239,13 +239,17 @@ void registerGame(py::module_& m) {
       "with_agent_model",
       [](const Game& game, int index, std::shared_ptr<DynamicsModel> model, const std::string& dynamics_name,
          const Vector& x0, const Vector& goal, const Vector& u_ref, const Matrix& Q, const Matrix& R,
-         const Matrix& Qf) {
+         const Matrix& Qf, const Vector& u_min, const Vector& u_max, const Vector& x_min, const Vector& x_max) {
         if (index < 0 || index >= game.agentCount()) throw std::out_of_range("agent index out of range");
         if (!model) throw std::invalid_argument("model must not be None");
         const int nx = model->stateDim(), nu = model->controlDim();
         if (x0.size() != nx || goal.size() != nx || u_ref.size() != nu || Q.rows() != nx || Q.cols() != nx ||
             R.rows() != nu || R.cols() != nu || Qf.rows() != nx || Qf.cols() != nx)
           throw std::invalid_argument("with_agent_model: sizes do not match the model");
+        // Bounds: empty (none) or of the model's sizes, both sides alike.
+        if (u_min.size() != u_max.size() || x_min.size() != x_max.size() || (u_min.size() && u_min.size() != nu) ||
+            (x_min.size() && x_min.size() != nx))
+          throw std::invalid_argument("with_agent_model: bounds do not match the model");
         Game out = game;
         Agent& a = out.agents[index];
         a.dynamics = model;
@@ -257,13 +261,18 @@ void registerGame(py::module_& m) {
         a.tracking.Q = Q;
         a.tracking.R = R;
         a.tracking.Qf = Qf;
+        a.u_min = u_min;
+        a.u_max = u_max;
+        a.x_min = x_min;
+        a.x_max = x_max;
         for (auto& c : out.couplings)
           c.cost.dim = proximityDim(*out.agents[c.first].dynamics, *out.agents[c.second].dynamics);
         checkWorkspaceSize(out);
         return out;
       },
       py::arg("game"), py::arg("index"), py::arg("model"), py::arg("dynamics_name"), py::arg("x0"), py::arg("goal"),
-      py::arg("u_ref"), py::arg("Q"), py::arg("R"), py::arg("Qf"));
+      py::arg("u_ref"), py::arg("Q"), py::arg("R"), py::arg("Qf"), py::arg("u_min") = Vector(),
+      py::arg("u_max") = Vector(), py::arg("x_min") = Vector(), py::arg("x_max") = Vector());
 }
 
 }  // namespace pilqr::python

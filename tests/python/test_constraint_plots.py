@@ -118,3 +118,20 @@ def test_quad_draws_the_cylinder():
     assert np.allclose(np.hypot(np.asarray(xs) - 0.75, np.asarray(ys) - 0.5), 0.25)
     top_down = figures.trajectories(straight_result(game), scenario=game)
     assert [(o.center, o.radius) for o in with_gid(top_down, OBSTACLE_GID)] == [((0.75, 0.5), 0.25)]
+
+
+def test_python_model_bounds_follow_the_model():
+    """Bounds of an agent with a Python model are checked against that model's
+    sizes (not the built-in stand-in's) and kept on the game."""
+    model = pilqr.PythonDynamics(lambda x, u: np.array([u[0], u[1], 0.0]), 3, 2)
+    agent = {"name": "p", "dynamics": model, "x0": [0.0, 0.0, 0.0], "goal": [1.0, 0.0, 0.0], "Q": [1.0, 1.0, 0.0],
+             "R": [1.0, 1.0], "u_max": [1.0, 2.0], "x_min": [-1.0, float("-inf"), 0.0]}
+    game = pilqr.game_from_dict({"dt": 0.1, "horizon": 5, "agents": [agent]})
+    a = game.agent(0)
+    assert a["u_min"].tolist() == [-math.inf, -math.inf] and a["u_max"].tolist() == [1.0, 2.0]
+    assert a["x_min"].tolist() == [-1.0, -math.inf, 0.0] and a["x_max"].tolist() == [math.inf] * 3
+    assert game.constrained
+    with pytest.raises(pilqr.InputError, match=r"agents\[0\]\.x_min: has 4 entries, but dynamics 'python' state has 3"):
+        pilqr.game_from_dict({"dt": 0.1, "horizon": 5, "agents": [dict(agent, x_min=[0.0] * 4)]})
+    with pytest.raises(pilqr.InputError, match=r"agents\[0\]\.u_min\[1\]: u_min\[1\] = 3 is above u_max\[1\] = 2"):
+        pilqr.game_from_dict({"dt": 0.1, "horizon": 5, "agents": [dict(agent, u_min=[0.0, 3.0])]})
