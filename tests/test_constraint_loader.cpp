@@ -110,6 +110,29 @@ TEST(ConstraintLoader, LoadsBoundsAndConstraints) {
   EXPECT_EQ(game.constraints[3].center.size(), 3);
 }
 
+TEST(ConstraintLoader, AllInAOneAgentGameIsVacuousNotWrong) {
+  const std::string one = R"(dt: 0.1
+horizon: 5
+agents:
+  - name: solo
+    dynamics: double_integrator
+    x0: [0.0, 0.0, 0.0, 0.0]
+    goal: [1.0, 0.0, 0.0, 0.0]
+    Q: [1.0, 1.0, 0.0, 0.0]
+    R: [1.0, 1.0]
+constraints:
+  - type: min_distance
+    agents: all
+    distance: 1.0
+)";
+  const Game game = loadScenarioString(one, "one.yaml");
+  ASSERT_EQ(game.constraints.size(), 1u);
+  EXPECT_EQ(game.constraints[0].agents, (std::vector<int>{0}));
+  std::string listed = one;
+  listed.replace(listed.find("agents: all"), 11, "agents: [solo]");
+  EXPECT_THROW(loadScenarioString(listed, "one.yaml"), InputError);
+}
+
 TEST(ConstraintLoader, UnconstrainedScenariosStayUnconstrained) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
   EXPECT_FALSE(game.constrained());

@@ -68,7 +68,8 @@ std::vector<int> members(const Field& f, const std::map<std::string, int>& index
       out.push_back(it->second);
     }
   }
-  if (out.size() < min_count) f.fail(why);
+  // "all" in a game with fewer agents is vacuous, not wrong (subGame drops such a constraint too).
+  if (out.size() < min_count && !f.node.IsScalar()) f.fail(why);
   std::sort(out.begin(), out.end());
   return out;
 }
