@@ -135,3 +135,15 @@ def test_python_model_bounds_follow_the_model():
         pilqr.game_from_dict({"dt": 0.1, "horizon": 5, "agents": [dict(agent, x_min=[0.0] * 4)]})
     with pytest.raises(pilqr.InputError, match=r"agents\[0\]\.u_min\[1\]: u_min\[1\] = 3 is above u_max\[1\] = 2"):
         pilqr.game_from_dict({"dt": 0.1, "horizon": 5, "agents": [dict(agent, u_min=[0.0, 3.0])]})
+
+
+def test_closed_loop_runs_count_infeasible_replans(tmp_path):
+    run = pilqr.mpc(scenario("quad_swap_obstacle"), duration=0.5, record_plans=False)
+    assert isinstance(run.infeasible_steps, int) and 0 <= run.infeasible_steps <= run.steps
+    path = tmp_path / "run.json"
+    run.to_json(path)
+    doc = json.loads(path.read_text())
+    assert doc["infeasible_steps"] == run.infeasible_steps
+    assert pilqr.load_run(path).infeasible_steps == run.infeasible_steps
+    plain = pilqr.mpc(scenario("quad_swap"), duration=0.5, record_plans=False)
+    assert plain.infeasible_steps is None and "infeasible_steps" not in json.loads(plain.to_json())
