@@ -3,7 +3,7 @@
 # (centers y = +-1.9 m, radius 1.1 m: each touches its wall, so the gap is the
 # only way). Two agents fit through the gap abreast at the hard separation
 # of 0.6 m. Speeds are limited to 2.5 m/s per axis and accelerations to
-# 2 m/s^2, so an agent moves at most 0.36 m between knots
+# 2 m/s^2, so an agent moves at most 0.35 m between knots (3.5 m/s diagonally)
 # (docs/constraints.md, "Between knots"). Starts are staggered so that no two
 # agents are mirror images.
 name: bottleneck4

@@ -109,6 +109,19 @@ TEST_F(ConstraintCli, BrokenConstraintExitsTwoNamingTheFieldAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(ConstraintCli, CheckOfANonPotentialConstrainedGamePointsToSymmetrize) {
+  std::ifstream in(test::scenarioPath("intersection3_limits.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find("weight: 100.0"), 13, "weight: {car1: 100.0, car2: 20.0, car3: 100.0}");
+  const fs::path path = dir_ / "asym_limits.yaml";
+  std::ofstream(path) << text;
+  const CliRun run = runCli("check " + path.string());
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("pilqr solve refuses a non-potential game"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("--symmetrize"), std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("--solver ilqgames"), std::string::npos) << run.output;
+}
+
 TEST_F(ConstraintCli, BoundAboveItsUpperBoundIsAnError) {
   std::ifstream in(test::scenarioPath("intersection3_limits.yaml"));
   std::string text((std::istreambuf_iterator<char>(in)), {});

@@ -24,8 +24,12 @@ Command addCheckCommand(CLI::App& app) {
     }
     std::cout << "potential game: no\n";
     for (const auto& line : check.violations) std::cout << "  " << line << "\n";
-    std::cout << "solve it as a game with --solver ilqgames (what --solver auto does), or solve the\n"
-                 "symmetrized game (each pair's weights averaged) with --symmetrize\n";
+    if (game.constrained())  // a constrained game needs a potential (docs/constraints.md)
+      std::cout << "with bounds or constraints, pilqr solve refuses a non-potential game: solve the\n"
+                   "symmetrized game (each pair's weights averaged) with --symmetrize\n";
+    else
+      std::cout << "solve it as a game with --solver ilqgames (what --solver auto does), or solve the\n"
+                   "symmetrized game (each pair's weights averaged) with --symmetrize\n";
     return kExitNotConverged;
   };
 }
