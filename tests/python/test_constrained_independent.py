@@ -38,6 +38,8 @@ POTENTIAL_REL = 0.01
 # larger scenarios compare with their stored NAME.reference.json (written by
 # `python3 independent_constraints.py NAME.yaml NAME.reference.json`).
 SMALL = 160
+# A rejection needs only some gain above GAP: fewer SLSQP iterations suffice.
+REJECT_ITERATIONS = 40
 NEW_FIELDS = ("constraints", "u_min", "u_max", "x_min", "x_max")
 
 
@@ -72,11 +74,11 @@ def stored_reference(path):
     return json.loads(ref.read_text()) if ref.exists() else None
 
 
-def gaps(sc, Us, stop_above=None):
+def gaps(sc, Us, stop_above=None, maxiter=150):
     """Every agent's SLSQP best-response gap (stopping early once one exceeds stop_above)."""
     out = []
     for i in range(len(sc.agents)):
-        out.append(best_response_gap(sc, i, Us)[0])
+        out.append(best_response_gap(sc, i, Us, maxiter=maxiter)[0])
         if stop_above is not None and out[-1] > stop_above:
             break
     return out
@@ -115,7 +117,7 @@ def test_checker_rejects_feasible_non_equilibria():
     for Uf in (perturbed, early):
         assert Uf is not None
         assert sc.measure(Uf)["max_violation"] < 1e-8
-        assert max(gaps(sc, Uf, stop_above=GAP)) > GAP
+        assert max(gaps(sc, Uf, stop_above=GAP, maxiter=REJECT_ITERATIONS)) > GAP
 
 
 def test_reference_solve_reaches_the_external_potential():
@@ -275,7 +277,7 @@ def test_early_stopped_and_perturbed_solutions_are_rejected(solved, cli, tmp_pat
     if early["status"] != "converged":
         Ue = load_controls(sc, early)
         infeasible = sc.measure(Ue)["max_violation"] > VIOLATION
-        assert infeasible or max(gaps(sc, Ue, stop_above=GAP)) > GAP
+        assert infeasible or max(gaps(sc, Ue, stop_above=GAP, maxiter=REJECT_ITERATIONS)) > GAP
         proc = run(cli, "verify", path, early_path, "--quiet")
         assert proc.returncode != 0, proc.stdout + proc.stderr
     result, _ = solved(name)
@@ -284,7 +286,7 @@ def test_early_stopped_and_perturbed_solutions_are_rejected(solved, cli, tmp_pat
     scale = [np.where(np.isfinite(a.u_max - a.u_min), 0.1 * (a.u_max - a.u_min), 0.3) for a in sc.agents]
     perturbed = restore_feasibility(sc, [U + s * rng.normal(0.0, 1.0, U.shape) for U, s in zip(Us, scale)])
     assert perturbed is not None and sc.measure(perturbed)["max_violation"] < 1e-7
-    assert max(gaps(sc, perturbed, stop_above=GAP)) > GAP
+    assert max(gaps(sc, perturbed, stop_above=GAP, maxiter=REJECT_ITERATIONS)) > GAP
     target = tmp_path / "perturbed.json"
     target.write_text(json.dumps(result_json(sc, perturbed, result.get("scenario"))))
     proc = run(cli, "verify", path, target, "--quiet")

@@ -11,6 +11,7 @@ import yaml
 from scipy.optimize import minimize
 
 from conftest import ROOT, run
+from independent_constraints import has_constraints
 from independent_model import Scenario
 
 SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted((ROOT / "tests" / "data").glob("*.yaml"))
@@ -161,6 +162,8 @@ def test_result_matches_independent_model(solved, name):
 @pytest.mark.parametrize("name", cases())
 def test_result_is_open_loop_nash(solved, name):
     path, code, stderr, target = solved[name]
+    if has_constraints(path):
+        pytest.skip("bounds or constraints: a generalized Nash equilibrium, checked by test_constrained_independent.py")
     assert code == 0, stderr
     scenario = Scenario(path)
     Xs, Us = load_result(scenario, json.loads(pathlib.Path(target).read_text()))
