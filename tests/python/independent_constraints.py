@@ -454,15 +454,14 @@ def reference_solve(sc, Us0=None, maxiter=200, ftol=1e-12, penalty=1e3, penalty_
     return P, [U[0] for U in Us], {"slsqp": res.message, "iterations": res.nit}
 
 
-def restore_feasibility(sc, Us, maxiter=200):
-    """The feasible controls nearest (least squares) to Us: a perturbed or
-    early-stopped profile made feasible, for tests of the certificate."""
+def restore_feasibility(sc, Us, free=None, maxiter=200):
+    """The feasible controls nearest (least squares) to Us, changing only the
+    `free` agents (default all): a perturbed or early-stopped profile made
+    feasible, for tests of the certificate. None if no feasible point is found."""
     Us = _as_list(sc, Us)
-    target = np.concatenate([U.ravel() for U in Us])
-
-    objective = projection_objective(sc, Us)
-    problem = _Problem(sc, Us, range(len(sc.agents)), objective, feas_tol=1e-9)
-    problem.solve(np.clip(target, problem.lb, problem.ub), maxiter, 1e-14)
+    free = range(len(sc.agents)) if free is None else free
+    problem = _Problem(sc, Us, free, projection_objective(sc, Us), feas_tol=1e-9)
+    problem.solve(np.clip(problem.pack(problem.Us), problem.lb, problem.ub), maxiter, 1e-14)
     _, z = problem.best
     if z is None:
         return None

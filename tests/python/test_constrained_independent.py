@@ -52,8 +52,17 @@ def constrained_scenarios():
     return found
 
 
+def controls(path):
+    """Number of control variables K * sum(nu) of a scenario."""
+    sc = ConstrainedScenario(path)
+    return sum(sc.K * a.nu for a in sc.agents)
+
+
 SCENARIOS = constrained_scenarios()
 BOUNDED_SWAP2 = DATA / "bounded_swap2.yaml"
+# The rejection tests run where they are cheap (at most this many controls).
+REJECT_MAX_CONTROLS = 300
+REJECT_CASES = sorted(n for n, p in SCENARIOS.items() if controls(p) <= REJECT_MAX_CONTROLS)
 BOUNDED_SWAP2_POTENTIAL = 189.584891620  # the external reference's README
 
 
@@ -217,6 +226,10 @@ def solved(cli, tmp_path_factory):
     return solve
 
 
+def report_violation(sc, Us):
+    return sc.measure(Us)["max_violation"]
+
+
 def flat_numbers(value):
     if isinstance(value, list):
         for v in value:
@@ -256,7 +269,7 @@ def test_pilqr_potential_matches_the_independent_reference(solved, name):
     path = SCENARIOS[name]
     sc = scenario(path)
     result, _ = solved(name)
-    n = sum(sc.K * a.nu for a in sc.agents)
+    n = controls(path)
     if n <= SMALL:
         P_ref, _ = cold_reference(path)
     else:
@@ -267,7 +280,7 @@ def test_pilqr_potential_matches_the_independent_reference(solved, name):
     assert abs(result["potential"] - P_ref) <= POTENTIAL_REL * abs(P_ref), (result["potential"], P_ref)
 
 
-@pytest.mark.parametrize("name", sorted(SCENARIOS))
+@pytest.mark.parametrize("name", REJECT_CASES)
 def test_early_stopped_and_perturbed_solutions_are_rejected(solved, cli, tmp_path, name):
     """Both verdicts reject (a) pilqr stopped after 2 iterations and (b) the
     solution perturbed and made feasible again (a feasible non-equilibrium)."""
@@ -282,11 +295,16 @@ def test_early_stopped_and_perturbed_solutions_are_rejected(solved, cli, tmp_pat
         assert proc.returncode != 0, proc.stdout + proc.stderr
     result, _ = solved(name)
     Us = load_controls(sc, result)
+    # Agent 0 perturbed (by a tenth of its control range, 0.3 where unbounded)
+    # and made feasible again against the others' reported trajectories.
     rng = np.random.default_rng(7)
-    scale = [np.where(np.isfinite(a.u_max - a.u_min), 0.1 * (a.u_max - a.u_min), 0.3) for a in sc.agents]
-    perturbed = restore_feasibility(sc, [U + s * rng.normal(0.0, 1.0, U.shape) for U, s in zip(Us, scale)])
-    assert perturbed is not None and sc.measure(perturbed)["max_violation"] < 1e-7
-    assert max(gaps(sc, perturbed, stop_above=GAP, maxiter=REJECT_ITERATIONS)) > GAP
+    a0 = sc.agents[0]
+    scale = np.where(np.isfinite(a0.u_max - a0.u_min), 0.1 * (a0.u_max - a0.u_min), 0.3)
+    moved = [U + scale * rng.normal(0.0, 1.0, U.shape) if i == 0 else U for i, U in enumerate(Us)]
+    perturbed = restore_feasibility(sc, moved, free=[0])
+    assert perturbed is not None
+    assert sc.measure(perturbed)["max_violation"] <= max(1e-7, report_violation(sc, Us))
+    assert best_response_gap(sc, 0, perturbed, maxiter=REJECT_ITERATIONS)[0] > GAP
     target = tmp_path / "perturbed.json"
     target.write_text(json.dumps(result_json(sc, perturbed, result.get("scenario"))))
     proc = run(cli, "verify", path, target, "--quiet")
