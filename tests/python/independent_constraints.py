@@ -357,11 +357,11 @@ class _Problem:
                     jac[r * K:(r + 1) * K, cols[a]] = np.einsum("kx,kxn->kn", G, sens[a][1:])
         return np.concatenate(grad), jac
 
-    def solve(self, z0, maxiter, ftol, margin=np.inf, rounds=4):
-        """SLSQP from z0. With a finite margin, only rows with slack below it
-        are passed to SLSQP (its subproblem grows with the rows); when the
-        answer comes near a left-out row, that row joins and SLSQP restarts from
-        there. Feasibility of the kept best point is always judged on all rows."""
+    def solve(self, z0, maxiter, ftol, restarts=2):
+        """SLSQP from z0 (clipped to the bounds). When SLSQP stops abnormally
+        (a failed line search, a singular or incompatible subproblem), it is
+        restarted from the best feasible point so far, up to `restarts` times;
+        the iteration cap counts over all runs."""
         jac_cache = {}
 
         def jac(z):
@@ -374,21 +374,19 @@ class _Problem:
         scale = max(1.0, abs(self.at(z0)[0]))
         bounds = [(None if not np.isfinite(lo) else lo, None if not np.isfinite(hi) else hi)
                   for lo, hi in zip(self.lb, self.ub)]
-        z = np.clip(z0, self.lb, self.ub)
-        mask = np.zeros(self.relax.size, dtype=bool)
-        iterations = 0
-        for _ in range(rounds):
-            mask |= self.at(z)[1] < margin
-            constraints = []
-            if mask.any():
-                constraints = [{"type": "ineq", "fun": lambda z, m=mask: self.at(z)[1][m],
-                                "jac": lambda z, m=mask: jac(z)[1][m]}]
+        constraints = []
+        if self.relax.size:
+            constraints = [{"type": "ineq", "fun": lambda z: self.at(z)[1], "jac": lambda z: jac(z)[1]}]
+        z, iterations = np.clip(z0, self.lb, self.ub), 0
+        for _ in range(1 + restarts):
             res = minimize(lambda z: self.at(z)[0] / scale, z, jac=lambda z: jac(z)[0] / scale, method="SLSQP",
-                           bounds=bounds, constraints=constraints, options={"maxiter": maxiter, "ftol": ftol})
+                           bounds=bounds, constraints=constraints,
+                           options={"maxiter": max(1, maxiter - iterations), "ftol": ftol})
             iterations += res.nit
-            z = np.clip(res.x, self.lb, self.ub)
-            if np.all(self.at(z)[1][~mask] >= 0.25 * margin):
+            if res.status in (0, 9) or iterations >= maxiter or self.best[1] is None or \
+                    np.array_equal(self.best[1], z):
                 break
+            z = self.best[1].copy()
         res.nit = iterations
         return res
 

@@ -221,6 +221,7 @@ def solved(cli, tmp_path_factory):
         proc, target = cache[key]
         skip_if_unknown_fields(proc)
         assert proc.returncode in (0, 1), f"pilqr solve exited {proc.returncode}: {proc.stderr}"
+        assert target.exists(), f"pilqr solve exited {proc.returncode} without writing {target}: {proc.stderr}"
         return json.loads(target.read_text()), target
 
     return solve

@@ -31,7 +31,7 @@ agents:
   - name: south
     dynamics: unicycle
     x0:   [-2.5, -4.0, 1.5708, 1.0]
-    goal: [-2.5,  -1.0, 1.5708, 1.0]
+    goal: [-2.5, -1.8, 1.5708, 1.0]
     Q:  [1.0, 1.0, 0.0, 1.0]
     R:  [2.0, 1.0]
     Qf: [10.0, 10.0, 0.0, 5.0]
@@ -41,8 +41,8 @@ agents:
     x_max: [ .inf,  .inf,  .inf, 1.5]
   - name: drone
     dynamics: quadrotor6d
-    x0:   [-4.0, 2.1, 1.0, 0.0, 0.0, 0.0]
-    goal: [ 4.0, 2.1, 1.0, 0.0, 0.0, 0.0]
+    x0:   [-4.0, 2.4, 1.0, 0.0, 0.0, 0.0]
+    goal: [ 4.0, 2.4, 1.0, 0.0, 0.0, 0.0]
     Q:  [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
     R:  [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
     Qf: [10.0, 10.0, 10.0, 5.0, 5.0, 5.0]
@@ -52,7 +52,7 @@ couplings:
   - type: proximity
     agents: all
     d_prox: 1.5
-    weight: 2.0
+    weight: 0.5
 constraints:
   - type: min_distance
     agents: all
@@ -66,8 +66,8 @@ constraints:
     radius: 1.0
     agents: [east, west, south]
   - type: obstacle           # 3 entries: a disc in xy for the planar agents
-    center: [-2.4, -2.4, 0.0]
-    radius: 0.5
+    center: [-2.1, -2.6, 0.0]
+    radius: 0.6
     agents: [south, west]
   - type: halfplane          # y <= 3.1
     normal: [0.0, -1.0]
