@@ -38,6 +38,7 @@ POTENTIAL_REL = 0.01
 # larger scenarios compare with their stored NAME.reference.json (written by
 # `python3 independent_constraints.py NAME.yaml NAME.reference.json`).
 SMALL = 160
+POLISH_ITERATIONS = 30
 # A rejection needs only some gain above GAP: fewer SLSQP iterations suffice.
 REJECT_ITERATIONS = 40
 NEW_FIELDS = ("constraints", "u_min", "u_max", "x_min", "x_max")
@@ -267,17 +268,20 @@ def test_pilqr_solution_is_a_feasible_generalized_nash_equilibrium(solved, cli, 
 
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
 def test_pilqr_potential_matches_the_independent_reference(solved, name):
+    """Small scenarios: the cold-start reference solve. Larger ones: the stored
+    reference (NAME.reference.json), else SLSQP on the potential started from
+    pilqr's controls (POLISH_ITERATIONS), which must not find 1 % lower."""
     path = SCENARIOS[name]
     sc = scenario(path)
     result, _ = solved(name)
-    n = controls(path)
-    if n <= SMALL:
+    ref = stored_reference(path)
+    if controls(path) <= SMALL:
         P_ref, _ = cold_reference(path)
-    else:
-        ref = stored_reference(path)
-        if ref is None:
-            pytest.skip(f"{name}: {n} controls and no stored independent reference")
+    elif ref is not None:
         P_ref = ref["potential"]
+    else:
+        P_ref, _, _ = reference_solve(sc, load_controls(sc, result), maxiter=POLISH_ITERATIONS, penalty=0)
+        P_ref = min(P_ref, result["potential"])  # no feasible polish iterate: nothing lower was found
     assert abs(result["potential"] - P_ref) <= POTENTIAL_REL * abs(P_ref), (result["potential"], P_ref)
 
 
