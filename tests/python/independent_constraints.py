@@ -19,8 +19,13 @@ xy part for planar agents; a halfplane normal is normalized and is xy (2
 entries) or xyz (3 entries). A 3-entry normal on a planar agent is read with
 the agent at z = 0 (the xy part of the normalized normal).
 
-Derivatives are central finite differences over one batched rollout, so the
-checker shares nothing with pilqr's analytic Jacobians."""
+Derivatives: the chain rule through the rollout, with each step's Jacobians
+by central differences of the dynamics and the costs' and constraints' own
+partials written out here; a test compares them with central differences of
+whole rollouts. Nothing is shared with pilqr's analytic Jacobians.
+
+Run as a script, it writes the reference solve of a scenario in pilqr's
+result format (tests/data/constrained/README.md)."""
 
 import numpy as np
 import yaml
@@ -44,7 +49,8 @@ def _bound(spec, field, n, default):
 
 def has_constraints(path):
     """True when the scenario file has any bound or hard constraint."""
-    doc = yaml.safe_load(open(path))
+    with open(path) as f:
+        doc = yaml.safe_load(f)
     return bool(doc.get("constraints")) or any(f in a for a in doc["agents"] for f in BOUND_FIELDS)
 
 
@@ -89,7 +95,8 @@ class ConstrainedScenario(Scenario):
     # -- constraint rows -------------------------------------------------------------------------
     def _members(self, spec):
         names = [a.name for a in self.agents]
-        return list(range(len(names))) if spec["agents"] == "all" else sorted(names.index(n) for n in spec["agents"])
+        members = spec.get("agents", "all")
+        return list(range(len(names))) if members == "all" else sorted(names.index(n) for n in members)
 
     def _terms(self):
         terms = []

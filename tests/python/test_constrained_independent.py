@@ -198,6 +198,16 @@ def test_constraint_semantics(tmp_path):
     assert by["u_bounds"] == 0.0
     assert report["max_violation"] == pytest.approx(1.0) and report["worst"]["type"] == "halfplane"
     assert report["worst"]["step"] == 1
+    # Quadrotors: a 3-entry obstacle is a sphere, a 2-entry one a cylinder, a 3-entry normal uses z.
+    doc["constraints"] = [
+        {"type": "obstacle", "center": [0.0, 0.0, 4.0], "radius": 1.5, "agents": ["q2"]},   # q2 at z = 5: 0.5 in
+        {"type": "obstacle", "center": [0.0, 0.3], "radius": 0.5, "agents": ["q2"]},        # xy 0.3 away: 0.2 in
+        {"type": "halfplane", "normal": [0.0, 0.0, -2.0], "offset": -4.0, "agents": ["q2"]}]  # z <= 4: 1.0 over
+    path.write_text(yaml.safe_dump(doc))
+    sc = ConstrainedScenario(path)
+    Xs = sc.rollouts([np.zeros((1, 1, 6)), np.zeros((1, 1, 6)), np.zeros((1, 1, 2))])
+    values = [float(t.fn(Xs)[0, 0]) for t in sc.terms if t.kind != "x_bounds"]
+    assert values == pytest.approx([-0.5, -0.2, -1.0])
     # x0 itself is not constrained: zero controls keep everyone at x0, vx = 0.
     assert sc.measure([np.zeros((1, 6)), np.zeros((1, 6)), np.zeros((1, 2))])["by_type"]["x_bounds"] == 0.0
 
