@@ -10,8 +10,8 @@ integrator: euler
 agents:
   - name: east
     dynamics: unicycle
-    x0:   [-4.0, 0.2, 0.0, 1.5]
-    goal: [ 4.0, 0.2, 0.0, 1.5]
+    x0:   [-4.0, 0.4, 0.0, 1.5]
+    goal: [ 4.0, 0.4, 0.0, 1.5]
     Q:  [1.0, 1.0, 0.0, 1.0]
     R:  [1.0, 1.0]
     Qf: [10.0, 10.0, 0.0, 5.0]
@@ -21,8 +21,8 @@ agents:
     x_max: [ .inf,  .inf,  .inf, 2.0]
   - name: west
     dynamics: double_integrator
-    x0:   [ 4.0, -0.2, -1.5, 0.0]
-    goal: [-4.0, -0.2, -1.5, 0.0]
+    x0:   [ 4.0, -0.4, -1.5, 0.0]
+    goal: [-4.0, -0.4, -1.5, 0.0]
     Q:  [1.0, 1.0, 0.5, 0.5]
     R:  [1.0, 1.0]
     Qf: [10.0, 10.0, 1.0, 1.0]
@@ -30,8 +30,8 @@ agents:
     u_max: [ 2.0,  2.0]
   - name: south
     dynamics: unicycle
-    x0:   [-2.5, -4.0, 1.5708, 1.0]
-    goal: [-2.5, -1.8, 1.5708, 1.0]
+    x0:   [-2.5, -4.0, 1.5708, 0.45]
+    goal: [-2.5, -1.8, 1.5708, 0.45]
     Q:  [1.0, 1.0, 0.0, 1.0]
     R:  [2.0, 1.0]
     Qf: [10.0, 10.0, 0.0, 5.0]
@@ -46,8 +46,8 @@ agents:
     Q:  [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
     R:  [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
     Qf: [10.0, 10.0, 10.0, 5.0, 5.0, 5.0]
-    u_min: [-2.0, -2.0, -1.0, -1.0, -1.0, -1.0]
-    u_max: [ 2.0,  2.0,  1.0,  1.0,  1.0,  1.0]
+    u_min: [-6.0, -6.0, -1.0, -1.0, -1.0, -1.0]
+    u_max: [ 6.0,  6.0,  1.0,  1.0,  1.0,  1.0]
 couplings:
   - type: proximity
     agents: all
@@ -66,8 +66,8 @@ constraints:
     radius: 1.0
     agents: [east, west, south]
   - type: obstacle           # 3 entries: a disc in xy for the planar agents
-    center: [-2.1, -2.6, 0.0]
-    radius: 0.6
+    center: [-1.9, -2.6, 0.0]
+    radius: 0.65
     agents: [south, west]
   - type: halfplane          # y <= 3.1
     normal: [0.0, -1.0]
