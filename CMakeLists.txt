@@ -54,6 +54,11 @@ add_library(pilqr
   src/solvers/best_response.cpp
   src/solvers/feedback_best_response.cpp
   src/solvers/solve_game.cpp
+  src/solvers/decomposed_solve.cpp
+  src/solvers/parallel_for.cpp
+  src/solvers/local_certificate.cpp
+  src/geometry/broad_phase.cpp
+  src/geometry/culled_costs.cpp
   src/solvers/negative_curvature.cpp
   src/solvers/solver_status.cpp
   src/solvers/solver_option_table.cpp

@@ -32,6 +32,9 @@ struct BenchFlags {
   std::string agents = "2,4,8,16,32,64";
   int horizon = 50;
   int repeat = 1;
+  std::string layouts = "circle,spread";
+  int certificate_sample = 8;
+  std::vector<std::string> write_scenario;  // N FILE: write that layout's game as scenario YAML instead
   bool quiet = false;
   bool no_plot = false;
 };
@@ -123,11 +126,51 @@ Command addBenchCommand(CLI::App& app) {
   sc->add_option("--horizon", f->horizon, "Steps (default 50)")->check(flag_checks::positiveInteger());
   sc->add_option("--repeat", f->repeat, "Solves per point; rows report the medians (default 1)")
       ->check(flag_checks::positiveInteger());
-  sc->add_option("-o,--output", f->output, "Output folder for scaling.csv and scaling.png (default out/bench)");
+  sc->add_option("--layout", f->layouts,
+                 "Comma-separated layouts: circle, spread (default both), field (jittered grid 7 m apart, 6-8 m "
+                 "crossings), crowd (dense square); field and crowd run the decomposed solve, certified on a sample")
+      ->check([](const std::string& text) -> std::string {
+        std::stringstream in(text);
+        std::string item;
+        while (std::getline(in, item, ','))
+          if (!parseScalingVariant(item)) return "unknown layout '" + item + "' (known: circle, spread, field, crowd)";
+        return "";
+      });
+  sc->add_option("--seed", f->seed, "Seed of the field and crowd layouts (default 1)")
+      ->check(flag_checks::integerAtLeast(0));
+  sc->add_option("--threads", f->threads, "Threads of the decomposed solve (default: every core)")
+      ->check(flag_checks::integerAtLeast(0));
+  sc->add_option("--certificate-sample", f->certificate_sample,
+                 "Field/crowd: agents certified per point, each on its neighbourhood (default 8)")
+      ->check(flag_checks::integerAtLeast(0));
+  sc->add_option("--write-scenario", f->write_scenario,
+                 "N FILE: write the first --layout's N-agent game (with --seed, --horizon) as scenario YAML and exit")
+      ->expected(2);
+  sc->add_option("-o,--output", f->output, "Output folder for scaling.csv, summary.json and scaling.png (default out/bench)");
   sc->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   sc->add_flag("--no-plot", f->no_plot, "Do not draw scaling.png");
 
   return [f, mc, sc]() {
+    std::vector<ScalingVariant> layouts;
+    {
+      std::stringstream in(f->layouts);
+      std::string item;
+      while (std::getline(in, item, ',')) layouts.push_back(*parseScalingVariant(item));
+    }
+    if (sc->parsed() && !f->write_scenario.empty()) {
+      int n = 0;
+      try {
+        std::size_t used = 0;
+        n = std::stoi(f->write_scenario[0], &used);
+        if (used != f->write_scenario[0].size() || n < 1) throw std::invalid_argument("n");
+      } catch (const std::exception&) {
+        throw CLI::ValidationError("--write-scenario", "expected N FILE with N a positive integer, got '" +
+                                                            f->write_scenario[0] + "'");
+      }
+      writeFileAtomically(f->write_scenario[1], scenarioYaml(scalingGame(n, f->horizon, layouts.front(), f->seed)));
+      if (!f->quiet) std::cout << "wrote " << f->write_scenario[1] << "\n";
+      return kExitOk;
+    }
     std::filesystem::create_directories(f->output);
     const bool tty = isatty(STDERR_FILENO);
     if (mc->parsed()) {
@@ -171,19 +214,33 @@ Command addBenchCommand(CLI::App& app) {
     options.agents = parseAgents(f->agents);
     options.horizon = f->horizon;
     options.repeat = f->repeat;
+    options.layouts = layouts;
+    options.seed = f->seed;
+    options.threads = f->threads;
+    options.certificate_sample = f->certificate_sample;
     const auto rows = runScaling(options, [&](const ScalingRow& r) {
-      if (!f->quiet)
-        std::fprintf(stderr, "%-6s N=%-3d %-15s %8.3f ms/iteration, %9.2f ms/solve, %3d iterations (%s)\n",
-                     r.variant.c_str(), r.agents, r.solver.c_str(), r.per_iteration_ms, r.per_solve_ms, r.iterations,
-                     std::string(statusName(r.status)).c_str());
+      if (f->quiet) return;
+      std::fprintf(stderr, "%-6s N=%-4d %-15s %8.3f ms/iteration, %9.2f ms/solve, %3d iterations (%s)",
+                   r.variant.c_str(), r.agents, r.solver.c_str(), r.per_iteration_ms, r.per_solve_ms, r.iterations,
+                   std::string(statusName(r.status)).c_str());
+      if (r.components >= 0)
+        std::fprintf(stderr, ", %d components (largest %d), +%.1f MB peak RSS, certificate gap %.2e on %d agents",
+                     r.components, r.largest_component, r.memory_mb, r.certificate_gap, r.certified_agents);
+      std::fprintf(stderr, "\n");
     });
     writeFileAtomically(f->output + "/scaling.csv", scalingCsv(rows));
+    writeFileAtomically(f->output + "/summary.json", scalingSummaryJson(rows, options));
     if (!f->quiet) {
-      for (const char* variant : {"circle", "spread"})
-        std::cout << variant << ": per-iteration time ~ N^" << std::fixed << std::setprecision(2)
-                  << fittedExponent(rows, "potential_ilqr", variant) << " (Potential iLQR), N^"
-                  << fittedExponent(rows, "ilqgames", variant) << " (iLQGames)\n";
-      std::cout << "wrote " << f->output << "/scaling.csv\n";
+      for (ScalingVariant layout : layouts) {
+        const std::string variant = scalingVariantName(layout);
+        std::cout << variant << ": per-solve time ~ N^" << std::fixed << std::setprecision(2)
+                  << fittedSolveExponent(rows, "potential_ilqr", variant) << ", per-iteration ~ N^"
+                  << fittedExponent(rows, "potential_ilqr", variant) << " (Potential iLQR)";
+        if (layout == ScalingVariant::kCircle || layout == ScalingVariant::kSpread)
+          std::cout << ", N^" << fittedExponent(rows, "ilqgames", variant) << " per iteration (iLQGames)";
+        std::cout << "\n";
+      }
+      std::cout << "wrote " << f->output << "/scaling.csv and summary.json\n";
     }
     drawBenchFigure(*f, "scaling", "scaling.csv", "scaling.png");
     return kExitOk;

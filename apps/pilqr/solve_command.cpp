@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 
 #include "certificate_options.hpp"
 #include "commands.hpp"
@@ -14,8 +15,10 @@
 #include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/result_json.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/solve_game.hpp"
 #include "view_option.hpp"
 
@@ -34,6 +37,7 @@ struct SolveFlags {
   std::string equilibrium = "open_loop";
   bool symmetrize = false;
   std::optional<std::string> warm_start;
+  int threads = 0;
 };
 
 std::string solverLabel(const GameSolution& s) {
@@ -47,13 +51,13 @@ std::string solverLabel(const GameSolution& s) {
 void printSummary(const GameSolution& solution, std::ostream& out) {
   const Game& game = solution.game;
   const SolveResult& result = solution.result;
-  const std::vector<double> costs = agentCosts(game, result.trajectory);
+  const std::vector<double> costs = agentCostsCulled(game, result.trajectory);
   out << game.name << ": " << statusName(result.status) << " after " << result.iterations
             << " iterations in " << std::fixed << std::setprecision(3) << result.solve_time_ms << " ms ("
             << solverLabel(solution) << ")\n"
             << std::defaultfloat << std::setprecision(8);
   if (checkPotential(game).is_potential)
-    out << "potential " << potentialCost(game, result.trajectory) << "\n";
+    out << "potential " << potentialCostCulled(game, result.trajectory) << "\n";
   else
     out << "not a potential game (pilqr check names the asymmetric pairs)\n";
   for (int i = 0; i < game.agentCount(); ++i)
@@ -61,7 +65,7 @@ void printSummary(const GameSolution& solution, std::ostream& out) {
   if (!game.couplings.empty()) {
     double d_prox = 0.0;
     for (const auto& c : game.couplings) d_prox = std::max(d_prox, c.cost.d_prox);
-    out << "min distance " << std::setprecision(4) << minPairDistance(game, result.trajectory.x)
+    out << "min distance " << std::setprecision(4) << minPairDistanceCulled(game, result.trajectory.x)
               << " m (largest d_prox " << d_prox << " m)\n";
   }
 }
@@ -92,6 +96,10 @@ Command addSolveCommand(CLI::App& app) {
                   "iLQGames start: potential (default: the symmetrized game's Potential iLQR solution) | "
                   "none (zero controls)")
       ->check(CLI::IsMember({"none", "potential"}));
+  sub->add_option("--threads", flags->threads,
+                  "Threads for the independent groups of agents of a decomposed solve (default: every core; "
+                  "docs/scaling.md)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors");
   const auto view = addViewOption(sub);
   return [flags, view]() {
@@ -103,6 +111,8 @@ Command addSolveCommand(CLI::App& app) {
     request.solver = *parseSolverChoice(flags->solver);
     request.equilibrium = *parseEquilibrium(flags->equilibrium);
     request.symmetrize = flags->symmetrize;
+    request.threads = flags->threads;
+    if (flags->gains) request.max_joint_gains_bytes = std::numeric_limits<double>::infinity();
     if (flags->warm_start) request.warm_start = parseWarmStart(*flags->warm_start);
     if (!flags->init.empty()) request.initial_controls = readResultFile(flags->init, game).u;
     const bool to_stdout = flags->output == "-";
@@ -116,7 +126,7 @@ Command addSolveCommand(CLI::App& app) {
     std::optional<NashCertificate> nash;
     if (flags->verify) {
       ProgressLine progress("certifying " + game.name, !flags->quiet);
-      nash = certifyNash(solution.game, result.trajectory, certificateOptions());
+      nash = certifyNashAtScale(solution.game, result.trajectory, certificateOptions());
     }
     if (!flags->output.empty()) {
       ResultJsonOptions json_options;
@@ -126,6 +136,7 @@ Command addSolveCommand(CLI::App& app) {
       if (solution.warm_start == WarmStart::kPotential) json_options.warm_start = "potential";
       json_options.include_gains = flags->gains;
       json_options.nash = nash ? &*nash : nullptr;
+      json_options.decomposition = solution.decomposition ? &*solution.decomposition : nullptr;
       const std::string json = resultToJson(solution.game, result, json_options);
       HoldInterrupts hold;  // a result file is whole or absent
       if (to_stdout) {

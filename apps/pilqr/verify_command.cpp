@@ -15,6 +15,7 @@
 #include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/feedback_best_response.hpp"
 #include "result_gains.hpp"
 
@@ -112,7 +113,7 @@ Command addVerifyCommand(CLI::App& app) {
     const NashCertificate certificate =
         flags->feedback
             ? certifyFeedbackNash(game, trajectory, readResultGains(flags->result, game), certificateOptions())
-            : certifyNash(game, trajectory, certificateOptions());
+            : certifyNashAtScale(game, trajectory, certificateOptions());
     const char* kind = flags->feedback ? "feedback " : "open-loop ";
     const char* not_kind = flags->feedback ? "feedback " : "";
     std::vector<std::string> failing, abnormal;

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "pilqr/io/io_error.hpp"
+#include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/objective.hpp"
 
 namespace pilqr {
@@ -26,7 +27,7 @@ json finiteOrNull(double value) { return std::isfinite(value) ? json(value) : js
 }  // namespace
 
 std::string resultToJson(const Game& game, const SolveResult& result, const ResultJsonOptions& options) {
-  const std::vector<double> costs = agentCosts(game, result.trajectory);
+  const std::vector<double> costs = agentCostsCulled(game, result.trajectory);
   json doc;
   doc["scenario"] = game.name;
   doc["solver"] = options.solver;
@@ -42,9 +43,9 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
   doc["horizon"] = game.horizon;
   doc["integrator"] = std::string(integratorName(game.integrator));
   // A non-potential game has no potential: null.
-  doc["potential"] = checkPotential(game).is_potential ? finiteOrNull(potentialCost(game, result.trajectory))
+  doc["potential"] = checkPotential(game).is_potential ? finiteOrNull(potentialCostCulled(game, result.trajectory))
                                                        : json(nullptr);
-  doc["min_distance"] = finiteOrNull(minPairDistance(game, result.trajectory.x));
+  doc["min_distance"] = finiteOrNull(minPairDistanceCulled(game, result.trajectory.x));
   json agents = json::array();
   for (int i = 0; i < game.agentCount(); ++i) {
     const auto& a = game.agents[i];
@@ -81,6 +82,13 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
       if (!std::isfinite(a.gap)) max_gap = a.gap;  // a non-finite gap is no certificate: null
     }
     doc["nash"] = {{"gap", std::move(gap)}, {"grad", std::move(grad)}, {"max_gap", finiteOrNull(max_gap)}};
+  }
+  if (options.decomposition) {
+    const DecompositionStats& d = *options.decomposition;
+    doc["decomposition"] = {{"components", d.components},       {"largest_component", d.largest_component},
+                            {"rounds", d.rounds},               {"component_solves", d.component_solves},
+                            {"merges", d.merges},               {"threads", d.threads},
+                            {"joint_fallback", d.joint_fallback}};
   }
   if (options.include_log) {
     json log = json::array();

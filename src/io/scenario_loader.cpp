@@ -1,4 +1,5 @@
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/decomposed_solve.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -270,8 +271,15 @@ std::string workspaceSizeProblem(const Game& game) {
   const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
   // Plus iLQGames' own workspace: `pilqr solve` runs it on games that are not
   // potential games, `bench montecarlo` on every instance.
-  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n + ilqGamesWorkspaceBytes(game);
+  double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n + ilqGamesWorkspaceBytes(game);
   if (bytes <= kMaxWorkspaceBytes) return "";
+  // A game solved group by group (pilqr/solvers/decomposed_solve.hpp, docs/scaling.md) needs its largest group's workspace.
+  if (const std::vector<int> group = largestInitialComponent(game); !group.empty()) {
+    double gn = 0.0, gm = 0.0;
+    for (int a : group) gn += game.agents[a].dynamics->stateDim(), gm += game.agents[a].dynamics->controlDim();
+    bytes = 8.0 * (gm * gn + 2.0 * gn * gn / group.size() + 3.0 * (gn + gm)) * game.horizon + 64.0 * gn * gn;
+    if (bytes <= kMaxWorkspaceBytes) return "";
+  }
   std::ostringstream msg;
   msg.precision(3);
   msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "

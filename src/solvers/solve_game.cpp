@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "pilqr/solvers/decomposed_solve.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 
 namespace pilqr {
@@ -46,6 +47,17 @@ GameSolution solveGame(const Game& game, const SolveRequest& request) {
           "not a potential game: " + check.violations.front() +
           ". Potential iLQR needs every pair's weights equal. Either solve the game itself with "
           "--solver ilqgames, or solve the symmetrized game (each pair's weights averaged) with --symmetrize");
+    solution.solver = "potential_ilqr";
+    if (request.decompose) {  // independent groups of agents: solved apart (docs/scaling.md)
+      DecompositionOptions split_options;
+      split_options.threads = request.threads;
+      split_options.max_gains_bytes = request.max_joint_gains_bytes;
+      if (auto split = solveDecomposedIfSplit(g, request.options, split_options, request.initial_controls)) {
+        solution.result = std::move(split->result);
+        solution.decomposition = split->stats;
+        return solution;
+      }
+    }
     PotentialIlqr solver(g, request.options);
     solution.result = request.initial_controls.empty() ? solver.solve() : solver.solve(request.initial_controls);
     solution.solver = "potential_ilqr";

@@ -1,8 +1,13 @@
 #pragma once
 // Scaling in the number of agents: N unicycles swapping to antipodal points
-// of a circle (every pair meets at the centre), and a spread-out variant
-// (parallel lanes far apart: few pairs ever interact).
+// of a circle (every pair meets at the centre), a spread-out variant
+// (parallel lanes far apart: few pairs ever interact), a field (each agent
+// crosses 6-8 m from a jittered grid 7 m apart: only neighbours interact)
+// and a crowd (a dense square: every agent near many). Field and crowd are
+// solved by solveGame (the decomposition) and certified on a sample.
 #include <functional>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,9 +16,18 @@
 
 namespace pilqr {
 
-enum class ScalingVariant { kCircle, kSpread };
+enum class ScalingVariant { kCircle, kSpread, kField, kCrowd };
 
-Game scalingGame(int agents, int horizon, ScalingVariant variant);
+std::optional<ScalingVariant> parseScalingVariant(const std::string& name);
+std::string scalingVariantName(ScalingVariant variant);
+
+// Field and crowd are drawn from `seed` (reproducible); circle and spread ignore it.
+Game scalingGame(int agents, int horizon, ScalingVariant variant, unsigned seed = 1);
+
+// The game as scenario YAML (docs/scenario-format.md) that loads back into
+// the same game: agents with diagonal weights, and one `agents: all`
+// proximity coupling (the generated games' couplings are all alike).
+std::string scenarioYaml(const Game& game);
 
 struct ScalingRow {
   int agents = 0;
@@ -24,6 +38,12 @@ struct ScalingRow {
   double per_solve_ms = 0.0;
   int iterations = 0;
   SolverStatus status = SolverStatus::kConverged;
+  // Field and crowd rows (the decomposed solve); -1 / NaN where not measured.
+  int components = -1;
+  int largest_component = -1;
+  double memory_mb = std::numeric_limits<double>::quiet_NaN();  // peak RSS growth during the solves
+  double certificate_gap = std::numeric_limits<double>::quiet_NaN();  // largest over the sampled agents
+  int certified_agents = 0;
 };
 
 struct ScalingOptions {
@@ -37,6 +57,10 @@ struct ScalingOptions {
   // Solves per (variant, N, solver); each row reports the medians.
   int repeat = 1;
   SolverOptions solver;
+  std::vector<ScalingVariant> layouts{ScalingVariant::kCircle, ScalingVariant::kSpread};
+  unsigned seed = 1;
+  int threads = 0;  // decomposition threads (field, crowd); <= 0: every core
+  int certificate_sample = 8;  // agents certified per field/crowd point (0: none)
 };
 
 std::vector<ScalingRow> runScaling(const ScalingOptions& options,
@@ -46,5 +70,9 @@ std::string scalingCsv(const std::vector<ScalingRow>& rows);
 // row of that solver and variant, converged or not (a per-iteration cost
 // means the same either way); python/pilqr/figures.py fits the same.
 double fittedExponent(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant);
+// The same slope of the per-solve time.
+double fittedSolveExponent(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant);
+// summary.json: per layout and solver, the fitted exponents and the rows' medians.
+std::string scalingSummaryJson(const std::vector<ScalingRow>& rows, const ScalingOptions& options);
 
 }  // namespace pilqr

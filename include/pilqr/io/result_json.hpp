@@ -4,6 +4,7 @@
 
 #include "pilqr/game.hpp"
 #include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/decomposition_stats.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
 namespace pilqr {
@@ -17,6 +18,8 @@ struct ResultJsonOptions {
   bool include_log = true;
   // When set, a "nash" block: each agent's gap and own-cost gradient norm, and the max gap.
   const NashCertificate* nash = nullptr;
+  // When set, a "decomposition" block (docs/scaling.md).
+  const DecompositionStats* decomposition = nullptr;
 };
 
 std::string resultToJson(const Game& game, const SolveResult& result, const ResultJsonOptions& options = {});

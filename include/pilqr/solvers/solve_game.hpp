@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "pilqr/solvers/decomposition_stats.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
@@ -31,6 +32,14 @@ struct SolveRequest {
   // controls instead: no warm start runs.
   std::vector<Vector> initial_controls;
   SolverOptions options;
+  // Potential iLQR on an unconstrained game whose agents split into
+  // independent groups: solve the groups apart, `threads` at a time
+  // (<= 0: every core), until the partition is stable (docs/scaling.md).
+  bool decompose = true;
+  int threads = 0;
+  // The decomposed solve's joint gains are block diagonal but stored dense
+  // (K m n doubles): filled only up to this many bytes, else left empty.
+  double max_joint_gains_bytes = 4.0 * 1024 * 1024;
 };
 
 struct GameSolution {
@@ -41,6 +50,7 @@ struct GameSolution {
   bool symmetrized = false;
   WarmStart warm_start = WarmStart::kNone;
   double warm_start_time_ms = 0.0;  // the Potential iLQR solve of a warm start (not in result.solve_time_ms)
+  std::optional<DecompositionStats> decomposition;  // set when the decomposed solve ran
 };
 
 // The game with each pair's weights replaced by their mean: a potential game.

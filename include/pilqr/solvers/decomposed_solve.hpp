@@ -1,0 +1,69 @@
+#pragma once
+// Potential iLQR by interaction-graph decomposition (docs/scaling.md).
+//
+// The potential is a sum of tracking terms and pair terms, and a pair term is
+// exactly zero (with its derivatives) while the pair is farther apart than
+// d_prox. Agents that never come within range of each other therefore form
+// independent sub-games: the connected components of the interaction graph.
+// Each is solved as its own game (subGame) by Potential iLQR, in parallel. The
+// combined solution is checked by the broad phase: components whose
+// solutions come within range of each other are merged and re-solved from
+// the combined controls, until no pair across components is within
+// d_prox + margin. At that fixed point every cross-component term is zero in
+// a neighbourhood of the solution, so the joint gradient and Hessian are the
+// components' ones side by side: the combined solution is a stationary point
+// (local minimizer) of the joint potential, an open-loop Nash equilibrium of
+// the whole game, exactly as if the joint problem had been solved there.
+#include <optional>
+#include <vector>
+
+#include "pilqr/game.hpp"
+#include "pilqr/solvers/decomposition_stats.hpp"
+#include "pilqr/solvers/solver_types.hpp"
+
+namespace pilqr {
+
+struct DecompositionOptions {
+  int threads = 0;  // <= 0: the hardware concurrency
+  // A pair joins (or merges) components when it comes within
+  // d_prox + margin_fraction * d_prox; one component only splits along pairs
+  // farther than d_prox + 2 * margin_fraction * d_prox (hysteresis).
+  double margin_fraction = 0.1;
+  // Solve / re-check rounds before giving up on the partition and solving
+  // the joint game from the combined controls (exact, just slower).
+  int max_rounds = 12;
+  // Joint gains (m x n per step, block diagonal, so O(N^2) memory and time
+  // to fill) are assembled only up to this size in bytes (K m n 8); above it
+  // SolveResult::gains stays empty. 4 MiB: about 30 unicycles at K = 50.
+  double max_gains_bytes = 4.0 * 1024 * 1024;
+};
+
+struct DecomposedSolution {
+  SolveResult result;
+  DecompositionStats stats;
+};
+
+// The agents' components (ascending agent lists, components ordered by their
+// first agent) of the interaction graph of a joint state trajectory.
+std::vector<std::vector<int>> interactionComponents(const Game& game, const std::vector<Vector>& x,
+                                                    double margin_fraction = 0.1);
+
+// The largest component of the zero-control rollout when the game is one
+// the decomposed solve takes (an unconstrained potential game that splits);
+// empty otherwise. The scenario loader sizes its workspace guard by it.
+std::vector<int> largestInitialComponent(const Game& game);
+
+// Potential iLQR on a potential game without hard constraints or bounds, by
+// decomposition. `initial_controls` empty: zero controls.
+DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& options,
+                                   const DecompositionOptions& decomposition = {},
+                                   const std::vector<Vector>& initial_controls = {});
+
+// solveGame's entry: the decomposed solve when the game is an unconstrained
+// potential game whose initial rollout already splits into more than one
+// component; nullopt otherwise (the joint solve then runs as before).
+std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const SolverOptions& options,
+                                                         const DecompositionOptions& decomposition,
+                                                         const std::vector<Vector>& initial_controls);
+
+}  // namespace pilqr

@@ -1,0 +1,255 @@
+#include "pilqr/solvers/decomposed_solve.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "pilqr/geometry/broad_phase.hpp"
+#include "pilqr/geometry/culled_costs.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/parallel_for.hpp"
+
+namespace pilqr {
+namespace {
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+// One component solve: its agents (ascending) and the sub-game's result.
+struct Record {
+  std::vector<int> agents;
+  SolveResult result;
+};
+
+// Connected components of the pairs within reach + margin; a pair whose two
+// agents were solved together (same owner) stays joined up to reach + 2 margin.
+std::vector<std::vector<int>> components(const InteractionIndex& index, const std::vector<InteractingPair>& pairs,
+                                         double margin, const std::vector<int>& owner) {
+  const int N = index.game().agentCount();
+  UnionFind sets(N);
+  for (const auto& p : pairs) {
+    const double reach = index.reach(p.first, p.second);
+    const bool together = owner[p.first] >= 0 && owner[p.first] == owner[p.second];
+    if (p.distance <= reach + (together ? 2.0 : 1.0) * margin) sets.unite(p.first, p.second);
+  }
+  std::vector<int> slot(N, -1);
+  std::vector<std::vector<int>> out;
+  for (int i = 0; i < N; ++i) {
+    const int root = sets.find(i);
+    if (slot[root] < 0) {
+      slot[root] = static_cast<int>(out.size());
+      out.emplace_back();
+    }
+    out[slot[root]].push_back(i);
+  }
+  return out;
+}
+
+int statusRank(SolverStatus s) {
+  switch (s) {
+    case SolverStatus::kConverged: return 0;
+    case SolverStatus::kMaxIterations: return 1;
+    case SolverStatus::kLineSearchFailed: return 2;
+    case SolverStatus::kConstraintViolation: return 3;
+    case SolverStatus::kDiverged: return 4;
+  }
+  return 4;
+}
+
+double nowMs() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> interactionComponents(const Game& game, const std::vector<Vector>& x,
+                                                    double margin_fraction) {
+  const InteractionIndex index(game);
+  const double margin = margin_fraction * index.maxReach();
+  std::vector<InteractingPair> pairs;
+  BroadPhaseScratch scratch;
+  findInteractingPairs(index, x, margin, pairs, scratch);
+  return components(index, pairs, margin, std::vector<int>(game.agentCount(), -1));
+}
+
+DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& options,
+                                   const DecompositionOptions& decomposition,
+                                   const std::vector<Vector>& initial_controls) {
+  const double start = nowMs();
+  const int N = game.agentCount(), K = game.horizon;
+  DecomposedSolution out;
+  DecompositionStats& stats = out.stats;
+  stats.threads = resolveThreads(decomposition.threads);
+
+  Trajectory combined;
+  combined.u = initial_controls.empty() ? std::vector<Vector>(K, Vector::Zero(game.controlDim())) : initial_controls;
+  combined.x = rollout(game, combined.u);
+  std::vector<int> x_offset(N), u_offset(N), nx(N), nu(N);
+  for (int i = 0, ox = 0, ou = 0; i < N; ++i) {
+    x_offset[i] = ox;
+    u_offset[i] = ou;
+    nx[i] = game.agents[i].dynamics->stateDim();
+    nu[i] = game.agents[i].dynamics->controlDim();
+    ox += nx[i];
+    ou += nu[i];
+  }
+  const double initial_cost = potentialCostCulled(game, combined);
+
+  const InteractionIndex index(game);
+  const Game stripped = withoutCouplings(game);
+  const double margin = decomposition.margin_fraction * index.maxReach();
+  std::vector<int> owner(N, -1);  // agent -> record that holds its current solution
+  std::vector<Record> records;
+  std::vector<InteractingPair> pairs;
+  BroadPhaseScratch scratch;
+  std::vector<std::vector<int>> partition;
+
+  for (;;) {
+    findInteractingPairs(index, combined.x, 2.0 * margin, pairs, scratch);
+    partition = components(index, pairs, margin, owner);
+    std::vector<std::vector<int>> dirty;
+    for (const auto& c : partition) {
+      bool solved = owner[c.front()] >= 0;
+      for (int a : c) solved = solved && owner[a] == owner[c.front()];
+      if (solved) continue;
+      // A component spanning agents solved apart: their solutions met.
+      std::vector<int> owners;
+      for (int a : c)
+        if (owner[a] >= 0) owners.push_back(owner[a]);
+      std::sort(owners.begin(), owners.end());
+      if (std::unique(owners.begin(), owners.end()) - owners.begin() > 1) ++stats.merges;
+      dirty.push_back(c);
+    }
+    if (dirty.empty()) break;
+    if (stats.rounds >= decomposition.max_rounds) {
+      stats.joint_fallback = true;
+      break;
+    }
+    ++stats.rounds;
+    // Largest first: the pool's threads then finish close together.
+    std::sort(dirty.begin(), dirty.end(),
+              [](const auto& a, const auto& b) { return a.size() != b.size() ? a.size() > b.size() : a < b; });
+    std::vector<Record> solved(dirty.size());
+    parallelFor(static_cast<int>(dirty.size()), decomposition.threads, [&](int t) {
+      const std::vector<int>& agents = dirty[t];
+      const Game sub = interactionSubGame(game, stripped, index, agents);
+      std::vector<Vector> warm(K, Vector::Zero(sub.controlDim()));
+      for (int k = 0; k < K; ++k)
+        for (std::size_t s = 0, o = 0; s < agents.size(); o += nu[agents[s]], ++s)
+          warm[k].segment(o, nu[agents[s]]) = combined.u[k].segment(u_offset[agents[s]], nu[agents[s]]);
+      PotentialIlqr solver(sub, options);
+      solved[t].agents = agents;
+      solved[t].result = solver.solve(warm);
+    });
+    stats.component_solves += static_cast<int>(dirty.size());
+    for (auto& record : solved) {
+      const int id = static_cast<int>(records.size());
+      const Trajectory& t = record.result.trajectory;
+      for (std::size_t s = 0, ox = 0, ou = 0; s < record.agents.size(); ++s) {
+        const int a = record.agents[s];
+        owner[a] = id;
+        for (int k = 0; k <= K; ++k) combined.x[k].segment(x_offset[a], nx[a]) = t.x[k].segment(ox, nx[a]);
+        for (int k = 0; k < K; ++k) combined.u[k].segment(u_offset[a], nu[a]) = t.u[k].segment(ou, nu[a]);
+        ox += nx[a];
+        ou += nu[a];
+      }
+      records.push_back(std::move(record));
+    }
+  }
+
+  SolveResult& result = out.result;
+  if (stats.joint_fallback) {
+    PotentialIlqr joint(game, options);
+    result = joint.solve(combined.u);
+    partition = interactionComponents(game, result.trajectory.x, decomposition.margin_fraction);
+  } else {
+    std::vector<bool> live(records.size(), false);
+    for (int a = 0; a < N; ++a) live[owner[a]] = true;
+    result.status = SolverStatus::kConverged;
+    result.iterations = 0;
+    double weighted_sq = 0.0;
+    bool finite = true;
+    for (std::size_t r = 0; r < records.size(); ++r) {
+      const SolveResult& rr = records[r].result;
+      result.backward_passes += rr.backward_passes;
+      result.forward_passes += rr.forward_passes;
+      if (!live[r]) continue;
+      if (statusRank(rr.status) > statusRank(result.status)) result.status = rr.status;
+      result.iterations = std::max(result.iterations, rr.iterations);
+      const double g = rr.stationarity * std::max(1.0, std::abs(rr.cost));
+      finite = finite && std::isfinite(g);
+      weighted_sq += g * g;
+    }
+    result.trajectory = std::move(combined);
+    result.cost = potentialCostCulled(game, result.trajectory);
+    result.stationarity = finite ? std::sqrt(weighted_sq) / std::max(1.0, std::abs(result.cost))
+                                 : std::numeric_limits<double>::quiet_NaN();
+    if (!std::isfinite(result.cost) && result.status == SolverStatus::kConverged)
+      result.status = SolverStatus::kDiverged;
+    const double m = game.controlDim(), n = game.stateDim();
+    if (options.final_gains && m * n * K * sizeof(double) <= decomposition.max_gains_bytes) {
+      // Block diagonal: an agent's gains are zero on the states of agents solved apart.
+      result.gains.assign(K, Matrix::Zero(game.controlDim(), game.stateDim()));
+      for (std::size_t r = 0; r < records.size(); ++r) {
+        if (!live[r] || records[r].result.gains.empty()) continue;
+        const auto& agents = records[r].agents;
+        std::vector<int> lx(agents.size()), lu(agents.size());
+        for (std::size_t s = 0, ox = 0, ou = 0; s < agents.size(); ++s) {
+          lx[s] = static_cast<int>(ox);
+          lu[s] = static_cast<int>(ou);
+          ox += nx[agents[s]];
+          ou += nu[agents[s]];
+        }
+        for (std::size_t a = 0; a < agents.size(); ++a) {
+          if (owner[agents[a]] != static_cast<int>(r)) continue;
+          for (std::size_t b = 0; b < agents.size(); ++b) {
+            if (owner[agents[b]] != static_cast<int>(r)) continue;
+            for (int k = 0; k < K; ++k)
+              result.gains[k].block(u_offset[agents[a]], x_offset[agents[b]], nu[agents[a]], nx[agents[b]]) =
+                  records[r].result.gains[k].block(lu[a], lx[b], nu[agents[a]], nx[agents[b]]);
+          }
+        }
+      }
+    }
+  }
+  result.solve_time_ms = nowMs() - start;
+  result.log.clear();
+  result.log.push_back({0, initial_cost, 0.0, 0.0, 0.0, 0.0});
+  result.log.push_back({result.iterations, result.cost, 0.0, 1.0, 0.0, result.solve_time_ms});
+  stats.components = static_cast<int>(partition.size());
+  for (const auto& c : partition) stats.largest_component = std::max<int>(stats.largest_component, c.size());
+  return out;
+}
+
+std::vector<int> largestInitialComponent(const Game& game) {
+  if (game.agentCount() < 2 || game.horizon <= 0 || game.constrained() || !checkPotential(game).is_potential) return {};
+  const auto parts = interactionComponents(
+      game, rollout(game, std::vector<Vector>(game.horizon, Vector::Zero(game.controlDim()))));
+  if (parts.size() <= 1) return {};
+  return *std::max_element(parts.begin(), parts.end(),
+                           [](const auto& a, const auto& b) { return a.size() < b.size(); });
+}
+
+std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const SolverOptions& options,
+                                                         const DecompositionOptions& decomposition,
+                                                         const std::vector<Vector>& initial_controls) {
+  if (game.agentCount() < 2 || game.constrained() || !checkPotential(game).is_potential) return std::nullopt;
+  const std::vector<Vector> u =
+      initial_controls.empty() ? std::vector<Vector>(game.horizon, Vector::Zero(game.controlDim())) : initial_controls;
+  if (interactionComponents(game, rollout(game, u), decomposition.margin_fraction).size() <= 1) return std::nullopt;
+  return solveDecomposed(game, options, decomposition, initial_controls);
+}
+
+}  // namespace pilqr

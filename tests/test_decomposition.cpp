@@ -1,0 +1,274 @@
+// Neighbour culling and the interaction-graph decomposition: the broad phase
+// against brute force, the decomposed solve against the joint one, merging,
+// the pool, the culled cost functions and the local certificate.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <random>
+#include <stdexcept>
+
+#include "pilqr/bench/scaling.hpp"
+#include "pilqr/geometry/broad_phase.hpp"
+#include "pilqr/geometry/culled_costs.hpp"
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/decomposed_solve.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/local_certificate.hpp"
+#include "pilqr/solvers/parallel_for.hpp"
+#include "pilqr/solvers/solve_game.hpp"
+
+namespace pilqr {
+namespace {
+
+Agent unicycleAgent(const std::string& name, double x, double y, double heading, double v, double gx, double gy,
+                    double gv) {
+  Agent a;
+  a.name = name;
+  a.dynamics_name = "unicycle";
+  a.dynamics = makeDynamics("unicycle");
+  a.x0 = (Vector(4) << x, y, heading, v).finished();
+  a.tracking.goal = (Vector(4) << gx, gy, heading, gv).finished();
+  a.tracking.u_ref = Vector::Zero(2);
+  a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 1.0).finished()).asDiagonal();
+  a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
+  a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
+  return a;
+}
+
+void coupleAll(Game& g, double d_prox = 2.0, double weight = 100.0) {
+  for (int i = 0; i < g.agentCount(); ++i)
+    for (int j = i + 1; j < g.agentCount(); ++j) {
+      ProximityCoupling c;
+      c.first = i;
+      c.second = j;
+      c.cost.d_prox = d_prox;
+      c.weight_first = c.weight_second = weight;
+      g.couplings.push_back(c);
+    }
+}
+
+// Two crossings (each a pair whose paths meet), `gap` metres apart in x.
+Game twoCrossings(double gap) {
+  Game g;
+  g.name = "two_crossings";
+  g.horizon = 40;
+  for (int p = 0; p < 2; ++p) {
+    const double ox = p * gap;
+    g.agents.push_back(unicycleAgent("a" + std::to_string(p), ox - 5, 0, 0.0, 2.0, ox + 5, 0.3, 2.0));
+    g.agents.push_back(unicycleAgent("b" + std::to_string(p), ox, -5, M_PI / 2, 2.0, ox - 0.3, 5, 2.0));
+  }
+  coupleAll(g);
+  return g;
+}
+
+// Random-walk trajectories of `agents` 2D agents (unicycle layout) on a field.
+std::vector<Vector> randomPaths(int agents, int knots, std::mt19937& rng, double spacing) {
+  std::normal_distribution<double> step(0.0, 0.6);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Vector> x(knots, Vector::Zero(4 * agents));
+  const int side = static_cast<int>(std::ceil(std::sqrt(agents)));
+  for (int i = 0; i < agents; ++i) {
+    double px = spacing * (i % side) + spacing * unit(rng), py = spacing * (i / side) + spacing * unit(rng);
+    for (int k = 0; k < knots; ++k) {
+      x[k](4 * i) = px;
+      x[k](4 * i + 1) = py;
+      px += step(rng);
+      py += step(rng);
+    }
+  }
+  return x;
+}
+
+TEST(BroadPhase, NeverMissesAPairAgainstBruteForce) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 12; ++trial) {
+    const int N = 5 + trial * 7;
+    Game g;
+    g.horizon = 20;
+    for (int i = 0; i < N; ++i) g.agents.push_back(unicycleAgent("r" + std::to_string(i), 0, 0, 0, 0, 0, 0, 0));
+    coupleAll(g, 1.0 + 0.25 * (trial % 4));
+    if (trial % 3 == 0) {  // a min_distance constraint over some agents: its pairs count too
+      ConstraintSpec spec;
+      spec.type = ConstraintType::kMinDistance;
+      spec.distance = 3.5;
+      spec.agents = {0, 1, 2};
+      g.constraints.push_back(spec);
+    }
+    const InteractionIndex index(g);
+    const auto x = randomPaths(N, g.horizon + 1, rng, 3.0 + trial % 5);
+    for (double margin : {0.0, 0.3, 2.0}) {
+      const auto fast = findInteractingPairs(index, x, margin);
+      const auto slow = findInteractingPairsBruteForce(index, x, margin);
+      ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial << " margin " << margin;
+      for (std::size_t p = 0; p < fast.size(); ++p) {
+        EXPECT_EQ(fast[p].first, slow[p].first);
+        EXPECT_EQ(fast[p].second, slow[p].second);
+        EXPECT_DOUBLE_EQ(fast[p].distance, slow[p].distance);
+      }
+      // Every pair within d_prox of the brute-force check is in the list (the promise itself).
+      for (int i = 0; i < N; ++i)
+        for (int j = i + 1; j < N; ++j) {
+          double best = 1e300;
+          for (const auto& xk : x) best = std::min(best, (xk.segment(4 * i, 2) - xk.segment(4 * j, 2)).norm());
+          if (best <= index.reach(i, j)) {
+            bool found = false;
+            for (const auto& p : fast) found = found || (p.first == i && p.second == j);
+            EXPECT_TRUE(found) << i << "," << j;
+          }
+        }
+    }
+  }
+}
+
+TEST(ParallelFor, RunsEveryTaskOnceAndRethrows) {
+  std::vector<std::atomic<int>> hits(100);
+  parallelFor(100, 3, [&](int t) { hits[t].fetch_add(1); });
+  for (auto& h : hits) EXPECT_EQ(h.load(), 1);
+  EXPECT_THROW(parallelFor(10, 2, [](int t) { if (t == 7) throw std::runtime_error("task 7"); }), std::runtime_error);
+  int serial = 0;
+  parallelFor(5, 1, [&](int) { ++serial; });
+  EXPECT_EQ(serial, 5);
+}
+
+TEST(Decomposition, EqualsTheJointSolveWhenComponentsStayApart) {
+  const Game g = twoCrossings(40.0);
+  SolverOptions options;
+  options.tolerance = 1e-10;
+  options.stationarity_tolerance = 1e-6;
+  const auto decomposed = solveDecomposed(g, options, DecompositionOptions{});
+  PotentialIlqr joint(g, options);
+  const SolveResult& reference = joint.solve();
+  ASSERT_TRUE(reference.converged());
+  ASSERT_TRUE(decomposed.result.converged());
+  EXPECT_EQ(decomposed.stats.components, 2);
+  EXPECT_EQ(decomposed.stats.largest_component, 2);
+  EXPECT_EQ(decomposed.stats.merges, 0);
+  EXPECT_NEAR(decomposed.result.cost, reference.cost, 1e-7 * std::abs(reference.cost));
+  EXPECT_NEAR(decomposed.result.cost, potentialCost(g, decomposed.result.trajectory), 1e-9 * std::abs(reference.cost));
+  for (int k = 0; k <= g.horizon; ++k)
+    EXPECT_LT((decomposed.result.trajectory.x[k] - reference.trajectory.x[k]).cwiseAbs().maxCoeff(), 1e-4) << k;
+  // Gains: block diagonal, the blocks those of the joint solve.
+  ASSERT_EQ(decomposed.result.gains.size(), reference.gains.size());
+  EXPECT_LT((decomposed.result.gains[0] - reference.gains[0]).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_EQ(decomposed.result.gains[0].block(0, 8, 4, 8).cwiseAbs().maxCoeff(), 0.0);
+  // Two threads give the same answer as one, to the bit.
+  DecompositionOptions two;
+  two.threads = 2;
+  DecompositionOptions one;
+  one.threads = 1;
+  const auto a = solveDecomposed(g, options, one), b = solveDecomposed(g, options, two);
+  EXPECT_EQ(a.result.cost, b.result.cost);
+  // solveGame takes this path by default, and not for a single component.
+  SolveRequest request;
+  request.options = options;
+  const GameSolution solution = solveGame(g, request);
+  ASSERT_TRUE(solution.decomposition.has_value());
+  EXPECT_EQ(solution.decomposition->components, 2);
+  EXPECT_FALSE(solveGame(twoCrossings(0.0), request).decomposition.has_value());
+}
+
+TEST(Decomposition, MergesComponentsWhoseSolutionsMeet) {
+  // A crossing pair, and a third agent standing still under zero controls far
+  // from it, whose goal lies across the crossing: apart at the start, its
+  // solution runs into the pair's, so the two components must merge.
+  Game g;
+  g.name = "merge";
+  g.horizon = 50;
+  g.agents.push_back(unicycleAgent("a", -6, 0, 0.0, 2.4, 6, 0, 2.4));
+  g.agents.push_back(unicycleAgent("b", 0, -6, M_PI / 2, 2.4, 0, 6, 2.4));
+  g.agents.push_back(unicycleAgent("c", 9, 9, -3 * M_PI / 4, 0.0, -3, -3, 0.0));
+  coupleAll(g);
+  const auto start = interactionComponents(g, rollout(g, std::vector<Vector>(g.horizon, Vector::Zero(6))));
+  ASSERT_EQ(start.size(), 2u);  // the premise: apart under zero controls
+  SolverOptions options;
+  options.tolerance = 1e-10;
+  const auto decomposed = solveDecomposed(g, options);
+  EXPECT_GE(decomposed.stats.merges, 1);
+  EXPECT_GE(decomposed.stats.rounds, 2);
+  EXPECT_EQ(decomposed.stats.components, 1);
+  EXPECT_TRUE(decomposed.result.converged());
+  // A fixed point of the joint solve: started there, it cannot improve.
+  PotentialIlqr joint(g, options);
+  const SolveResult& polished = joint.solve(decomposed.result.trajectory.u);
+  EXPECT_NEAR(polished.cost, decomposed.result.cost, 1e-6 * std::abs(decomposed.result.cost));
+  const NashCertificate nash = certifyNash(g, decomposed.result.trajectory, [] {
+    SolverOptions o;
+    o.tolerance = 1e-12;
+    o.max_iterations = 500;
+    return o;
+  }());
+  EXPECT_LE(nash.max_gap, 1e-4);
+}
+
+TEST(Decomposition, FieldOfFortySplitsAndIsCertifiedOnASample) {
+  const Game g = scalingGame(40, 50, ScalingVariant::kField, 3);
+  SolveRequest request;
+  const GameSolution solution = solveGame(g, request);
+  ASSERT_TRUE(solution.decomposition.has_value());
+  EXPECT_GT(solution.decomposition->components, 1);
+  EXPECT_LT(solution.decomposition->largest_component, 40);
+  EXPECT_TRUE(solution.result.converged());
+  SolverOptions certificate;
+  certificate.tolerance = 1e-12;
+  certificate.max_iterations = 500;
+  const NashCertificate nash = certifyNashLocally(g, solution.result.trajectory, certificate, {0, 9, 17, 26, 39});
+  ASSERT_EQ(nash.agents.size(), 5u);
+  EXPECT_TRUE(nash.holds(1e-4)) << nash.max_gap;
+  // No pair across the reported components is within d_prox: the potential
+  // is the components' sum, and the joint solver started there stays put.
+  EXPECT_NEAR(solution.result.cost, potentialCost(g, solution.result.trajectory),
+              1e-9 * std::abs(solution.result.cost));
+}
+
+TEST(LocalCertificate, MatchesTheWholeGameCertificate) {
+  const Game g = scalingGame(12, 40, ScalingVariant::kField, 2);
+  SolveRequest request;
+  const GameSolution solution = solveGame(g, request);
+  SolverOptions certificate;
+  certificate.tolerance = 1e-12;
+  certificate.max_iterations = 500;
+  const NashCertificate whole = certifyNash(g, solution.result.trajectory, certificate);
+  const NashCertificate local = certifyNashLocally(g, solution.result.trajectory, certificate);
+  ASSERT_EQ(local.agents.size(), whole.agents.size());
+  for (std::size_t i = 0; i < whole.agents.size(); ++i) {
+    EXPECT_NEAR(local.agents[i].cost, whole.agents[i].cost, 1e-9 * std::max(1.0, whole.agents[i].cost));
+    EXPECT_NEAR(local.agents[i].gap, whole.agents[i].gap, 1e-6);
+  }
+  const auto neighbourhood = certificateNeighbourhood(g, solution.result.trajectory, 0, 0.0);
+  EXPECT_EQ(neighbourhood.front(), 0);
+  EXPECT_LT(neighbourhood.size(), 12u);
+}
+
+TEST(CulledCosts, EqualTheDenseOnesToTheBit) {
+  const Game g = scalingGame(30, 40, ScalingVariant::kField, 4);  // 435 couplings: the culled path
+  ASSERT_GT(g.couplings.size(), 256u);
+  SolveRequest request;
+  const Trajectory t = solveGame(g, request).result.trajectory;
+  EXPECT_EQ(potentialCostCulled(g, t), potentialCost(g, t));
+  EXPECT_EQ(agentCostsCulled(g, t), agentCosts(g, t));
+  EXPECT_EQ(minPairDistanceCulled(g, t.x), minPairDistance(g, t.x));
+  // Far apart: the culled minimum distance widens its search until it finds the nearest pair.
+  const Game spread = scalingGame(30, 20, ScalingVariant::kSpread);
+  const Trajectory zero{rollout(spread, std::vector<Vector>(20, Vector::Zero(60))), std::vector<Vector>(20, Vector::Zero(60))};
+  EXPECT_EQ(minPairDistanceCulled(spread, zero.x), minPairDistance(spread, zero.x));
+}
+
+TEST(FieldScenario, WritesYamlThatLoadsBackIntoTheSameGame) {
+  const Game g = scalingGame(9, 30, ScalingVariant::kField, 7);
+  const Game back = loadScenarioString(scenarioYaml(g));
+  ASSERT_EQ(back.agentCount(), 9);
+  EXPECT_EQ(back.couplings.size(), g.couplings.size());
+  EXPECT_EQ(back.horizon, 30);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(back.agents[i].x0, g.agents[i].x0);
+    EXPECT_EQ(back.agents[i].tracking.goal, g.agents[i].tracking.goal);
+  }
+  // Seeded: the same seed, the same field; another seed, another.
+  EXPECT_EQ(scalingGame(9, 30, ScalingVariant::kField, 7).agents[4].x0, g.agents[4].x0);
+  EXPECT_NE(scalingGame(9, 30, ScalingVariant::kField, 8).agents[4].x0, g.agents[4].x0);
+}
+
+}  // namespace
+}  // namespace pilqr
