@@ -160,13 +160,22 @@ TEST(Decomposition, EqualsTheJointSolveWhenComponentsStayApart) {
   one.threads = 1;
   const auto a = solveDecomposed(g, options, one), b = solveDecomposed(g, options, two);
   EXPECT_EQ(a.result.cost, b.result.cost);
-  // solveGame takes this path by default, and not for a single component.
+  // solveGame takes this path by default from 8 agents on, and not for a
+  // single component or a small game.
   SolveRequest request;
   request.options = options;
-  const GameSolution solution = solveGame(g, request);
-  ASSERT_TRUE(solution.decomposition.has_value());
-  EXPECT_EQ(solution.decomposition->components, 2);
-  EXPECT_FALSE(solveGame(twoCrossings(0.0), request).decomposition.has_value());
+  EXPECT_FALSE(solveGame(g, request).decomposition.has_value());  // 4 agents: the joint solve
+  ASSERT_TRUE(solveDecomposedIfSplit(g, options, [] {
+                DecompositionOptions d;
+                d.min_agents = 2;
+                return d;
+              }(), {}).has_value());
+  Game crowded = scalingGame(9, 30, ScalingVariant::kCrowd, 1);
+  for (auto& a : crowded.agents) a.x0.head(2) *= 0.2;  // everyone within reach of everyone
+  EXPECT_FALSE(solveGame(crowded, request).decomposition.has_value());
+  const GameSolution field = solveGame(scalingGame(12, 40, ScalingVariant::kField, 2), request);
+  ASSERT_TRUE(field.decomposition.has_value());
+  EXPECT_GT(field.decomposition->components, 1);
 }
 
 TEST(Decomposition, MergesComponentsWhoseSolutionsMeet) {

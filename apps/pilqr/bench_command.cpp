@@ -224,7 +224,7 @@ Command addBenchCommand(CLI::App& app) {
                    r.variant.c_str(), r.agents, r.solver.c_str(), r.per_iteration_ms, r.per_solve_ms, r.iterations,
                    std::string(statusName(r.status)).c_str());
       if (r.components >= 0)
-        std::fprintf(stderr, ", %d components (largest %d), +%.1f MB peak RSS, certificate gap %.2e on %d agents",
+        std::fprintf(stderr, ", %d components (largest %d), peak RSS %.1f MB, certificate gap %.2e on %d agents",
                      r.components, r.largest_component, r.memory_mb, r.certificate_gap, r.certified_agents);
       std::fprintf(stderr, "\n");
     });

@@ -39,6 +39,7 @@ __all__ = [
     "DPI",
     "HISTOGRAM_COLUMNS",
     "SCALING_COLUMNS",
+    "SCALING_DECOMPOSITION_COLUMNS",
     "Scene",
     "animate_mpc",
     "animate_trajectories",
@@ -58,6 +59,9 @@ DPI = 100
 HISTOGRAM_COLUMNS = ("instance", "solver", "time_ms", "iterations", "status", "potential", "min_distance")
 #: Columns of a scaling benchmark CSV (one row per agent count, solver and variant).
 SCALING_COLUMNS = ("agents", "solver", "variant", "per_iteration_ms", "per_solve_ms", "iterations", "status")
+#: Further columns `bench scaling` writes, filled for the field and crowd layouts
+#: (the decomposed solve) and empty for circle and spread.
+SCALING_DECOMPOSITION_COLUMNS = ("components", "largest_component", "memory_mb", "certificate_gap")
 
 Size = Sequence[int]
 
@@ -603,8 +607,10 @@ def _fit_exponent(x: np.ndarray, y: np.ndarray) -> Optional[float]:
 def scaling(path, size: Size = (1300, 560), dpi: int = DPI, title: Optional[str] = None):
     """Per-solve and per-iteration time against the number of agents, log-log,
     one line per solver and variant (median over repeated rows), with the
-    fitted exponent in the legend; non-converged points hollow.
-    CSV columns: agents,solver,variant,per_iteration_ms,per_solve_ms,iterations,status."""
+    fitted exponent in the legend; non-converged points hollow. Field and
+    crowd rows (the decomposed solve) add the largest component to the label.
+    CSV columns: agents,solver,variant,per_iteration_ms,per_solve_ms,iterations,status
+    (and optionally components,largest_component,memory_mb,certificate_gap)."""
     rows = read_csv(path, SCALING_COLUMNS, "scaling")
     groups: dict = {}
     for r in rows:
@@ -626,6 +632,10 @@ def scaling(path, size: Size = (1300, 560), dpi: int = DPI, title: Optional[str]
             fit = np.ones_like(ok) if column == "per_iteration_ms" else ok
             slope = _fit_exponent(ns[fit], y[fit]) if fit.any() else None
             label = f"{solver} ({variant})" + (f", exponent {slope:.2f}" if slope is not None else "")
+            largest = [_num(r.get("largest_component")) for r in rs]
+            largest = [v for v in largest if not math.isnan(v)]
+            if largest and column == "per_solve_ms":
+                label += f", largest component {int(max(largest))}"
             ax.plot(ns, y, "-", color=colors[g], lw=1.5, label=label)
             m = markers[g % len(markers)]
             ax.plot(ns[ok], y[ok], m, color=colors[g], ms=7, ls="none")

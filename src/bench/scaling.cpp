@@ -181,11 +181,8 @@ ScalingRow runDecomposedPoint(const Game& game, const std::string& variant, cons
   request.threads = options.threads;
   std::vector<double> per_iteration, per_solve;
   GameSolution solution;
-  double memory = 0.0;
   for (int r = 0; r < std::max(1, options.repeat); ++r) {
-    const double before = peakRssMb();
     solution = solveGame(game, request);
-    memory = std::max(memory, peakRssMb() - before);
     per_iteration.push_back(perIterationMs(solution.result));
     per_solve.push_back(solution.result.solve_time_ms);
   }
@@ -195,7 +192,7 @@ ScalingRow runDecomposedPoint(const Game& game, const std::string& variant, cons
   row.status = solution.result.status;
   row.components = solution.decomposition ? solution.decomposition->components : 1;
   row.largest_component = solution.decomposition ? solution.decomposition->largest_component : game.agentCount();
-  row.memory_mb = memory;
+  row.memory_mb = peakRssMb();  // the whole process: the game (N (N - 1) / 2 couplings) and the solves
   const int sample = std::min(options.certificate_sample, game.agentCount());
   if (sample > 0) {
     std::vector<int> agents;

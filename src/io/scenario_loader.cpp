@@ -157,15 +157,23 @@ void parseCoupling(const Field& f, Game& game, const std::map<std::string, int>&
     for (int m : members) own_weight[m] = w;
   }
 
+  // `agents: all` over N agents is N (N - 1) / 2 pairs: no map lookups or virtual calls per pair.
+  std::vector<double> weight_of(game.agents.size(), 0.0);
+  std::vector<char> three_d(game.agents.size(), 0);
+  for (int m : members) {
+    weight_of[m] = own_weight[m];
+    three_d[m] = game.agents[m].dynamics->positionDim() == 3;
+  }
+  game.couplings.reserve(game.couplings.size() + members.size() * (members.size() - 1) / 2);
   for (std::size_t a = 0; a < members.size(); ++a)
     for (std::size_t b = a + 1; b < members.size(); ++b) {
       ProximityCoupling c;
       c.first = std::min(members[a], members[b]);
       c.second = std::max(members[a], members[b]);
       c.cost.d_prox = d_prox;
-      c.cost.dim = proximityDim(*game.agents[c.first].dynamics, *game.agents[c.second].dynamics);
-      c.weight_first = own_weight[c.first];
-      c.weight_second = own_weight[c.second];
+      c.cost.dim = three_d[c.first] && three_d[c.second] ? 3 : 2;  // proximityDim
+      c.weight_first = weight_of[c.first];
+      c.weight_second = weight_of[c.second];
       game.couplings.push_back(c);
     }
 }

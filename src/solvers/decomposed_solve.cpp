@@ -245,7 +245,9 @@ std::vector<int> largestInitialComponent(const Game& game) {
 std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const SolverOptions& options,
                                                          const DecompositionOptions& decomposition,
                                                          const std::vector<Vector>& initial_controls) {
-  if (game.agentCount() < 2 || game.constrained() || !checkPotential(game).is_potential) return std::nullopt;
+  if (game.agentCount() < std::max(2, decomposition.min_agents) || game.constrained() ||
+      !checkPotential(game).is_potential)
+    return std::nullopt;
   const std::vector<Vector> u =
       initial_controls.empty() ? std::vector<Vector>(game.horizon, Vector::Zero(game.controlDim())) : initial_controls;
   if (interactionComponents(game, rollout(game, u), decomposition.margin_fraction).size() <= 1) return std::nullopt;

@@ -41,7 +41,7 @@ struct ScalingRow {
   // Field and crowd rows (the decomposed solve); -1 / NaN where not measured.
   int components = -1;
   int largest_component = -1;
-  double memory_mb = std::numeric_limits<double>::quiet_NaN();  // peak RSS growth during the solves
+  double memory_mb = std::numeric_limits<double>::quiet_NaN();  // process peak RSS after the point's solves
   double certificate_gap = std::numeric_limits<double>::quiet_NaN();  // largest over the sampled agents
   int certified_agents = 0;
 };

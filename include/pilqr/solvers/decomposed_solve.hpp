@@ -25,6 +25,9 @@ namespace pilqr {
 
 struct DecompositionOptions {
   int threads = 0;  // <= 0: the hardware concurrency
+  // solveDecomposedIfSplit leaves games of fewer agents to the joint solve:
+  // it is as fast there, and their iterates stay those of Algorithm 1.
+  int min_agents = 8;
   // A pair joins (or merges) components when it comes within
   // d_prox + margin_fraction * d_prox; one component only splits along pairs
   // farther than d_prox + 2 * margin_fraction * d_prox (hysteresis).
@@ -60,8 +63,8 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
                                    const std::vector<Vector>& initial_controls = {});
 
 // solveGame's entry: the decomposed solve when the game is an unconstrained
-// potential game whose initial rollout already splits into more than one
-// component; nullopt otherwise (the joint solve then runs as before).
+// potential game of at least `min_agents` agents whose initial rollout
+// already splits into more than one component; nullopt otherwise (the joint solve then runs as before).
 std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const SolverOptions& options,
                                                          const DecompositionOptions& decomposition,
                                                          const std::vector<Vector>& initial_controls);
