@@ -272,6 +272,14 @@ Game parseGame(const YAML::Node& root, const std::string& source) {
 
 }  // namespace
 
+static std::string sizeProblem(double bytes) {
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
+      << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
+  return msg.str();
+}
+
 std::string workspaceSizeProblem(const Game& game) {
   const double n = game.stateDim(), m = game.controlDim();
   // Per step: gains, dynamics blocks, trajectories and derivatives (x3 for
@@ -282,17 +290,17 @@ std::string workspaceSizeProblem(const Game& game) {
   double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n + ilqGamesWorkspaceBytes(game);
   if (bytes <= kMaxWorkspaceBytes) return "";
   // A game solved group by group (pilqr/solvers/decomposed_solve.hpp, docs/scaling.md) needs its largest group's workspace.
+  // (The joint trajectories it keeps, and the rollout this check makes, must fit first.)
+  const double joint_trajectories = 8.0 * 4.0 * (n + m) * game.horizon;
+  if (joint_trajectories > kMaxWorkspaceBytes) return sizeProblem(bytes);
   if (const std::vector<int> group = largestInitialComponent(game); !group.empty()) {
     double gn = 0.0, gm = 0.0;
     for (int a : group) gn += game.agents[a].dynamics->stateDim(), gm += game.agents[a].dynamics->controlDim();
-    bytes = 8.0 * (gm * gn + 2.0 * gn * gn / group.size() + 3.0 * (gn + gm)) * game.horizon + 64.0 * gn * gn;
+    bytes = joint_trajectories + 8.0 * (gm * gn + 2.0 * gn * gn / group.size() + 3.0 * (gn + gm)) * game.horizon +
+            64.0 * gn * gn;
     if (bytes <= kMaxWorkspaceBytes) return "";
   }
-  std::ostringstream msg;
-  msg.precision(3);
-  msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
-      << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
-  return msg.str();
+  return sizeProblem(bytes);
 }
 
 Game loadScenarioString(const std::string& yaml_text, const std::string& source) {
