@@ -3,7 +3,10 @@
 // the pool, the culled cost functions and the local certificate.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <atomic>
+#include <filesystem>
 #include <random>
 #include <stdexcept>
 
@@ -18,6 +21,7 @@
 #include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/parallel_for.hpp"
 #include "pilqr/solvers/solve_game.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
@@ -277,6 +281,33 @@ TEST(FieldScenario, WritesYamlThatLoadsBackIntoTheSameGame) {
   // Seeded: the same seed, the same field; another seed, another.
   EXPECT_EQ(scalingGame(9, 30, ScalingVariant::kField, 7).agents[4].x0, g.agents[4].x0);
   EXPECT_NE(scalingGame(9, 30, ScalingVariant::kField, 8).agents[4].x0, g.agents[4].x0);
+}
+
+TEST(FieldScenario, CliWritesSolvesAndVerifiesAField) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("pilqr_field_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string scenario = (dir / "field.yaml").string(), out = (dir / "r.json").string();
+  auto run = test::runCli("bench scaling --layout field --seed 3 --horizon 40 --write-scenario 16 " + scenario);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  run = test::runCli("solve " + scenario + " --threads 1 --verify -o " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto doc = test::readJson(out);
+  ASSERT_TRUE(doc.contains("decomposition"));
+  EXPECT_GT(doc["decomposition"]["components"].get<int>(), 1);
+  EXPECT_EQ(doc["decomposition"]["threads"].get<int>(), 1);
+  EXPECT_EQ(doc["agents"].size(), 16u);
+  EXPECT_LE(doc["nash"]["max_gap"].get<double>(), 1e-4);
+  // The reported potential and minimum distance are those of the whole game.
+  const Game game = loadScenarioFile(scenario);
+  const Trajectory t = test::trajectoryFromJson(game, doc);
+  EXPECT_NEAR(doc["potential"].get<double>(), potentialCost(game, t), 1e-9 * std::abs(potentialCost(game, t)));
+  EXPECT_NEAR(doc["min_distance"].get<double>(), minPairDistance(game, t.x), 1e-9);
+  run = test::runCli("verify " + scenario + " " + out);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(test::runCli("bench scaling --layout field --write-scenario many " + scenario).exit_code, 2);
+  EXPECT_EQ(test::runCli("bench scaling --layout forest --agents 4").exit_code, 2);
+  fs::remove_all(dir);
 }
 
 }  // namespace

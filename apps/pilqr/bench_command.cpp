@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "flag_checks.hpp"
@@ -164,8 +165,8 @@ Command addBenchCommand(CLI::App& app) {
         n = std::stoi(f->write_scenario[0], &used);
         if (used != f->write_scenario[0].size() || n < 1) throw std::invalid_argument("n");
       } catch (const std::exception&) {
-        throw CLI::ValidationError("--write-scenario", "expected N FILE with N a positive integer, got '" +
-                                                            f->write_scenario[0] + "'");
+        throw std::invalid_argument("--write-scenario: expected N FILE with N a positive integer, got '" +
+                                    f->write_scenario[0] + "'");
       }
       writeFileAtomically(f->write_scenario[1], scenarioYaml(scalingGame(n, f->horizon, layouts.front(), f->seed)));
       if (!f->quiet) std::cout << "wrote " << f->write_scenario[1] << "\n";
