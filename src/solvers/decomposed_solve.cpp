@@ -92,6 +92,11 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
   DecomposedSolution out;
   DecompositionStats& stats = out.stats;
   stats.threads = resolveThreads(decomposition.threads);
+#ifdef PILQR_CHECK_NO_MALLOC
+  // Eigen's malloc switch is one process-wide flag: a guarded solve on one
+  // thread would trip a component's setup on another.
+  stats.threads = 1;
+#endif
 
   Trajectory combined;
   combined.u = initial_controls.empty() ? std::vector<Vector>(K, Vector::Zero(game.controlDim())) : initial_controls;
@@ -142,7 +147,7 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
     std::sort(dirty.begin(), dirty.end(),
               [](const auto& a, const auto& b) { return a.size() != b.size() ? a.size() > b.size() : a < b; });
     std::vector<Record> solved(dirty.size());
-    parallelFor(static_cast<int>(dirty.size()), decomposition.threads, [&](int t) {
+    parallelFor(static_cast<int>(dirty.size()), stats.threads, [&](int t) {
       const std::vector<int>& agents = dirty[t];
       const Game sub = interactionSubGame(game, stripped, index, agents);
       std::vector<Vector> warm(K, Vector::Zero(sub.controlDim()));
