@@ -15,6 +15,7 @@
 #include "pilqr/io/result_reader.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/feedback_best_response.hpp"
 #include "result_gains.hpp"
 #include "scenario_input.hpp"
@@ -113,7 +114,7 @@ Command addVerifyCommand(CLI::App& app) {
     const NashCertificate certificate =
         flags->feedback
             ? certifyFeedbackNash(game, trajectory, readResultGains(flags->result, game), certificateOptions())
-            : certifyNash(game, trajectory, certificateOptions());
+            : certifyNashAtScale(game, trajectory, certificateOptions());
     // Bounds or shared constraints: a generalized Nash equilibrium (docs/constraints.md).
     const std::string generalized = game.constrained() ? "generalized " : "";
     const std::string kind = (flags->feedback ? "feedback " : "open-loop ") + generalized;

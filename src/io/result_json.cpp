@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "pilqr/io/io_error.hpp"
+#include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/objective.hpp"
 
 namespace pilqr {
@@ -66,7 +67,7 @@ json constraintBlock(const Game& game, const ConstraintReport& report) {
 }  // namespace
 
 std::string resultToJson(const Game& game, const SolveResult& result, const ResultJsonOptions& options) {
-  const std::vector<double> costs = agentCosts(game, result.trajectory);
+  const std::vector<double> costs = agentCostsCulled(game, result.trajectory);
   json doc;
   doc["scenario"] = game.name;
   doc["solver"] = options.solver;
@@ -82,9 +83,9 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
   doc["horizon"] = game.horizon;
   doc["integrator"] = std::string(integratorName(game.integrator));
   // A non-potential game has no potential: null.
-  doc["potential"] = checkPotential(game).is_potential ? finiteOrNull(potentialCost(game, result.trajectory))
+  doc["potential"] = checkPotential(game).is_potential ? finiteOrNull(potentialCostCulled(game, result.trajectory))
                                                        : json(nullptr);
-  doc["min_distance"] = finiteOrNull(minPairDistance(game, result.trajectory.x));
+  doc["min_distance"] = finiteOrNull(minPairDistanceCulled(game, result.trajectory.x));
   json agents = json::array();
   for (int i = 0; i < game.agentCount(); ++i) {
     const auto& a = game.agents[i];
@@ -124,6 +125,13 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
     doc["nash"] = {{"gap", std::move(gap)}, {"grad", std::move(grad)}, {"max_gap", finiteOrNull(max_gap)}};
     // Under bounds or shared constraints the certificate is of a generalized Nash equilibrium.
     if (game.constrained()) doc["nash"]["generalized"] = true;
+  }
+  if (options.decomposition) {
+    const DecompositionStats& d = *options.decomposition;
+    doc["decomposition"] = {{"components", d.components},       {"largest_component", d.largest_component},
+                            {"rounds", d.rounds},               {"component_solves", d.component_solves},
+                            {"merges", d.merges},               {"threads", d.threads},
+                            {"joint_fallback", d.joint_fallback}};
   }
   if (options.include_log) {
     json log = json::array();

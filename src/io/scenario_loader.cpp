@@ -1,4 +1,5 @@
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/decomposed_solve.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -160,15 +161,23 @@ void parseCoupling(const Field& f, Game& game, const std::map<std::string, int>&
     for (int m : members) own_weight[m] = w;
   }
 
+  // `agents: all` over N agents is N (N - 1) / 2 pairs: no map lookups or virtual calls per pair.
+  std::vector<double> weight_of(game.agents.size(), 0.0);
+  std::vector<char> three_d(game.agents.size(), 0);
+  for (int m : members) {
+    weight_of[m] = own_weight[m];
+    three_d[m] = game.agents[m].dynamics->positionDim() == 3;
+  }
+  game.couplings.reserve(game.couplings.size() + members.size() * (members.size() - 1) / 2);
   for (std::size_t a = 0; a < members.size(); ++a)
     for (std::size_t b = a + 1; b < members.size(); ++b) {
       ProximityCoupling c;
       c.first = std::min(members[a], members[b]);
       c.second = std::max(members[a], members[b]);
       c.cost.d_prox = d_prox;
-      c.cost.dim = proximityDim(*game.agents[c.first].dynamics, *game.agents[c.second].dynamics);
-      c.weight_first = own_weight[c.first];
-      c.weight_second = own_weight[c.second];
+      c.cost.dim = three_d[c.first] && three_d[c.second] ? 3 : 2;  // proximityDim
+      c.weight_first = weight_of[c.first];
+      c.weight_second = weight_of[c.second];
       game.couplings.push_back(c);
     }
 }
@@ -276,6 +285,14 @@ Game parseGame(const YAML::Node& root, const std::string& source) {
 
 }  // namespace
 
+static std::string sizeProblem(double bytes) {
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
+      << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
+  return msg.str();
+}
+
 std::string workspaceSizeProblem(const Game& game) {
   const double n = game.stateDim(), m = game.controlDim();
   // Per step: gains, dynamics blocks, trajectories and derivatives (x3 for
@@ -283,13 +300,20 @@ std::string workspaceSizeProblem(const Game& game) {
   const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
   // Plus iLQGames' own workspace: `pilqr solve` runs it on games that are not
   // potential games, `bench montecarlo` on every instance.
-  const double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n + ilqGamesWorkspaceBytes(game);
+  double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n + ilqGamesWorkspaceBytes(game);
   if (bytes <= kMaxWorkspaceBytes) return "";
-  std::ostringstream msg;
-  msg.precision(3);
-  msg << "is too large: the solver would need about " << bytes / (1ull << 30) << " GiB (limit "
-      << kMaxWorkspaceBytes / (1ull << 30) << " GiB)";
-  return msg.str();
+  // A game solved group by group (pilqr/solvers/decomposed_solve.hpp, docs/scaling.md) needs its largest group's workspace.
+  // (The joint trajectories it keeps, and the rollout this check makes, must fit first.)
+  const double joint_trajectories = 8.0 * 4.0 * (n + m) * game.horizon;
+  if (joint_trajectories > kMaxWorkspaceBytes) return sizeProblem(bytes);
+  if (const std::vector<int> group = largestInitialComponent(game); !group.empty()) {
+    double gn = 0.0, gm = 0.0;
+    for (int a : group) gn += game.agents[a].dynamics->stateDim(), gm += game.agents[a].dynamics->controlDim();
+    bytes = joint_trajectories + 8.0 * (gm * gn + 2.0 * gn * gn / group.size() + 3.0 * (gn + gm)) * game.horizon +
+            64.0 * gn * gn;
+    if (bytes <= kMaxWorkspaceBytes) return "";
+  }
+  return sizeProblem(bytes);
 }
 
 Game loadScenarioString(const std::string& yaml_text, const std::string& source,
