@@ -55,6 +55,7 @@ add_library(pilqr
   src/solvers/feedback_best_response.cpp
   src/solvers/solve_game.cpp
   src/solvers/negative_curvature.cpp
+  src/solvers/box_qp.cpp
   src/solvers/solver_status.cpp
   src/solvers/solver_option_table.cpp
   src/io/scenario_loader.cpp

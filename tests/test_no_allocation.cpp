@@ -4,6 +4,8 @@
 // -DPILQR_CHECK_NO_MALLOC=ON, where Eigen aborts on any allocation in solve().
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
@@ -95,6 +97,36 @@ TEST(NoAllocation, RecordedSolvesDoNotAllocate) {
   open_loop.solve();
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(recorder.size(), 1);
+}
+
+}  // namespace
+}  // namespace pilqr
+
+namespace pilqr {
+namespace {
+
+// Control bounds (box QP in the backward pass, projected line search and
+// warm starts) keep solve() allocation-free; the bounds here bind.
+TEST(NoAllocation, BoundedSolveDoesNotAllocate) {
+  Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
+  for (auto& agent : game.agents) {
+    agent.u_min = Vector::Constant(2, -0.3);
+    agent.u_max = Vector(2);
+    agent.u_max << 0.3, std::numeric_limits<double>::infinity();
+  }
+  PotentialIlqr solver(game);
+  const std::vector<Vector> warm(game.horizon, Vector::Constant(game.controlDim(), 2.0));
+  long before = g_allocations.load();
+  const SolveResult& result = solver.solve();
+  long during = g_allocations.load() - before;
+  EXPECT_GT(result.iterations, 1);
+  int active = 0;
+  for (const auto& u : result.trajectory.u) active += (u.array().abs() == 0.3).count();
+  EXPECT_GT(active, 0);  // the box QP really clamped
+  before = g_allocations.load();
+  solver.solve(warm);
+  during += g_allocations.load() - before;
+  EXPECT_EQ(during, 0) << "heap allocations inside a bounded solve()";
 }
 
 }  // namespace

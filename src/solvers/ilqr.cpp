@@ -57,6 +57,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       K_(game.horizon),
       x0_(game.jointInitialState()),
       dynamics_(game),
+      box_qp_(game.controlDim()),
       cholesky_(game.controlDim()),
       controlled_(game.agentCount(), true) {
   if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
@@ -84,18 +85,45 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   result_.trajectory = candidate_;
   result_.gains.assign(K_, Matrix::Zero(m_, n_));
   result_.log.reserve(capacity_iterations_ + 1);
-  for (Vector* v : {&Vx_, &Vx_next_, &Qx_, &dx_, &lambda_, &lambda_next_}) v->setZero(n_);
-  for (Vector* v : {&Qu_, &w_, &direction_}) v->setZero(m_);
-  for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_, &Qxx_}) M->setZero(n_, n_);
-  for (Matrix* M : {&Quu_, &Quu_reg_}) M->setZero(m_, m_);
-  for (Matrix* M : {&Qux_, &G_}) M->setZero(m_, n_);
+  q_.resize(n_, m_);
+  for (Vector* v : {&Vx_, &Vx_next_, &dx_, &lambda_, &lambda_next_}) v->setZero(n_);
+  for (Vector* v : {&w_, &direction_, &du_lower_, &du_upper_, &box_residual_}) v->setZero(m_);
+  for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_}) M->setZero(n_, n_);
+  Quu_reg_.setZero(m_, m_);
+  G_.setZero(m_, n_);
   VB_.setZero(n_, m_);
+  for (const Agent& agent : game.agents) bounded_ = bounded_ || agent.hasControlBounds();
+  u_lower_.setConstant(m_, -kInf);
+  u_upper_.setConstant(m_, kInf);
+  setUpBounds();
+}
+
+void IlqrSolver::setUpBounds() {
+  if (!bounded_) return;
+  for (int i = 0; i < game_->agentCount(); ++i) {
+    const Agent& agent = game_->agents[i];
+    const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+    // A frozen agent keeps the controls it is given: no box for it.
+    const bool boxed = controlled_[i];
+    for (int c = 0; c < mi; ++c) {
+      u_lower_[pi + c] = boxed && agent.u_min.size() > 0 ? agent.u_min[c] : -kInf;
+      u_upper_[pi + c] = boxed && agent.u_max.size() > 0 ? agent.u_max[c] : kInf;
+      if (u_lower_[pi + c] > u_upper_[pi + c])
+        throw std::invalid_argument("agent " + agent.name + ": u_min exceeds u_max");
+    }
+  }
+}
+
+void IlqrSolver::projectControls(std::vector<Vector>& controls) const {
+  if (!bounded_) return;
+  for (auto& u : controls) u = u.cwiseMax(u_lower_).cwiseMin(u_upper_);
 }
 
 void IlqrSolver::setControlledAgents(const std::vector<bool>& controlled) {
   if (static_cast<int>(controlled.size()) != game_->agentCount())
     throw std::invalid_argument("setControlledAgents needs one flag per agent");
   std::copy(controlled.begin(), controlled.end(), controlled_.begin());
+  setUpBounds();
 }
 
 void IlqrSolver::setOptions(const SolverOptions& options) {
@@ -113,11 +141,13 @@ PotentialIlqr::PotentialIlqr(const Game& game, SolverOptions options)
 
 const SolveResult& IlqrSolver::solve() {
   for (auto& u : result_.trajectory.u) u.setZero();
+  projectControls(result_.trajectory.u);  // zero may lie outside the box
   return run();
 }
 
 const SolveResult& IlqrSolver::solve(const std::vector<Vector>& initial_controls) {
   detail::copyWarmStart(initial_controls, result_.trajectory.u);
+  projectControls(result_.trajectory.u);
   return run();
 }
 
@@ -161,7 +191,7 @@ void IlqrSolver::freezeUncontrolled(VectorRef Qu, MatrixRef Qux, MatrixRef Quu) 
 }
 
 bool IlqrSolver::factorizeRegularized(double mu) {
-  Quu_reg_ = Quu_;
+  Quu_reg_ = q_.Quu;
   Quu_reg_.diagonal().array() += mu;
   return cholesky_.compute(Quu_reg_);
 }
@@ -182,10 +212,11 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
     const auto& A = A_[k];
     const auto& B = B_[k];
     const auto& d = derivatives_[k];
-    Qx_ = d.lx;
-    Qu_ = d.lu;
-    propagate_value_(layout_, A, B, Vx_next_, Vxx_next_, Qx_, Qu_, VA_, VB_, Qxx_, Qux_, Quu_);
-    evaluator_.addStageTrackingHessian(Qxx_, Quu_);
+    // The Q-function of step k: stage terms plus the propagated value.
+    q_.Qx = d.lx;
+    q_.Qu = d.lu;
+    propagate_value_(layout_, A, B, Vx_next_, Vxx_next_, q_.Qx, q_.Qu, VA_, VB_, q_.Qxx, q_.Qux, q_.Quu);
+    evaluator_.addStageTrackingHessian(q_.Qxx, q_.Quu);
     if (second_order && options_.dynamics_curvature) {
       // Second-order (DDP) term: curvature of each agent's dynamics weighted
       // by its next-step costate.
@@ -195,52 +226,89 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
         const int oi = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
         const int pi = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
         dynamics_.agent(i).addCurvature(x.segment(oi, ni), u.segment(pi, mi), Vx_next_.segment(oi, ni),
-                                        Qxx_.block(oi, oi, ni, ni), Qux_.block(pi, oi, mi, ni),
-                                        Quu_.block(pi, pi, mi, mi));
+                                        q_.Qxx.block(oi, oi, ni, ni), q_.Qux.block(pi, oi, mi, ni),
+                                        q_.Quu.block(pi, pi, mi, mi));
       }
     }
-    evaluator_.addCouplingHessians(d, Qxx_, !second_order);
-    freezeUncontrolled(Qu_, Qux_, Quu_);
+    evaluator_.addCouplingHessians(d, q_.Qxx, !second_order);
+    freezeUncontrolled(q_.Qu, q_.Qux, q_.Quu);
 
     // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update below).
-    if (!factorizeRegularized(mu)) {
+    if (!factorizeRegularized(mu) || !(bounded_ ? boundedPolicy(k, mu) : unconstrainedPolicy(k, mu))) {
       failed_step_ = k;
       return false;
     }
-
-    // With L L' = Q_uu + mu I and G = L^-1 Q_ux:
-    //   k = -L'^-1 L^-1 Q_u,  K = -L'^-1 G,
-    //   V_x = Q_x + Q_ux' k - mu K'k,  V_xx = Q_xx - G'G - mu K'K,
-    // which is V_xx = Q_xx + K'Q_uu K + K'Q_ux + Q_ux'K with the
-    // unregularized Q_uu (Tassa et al. 2012): mu shapes the policy only.
-    auto& K = gains[k];
-    auto& kff = k_ff_[k];
-    kff = -Qu_;
-    cholesky_.solve(kff);
-    G_ = Qux_;
-    cholesky_.solveLower(G_);
-    K = -G_;
-    cholesky_.solveUpper(K);
-    if (!kff.allFinite() || !K.allFinite()) {
-      failed_step_ = k;
-      return false;
-    }
-
-    // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2,
-    // where k'(Q_uu + mu I) k = -k'Q_u.
-    const double kq = kff.dot(Qu_);
-    expected_linear_ += kq;
-    expected_quadratic_ += 0.5 * (-kq - mu * kff.squaredNorm());
-    Vx_ = Qx_;
-    Vx_.noalias() += Qux_.transpose() * kff;
-    if (mu != 0.0) Vx_.noalias() -= mu * (K.transpose() * kff);
-    Vxx_ = Qxx_;
-    subtractGrams(Vxx_, G_, mu, K);
+    Vxx_ = q_.Qxx;
+    subtractGrams(Vxx_, G_, mu, gains[k]);
     // A non-finite V_xx shows up one step earlier in K's finiteness check.
     if (!Vx_.allFinite()) return false;
     Vx_.swap(Vx_next_);
     Vxx_.swap(Vxx_next_);
   }
+  return true;
+}
+
+bool IlqrSolver::unconstrainedPolicy(int k, double mu) {
+  // With L L' = Q_uu + mu I and G = L^-1 Q_ux:
+  //   k = -L'^-1 L^-1 Q_u,  K = -L'^-1 G,
+  //   V_x = Q_x + Q_ux' k - mu K'k,  V_xx = Q_xx - G'G - mu K'K,
+  // which is V_xx = Q_xx + K'Q_uu K + K'Q_ux + Q_ux'K with the
+  // unregularized Q_uu (Tassa et al. 2012): mu shapes the policy only.
+  auto& K = result_.gains[k];
+  auto& kff = k_ff_[k];
+  kff = -q_.Qu;
+  cholesky_.solve(kff);
+  G_ = q_.Qux;
+  cholesky_.solveLower(G_);
+  K = -G_;
+  cholesky_.solveUpper(K);
+  if (!kff.allFinite() || !K.allFinite()) return false;
+
+  // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2,
+  // where k'(Q_uu + mu I) k = -k'Q_u.
+  const double kq = kff.dot(q_.Qu);
+  expected_linear_ += kq;
+  expected_quadratic_ += 0.5 * (-kq - mu * kff.squaredNorm());
+  Vx_ = q_.Qx;
+  Vx_.noalias() += q_.Qux.transpose() * kff;
+  if (mu != 0.0) Vx_.noalias() -= mu * (K.transpose() * kff);
+  return true;
+}
+
+bool IlqrSolver::boundedPolicy(int k, double mu) {
+  // The feedforward step minimizes the model over the box
+  //   min 1/2 du'(Q_uu + mu I) du + Q_u'du,  u_min - u_k <= du <= u_max - u_k,
+  // over the knot's joint controls (warm-started from the last k). The
+  // gains act on the free controls F only: K_F = -(Q_uu + mu I)_FF^-1 Q_ux,F,
+  // clamped rows zero, so a clamped control stays at its bound to first order.
+  // With L_F L_F' = (Q_uu + mu I)_FF and G = L_F^-1 Q_ux,F (clamped rows zero),
+  //   V_xx = Q_xx + K'Q_uu K + K'Q_ux + Q_ux'K = Q_xx - G'G - mu K'K,
+  //   V_x = Q_x + Q_ux'k + K'Q_uu k + K'Q_u = Q_x + Q_ux'k - mu K'k + K'r,
+  // r = (Q_uu + mu I) k + Q_u the QP's gradient (zero on F at its optimum).
+  auto& K = result_.gains[k];
+  auto& kff = k_ff_[k];
+  const auto& u = result_.trajectory.u[k];
+  du_lower_ = u_lower_ - u;
+  du_upper_ = u_upper_ - u;
+  const BoxQpStatus status = box_qp_.solve(Quu_reg_, q_.Qu, du_lower_, du_upper_, kff);
+  if (status == BoxQpStatus::kNotPositiveDefinite) return false;
+  G_ = q_.Qux;
+  box_qp_.solveFreeLower(G_);
+  K = -G_;
+  box_qp_.solveFreeUpper(K);
+  if (!kff.allFinite() || !K.allFinite()) return false;
+
+  // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2.
+  box_residual_ = q_.Qu;
+  box_residual_.noalias() += Quu_reg_ * kff;  // r
+  const double kq = kff.dot(q_.Qu);
+  const double kHk = kff.dot(box_residual_) - kq;  // k'(Q_uu + mu I)k
+  expected_linear_ += kq;
+  expected_quadratic_ += 0.5 * (kHk - mu * kff.squaredNorm());
+  Vx_ = q_.Qx;
+  Vx_.noalias() += q_.Qux.transpose() * kff;
+  if (mu != 0.0) Vx_.noalias() -= mu * (K.transpose() * kff);
+  Vx_.noalias() += K.transpose() * box_residual_;
   return true;
 }
 
@@ -264,6 +332,7 @@ bool IlqrSolver::escapeSaddle() {
   if (backwardPass(0.0, HessianModel::kSecondOrder) || failed_step_ < 0) return false;
   const int k = failed_step_;
   if (!negativeCurvatureDirection(Quu_reg_, direction_, w_)) return false;
+  // The trial controls are projected onto the box in the forward pass.
   for (int j = 0; j < K_; ++j) k_ff_[j].setZero();
   for (int j = 0; j <= k; ++j) result_.gains[j].setZero();
   const double scale = std::max(1.0, std::abs(result_.cost));
@@ -295,6 +364,7 @@ double IlqrSolver::forwardPass(double alpha) {
     dx_ = xn[k] - x[k];
     un[k] = u[k] + alpha * k_ff_[k];
     un[k].noalias() += result_.gains[k] * dx_;
+    if (bounded_) un[k] = un[k].cwiseMax(u_lower_).cwiseMin(u_upper_);  // projected line search
     if (!withinLimits(un[k])) return kInf;
     cost += evaluator_.stage(xn[k], un[k]);
     dynamics_.step(xn[k], un[k], xn[k + 1]);
@@ -334,9 +404,13 @@ double IlqrSolver::stationarityMeasure() {
       const Matrix& A = A_[k][i];
       const Matrix& B = B_[k][i];
       if (controlled_[i]) {
+        const Vector& u = result_.trajectory.u[k];
         for (int c = 0; c < mi; ++c) {
           double g = d.lu[pi + c];
           for (int r = 0; r < ni; ++r) g += B(r, c) * lambda_[oi + r];
+          // Projected gradient: a component pushing against an active bound does not count.
+          const int j = pi + c;
+          if (bounded_) g = u[j] - std::min(std::max(u[j] - g, u_lower_[j]), u_upper_[j]);
           squared += g * g;
         }
       }
@@ -365,6 +439,7 @@ const SolveResult& IlqrSolver::run() {
   result_.forward_passes = 0;
   mu_ = 0.0;
   mu_factor_ = 1.0;
+  for (auto& kff : k_ff_) kff.setZero();  // the box QP's warm start: every solve starts alike
 
   result_.cost = rolloutNominal();
   result_.stationarity = std::numeric_limits<double>::quiet_NaN();

@@ -7,8 +7,16 @@
 // A_i, B_i), the stage Hessian is the constant tracking blocks plus one small
 // block per active pair, R is block diagonal. Only the value Hessian V_xx is dense.
 //
+// Control bounds (Agent::u_min/u_max) are exact at every iterate: the
+// backward pass solves a box QP over each knot's joint controls, the line
+// search projects onto the box, and every control the solver sets (warm
+// starts, the zero start, the saddle escape) is projected. Unbounded games
+// take the unconstrained code path unchanged (docs/algorithm.md, "Control bounds").
+//
 // setup() (the constructor) sizes every buffer; solve() does not touch the heap.
+#include "pilqr/lq/lq_stage.hpp"
 #include "pilqr/objective.hpp"
+#include "pilqr/solvers/box_qp.hpp"
 #include "pilqr/solvers/iterate_recorder.hpp"
 #include "pilqr/solvers/block_propagation.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
@@ -20,9 +28,9 @@ class IlqrSolver {
  public:
   IlqrSolver(const Game& game, Objective objective, SolverOptions options = {});
 
-  // Zero-control initialization (Algorithm 1).
+  // Zero-control initialization (Algorithm 1), projected onto the control bounds.
   const SolveResult& solve();
-  // Warm start from K joint controls.
+  // Warm start from K joint controls, projected onto the control bounds.
   const SolveResult& solve(const std::vector<Vector>& initial_controls);
 
   void setInitialState(const ConstVectorRef& x0) { x0_ = x0; }
@@ -50,6 +58,13 @@ class IlqrSolver {
   bool backwardPass(double mu, HessianModel model);
   void freezeUncontrolled(VectorRef Qu, MatrixRef Qux, MatrixRef Quu) const;
   bool factorizeRegularized(double mu);
+  // The policy at step k from the factored Q_uu + mu I: unconstrained, or the
+  // box QP's when the game has control bounds. False if not finite.
+  bool unconstrainedPolicy(int k, double mu);
+  bool boundedPolicy(int k, double mu);
+  // The joint control box of the controlled agents (frozen ones unbounded).
+  void setUpBounds();
+  void projectControls(std::vector<Vector>& controls) const;
   bool solveBackward();
   bool escapeSaddle();
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
@@ -60,7 +75,8 @@ class IlqrSolver {
   void increaseRegularization();
   void decreaseRegularization();
   void record(int iteration, double step_size, double expected);
-  // ||grad_u J|| / max(1, |J|) at the nominal, by the adjoint over the stored derivatives.
+  // ||grad_u J|| / max(1, |J|) at the nominal, by the adjoint over the stored
+  // derivatives; with control bounds the projected gradient u - P(u - grad_u J).
   double stationarityMeasure();
   // The stationarity and mu tests that a small cost decrease must pass to count as convergence.
   bool stationaryEnough(double mu);
@@ -79,12 +95,17 @@ class IlqrSolver {
   detail::BlockLayout layout_;
   detail::PropagateValueFn propagate_value_;
   std::vector<Vector> k_ff_;                // m
+  // Control bounds: joint lower/upper (+-inf where none), the box of the step du.
+  bool bounded_ = false;
+  Vector u_lower_, u_upper_, du_lower_, du_upper_, box_residual_;
+  BoxQp box_qp_;
   // candidate trajectory of the line search
   Trajectory candidate_;
   // backward-pass scratch
-  Vector Vx_, Vx_next_, Qx_, Qu_, w_, dx_, direction_;
+  LqStage q_;  // the Q-function at the current step
+  Vector Vx_, Vx_next_, w_, dx_, direction_;
   Vector lambda_, lambda_next_;  // costates of the stationarity measure
-  Matrix Vxx_, Vxx_next_, VA_, VB_, Qxx_, Quu_, Quu_reg_, Qux_, G_;
+  Matrix Vxx_, Vxx_next_, VA_, VB_, Quu_reg_, G_;
   detail::SmallCholesky cholesky_;
   int failed_step_ = -1;  // step where the last backward pass failed
 
