@@ -233,8 +233,10 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
     evaluator_.addCouplingHessians(d, q_.Qxx, !second_order);
     freezeUncontrolled(q_.Qu, q_.Qux, q_.Quu);
 
-    // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update below).
-    if (!factorizeRegularized(mu) || !(bounded_ ? boundedPolicy(k, mu) : unconstrainedPolicy(k, mu))) {
+    // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update
+    // below). Unbounded, it must be positive definite; bounded, only on the box
+    // QP's free controls (a clamped direction may have negative curvature).
+    if (!(bounded_ ? boundedPolicy(k, mu) : factorizeRegularized(mu) && unconstrainedPolicy(k, mu))) {
       failed_step_ = k;
       return false;
     }
@@ -288,8 +290,11 @@ bool IlqrSolver::boundedPolicy(int k, double mu) {
   auto& K = result_.gains[k];
   auto& kff = k_ff_[k];
   const auto& u = result_.trajectory.u[k];
+  Quu_reg_ = q_.Quu;
+  Quu_reg_.diagonal().array() += mu;
   du_lower_ = u_lower_ - u;
   du_upper_ = u_upper_ - u;
+  kff.setZero();  // from du = 0: the free set starts as the controls not pushing against a bound
   const BoxQpStatus status = box_qp_.solve(Quu_reg_, q_.Qu, du_lower_, du_upper_, kff);
   if (status == BoxQpStatus::kNotPositiveDefinite) return false;
   G_ = q_.Qux;
@@ -331,6 +336,16 @@ bool IlqrSolver::escapeSaddle() {
   // step, letting later steps follow the feedback gains, if that lowers the cost.
   if (backwardPass(0.0, HessianModel::kSecondOrder) || failed_step_ < 0) return false;
   const int k = failed_step_;
+  if (bounded_) {
+    // Only the box QP's free controls can move: look for negative curvature
+    // on their block (a clamped control's direction would be projected away).
+    for (int j = 0; j < m_; ++j) {
+      if (box_qp_.isFree(j)) continue;
+      Quu_reg_.row(j).setZero();
+      Quu_reg_.col(j).setZero();
+      Quu_reg_(j, j) = 1.0;
+    }
+  }
   if (!negativeCurvatureDirection(Quu_reg_, direction_, w_)) return false;
   // The trial controls are projected onto the box in the forward pass.
   for (int j = 0; j < K_; ++j) k_ff_[j].setZero();
@@ -439,7 +454,6 @@ const SolveResult& IlqrSolver::run() {
   result_.forward_passes = 0;
   mu_ = 0.0;
   mu_factor_ = 1.0;
-  for (auto& kff : k_ff_) kff.setZero();  // the box QP's warm start: every solve starts alike
 
   result_.cost = rolloutNominal();
   result_.stationarity = std::numeric_limits<double>::quiet_NaN();
