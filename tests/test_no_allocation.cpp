@@ -131,3 +131,33 @@ TEST(NoAllocation, BoundedSolveDoesNotAllocate) {
 
 }  // namespace
 }  // namespace pilqr
+
+namespace pilqr {
+namespace {
+
+// solveInto: a result the next solve does not overwrite, copied without
+// allocation once the caller's result has the solver's shapes.
+TEST(NoAllocation, SolveIntoKeepsEarlierResultsWithoutAllocating) {
+  const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
+  PotentialIlqr solver(game);
+  SolveResult cold, warm;
+  solver.solveInto(cold);  // sizes `cold`
+  solver.solveInto(warm);  // sizes `warm`
+  std::vector<Vector> shifted = cold.trajectory.u;
+  for (auto& u : shifted) u *= 0.5;
+  const SolveResult snapshot = cold;
+  const long before = g_allocations.load();
+  solver.solveInto(shifted, warm);
+  solver.solveInto(cold);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  // `warm` kept its own solve: the later cold solve did not overwrite it.
+  EXPECT_NE(warm.log.size(), 0u);
+  EXPECT_TRUE(cold.trajectory.u[0] == snapshot.trajectory.u[0]);
+  EXPECT_EQ(cold.iterations, snapshot.iterations);
+  bool differs = false;
+  for (int k = 0; k < game.horizon; ++k) differs = differs || !(warm.trajectory.u[k] == cold.trajectory.u[k]);
+  EXPECT_TRUE(differs || warm.iterations != cold.iterations);
+}
+
+}  // namespace
+}  // namespace pilqr

@@ -32,6 +32,13 @@ class IlqrSolver {
   const SolveResult& solve();
   // Warm start from K joint controls, projected onto the control bounds.
   const SolveResult& solve(const std::vector<Vector>& initial_controls);
+  // Both solve() overloads return the solver's own result, which the next solve
+  // overwrites. These run the same solves and copy the result into `out`,
+  // owned by the caller and left alone by later solves. Allocation-free once
+  // `out` has held a result of this solver (equal shapes: the vector and
+  // Eigen assignments reuse their storage).
+  void solveInto(SolveResult& out) { out = solve(); }
+  void solveInto(const std::vector<Vector>& initial_controls, SolveResult& out) { out = solve(initial_controls); }
 
   void setInitialState(const ConstVectorRef& x0) { x0_ = x0; }
   // Restricts the optimization to some agents' controls; the others keep the
