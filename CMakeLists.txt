@@ -60,6 +60,7 @@ add_library(pilqr
   src/geometry/broad_phase.cpp
   src/geometry/culled_costs.cpp
   src/solvers/negative_curvature.cpp
+  src/solvers/box_qp.cpp
   src/solvers/solver_status.cpp
   src/solvers/solver_option_table.cpp
   src/io/scenario_loader.cpp
