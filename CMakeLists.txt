@@ -54,6 +54,8 @@ add_library(pilqr
   src/solvers/best_response.cpp
   src/solvers/feedback_best_response.cpp
   src/solvers/solve_game.cpp
+  src/solvers/decentralized.cpp
+  src/solvers/decentralized_neighbours.cpp
   src/solvers/negative_curvature.cpp
   src/solvers/solver_status.cpp
   src/solvers/solver_option_table.cpp

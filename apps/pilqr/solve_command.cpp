@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "certificate_options.hpp"
+#include "flag_checks.hpp"
 #include "commands.hpp"
 #include "interrupts.hpp"
 #include "output_location.hpp"
@@ -34,6 +35,9 @@ struct SolveFlags {
   std::string equilibrium = "open_loop";
   bool symmetrize = false;
   std::optional<std::string> warm_start;
+  // --mode decentralized (docs/decentralized.md)
+  std::string mode = "centralized";
+  DecentralizedOptions decentralized;
 };
 
 std::string solverLabel(const GameSolution& s) {
@@ -92,6 +96,20 @@ Command addSolveCommand(CLI::App& app) {
                   "iLQGames start: potential (default: the symmetrized game's Potential iLQR solution) | "
                   "none (zero controls)")
       ->check(CLI::IsMember({"none", "potential"}));
+  // Decentralized mode: its flags in one block.
+  sub->add_option("--mode", flags->mode,
+                  "centralized (default: one joint solve) | decentralized (each agent best-responds to its "
+                  "neighbours' plans in Gauss-Seidel sweeps; docs/decentralized.md)")
+      ->check(CLI::IsMember({"centralized", "decentralized"}));
+  sub->add_option("--communication-radius", flags->decentralized.communication_radius,
+                  "Decentralized: distance (m) within which an agent hears another's plan (default 0: automatic, "
+                  "3 d_prox + one step's travel)")
+      ->check(flag_checks::nonNegativeNumber());
+  sub->add_option("--max-sweeps", flags->decentralized.max_sweeps, "Decentralized: most sweeps (default 100)")
+      ->check(flag_checks::positiveInteger());
+  sub->add_option("--sweep-threads", flags->decentralized.threads,
+                  "Decentralized: threads planning one colour class side by side (default 1)")
+      ->check(flag_checks::positiveInteger());
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors");
   const auto view = addViewOption(sub);
   return [flags, view]() {
@@ -104,6 +122,8 @@ Command addSolveCommand(CLI::App& app) {
     request.equilibrium = *parseEquilibrium(flags->equilibrium);
     request.symmetrize = flags->symmetrize;
     if (flags->warm_start) request.warm_start = parseWarmStart(*flags->warm_start);
+    request.mode = *parseSolveMode(flags->mode);
+    request.decentralized = flags->decentralized;
     if (!flags->init.empty()) request.initial_controls = readResultFile(flags->init, game).u;
     const bool to_stdout = flags->output == "-";
     std::ostream& log = to_stdout ? std::cerr : std::cout;
@@ -142,6 +162,11 @@ Command addSolveCommand(CLI::App& app) {
       writeViewIfAsked(*view, resultToJson(solution.game, result, view_options), flags->scenario);
     }
     if (!flags->quiet) printSummary(solution, log);
+    if (!flags->quiet && !solution.sweeps.empty()) {
+      log << "potential after each sweep:";
+      for (const auto& s : solution.sweeps) log << " " << s.potential;
+      log << "\n";
+    }
     if (!flags->quiet && nash) {
       double max_gap = nash->max_gap;
       for (const auto& a : nash->agents)

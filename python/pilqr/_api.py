@@ -43,6 +43,7 @@ def solve(
     max_iterations: Optional[int] = None,
     tolerance: Optional[float] = None,
     options: Optional[Mapping[str, Any]] = None,
+    mode: str = "centralized",
     **solver_options: Any,
 ) -> Result:
     """Solve a game, as ``pilqr solve`` does.
@@ -56,7 +57,11 @@ def solve(
     array of joint controls, or one (K, m_i) array per agent, like
     ``pilqr solve --init``; ``symmetrize``: average each pair's two weights
     and solve that potential game; ``verify``: add the Nash certificate
-    (``result.nash``). Every solver option (:func:`pilqr.solver_options`,
+    (``result.nash``); ``mode``: ``"centralized"`` (one joint solve) or
+    ``"decentralized"`` (each agent best-responds to its neighbours' plans in
+    Gauss-Seidel sweeps, ``pilqr solve --mode decentralized``,
+    docs/decentralized.md; ``result.log`` then has the potential after each
+    sweep). Every solver option (:func:`pilqr.solver_options`,
     docs/solver-options.md) is a keyword, e.g. ``dynamics_curvature=False``,
     or an entry of the ``options`` dict; unset ones default to the
     scenario's ``solver:`` block, else the built-in defaults.
@@ -82,6 +87,7 @@ def solve(
         tolerance=_optional_float("tolerance", tolerance),
         options=merged or None,
         initial_controls=initial,
+        mode=mode,
     )
     return Result(native)
 

@@ -379,8 +379,9 @@ void registerSolve(py::module_& m) {
       [](const Game& game, const std::string& solver, const std::string& equilibrium,
          const std::optional<std::string>& warm_start, bool symmetrize, bool verify,
          std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options,
-         const std::optional<Matrix>& initial_controls) {
+         const std::optional<Matrix>& initial_controls, const std::string& mode) {
         SolveRequest request;
+        request.mode = parseChoice("mode", mode, parseSolveMode(mode), "centralized, decentralized");
         if (initial_controls) {
           const Matrix& U = *initial_controls;
           if (U.rows() != game.horizon || U.cols() != game.controlDim())
@@ -409,7 +410,7 @@ void registerSolve(py::module_& m) {
       py::arg("game"), py::arg("solver") = "auto", py::arg("equilibrium") = "open_loop",
       py::arg("warm_start") = py::none(), py::arg("symmetrize") = false, py::arg("verify") = false,
       py::arg("max_iterations") = py::none(), py::arg("tolerance") = py::none(), py::arg("options") = py::none(),
-      py::arg("initial_controls") = py::none());
+      py::arg("initial_controls") = py::none(), py::arg("mode") = "centralized");
 
   m.def(
       "verify_file",

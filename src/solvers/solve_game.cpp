@@ -13,6 +13,12 @@ std::optional<SolverChoice> parseSolverChoice(const std::string& name) {
   return std::nullopt;
 }
 
+std::optional<SolveMode> parseSolveMode(const std::string& name) {
+  if (name == "centralized") return SolveMode::kCentralized;
+  if (name == "decentralized") return SolveMode::kDecentralized;
+  return std::nullopt;
+}
+
 std::optional<WarmStart> parseWarmStart(const std::string& name) {
   if (name == "none") return WarmStart::kNone;
   if (name == "potential") return WarmStart::kPotential;
@@ -35,6 +41,17 @@ GameSolution solveGame(const Game& game, const SolveRequest& request) {
   solution.game = request.symmetrize ? symmetrized(game) : game;
   const Game& g = solution.game;
   const PotentialCheck check = checkPotential(g);
+
+  if (request.mode == SolveMode::kDecentralized) {
+    if (request.solver == SolverChoice::kIlqGames)
+      throw std::invalid_argument(
+          "--mode decentralized runs best responses on the potential; --solver ilqgames is a joint solve only");
+    DecentralizedResult run = solveDecentralized(g, request.options, request.decentralized, request.initial_controls);
+    solution.result = std::move(run.result);
+    solution.sweeps = std::move(run.sweeps);
+    solution.solver = "decentralized";
+    return solution;
+  }
 
   SolverChoice choice = request.solver;
   if (choice == SolverChoice::kAuto)

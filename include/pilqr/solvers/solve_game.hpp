@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "pilqr/solvers/decentralized.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
@@ -19,7 +20,12 @@ enum class WarmStart {
   kPotential,  // iLQGames from the Potential iLQR solution of the symmetrized game
 };
 
+// Who decides (docs/decentralized.md): one joint solve, or every agent best-responding
+// to its neighbours' plans in Gauss-Seidel sweeps (potential games only).
+enum class SolveMode { kCentralized, kDecentralized };
+
 std::optional<SolverChoice> parseSolverChoice(const std::string& name);
+std::optional<SolveMode> parseSolveMode(const std::string& name);
 std::optional<WarmStart> parseWarmStart(const std::string& name);
 
 struct SolveRequest {
@@ -31,16 +37,19 @@ struct SolveRequest {
   // controls instead: no warm start runs.
   std::vector<Vector> initial_controls;
   SolverOptions options;
+  SolveMode mode = SolveMode::kCentralized;
+  DecentralizedOptions decentralized;  // used with SolveMode::kDecentralized
 };
 
 struct GameSolution {
   Game game;             // the game solved (the symmetrized copy with `symmetrize`)
   SolveResult result;
-  std::string solver;    // "potential_ilqr" or "ilqgames"
+  std::string solver;    // "potential_ilqr", "ilqgames" or "decentralized"
   std::optional<Equilibrium> equilibrium;  // set for iLQGames
   bool symmetrized = false;
   WarmStart warm_start = WarmStart::kNone;
   double warm_start_time_ms = 0.0;  // the Potential iLQR solve of a warm start (not in result.solve_time_ms)
+  std::vector<SweepRecord> sweeps;  // SolveMode::kDecentralized: one per sweep
 };
 
 // The game with each pair's weights replaced by their mean: a potential game.

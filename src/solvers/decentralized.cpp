@@ -1,0 +1,366 @@
+#include "pilqr/solvers/decentralized.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/decentralized_neighbours.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/trajectory.hpp"
+
+namespace pilqr {
+namespace {
+
+double nowMs() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// Runs f(0..count-1) on up to `threads` threads (this one included). Each
+// index writes only its own output, so the only shared state is the counter.
+template <class F>
+void forEachParallel(int count, int threads, F&& f) {
+  const int workers = std::min(threads, count);
+  if (workers <= 1) {
+    for (int t = 0; t < count; ++t) f(t);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::vector<std::exception_ptr> errors(workers);
+  auto work = [&](int w) {
+    try {
+      for (int t = next.fetch_add(1); t < count; t = next.fetch_add(1)) f(t);
+    } catch (...) {
+      errors[w] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  work(0);
+  for (auto& thread : pool) thread.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+int indexIn(const std::vector<int>& sorted, int value) {
+  return static_cast<int>(std::lower_bound(sorted.begin(), sorted.end(), value) - sorted.begin());
+}
+
+// The sub-game's joint vectors (controls or states) from the full game's.
+std::vector<Vector> restrictTo(const Game& game, const std::vector<int>& members, const std::vector<Vector>& joint,
+                               bool states) {
+  int size = 0;
+  for (int a : members) size += states ? game.agents[a].dynamics->stateDim() : game.agents[a].dynamics->controlDim();
+  std::vector<Vector> out(joint.size(), Vector(size));
+  for (std::size_t k = 0; k < joint.size(); ++k) {
+    int o = 0;
+    for (int a : members) {
+      const int d = states ? game.agents[a].dynamics->stateDim() : game.agents[a].dynamics->controlDim();
+      const int from = states ? game.stateOffset(a) : game.controlOffset(a);
+      out[k].segment(o, d) = joint[k].segment(from, d);
+      o += d;
+    }
+  }
+  return out;
+}
+
+// Agent i's own state trajectory out of the joint one.
+std::vector<Vector> ownStates(const Game& game, int i, const std::vector<Vector>& x) {
+  std::vector<Vector> out;
+  out.reserve(x.size());
+  const int o = game.stateOffset(i), n = game.agents[i].dynamics->stateDim();
+  for (const auto& xk : x) out.push_back(xk.segment(o, n));
+  return out;
+}
+
+// Smallest distance over the knots between agent i (own states xi) and the
+// other agent of coupling c (from the joint states x).
+double distanceTo(const Game& game, const ProximityCoupling& c, int i, const std::vector<Vector>& xi,
+                  const std::vector<Vector>& x) {
+  const int other = c.first == i ? c.second : c.first;
+  const int o = game.stateOffset(other);
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    double sq = 0.0;
+    for (int a = 0; a < c.cost.dim; ++a) {
+      const double d = xi[k](a) - x[k](o + a);
+      sq += d * d;
+    }
+    best = std::min(best, sq);
+  }
+  return std::sqrt(best);
+}
+
+// One agent's best response to the plans it heard.
+struct Plan {
+  std::vector<Vector> u;       // K rows of m_i
+  std::vector<Vector> x;       // K + 1 rows of n_i
+  std::vector<int> members;    // the sub-game's agents (ascending)
+  std::vector<Matrix> gains;   // K rows: m_i x (sub-game n), the agent's rows of the sub-game's gains
+  double claimed_improvement = 0.0;  // J_i before - after, on its sub-game
+  SolverStatus status = SolverStatus::kConverged;
+  int iterations = 0, backward_passes = 0, forward_passes = 0, contact_replans = 0;
+};
+
+struct Context {
+  const Game& game;
+  const SolverOptions& inner;
+  int max_contact_rounds;
+  std::vector<std::vector<int>> couplings_of;  // per agent: indices into game.couplings
+};
+
+Plan bestResponse(const Context& ctx, const Trajectory& plans, int i, const std::vector<int>& heard) {
+  const Game& game = ctx.game;
+  Plan plan;
+  plan.members = heard;
+  plan.members.push_back(i);
+  std::sort(plan.members.begin(), plan.members.end());
+  for (int round = 0;; ++round) {
+    const Game sub = subGame(game, plan.members);
+    const int li = indexIn(plan.members, i);
+    IlqrSolver solver(sub, Objective::agentCost(sub, li), ctx.inner);
+    std::vector<bool> controlled(plan.members.size(), false);
+    controlled[li] = true;
+    solver.setControlledAgents(controlled);
+    const SolveResult& r = solver.solve(restrictTo(game, plan.members, plans.u, false));
+    plan.iterations += r.iterations;
+    plan.backward_passes += r.backward_passes;
+    plan.forward_passes += r.forward_passes;
+    plan.status = r.status;
+    plan.claimed_improvement = r.log.front().cost - r.cost;
+    const int ou = sub.controlOffset(li), mi = sub.agents[li].dynamics->controlDim();
+    const int ox = sub.stateOffset(li), ni = sub.agents[li].dynamics->stateDim();
+    plan.u.clear();
+    plan.x.clear();
+    plan.gains.clear();
+    for (const auto& uk : r.trajectory.u) plan.u.push_back(uk.segment(ou, mi));
+    for (const auto& xk : r.trajectory.x) plan.x.push_back(xk.segment(ox, ni));
+    for (const auto& Kk : r.gains) plan.gains.push_back(Kk.middleRows(ou, mi));
+    if (round >= ctx.max_contact_rounds) break;
+    // Agents the new plan meets (within d_prox) but that were not heard: plan again with them.
+    std::vector<int> met;
+    for (int c : ctx.couplings_of[i]) {
+      const auto& coupling = game.couplings[c];
+      const int other = coupling.first == i ? coupling.second : coupling.first;
+      if (std::binary_search(plan.members.begin(), plan.members.end(), other)) continue;
+      if (distanceTo(game, coupling, i, plan.x, plans.x) < coupling.cost.d_prox) met.push_back(other);
+    }
+    if (met.empty()) break;
+    ++plan.contact_replans;
+    plan.members.insert(plan.members.end(), met.begin(), met.end());
+    std::sort(plan.members.begin(), plan.members.end());
+    plan.members.erase(std::unique(plan.members.begin(), plan.members.end()), plan.members.end());
+  }
+  return plan;
+}
+
+// The sub-game of i and every agent its old or new plan comes within d_prox
+// of: beyond d_prox a proximity term is exactly zero, so J_i there is the
+// exact J_i of the whole game.
+std::vector<int> contactSet(const Context& ctx, const Trajectory& plans, int i, const std::vector<Vector>& xi_old,
+                            const std::vector<Vector>* xi_new) {
+  std::vector<int> members{i};
+  for (int c : ctx.couplings_of[i]) {
+    const auto& coupling = ctx.game.couplings[c];
+    const int other = coupling.first == i ? coupling.second : coupling.first;
+    const bool near = distanceTo(ctx.game, coupling, i, xi_old, plans.x) < coupling.cost.d_prox ||
+                      (xi_new && distanceTo(ctx.game, coupling, i, *xi_new, plans.x) < coupling.cost.d_prox);
+    if (near) members.push_back(other);
+  }
+  std::sort(members.begin(), members.end());
+  return members;
+}
+
+// The exact J_i before and after replacing agent i's plan.
+std::pair<double, double> exactOwnCosts(const Context& ctx, const Trajectory& plans, int i, const Plan& plan) {
+  const Game& game = ctx.game;
+  const std::vector<Vector> xi_old = ownStates(game, i, plans.x);
+  const std::vector<int> members = contactSet(ctx, plans, i, xi_old, &plan.x);
+  const Game sub = subGame(game, members);
+  const int li = indexIn(members, i);
+  const ObjectiveEvaluator evaluator(sub, Objective::agentCost(sub, li));
+  std::vector<Vector> x = restrictTo(game, members, plans.x, true);
+  std::vector<Vector> u = restrictTo(game, members, plans.u, false);
+  const double before = evaluator.total(x, u);
+  const int ox = sub.stateOffset(li), ou = sub.controlOffset(li);
+  for (std::size_t k = 0; k < x.size(); ++k) x[k].segment(ox, plan.x[k].size()) = plan.x[k];
+  for (std::size_t k = 0; k < u.size(); ++k) u[k].segment(ou, plan.u[k].size()) = plan.u[k];
+  return {before, evaluator.total(x, u)};
+}
+
+void commit(const Game& game, Trajectory& plans, int i, const Plan& plan) {
+  const int ox = game.stateOffset(i), ou = game.controlOffset(i);
+  for (std::size_t k = 0; k < plans.x.size(); ++k) plans.x[k].segment(ox, plan.x[k].size()) = plan.x[k];
+  for (std::size_t k = 0; k < plans.u.size(); ++k) plans.u[k].segment(ou, plan.u[k].size()) = plan.u[k];
+}
+
+// 3 * (largest d_prox) plus the longest one-step move of any agent's plan.
+double automaticRadius(const Game& game, const Trajectory& plans) {
+  double d_prox = 0.0;
+  for (const auto& c : game.couplings) d_prox = std::max(d_prox, c.cost.d_prox);
+  double step = 0.0;
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const int o = game.stateOffset(i), p = game.agents[i].dynamics->positionDim();
+    for (std::size_t k = 0; k + 1 < plans.x.size(); ++k)
+      step = std::max(step, (plans.x[k + 1].segment(o, p) - plans.x[k].segment(o, p)).norm());
+  }
+  return 3.0 * d_prox + (std::isfinite(step) ? step : 0.0);
+}
+
+// ||grad_u P|| / max(1, |P|): grad_{u_i} P = grad_{u_i} J_i, each on i's contact sub-game.
+double stationarity(const Context& ctx, const Trajectory& plans, double potential) {
+  double sq = 0.0;
+  for (int i = 0; i < ctx.game.agentCount(); ++i) {
+    const std::vector<int> members = contactSet(ctx, plans, i, ownStates(ctx.game, i, plans.x), nullptr);
+    const Game sub = subGame(ctx.game, members);
+    Trajectory local;
+    local.u = restrictTo(ctx.game, members, plans.u, false);
+    local.x = restrictTo(ctx.game, members, plans.x, true);
+    sq += ownCostGradient(sub, local, indexIn(members, i)).squaredNorm();
+  }
+  return std::sqrt(sq) / std::max(1.0, std::abs(potential));
+}
+
+bool normalStop(SolverStatus s) { return s == SolverStatus::kConverged || s == SolverStatus::kMaxIterations; }
+
+}  // namespace
+
+std::string decentralizedOptionProblem(const DecentralizedOptions& o) {
+  std::ostringstream out;
+  if (!std::isfinite(o.communication_radius) || o.communication_radius < 0.0)
+    out << "communication_radius: expected a non-negative number (0: automatic), got " << o.communication_radius;
+  else if (o.max_sweeps < 1)
+    out << "max_sweeps: expected an integer >= 1, got " << o.max_sweeps;
+  else if (o.threads < 1)
+    out << "threads: expected an integer >= 1, got " << o.threads;
+  else if (o.max_contact_rounds < 0)
+    out << "max_contact_rounds: expected an integer >= 0, got " << o.max_contact_rounds;
+  return out.str();
+}
+
+DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& options,
+                                       const DecentralizedOptions& decentralized,
+                                       const std::vector<Vector>& initial_controls) {
+  if (const std::string problem = decentralizedOptionProblem(decentralized); !problem.empty())
+    throw std::invalid_argument(problem);
+  const PotentialCheck check = checkPotential(game);
+  if (!check.is_potential)
+    throw std::invalid_argument("not a potential game: " + check.violations.front() +
+                                ". The decentralized sweeps descend the potential, so they need every pair's "
+                                "weights equal (--symmetrize solves the symmetrized game)");
+  const int K = game.horizon;
+  if (!initial_controls.empty() && static_cast<int>(initial_controls.size()) != K)
+    throw std::invalid_argument("initial_controls: expected " + std::to_string(K) + " joint controls, got " +
+                                std::to_string(initial_controls.size()));
+  const double start = nowMs();
+  int threads = decentralized.threads;
+#ifdef PILQR_CHECK_NO_MALLOC
+  threads = 1;  // Eigen's malloc switch is process-wide: one thread's guard would trip another's setup
+#endif
+
+  Context ctx{game, options, decentralized.max_contact_rounds, std::vector<std::vector<int>>(game.agentCount())};
+  for (std::size_t c = 0; c < game.couplings.size(); ++c) {
+    ctx.couplings_of[game.couplings[c].first].push_back(static_cast<int>(c));
+    ctx.couplings_of[game.couplings[c].second].push_back(static_cast<int>(c));
+  }
+
+  DecentralizedResult out;
+  SolveResult& result = out.result;
+  Trajectory& plans = result.trajectory;
+  plans.u = initial_controls.empty() ? Trajectory::zeros(game).u : initial_controls;
+  plans.x = rollout(game, plans.u);
+  double potential = potentialCost(game, plans);
+  result.log.push_back({0, potential, 0.0, 0.0, 0.0, nowMs() - start});
+  std::vector<Plan> last(game.agentCount());  // each agent's latest best response (for its gains)
+
+  result.status = SolverStatus::kMaxIterations;
+  for (int sweep = 1; sweep <= decentralized.max_sweeps; ++sweep) {
+    SweepRecord record;
+    record.sweep = sweep;
+    const double radius = decentralized.communication_radius > 0.0 ? decentralized.communication_radius
+                                                                  : automaticRadius(game, plans);
+    out.communication_radius = radius;
+    const auto adjacency = sweptNeighboursBruteForce(game, plans.x, radius);
+    const auto classes = colourClasses(adjacency);
+    record.colours = static_cast<int>(classes.size());
+    bool all_normal = true;
+    for (const auto& members : classes) {
+      std::vector<Plan> responses(members.size());
+      // One colour's agents hear none of each other: they plan side by side on the same plans.
+      forEachParallel(static_cast<int>(members.size()), threads,
+                      [&](int t) { responses[t] = bestResponse(ctx, plans, members[t], adjacency[members[t]]); });
+      // Committed one at a time against the plans as they stand, so each exact
+      // J_i change is the potential's change.
+      for (std::size_t t = 0; t < members.size(); ++t) {
+        const int i = members[t];
+        Plan& plan = responses[t];
+        record.inner_iterations += plan.iterations;
+        record.contact_replans += plan.contact_replans;
+        record.largest_neighbourhood = std::max(record.largest_neighbourhood, static_cast<int>(plan.members.size()));
+        result.backward_passes += plan.backward_passes;
+        result.forward_passes += plan.forward_passes;
+        all_normal = all_normal && normalStop(plan.status);
+        const auto [before, after] = exactOwnCosts(ctx, plans, i, plan);
+        const double scale = std::max(1.0, std::abs(before));
+        if (after <= before) {
+          commit(game, plans, i, plan);
+          record.max_change = std::max(record.max_change, (before - after) / scale);
+          last[i] = std::move(plan);
+        } else {
+          // The plan met someone it did not hear (or diverged): keep the old one.
+          ++record.rejected;
+          record.max_change = std::max(record.max_change, std::max(0.0, plan.claimed_improvement) / scale);
+        }
+      }
+    }
+    const double next = potentialCost(game, plans);
+    if (!(next <= potential + 1e-10 * std::max(1.0, std::abs(potential)))) out.potential_monotone = false;
+    potential = next;
+    record.potential = potential;
+    record.time_ms = nowMs() - start;
+    out.sweeps.push_back(record);
+    result.log.push_back({sweep, potential, 0.0, 1.0, 0.0, record.time_ms});
+    result.iterations = sweep;
+    if (!std::isfinite(potential)) {
+      result.status = SolverStatus::kDiverged;
+      break;
+    }
+    if (record.max_change <= options.tolerance && record.rejected == 0 && all_normal) {
+      result.status = SolverStatus::kConverged;
+      break;
+    }
+  }
+  result.cost = potential;
+  result.stationarity = std::isfinite(potential) ? stationarity(ctx, plans, potential)
+                                                 : std::numeric_limits<double>::quiet_NaN();
+  if (options.final_gains) {
+    // Each agent's feedback on the states it planned with, from its latest best response.
+    result.gains.assign(K, Matrix::Zero(game.controlDim(), game.stateDim()));
+    for (int i = 0; i < game.agentCount(); ++i) {
+      const Plan& plan = last[i];
+      if (static_cast<int>(plan.gains.size()) != K) continue;
+      const int row = game.controlOffset(i);
+      for (int k = 0; k < K; ++k) {
+        int col = 0;
+        for (int a : plan.members) {
+          const int n = game.agents[a].dynamics->stateDim();
+          result.gains[k].block(row, game.stateOffset(a), plan.gains[k].rows(), n) =
+              plan.gains[k].middleCols(col, n);
+          col += n;
+        }
+      }
+    }
+  }
+  result.solve_time_ms = nowMs() - start;
+  return out;
+}
+
+}  // namespace pilqr

@@ -1,0 +1,255 @@
+// Decentralized Gauss-Seidel best-response sweeps (pilqr/solvers/decentralized.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "pilqr/bench/scaling.hpp"
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/solvers/decentralized.hpp"
+#include "pilqr/solvers/decentralized_neighbours.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/solve_game.hpp"
+
+namespace pilqr {
+namespace {
+
+Agent unicycle(const std::string& name, double x, double y, double heading, double gx, double gy) {
+  Agent a;
+  a.name = name;
+  a.dynamics_name = "unicycle";
+  a.dynamics = makeDynamics("unicycle");
+  a.x0 = (Vector(4) << x, y, heading, 2.0).finished();
+  a.tracking.goal = (Vector(4) << gx, gy, heading, 2.0).finished();
+  a.tracking.u_ref = Vector::Zero(2);
+  a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 1.0).finished()).asDiagonal();
+  a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
+  a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
+  return a;
+}
+
+void coupleAll(Game& g, double d_prox, double weight) {
+  for (int i = 0; i < g.agentCount(); ++i)
+    for (int j = i + 1; j < g.agentCount(); ++j) {
+      ProximityCoupling c;
+      c.first = i;
+      c.second = j;
+      c.cost.d_prox = d_prox;
+      c.cost.dim = 2;
+      c.weight_first = c.weight_second = weight;
+      g.couplings.push_back(c);
+    }
+}
+
+// Two agents passing head-on 1.6 m apart laterally (d_prox 2): each swerves its
+// own way, one clear basin. (At 1.2 m apart the sweeps can end in the other
+// basin, passing on the wrong sides: docs/decentralized.md.)
+Game offsetPassing() {
+  Game g;
+  g.name = "offset_passing";
+  g.horizon = 40;
+  g.agents.push_back(unicycle("a", -8.0, 0.8, 0.0, 8.0, 0.8));
+  g.agents.push_back(unicycle("b", 8.0, -0.8, M_PI, -8.0, -0.8));
+  coupleAll(g, 2.0, 100.0);
+  return g;
+}
+
+// A small field: agents on a grid 6 m apart, each crossing towards a
+// neighbour's cell, so neighbours meet and distant agents never do.
+Game smallField(int rows, int cols) {
+  Game g;
+  g.name = "field";
+  g.horizon = 40;
+  int n = 0;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c, ++n) {
+      const double x = 6.0 * c, y = 6.0 * r;
+      const double heading = (n % 2 == 0) ? 0.3 : M_PI / 2 + 0.3;
+      g.agents.push_back(unicycle("r" + std::to_string(n), x, y, heading, x + 6.5 * std::cos(heading),
+                                  y + 6.5 * std::sin(heading)));
+    }
+  coupleAll(g, 2.0, 100.0);
+  return g;
+}
+
+SolverOptions tight() {
+  SolverOptions o;
+  o.tolerance = 1e-7;
+  o.max_iterations = 200;
+  return o;
+}
+
+TEST(Decentralized, PotentialNeverIncreasesOverSweeps) {
+  const Game game = scalingGame(6, 30, ScalingVariant::kCircle);
+  DecentralizedOptions d;
+  d.max_sweeps = 25;
+  const DecentralizedResult r = solveDecentralized(game, SolverOptions{}, d);
+  ASSERT_GE(r.sweeps.size(), 2u);
+  ASSERT_EQ(r.result.log.size(), r.sweeps.size() + 1);
+  EXPECT_TRUE(r.potential_monotone);
+  double previous = r.result.log.front().cost;
+  for (const auto& s : r.sweeps) {
+    EXPECT_LE(s.potential, previous + 1e-10 * std::max(1.0, std::abs(previous))) << "sweep " << s.sweep;
+    previous = s.potential;
+  }
+  // The sweeps did descend: the potential fell from the zero-control rollout's.
+  EXPECT_LT(r.result.cost, 0.9 * r.result.log.front().cost);
+  // The reported cost is the potential of the returned trajectory's rollout.
+  Trajectory rolled;
+  rolled.u = r.result.trajectory.u;
+  rolled.x = rollout(game, rolled.u);
+  EXPECT_NEAR(potentialCost(game, rolled), r.result.cost, 1e-9 * std::abs(r.result.cost));
+}
+
+TEST(Decentralized, ThreadsGiveTheSameIterates) {
+  const Game game = smallField(2, 3);
+  DecentralizedOptions one, two;
+  one.max_sweeps = two.max_sweeps = 6;
+  two.threads = 2;
+  const DecentralizedResult a = solveDecentralized(game, SolverOptions{}, one);
+  const DecentralizedResult b = solveDecentralized(game, SolverOptions{}, two);
+  ASSERT_EQ(a.sweeps.size(), b.sweeps.size());
+  for (std::size_t s = 0; s < a.sweeps.size(); ++s) EXPECT_EQ(a.sweeps[s].potential, b.sweeps[s].potential);
+  for (int k = 0; k < game.horizon; ++k) EXPECT_EQ((a.result.trajectory.u[k] - b.result.trajectory.u[k]).norm(), 0.0);
+}
+
+TEST(Decentralized, FieldResultIsCertified) {
+  const Game game = smallField(2, 3);
+  const DecentralizedResult r = solveDecentralized(game, tight());
+  ASSERT_EQ(r.result.status, SolverStatus::kConverged);
+  EXPECT_TRUE(r.potential_monotone);
+  // Some agents' neighbourhoods are proper subsets of the field.
+  int smallest = game.agentCount();
+  for (const auto& s : r.sweeps) smallest = std::min(smallest, s.largest_neighbourhood);
+  EXPECT_LT(smallest, game.agentCount());
+  SolverOptions certify = tight();
+  certify.tolerance = 1e-9;
+  const NashCertificate nash = certifyNash(game, r.result.trajectory, certify);
+  EXPECT_TRUE(nash.holds(1e-4)) << "max gap " << nash.max_gap;
+  EXPECT_LT(r.result.stationarity, 1e-2);
+  EXPECT_TRUE(std::isfinite(r.result.cost));
+}
+
+TEST(Decentralized, SamePotentialAsCentralizedInOneBasin) {
+  const Game game = offsetPassing();
+  const DecentralizedResult d = solveDecentralized(game, tight());
+  ASSERT_EQ(d.result.status, SolverStatus::kConverged);
+  PotentialIlqr central(game, tight());
+  const SolveResult& c = central.solve();
+  ASSERT_TRUE(c.converged());
+  // The pass does interact: the proximity term is active somewhere.
+  EXPECT_LT(minPairDistance(game, c.trajectory.x), 2.0);
+  EXPECT_NEAR(d.result.cost, c.cost, 1e-4 * std::abs(c.cost));
+  double worst = 0.0;
+  for (int k = 0; k <= game.horizon; ++k)
+    worst = std::max(worst, (d.result.trajectory.x[k] - c.trajectory.x[k]).lpNorm<Eigen::Infinity>());
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(Decentralized, ThroughSolveGame) {
+  SolveRequest request;
+  request.mode = SolveMode::kDecentralized;
+  const GameSolution s = solveGame(offsetPassing(), request);
+  EXPECT_EQ(s.solver, "decentralized");
+  EXPECT_EQ(s.sweeps.size() + 1, s.result.log.size());
+  EXPECT_EQ(s.result.gains.size(), static_cast<std::size_t>(s.game.horizon));
+  request.solver = SolverChoice::kIlqGames;
+  EXPECT_THROW(solveGame(offsetPassing(), request), std::invalid_argument);
+}
+
+void expectRejected(const DecentralizedOptions& o, const std::string& field) {
+  try {
+    solveDecentralized(offsetPassing(), SolverOptions{}, o);
+    ADD_FAILURE() << "accepted a bad " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(Decentralized, BadOptionsNameTheField) {
+  DecentralizedOptions o;
+  o.communication_radius = -1.0;
+  expectRejected(o, "communication_radius");
+  o = {};
+  o.communication_radius = NAN;
+  expectRejected(o, "communication_radius");
+  o = {};
+  o.max_sweeps = 0;
+  expectRejected(o, "max_sweeps");
+  o = {};
+  o.threads = 0;
+  expectRejected(o, "threads");
+  o = {};
+  o.max_contact_rounds = -1;
+  expectRejected(o, "max_contact_rounds");
+  Game asymmetric = offsetPassing();
+  asymmetric.couplings[0].weight_second = 50.0;
+  EXPECT_THROW(solveDecentralized(asymmetric, SolverOptions{}), std::invalid_argument);
+}
+
+TEST(DecentralizedNeighbours, ColouringSeparatesNeighbours) {
+  const Game game = smallField(3, 3);
+  const auto x = rollout(game, Trajectory::zeros(game).u);
+  const auto adjacency = sweptNeighboursBruteForce(game, x, 6.0);
+  // Symmetric, and exactly the pairs within the radius.
+  for (const auto& c : game.couplings) {
+    const bool near = sweptPairDistance(game, c, x) <= 6.0;
+    const auto& list = adjacency[c.first];
+    EXPECT_EQ(std::find(list.begin(), list.end(), c.second) != list.end(), near);
+    const auto& back = adjacency[c.second];
+    EXPECT_EQ(std::find(back.begin(), back.end(), c.first) != back.end(), near);
+  }
+  const auto classes = colourClasses(adjacency);
+  std::vector<int> colour(game.agentCount(), -1);
+  int count = 0;
+  for (std::size_t c = 0; c < classes.size(); ++c)
+    for (int i : classes[c]) {
+      EXPECT_EQ(colour[i], -1);
+      colour[i] = static_cast<int>(c);
+      ++count;
+    }
+  EXPECT_EQ(count, game.agentCount());
+  for (int i = 0; i < game.agentCount(); ++i)
+    for (int j : adjacency[i]) EXPECT_NE(colour[i], colour[j]);
+  EXPECT_LT(classes.size(), static_cast<std::size_t>(game.agentCount()));  // not all coupled at 6 m
+}
+
+int runCli(const std::string& args, std::string* output = nullptr) {
+  const std::string command = std::string(PILQR_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string text;
+  char buffer[512];
+  while (fgets(buffer, sizeof buffer, pipe)) text += buffer;
+  const int status = pclose(pipe);
+  if (output) *output = text;
+  return WEXITSTATUS(status);
+}
+
+TEST(DecentralizedCli, BadFlagValuesNameTheFlag) {
+  const std::string scenario = std::string(PILQR_SCENARIO_DIR) + "/intersection3.yaml";
+  std::string out;
+  EXPECT_EQ(runCli("solve " + scenario + " --mode sideways -q", &out), 2);
+  EXPECT_NE(out.find("--mode"), std::string::npos) << out;
+  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --communication-radius -3 -q", &out), 2);
+  EXPECT_NE(out.find("--communication-radius"), std::string::npos) << out;
+  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --max-sweeps 0 -q", &out), 2);
+  EXPECT_NE(out.find("--max-sweeps"), std::string::npos) << out;
+  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --sweep-threads x -q", &out), 2);
+  EXPECT_NE(out.find("--sweep-threads"), std::string::npos) << out;
+}
+
+TEST(DecentralizedCli, SolvesAndReportsSweeps) {
+  const std::string scenario = std::string(PILQR_SCENARIO_DIR) + "/intersection3.yaml";
+  std::string out;
+  const int code = runCli("solve " + scenario + " --mode decentralized --sweep-threads 2", &out);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("decentralized"), std::string::npos) << out;
+  EXPECT_NE(out.find("potential after each sweep:"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace pilqr
