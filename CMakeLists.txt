@@ -152,6 +152,9 @@ endif()
 add_executable(pilqr_warm_start_study bench/warm_start_study.cpp)
 set_target_properties(pilqr_warm_start_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_warm_start_study PRIVATE pilqr)
+add_executable(pilqr_decentralized_bench bench/decentralized_bench.cpp)
+set_target_properties(pilqr_decentralized_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(pilqr_decentralized_bench PRIVATE pilqr)
 
 # Google Benchmark microbenchmarks (Debian's libbenchmark-dev).
 find_package(benchmark QUIET)

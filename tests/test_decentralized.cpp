@@ -83,10 +83,7 @@ SolverOptions tight() {
   return o;
 }
 
-TEST(Decentralized, PotentialNeverIncreasesOverSweeps) {
-  const Game game = scalingGame(6, 30, ScalingVariant::kCircle);
-  DecentralizedOptions d;
-  d.max_sweeps = 25;
+void expectMonotone(const Game& game, const DecentralizedOptions& d) {
   const DecentralizedResult r = solveDecentralized(game, SolverOptions{}, d);
   ASSERT_GE(r.sweeps.size(), 2u);
   ASSERT_EQ(r.result.log.size(), r.sweeps.size() + 1);
@@ -105,6 +102,44 @@ TEST(Decentralized, PotentialNeverIncreasesOverSweeps) {
   EXPECT_NEAR(potentialCost(game, rolled), r.result.cost, 1e-9 * std::abs(r.result.cost));
 }
 
+TEST(Decentralized, PotentialNeverIncreasesOverSweeps) {
+  const Game game = scalingGame(6, 30, ScalingVariant::kCircle);
+  DecentralizedOptions d;
+  d.max_sweeps = 25;
+  expectMonotone(game, d);  // clusters in contact plan together
+  d.max_cluster_size = 1;   // every agent alone
+  expectMonotone(game, d);
+}
+
+TEST(Decentralized, PotentialNeverIncreasesWhenAgentsHearNoOne) {
+  // A radius too small to hear anyone and no contact re-plans: best responses
+  // run into agents they never heard, and the exact commit check is all that
+  // keeps the potential from rising.
+  const Game game = scalingGame(6, 30, ScalingVariant::kCircle);
+  DecentralizedOptions d;
+  d.max_sweeps = 15;
+  d.max_cluster_size = 1;
+  d.communication_radius = 0.01;
+  d.max_contact_rounds = 0;
+  const DecentralizedResult r = solveDecentralized(game, SolverOptions{}, d);
+  EXPECT_TRUE(r.potential_monotone);
+  int rejected = 0;
+  double previous = r.result.log.front().cost;
+  for (const auto& s : r.sweeps) {
+    rejected += s.rejected;
+    EXPECT_LE(s.potential, previous + 1e-10 * std::max(1.0, std::abs(previous))) << "sweep " << s.sweep;
+    previous = s.potential;
+  }
+  EXPECT_GT(rejected, 0);
+  // With contact re-plans, the agents met are heard after all and nothing need be rejected.
+  d.max_contact_rounds = 3;
+  const DecentralizedResult replanned = solveDecentralized(game, SolverOptions{}, d);
+  EXPECT_TRUE(replanned.potential_monotone);
+  int replans = 0;
+  for (const auto& s : replanned.sweeps) replans += s.contact_replans;
+  EXPECT_GT(replans, 0);
+}
+
 TEST(Decentralized, ThreadsGiveTheSameIterates) {
   const Game game = smallField(2, 3);
   DecentralizedOptions one, two;
@@ -117,9 +152,9 @@ TEST(Decentralized, ThreadsGiveTheSameIterates) {
   for (int k = 0; k < game.horizon; ++k) EXPECT_EQ((a.result.trajectory.u[k] - b.result.trajectory.u[k]).norm(), 0.0);
 }
 
-TEST(Decentralized, FieldResultIsCertified) {
+void expectCertified(const DecentralizedOptions& d) {
   const Game game = smallField(2, 3);
-  const DecentralizedResult r = solveDecentralized(game, tight());
+  const DecentralizedResult r = solveDecentralized(game, tight(), d);
   ASSERT_EQ(r.result.status, SolverStatus::kConverged);
   EXPECT_TRUE(r.potential_monotone);
   // Some agents' neighbourhoods are proper subsets of the field.
@@ -134,9 +169,18 @@ TEST(Decentralized, FieldResultIsCertified) {
   EXPECT_TRUE(std::isfinite(r.result.cost));
 }
 
+TEST(Decentralized, FieldResultIsCertified) {
+  DecentralizedOptions d;
+  expectCertified(d);
+  d.max_cluster_size = 1;
+  expectCertified(d);
+}
+
 TEST(Decentralized, SamePotentialAsCentralizedInOneBasin) {
   const Game game = offsetPassing();
-  const DecentralizedResult d = solveDecentralized(game, tight());
+  DecentralizedOptions alone;
+  alone.max_cluster_size = 1;  // each agent best-responds to the other (a pair in contact would otherwise plan jointly)
+  const DecentralizedResult d = solveDecentralized(game, tight(), alone);
   ASSERT_EQ(d.result.status, SolverStatus::kConverged);
   PotentialIlqr central(game, tight());
   const SolveResult& c = central.solve();
@@ -148,6 +192,7 @@ TEST(Decentralized, SamePotentialAsCentralizedInOneBasin) {
   for (int k = 0; k <= game.horizon; ++k)
     worst = std::max(worst, (d.result.trajectory.x[k] - c.trajectory.x[k]).lpNorm<Eigen::Infinity>());
   EXPECT_LT(worst, 0.05);
+  EXPECT_GT(d.sweeps.size(), 2u);  // it took best responses back and forth to get there
 }
 
 TEST(Decentralized, ThroughSolveGame) {
@@ -186,6 +231,9 @@ TEST(Decentralized, BadOptionsNameTheField) {
   o = {};
   o.max_contact_rounds = -1;
   expectRejected(o, "max_contact_rounds");
+  o = {};
+  o.max_cluster_size = 0;
+  expectRejected(o, "max_cluster_size");
   Game asymmetric = offsetPassing();
   asymmetric.couplings[0].weight_second = 50.0;
   EXPECT_THROW(solveDecentralized(asymmetric, SolverOptions{}), std::invalid_argument);
@@ -238,6 +286,8 @@ TEST(DecentralizedCli, BadFlagValuesNameTheFlag) {
   EXPECT_NE(out.find("--communication-radius"), std::string::npos) << out;
   EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --max-sweeps 0 -q", &out), 2);
   EXPECT_NE(out.find("--max-sweeps"), std::string::npos) << out;
+  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --max-cluster-size 0 -q", &out), 2);
+  EXPECT_NE(out.find("--max-cluster-size"), std::string::npos) << out;
   EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --sweep-threads x -q", &out), 2);
   EXPECT_NE(out.find("--sweep-threads"), std::string::npos) << out;
 }

@@ -107,6 +107,10 @@ Command addSolveCommand(CLI::App& app) {
       ->check(flag_checks::nonNegativeNumber());
   sub->add_option("--max-sweeps", flags->decentralized.max_sweeps, "Decentralized: most sweeps (default 100)")
       ->check(flag_checks::positiveInteger());
+  sub->add_option("--max-cluster-size", flags->decentralized.max_cluster_size,
+                  "Decentralized: agents in contact decide together in clusters of at most this many (default 8; "
+                  "1: every agent alone)")
+      ->check(flag_checks::positiveInteger());
   sub->add_option("--sweep-threads", flags->decentralized.threads,
                   "Decentralized: threads planning one colour class side by side (default 1)")
       ->check(flag_checks::positiveInteger());

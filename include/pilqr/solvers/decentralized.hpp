@@ -34,15 +34,21 @@ struct DecentralizedOptions {
   // An agent whose new plan comes within d_prox of agents it did not hear is
   // re-planned with them added, at most this many times per sweep.
   int max_contact_rounds = 3;
+  // Agents already in contact (within d_prox on the current plans) decide as
+  // one cluster of at most this many, best-responding together on the cost of
+  // every term that touches them (1: every agent alone, on its own J_i).
+  int max_cluster_size = 8;
 };
 
-// One sweep's record; SolveResult::log holds the potential after each sweep too.
+// One sweep's record (the counts over the decision makers that planned); SolveResult::log holds the potential after each sweep too.
 struct SweepRecord {
   int sweep = 0;
   double potential = 0.0;      // P after the sweep
   double max_change = 0.0;     // largest (J_i before - J_i after) / max(1, |J_i before|) over agents
-  int colours = 0;             // colour classes of the sweep's neighbour graph
-  int largest_neighbourhood = 0;  // most agents in one sub-game
+  int clusters = 0;            // decision makers of the sweep (agents, or clusters in contact)
+  int colours = 0;             // colour classes of the sweep's neighbour graph (of the clusters)
+  int skipped = 0;             // decision makers that heard no change since their last settled response
+  int largest_neighbourhood = 0;  // most agents in one sub-game planned
   int rejected = 0;            // best responses not committed (they raised the exact J_i)
   int contact_replans = 0;     // best responses redone with agents met but not heard
   int inner_iterations = 0;    // iLQR iterations of the sweep, all agents
