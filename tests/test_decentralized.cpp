@@ -237,6 +237,10 @@ TEST(Decentralized, BadOptionsNameTheField) {
   Game asymmetric = offsetPassing();
   asymmetric.couplings[0].weight_second = 50.0;
   EXPECT_THROW(solveDecentralized(asymmetric, SolverOptions{}), std::invalid_argument);
+  Game bounded = offsetPassing();
+  bounded.agents[0].u_min = (Vector(2) << -1.0, -1.0).finished();
+  bounded.agents[0].u_max = (Vector(2) << 1.0, 1.0).finished();
+  EXPECT_THROW(solveDecentralized(bounded, SolverOptions{}), std::invalid_argument);
 }
 
 TEST(DecentralizedNeighbours, ColouringSeparatesNeighbours) {

@@ -335,6 +335,10 @@ DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& op
     throw std::invalid_argument("not a potential game: " + check.violations.front() +
                                 ". The decentralized sweeps descend the potential, so they need every pair's "
                                 "weights equal (--symmetrize solves the symmetrized game)");
+  if (game.constrained())
+    throw std::invalid_argument(
+        "--mode decentralized: the game has bounds or hard constraints, which the decentralized sweeps do not "
+        "handle yet; solve it centralized");
   const int K = game.horizon, N = game.agentCount();
   if (!initial_controls.empty() && static_cast<int>(initial_controls.size()) != K)
     throw std::invalid_argument("initial_controls: expected " + std::to_string(K) + " joint controls, got " +
