@@ -53,7 +53,7 @@ void printSummary(const GameSolution& solution, std::ostream& out) {
   const SolveResult& result = solution.result;
   const std::vector<double> costs = agentCosts(game, result.trajectory);
   out << game.name << ": " << statusName(result.status) << " after " << result.iterations
-            << " iterations in " << std::fixed << std::setprecision(3) << result.solve_time_ms << " ms ("
+            << (solution.solver == "decentralized" ? " sweeps in " : " iterations in ") << std::fixed << std::setprecision(3) << result.solve_time_ms << " ms ("
             << solverLabel(solution) << ")\n"
             << std::defaultfloat << std::setprecision(8);
   if (checkPotential(game).is_potential)
@@ -167,7 +167,7 @@ Command addSolveCommand(CLI::App& app) {
     }
     if (!flags->quiet) printSummary(solution, log);
     if (!flags->quiet && !solution.sweeps.empty()) {
-      log << "potential after each sweep:";
+      log << "potential after each sweep:" << std::setprecision(8);
       for (const auto& s : solution.sweeps) log << " " << s.potential;
       log << "\n";
     }
