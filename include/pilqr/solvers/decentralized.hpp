@@ -1,20 +1,25 @@
 #pragma once
-// Decentralized planning (docs/decentralized.md): every agent is its own
-// decision maker. It hears the latest plans of the agents within a
-// communication radius and best-responds to them, an iLQR on its own cost
-// J_i over its own controls, on the sub-game of itself and those neighbours.
+// Decentralized planning (docs/decentralized.md): every agent (or cluster of
+// agents already in contact) is its own decision maker. It hears the latest
+// plans of the agents within a communication radius and best-responds to
+// them, an iLQR on its own cost (J_i for one agent) over its own controls, on
+// the sub-game of itself and those neighbours.
 //
 // The sweeps are Gauss-Seidel over a colouring of the neighbour graph: the
-// agents of one colour plan in parallel (no two of them hear each other),
-// then their plans are committed one at a time. In a potential game
+// decision makers of one colour plan in parallel (no two of them hear each
+// other), then their plans are committed one at a time. In a potential game
 // P - J_i does not depend on u_i, so a committed plan that lowers J_i (the
 // exact J_i, over every agent it comes near, not only the neighbours it
 // heard) lowers P by the same amount: the potential never increases. A plan
-// that would raise the exact J_i is not committed.
+// that would raise the exact cost is not committed.
 //
-// Stops when a whole sweep's best responses improve no agent's cost by more
-// than `tolerance * max(1, |J_i|)`: every agent then passes the Nash
-// certificate's test (best_response.hpp) at that tolerance, on its sub-game.
+// Stops when a whole sweep's best responses improve no decision maker's cost
+// by more than `tolerance * max(1, |cost|)`: a lone agent then passes the
+// Nash certificate's test (best_response.hpp) at that tolerance, on its sub-game.
+//
+// Allocates as it sweeps (sub-games, solvers): outside the allocation-free
+// guarantee of the centralized solve().
+#include <string>
 #include <vector>
 
 #include "pilqr/game.hpp"
