@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "certificate_options.hpp"
+#include "flag_checks.hpp"
 #include "commands.hpp"
 #include "interrupts.hpp"
 #include "output_location.hpp"
@@ -41,6 +42,9 @@ struct SolveFlags {
   bool symmetrize = false;
   std::optional<std::string> warm_start;
   int threads = 0;
+  // --mode decentralized (docs/decentralized.md)
+  std::string mode = "centralized";
+  DecentralizedOptions decentralized;
 };
 
 std::string solverLabel(const GameSolution& s) {
@@ -56,7 +60,7 @@ void printSummary(const GameSolution& solution, std::ostream& out) {
   const SolveResult& result = solution.result;
   const std::vector<double> costs = agentCostsCulled(game, result.trajectory);
   out << game.name << ": " << statusName(result.status) << " after " << result.iterations
-            << " iterations in " << std::fixed << std::setprecision(3) << result.solve_time_ms << " ms ("
+            << (solution.solver == "decentralized" ? " sweeps in " : " iterations in ") << std::fixed << std::setprecision(3) << result.solve_time_ms << " ms ("
             << solverLabel(solution) << ")\n"
             << std::defaultfloat << std::setprecision(8);
   if (checkPotential(game).is_potential)
@@ -104,6 +108,24 @@ Command addSolveCommand(CLI::App& app) {
                   "Threads for the independent groups of agents of a decomposed solve (default: every core; "
                   "docs/scaling.md)")
       ->check(CLI::NonNegativeNumber);
+  // Decentralized mode: its flags in one block.
+  sub->add_option("--mode", flags->mode,
+                  "centralized (default: one joint solve) | decentralized (each agent best-responds to its "
+                  "neighbours' plans in Gauss-Seidel sweeps; docs/decentralized.md)")
+      ->check(CLI::IsMember({"centralized", "decentralized"}));
+  sub->add_option("--communication-radius", flags->decentralized.communication_radius,
+                  "Decentralized: distance (m) within which an agent hears another's plan (default 0: automatic, "
+                  "3 d_prox + one step's travel)")
+      ->check(flag_checks::nonNegativeNumber());
+  sub->add_option("--max-sweeps", flags->decentralized.max_sweeps, "Decentralized: most sweeps (default 100)")
+      ->check(flag_checks::positiveInteger());
+  sub->add_option("--max-cluster-size", flags->decentralized.max_cluster_size,
+                  "Decentralized: agents in contact decide together in clusters of at most this many (default 8; "
+                  "1: every agent alone)")
+      ->check(flag_checks::positiveInteger());
+  sub->add_option("--sweep-threads", flags->decentralized.threads,
+                  "Decentralized: threads planning one colour class side by side (default 1)")
+      ->check(flag_checks::positiveInteger());
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors");
   const auto view = addViewOption(sub);
   return [flags, view]() {
@@ -118,6 +140,8 @@ Command addSolveCommand(CLI::App& app) {
     request.threads = flags->threads;
     if (flags->gains) request.max_joint_gains_bytes = std::numeric_limits<double>::infinity();
     if (flags->warm_start) request.warm_start = parseWarmStart(*flags->warm_start);
+    request.mode = *parseSolveMode(flags->mode);
+    request.decentralized = flags->decentralized;
     if (!flags->init.empty()) request.initial_controls = readResultFile(flags->init, game).u;
     const bool to_stdout = flags->output == "-";
     std::ostream& log = to_stdout ? std::cerr : std::cout;
@@ -157,6 +181,11 @@ Command addSolveCommand(CLI::App& app) {
       writeViewIfAsked(*view, resultToJson(solution.game, result, view_options), flags->scenario);
     }
     if (!flags->quiet) printSummary(solution, log);
+    if (!flags->quiet && !solution.sweeps.empty()) {
+      log << "potential after each sweep:" << std::setprecision(8);
+      for (const auto& s : solution.sweeps) log << " " << s.potential;
+      log << "\n";
+    }
     if (!flags->quiet && nash) {
       double max_gap = nash->max_gap;
       for (const auto& a : nash->agents)

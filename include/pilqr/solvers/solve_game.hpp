@@ -5,6 +5,7 @@
 #include <string>
 
 #include "pilqr/solvers/decomposition_stats.hpp"
+#include "pilqr/solvers/decentralized.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
@@ -20,7 +21,12 @@ enum class WarmStart {
   kPotential,  // iLQGames from the Potential iLQR solution of the symmetrized game
 };
 
+// Who decides (docs/decentralized.md): one joint solve, or every agent best-responding
+// to its neighbours' plans in Gauss-Seidel sweeps (potential games only).
+enum class SolveMode { kCentralized, kDecentralized };
+
 std::optional<SolverChoice> parseSolverChoice(const std::string& name);
+std::optional<SolveMode> parseSolveMode(const std::string& name);
 std::optional<WarmStart> parseWarmStart(const std::string& name);
 
 struct SolveRequest {
@@ -40,17 +46,20 @@ struct SolveRequest {
   // The decomposed solve's joint gains are block diagonal but stored dense
   // (K m n doubles): filled only up to this many bytes, else left empty.
   double max_joint_gains_bytes = 4.0 * 1024 * 1024;
+  SolveMode mode = SolveMode::kCentralized;
+  DecentralizedOptions decentralized;  // used with SolveMode::kDecentralized
 };
 
 struct GameSolution {
   Game game;             // the game solved (the symmetrized copy with `symmetrize`)
   SolveResult result;
-  std::string solver;    // "potential_ilqr" or "ilqgames"
+  std::string solver;    // "potential_ilqr", "ilqgames" or "decentralized"
   std::optional<Equilibrium> equilibrium;  // set for iLQGames
   bool symmetrized = false;
   WarmStart warm_start = WarmStart::kNone;
   double warm_start_time_ms = 0.0;  // the Potential iLQR solve of a warm start (not in result.solve_time_ms)
   std::optional<DecompositionStats> decomposition;  // set when the decomposed solve ran
+  std::vector<SweepRecord> sweeps;  // SolveMode::kDecentralized: one per sweep
 };
 
 // The game with each pair's weights replaced by their mean: a potential game.
