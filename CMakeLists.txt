@@ -39,6 +39,9 @@ add_library(pilqr
   src/costs/tracking_cost.cpp
   src/game.cpp
   src/constraints/constraint_spec.cpp
+  src/constraints/constraint_set.cpp
+  src/constraints/augmented_lagrangian.cpp
+  src/constraints/constraint_report.cpp
   src/objective.cpp
   src/trajectory.cpp
   src/lq/lq_game.cpp
@@ -49,6 +52,7 @@ add_library(pilqr
   src/bench/statistics.cpp
   src/bench/certified_time.cpp
   src/solvers/ilqr.cpp
+  src/solvers/constrained_ilqr.cpp
   src/solvers/iterate_recorder.cpp
   src/solvers/ilqgames.cpp
   src/solvers/best_response.cpp

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "pilqr/constraints/augmented_lagrangian.hpp"
+
 namespace pilqr {
 
 Objective Objective::potential(const Game& game) {
@@ -55,6 +57,7 @@ void ObjectiveEvaluator::setObjective(const Objective& objective) {
     throw std::invalid_argument("setObjective: objective does not match the game");
   std::copy(objective.tracking_scale.begin(), objective.tracking_scale.end(), objective_.tracking_scale.begin());
   std::copy(objective.coupling_weight.begin(), objective.coupling_weight.end(), objective_.coupling_weight.begin());
+  objective_.constraints = objective.constraints;
 }
 
 double couplingDistance(const Game& game, const ProximityCoupling& c, const ConstVectorRef& x) {
@@ -96,7 +99,24 @@ double ObjectiveEvaluator::terminal(const ConstVectorRef& x) const {
     const auto& a = game_->agents[i];
     value += s * a.tracking.terminal(x.segment(x_offset_[i], a.x0.size()));
   }
+  if (objective_.constraints) value += objective_.constraints->value(game_->horizon, x);
   return value;
+}
+
+double ObjectiveEvaluator::stage(int k, const ConstVectorRef& x, const ConstVectorRef& u) const {
+  const double value = stage(x, u);
+  return objective_.constraints ? value + objective_.constraints->value(k, x) : value;
+}
+
+void ObjectiveEvaluator::stageDerivatives(int k, const ConstVectorRef& x, const ConstVectorRef& u,
+                                          StageDerivatives& out, double curvature_floor) const {
+  stageDerivatives(x, u, out, curvature_floor);
+  if (objective_.constraints) objective_.constraints->addGradient(k, x, out.lx);
+}
+
+void ObjectiveEvaluator::addConstraintHessian(int k, const ConstVectorRef& x, MatrixRef hxx,
+                                              bool gauss_newton) const {
+  if (objective_.constraints) objective_.constraints->addHessian(k, x, hxx, gauss_newton);
 }
 
 void ObjectiveEvaluator::stageDerivatives(const ConstVectorRef& x, const ConstVectorRef& u,
@@ -146,6 +166,7 @@ void ObjectiveEvaluator::terminalGradient(const ConstVectorRef& x, VectorRef lx)
     a.tracking.addTerminalGradient(x.segment(x_offset_[i], nx), seg);
     seg *= s;
   }
+  if (objective_.constraints) objective_.constraints->addGradient(game_->horizon, x, lx);
 }
 
 void ObjectiveEvaluator::addStageTrackingHessian(MatrixRef hxx, MatrixRef huu) const {
@@ -187,7 +208,7 @@ void ObjectiveEvaluator::addCouplingHessians(const StageDerivatives& d, MatrixRe
 
 double ObjectiveEvaluator::total(const std::vector<Vector>& x, const std::vector<Vector>& u) const {
   double value = 0.0;
-  for (size_t k = 0; k < u.size(); ++k) value += stage(x[k], u[k]);
+  for (size_t k = 0; k < u.size(); ++k) value += stage(static_cast<int>(k), x[k], u[k]);
   return value + terminal(x.back());
 }
 

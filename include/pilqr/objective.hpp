@@ -11,9 +11,15 @@
 
 namespace pilqr {
 
+class AugmentedLagrangian;  // pilqr/constraints/augmented_lagrangian.hpp
+
 struct Objective {
   std::vector<double> tracking_scale;   // s_i per agent
   std::vector<double> coupling_weight;  // w_c per coupling
+  // Hard constraints as augmented-Lagrangian terms at the knots k = 1..K
+  // (not owned; null: none). They enter through the step-indexed stage
+  // functions below (knot k = step k) and the terminal ones (knot K).
+  const AugmentedLagrangian* constraints = nullptr;
 
   // P: every tracking cost once, each pair's (common) weight once. Requires a
   // potential game; a non-potential game's pair uses the mean of its weights,
@@ -52,12 +58,24 @@ class ObjectiveEvaluator {
   // Same game, other weights (sizes must match; no allocation).
   void setObjective(const Objective& objective);
 
+  // The cost terms alone (no constraint terms: those need the step k).
   double stage(const ConstVectorRef& x, const ConstVectorRef& u) const;
+  // Step k's stage cost including the constraint terms at knot k (k >= 1).
+  double stage(int k, const ConstVectorRef& x, const ConstVectorRef& u) const;
+  // Includes the constraint terms at knot K.
   double terminal(const ConstVectorRef& x) const;
   // Gradient and pair Hessians at one step; `curvature_floor` as in ProximityCost.
   void stageDerivatives(const ConstVectorRef& x, const ConstVectorRef& u, StageDerivatives& out,
                         double curvature_floor = ProximityCost::kDefaultCurvatureFloor) const;
+  // ... plus the constraint terms' gradient at knot k.
+  void stageDerivatives(int k, const ConstVectorRef& x, const ConstVectorRef& u, StageDerivatives& out,
+                        double curvature_floor = ProximityCost::kDefaultCurvatureFloor) const;
+  // Includes the constraint terms at knot K.
   void terminalGradient(const ConstVectorRef& x, VectorRef lx) const;
+  // Adds the constraint terms' Hessian at knot k (1..K; step k's Q_xx, or
+  // the terminal V_xx for k = K): rho grad grad' over the active rows, plus
+  // the multiplier-weighted curvature unless `gauss_newton`. No-op without constraints.
+  void addConstraintHessian(int k, const ConstVectorRef& x, MatrixRef hxx, bool gauss_newton = false) const;
 
   // Adds the constant tracking Hessians into the diagonal blocks of a joint
   // matrix: stage ones (dt s_i Q_i into H_xx, dt s_i R_i into H_uu) or terminal ones.
@@ -67,6 +85,7 @@ class ObjectiveEvaluator {
   // only their positive semidefinite Gauss-Newton parts.
   void addCouplingHessians(const StageDerivatives& d, MatrixRef hxx, bool gauss_newton = false) const;
 
+  // Sum over the steps, constraint terms included when present.
   double total(const std::vector<Vector>& x, const std::vector<Vector>& u) const;
 
  private:

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "pilqr/constraints/constraint_report.hpp"
+#include "pilqr/solvers/constrained_ilqr.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 
 namespace pilqr {
@@ -39,31 +41,71 @@ Vector ownCostGradient(const Game& game, const Trajectory& trajectory, int agent
   return gradient;
 }
 
-NashCertificate certifyNash(const Game& game, const Trajectory& reported, SolverOptions options) {
+namespace {
+
+Trajectory rolledOut(const Game& game, const Trajectory& reported) {
   // States handed in may not be those of the controls: roll the controls out.
   Trajectory trajectory;
   trajectory.u = reported.u;
   trajectory.x = rollout(game, trajectory.u);
-  NashCertificate certificate;
-  for (int i = 0; i < game.agentCount(); ++i) {
-    IlqrSolver solver(game, Objective::agentCost(game, i), options);
-    std::vector<bool> controlled(game.agentCount(), false);
-    controlled[i] = true;
+  return trajectory;
+}
+
+AgentCertificate certifyRolledOut(const Game& game, const Trajectory& trajectory, int i,
+                                  const SolverOptions& options) {
+  std::vector<bool> controlled(game.agentCount(), false);
+  controlled[i] = true;
+  AgentCertificate a;
+  SolveResult br;
+  if (game.constrained()) {
+    // The generalized best response: J_i under the agent's bounds and shared
+    // constraints, the others fixed, started at the reported (feasible up to
+    // its violation) controls, so no soft start.
+    ConstrainedIlqr solver(game, Objective::agentCost(game, i), options);
     solver.setControlledAgents(controlled);
-    const SolveResult& br = solver.solve(trajectory.u);
-    AgentCertificate a;
-    a.cost = solver.objective().total(trajectory.x, trajectory.u);
-    // The best response never reports worse than where it started.
-    a.best_response_cost = std::isfinite(br.cost) ? std::min(br.cost, a.cost) : a.cost;
-    // A non-finite J_i (a diverged trajectory) is no equilibrium: infinite gap.
-    a.gap = std::isfinite(a.cost) ? (a.cost - a.best_response_cost) / std::max(1.0, std::abs(a.cost))
-                                  : std::numeric_limits<double>::infinity();
-    a.gradient_norm = ownCostGradient(game, trajectory, i).norm();
-    a.best_response_status = br.status;
-    // Divergence, a line search that ran out of regularization or a
-    // non-finite cost is no evidence that no better deviation exists.
-    const bool normal_stop = br.status == SolverStatus::kConverged || br.status == SolverStatus::kMaxIterations;
-    a.best_response_ok = normal_stop && std::isfinite(br.cost) && std::isfinite(a.cost);
+    solver.setRelaxation(trajectory);
+    solver.setSoftStart(false);
+    br = solver.solve(trajectory.u);
+    a.generalized = true;
+    a.max_violation = measureConstraints(game, trajectory, options.constraint_tolerance).max_violation;
+    a.feasible = a.max_violation <= options.constraint_tolerance;
+  } else {
+    IlqrSolver solver(game, Objective::agentCost(game, i), options);
+    solver.setControlledAgents(controlled);
+    br = solver.solve(trajectory.u);
+  }
+  a.cost = ObjectiveEvaluator(game, Objective::agentCost(game, i)).total(trajectory.x, trajectory.u);
+  // The best response never reports worse than where it started.
+  a.best_response_cost = std::isfinite(br.cost) ? std::min(br.cost, a.cost) : a.cost;
+  // A non-finite J_i (a diverged trajectory) is no equilibrium: infinite gap.
+  a.gap = std::isfinite(a.cost) ? (a.cost - a.best_response_cost) / std::max(1.0, std::abs(a.cost))
+                                : std::numeric_limits<double>::infinity();
+  a.gradient_norm = ownCostGradient(game, trajectory, i).norm();
+  a.best_response_status = br.status;
+  // Divergence, a line search that ran out of regularization, a best
+  // response that left the (relaxed) constraints or a non-finite cost is no
+  // evidence that no better deviation exists.
+  const bool normal_stop = br.status == SolverStatus::kConverged || br.status == SolverStatus::kMaxIterations;
+  a.best_response_ok = normal_stop && std::isfinite(br.cost) && std::isfinite(a.cost);
+  return a;
+}
+
+}  // namespace
+
+AgentCertificate certifyAgent(const Game& game, const Trajectory& reported, int agent, SolverOptions options) {
+  return certifyRolledOut(game, rolledOut(game, reported), agent, options);
+}
+
+NashCertificate certifyNash(const Game& game, const Trajectory& reported, SolverOptions options) {
+  const Trajectory trajectory = rolledOut(game, reported);
+  NashCertificate certificate;
+  if (game.constrained()) {
+    certificate.generalized = true;
+    certificate.max_violation = measureConstraints(game, trajectory, options.constraint_tolerance).max_violation;
+    certificate.feasible = certificate.max_violation <= options.constraint_tolerance;
+  }
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const AgentCertificate a = certifyRolledOut(game, trajectory, i, options);
     certificate.max_gap = std::max(certificate.max_gap, a.gap);
     certificate.agents.push_back(a);
   }

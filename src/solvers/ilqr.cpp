@@ -130,7 +130,7 @@ double IlqrSolver::rolloutNominal() {
   double cost = 0.0;
   for (int k = 0; k < K_; ++k) {
     if (!withinLimits(x[k]) || !withinLimits(u[k])) return kInf;
-    cost += evaluator_.stage(x[k], u[k]);
+    cost += evaluator_.stage(k, x[k], u[k]);
     dynamics_.step(x[k], u[k], x[k + 1]);
   }
   if (!withinLimits(x[K_])) return kInf;
@@ -143,7 +143,7 @@ void IlqrSolver::linearizeNominal() {
   const auto& u = result_.trajectory.u;
   for (int k = 0; k < K_; ++k) {
     dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
-    evaluator_.stageDerivatives(x[k], u[k], derivatives_[k], options_.curvature_floor);
+    evaluator_.stageDerivatives(k, x[k], u[k], derivatives_[k], options_.curvature_floor);
   }
 }
 
@@ -177,6 +177,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
   evaluator_.terminalGradient(result_.trajectory.x[K_], Vx_next_);
   Vxx_next_.setZero();
   evaluator_.addTerminalHessian(Vxx_next_);
+  evaluator_.addConstraintHessian(K_, result_.trajectory.x[K_], Vxx_next_, !second_order);  // AL terms, knot K
 
   for (int k = K_ - 1; k >= 0; --k) {
     const auto& A = A_[k];
@@ -200,6 +201,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
       }
     }
     evaluator_.addCouplingHessians(d, Qxx_, !second_order);
+    evaluator_.addConstraintHessian(k, result_.trajectory.x[k], Qxx_, !second_order);  // AL terms, knot k
     freezeUncontrolled(Qu_, Qux_, Quu_);
 
     // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update below).
@@ -296,7 +298,7 @@ double IlqrSolver::forwardPass(double alpha) {
     un[k] = u[k] + alpha * k_ff_[k];
     un[k].noalias() += result_.gains[k] * dx_;
     if (!withinLimits(un[k])) return kInf;
-    cost += evaluator_.stage(xn[k], un[k]);
+    cost += evaluator_.stage(k, xn[k], un[k]);
     dynamics_.step(xn[k], un[k], xn[k + 1]);
     if (!withinLimits(xn[k + 1])) return kInf;
   }

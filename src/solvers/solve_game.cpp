@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "pilqr/solvers/constrained_ilqr.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 
 namespace pilqr {
@@ -35,6 +36,24 @@ GameSolution solveGame(const Game& game, const SolveRequest& request) {
   solution.game = request.symmetrize ? symmetrized(game) : game;
   const Game& g = solution.game;
   const PotentialCheck check = checkPotential(g);
+
+  // Bounds and hard constraints: the augmented-Lagrangian Potential iLQR,
+  // whose KKT points are variational generalized Nash equilibria. A
+  // non-potential game has no potential to constrain.
+  if (g.constrained()) {
+    if (!check.is_potential)
+      throw std::invalid_argument(
+          "constrained games need a potential game: " + check.violations.front() +
+          ". Bounds and hard constraints are solved as a generalized Nash equilibrium of the potential; "
+          "solve the symmetrized game (each pair's weights averaged) with --symmetrize");
+    if (request.solver == SolverChoice::kIlqGames)
+      throw std::invalid_argument(
+          "iLQGames does not handle bounds or hard constraints; use --solver potential_ilqr (or auto)");
+    ConstrainedPotentialIlqr solver(g, request.options);
+    solution.result = request.initial_controls.empty() ? solver.solve() : solver.solve(request.initial_controls);
+    solution.solver = "potential_ilqr";
+    return solution;
+  }
 
   SolverChoice choice = request.solver;
   if (choice == SolverChoice::kAuto)

@@ -56,6 +56,16 @@ const std::vector<SolverOptionSpec>& solverOptionTable() {
       {"state_change_tolerance",
        "iLQGames: also stop when no state entry moves by more than this (the original rule; 0: off)", K::kNumber,
        0, false, &O::state_change_tolerance},
+      {"constraint_tolerance",
+       "Constrained games: converged needs every bound and hard constraint violated by at most this (m, m/s, rad)",
+       K::kNumber, 0, true, &O::constraint_tolerance},
+      {"penalty_initial", "Constrained games: the augmented Lagrangian's first penalty rho", K::kNumber, 0, true,
+       &O::penalty_initial},
+      {"penalty_growth", "Constrained games: factor by which rho grows when the violation does not shrink to a quarter",
+       K::kNumber, 1, true, &O::penalty_growth},
+      {"penalty_max", "Constrained games: the largest penalty rho", K::kNumber, 0, true, &O::penalty_max},
+      {"max_outer_iterations", "Constrained games: cap on the augmented Lagrangian's outer iterations", K::kInteger,
+       1, false, &O::max_outer_iterations},
   };
   return table;
 }
