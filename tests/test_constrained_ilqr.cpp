@@ -11,6 +11,7 @@
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/constrained_ilqr.hpp"
 #include "pilqr/solvers/solve_game.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -254,6 +255,69 @@ TEST(GeneralizedCertificate, RejectsAFeasibleEarlyStopAndAcceptsTheConverged) {
       pilqr::certifyNash(game, {{}, std::vector<Vector>(game.horizon, Vector::Zero(4))}, tight);
   EXPECT_FALSE(infeasible.feasible);
   EXPECT_FALSE(infeasible.holds(1e-4));
+}
+
+}  // namespace
+
+namespace {
+
+// tests/data/bounded_swap2.yaml, built in code until the loader reads
+// constraints: two double integrators swap past each other and a disc
+// obstacle, under control and velocity bounds and a hard min_distance.
+pilqr::Game boundedSwap2() {
+  pilqr::Game game;
+  game.name = "bounded_swap2";
+  game.dt = 0.1;
+  game.horizon = 40;
+  game.integrator = pilqr::Integrator::kEuler;
+  game.agents.push_back(doubleIntegrator("p1", {-3.0, 0.3, 0.0, 0.0}, {3.0, 0.0, 0.0, 0.0}));
+  game.agents.push_back(doubleIntegrator("p2", {3.0, -0.3, 0.0, 0.0}, {-3.0, 0.0, 0.0, 0.0}));
+  for (auto& a : game.agents) {
+    a.u_min = Vector::Constant(2, -1.5);
+    a.u_max = Vector::Constant(2, 1.5);
+    a.x_min = Eigen::Vector4d(-kInf, -kInf, -1.2, -1.2);
+    a.x_max = Eigen::Vector4d(kInf, kInf, 1.2, 1.2);
+  }
+  game.couplings.push_back(proximity(0, 1, 1.2, 10.0));
+  game.constraints.push_back(minDistance({0, 1}, 1.0));
+  pilqr::ConstraintSpec obstacle;
+  obstacle.type = pilqr::ConstraintType::kObstacle;
+  obstacle.agents = {0, 1};
+  obstacle.center = Eigen::Vector2d(0.0, 1.6);
+  obstacle.radius = 0.8;
+  game.constraints.push_back(obstacle);
+  return game;
+}
+
+TEST(ConstrainedIlqr, BoundedSwapReachesTheExternalReferencePotential) {
+  const pilqr::Game game = boundedSwap2();
+  const auto reference = pilqr::test::readJson(pilqr::test::dataPath("bounded_swap2.reference.json"));
+  const double p_ref = reference.at("potential").get<double>();
+  // Same cost semantics: our potential of the reference's controls is its potential,
+  // and the reference is feasible by our measure.
+  pilqr::Trajectory ref = pilqr::test::trajectoryFromJson(game, reference);
+  ref.x = pilqr::rollout(game, ref.u);
+  EXPECT_NEAR(pilqr::potentialCost(game, ref), p_ref, 1e-6 * p_ref);
+  EXPECT_LE(pilqr::measureConstraints(game, ref).max_violation, 1e-4);
+
+  pilqr::ConstrainedPotentialIlqr solver(game);
+  const pilqr::SolveResult& result = solver.solve();
+  ASSERT_TRUE(std::isfinite(result.cost));
+  const auto& by_type = result.constraints.by_type;
+  for (const char* type : {"x_bounds", "min_distance", "obstacle", "halfplane"})
+    EXPECT_LE(by_type.at(type), 1e-4) << type;
+  if (by_type.at("u_bounds") <= 1e-4) {
+    // The inner solver keeps the control bounds (box QP): the same problem.
+    EXPECT_EQ(result.status, pilqr::SolverStatus::kConverged) << pilqr::statusName(result.status);
+    EXPECT_LE(pilqr::test::relativeDifference(result.cost, p_ref), 1e-4) << result.cost;
+  } else {
+    // Control bounds not yet held by the inner solver: the solve is of the
+    // relaxation without them, whose minimum cannot be above the reference's
+    // and whose result is reported as violating them.
+    EXPECT_EQ(result.status, pilqr::SolverStatus::kConstraintViolation);
+    EXPECT_EQ(result.constraints.worst.type, "u_bounds");
+    EXPECT_LE(result.cost, p_ref * (1.0 + 1e-4)) << result.cost;
+  }
 }
 
 }  // namespace

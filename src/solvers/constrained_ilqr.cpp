@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "pilqr/solvers/no_malloc_guard.hpp"
 #include "pilqr/solvers/solver_common.hpp"
 
 namespace pilqr {
@@ -129,6 +130,7 @@ void ConstrainedIlqr::fillReport() {
 }
 
 const SolveResult& ConstrainedIlqr::run() {
+  [[maybe_unused]] NoMallocGuard no_malloc;
   start_time_ = detail::nowMs();
   result_.log.clear();
   result_.iterations = 0;
