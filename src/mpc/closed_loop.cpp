@@ -59,6 +59,7 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
     run.solve_times_ms.push_back(plan.solve_time_ms);
     run.iterations.push_back(plan.iterations);
     if (plan.status != SolverStatus::kConverged) ++run.failed_steps;
+    if (plan.status == SolverStatus::kConstraintViolation) ++run.infeasible_steps;  // the shifted plan was kept
     if (options.record_plans) {
       MpcPlan record;
       record.step = step;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "pilqr/solvers/constrained_ilqr.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/no_malloc_guard.hpp"
@@ -45,7 +46,15 @@ Planner::Planner(const Game& game, const PlannerOptions& options) : game_(game),
   if (!(rate > 0.0) || !std::isfinite(rate)) throw std::invalid_argument("rate must be positive");
   period_ = 1.0 / rate;
   game_.horizon = options.plan_horizon;
-  if (checkPotential(game_).is_potential) {
+  const PotentialCheck check = checkPotential(game_);
+  if (game_.constrained()) {
+    if (!check.is_potential)
+      throw std::invalid_argument("constrained games need a potential game: " + check.violations.front() +
+                                  "; plan the symmetrized game (each pair's weights averaged)");
+    constrained_ = std::make_unique<ConstrainedPotentialIlqr>(game_, options.solver);
+    potential_objective_ = Objective::potential(game_);
+    active_objective_ = potential_objective_;
+  } else if (check.is_potential) {
     potential_ = std::make_unique<PotentialIlqr>(game_, options.solver);
     potential_objective_ = Objective::potential(game_);
     active_objective_ = potential_objective_;
@@ -73,9 +82,22 @@ void Planner::shiftPlan(int steps) {
     plan_.gains[k] = plan_.gains[from];
   }
   for (int k = 0; k <= H; ++k) plan_.states[k] = plan_.states[std::min(k + steps, H)];
+  if (constrained_) {
+    // Multipliers of knots 1..H move with the plan; the last repeats.
+    auto& lambda = constrained_->lagrangian().multipliers();
+    for (int k = 0; k < H; ++k) lambda[k] = lambda[std::min(k + steps, H - 1)];
+  }
 }
 
 const SolveResult& Planner::solve(const Vector& x0) {
+  if (constrained_) {
+    constrained_->setInitialState(x0);
+    const SolveResult& result = constrained_->solve(warm_);
+    // Later replans start from these multipliers (and penalty), shifted,
+    // without the soft start; a failed solve's are not kept.
+    constrained_->setKeepMultipliers(result.converged() || result.status == SolverStatus::kMaxIterations);
+    return result;
+  }
   if (potential_) {
     potential_->setInitialState(x0);
     return potential_->solve(warm_);
@@ -150,7 +172,8 @@ void Planner::setGoal(int agent, const ConstVectorRef& goal) {
 
 void Planner::setActive(int agent, bool active) {
   checkAgent(game_, agent);
-  if (!potential_) throw std::invalid_argument("setActive needs a potential game (this one is solved by iLQGames)");
+  if (!potential_ && !constrained_)
+    throw std::invalid_argument("setActive needs a potential game (this one is solved by iLQGames)");
   active_[agent] = active;
   applyActivity();
 }
@@ -162,6 +185,11 @@ void Planner::applyActivity() {
     const auto& pair = game_.couplings[c];
     const bool on = active_[pair.first] && active_[pair.second];
     active_objective_.coupling_weight[c] = on ? potential_objective_.coupling_weight[c] : 0.0;
+  }
+  if (constrained_) {
+    constrained_->setObjective(active_objective_);
+    constrained_->setControlledAgents(active_);
+    return;
   }
   potential_->setObjective(active_objective_);
   potential_->setControlledAgents(active_);

@@ -57,11 +57,17 @@ struct Plan {
 
 class PotentialIlqr;
 class IlqGamesSolver;
+class ConstrainedIlqr;
 
 class Planner {
  public:
-  // Potential iLQR for a potential game, open-loop iLQGames otherwise. Throws
-  // std::invalid_argument for a non-positive plan horizon or rate.
+  // Potential iLQR for a potential game, open-loop iLQGames otherwise; the
+  // augmented-Lagrangian Potential iLQR (ConstrainedIlqr) for a constrained
+  // potential game: every replan keeps the bounds and hard constraints, its
+  // multipliers warm-started from the last replan's, shifted like the plan.
+  // A replan that returns constraint_violation keeps the shifted plan.
+  // Throws std::invalid_argument for a non-positive plan horizon or rate, or
+  // a constrained game that is not a potential game.
   Planner(const Game& game, const PlannerOptions& options = {});
   ~Planner();
   Planner(const Planner&) = delete;  // the solvers point into game_
@@ -102,6 +108,7 @@ class Planner {
   double period_ = 0.0;
   std::unique_ptr<PotentialIlqr> potential_;
   std::unique_ptr<IlqGamesSolver> game_solver_;
+  std::unique_ptr<ConstrainedIlqr> constrained_;
   std::vector<bool> active_;
   Objective potential_objective_, active_objective_;  // the game's potential; with inactive agents zeroed
   std::vector<Vector> warm_;  // plan_horizon joint controls

@@ -1,0 +1,97 @@
+// The receding-horizon Planner on a constrained game: every replan keeps the
+// hard constraints (multipliers warm-started), and a replan that cannot meet
+// them keeps the shifted plan and is counted as infeasible.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pilqr/dynamics/registry.hpp"
+#include "pilqr/mpc/closed_loop.hpp"
+#include "pilqr/mpc/planner.hpp"
+
+namespace pilqr {
+namespace {
+
+Agent doubleIntegrator(const std::string& name, Eigen::Vector4d x0, Eigen::Vector4d goal) {
+  Agent a;
+  a.name = name;
+  a.dynamics_name = "double_integrator";
+  a.dynamics = makeDynamics("double_integrator");
+  a.x0 = x0;
+  a.tracking.goal = goal;
+  a.tracking.u_ref = Vector::Zero(2);
+  a.tracking.Q = Eigen::Vector4d(1.0, 1.0, 0.1, 0.1).asDiagonal();
+  a.tracking.R = Eigen::Vector2d(0.5, 0.5).asDiagonal();
+  a.tracking.Qf = Eigen::Vector4d(5.0, 5.0, 1.0, 1.0).asDiagonal();
+  return a;
+}
+
+// A head-on swap; the soft proximity penalty alone (d_prox 0.6) would let the
+// agents pass closer than the hard min_distance of 1 m.
+Game swapGame() {
+  Game game;
+  game.dt = 0.1;
+  game.horizon = 40;
+  game.integrator = Integrator::kEuler;
+  game.agents.push_back(doubleIntegrator("a", {-3.0, 0.05, 0.0, 0.0}, {3.0, 0.0, 0.0, 0.0}));
+  game.agents.push_back(doubleIntegrator("b", {3.0, -0.05, 0.0, 0.0}, {-3.0, 0.0, 0.0, 0.0}));
+  ProximityCoupling coupling;
+  coupling.cost.d_prox = 0.6;
+  coupling.weight_first = coupling.weight_second = 1.0;
+  game.couplings.push_back(coupling);
+  ConstraintSpec md;
+  md.type = ConstraintType::kMinDistance;
+  md.agents = {0, 1};
+  md.distance = 1.0;
+  game.constraints.push_back(md);
+  return game;
+}
+
+TEST(ConstrainedPlanner, ClosedLoopKeepsTheMinDistance) {
+  const Game game = swapGame();
+  MpcOptions options;
+  options.plan_horizon = 20;
+  options.duration = 8.0;
+  const MpcRun run = runClosedLoop(game, options);
+  EXPECT_EQ(run.infeasible_steps, 0);
+  double closest = 1e9;
+  for (const auto& x : run.states) closest = std::min(closest, (x.segment(0, 2) - x.segment(4, 2)).norm());
+  // The plant is the planner's model: the executed states are plan knots.
+  EXPECT_GE(closest, 1.0 - 1e-3);
+  // And without the constraint the same loop passes closer: it did matter.
+  Game soft = game;
+  soft.constraints.clear();
+  const MpcRun free_run = runClosedLoop(soft, options);
+  double free_closest = 1e9;
+  for (const auto& x : free_run.states) free_closest = std::min(free_closest, (x.segment(0, 2) - x.segment(4, 2)).norm());
+  EXPECT_LT(free_closest, 0.95);
+}
+
+TEST(ConstrainedPlanner, UnmeetableReplanKeepsTheShiftedPlan) {
+  const Game game = swapGame();
+  PlannerOptions options;
+  options.plan_horizon = 10;
+  Planner planner(game, options);
+  const Plan& first = planner.update(0.0, game.jointInitialState());
+  ASSERT_TRUE(first.replanned);
+  ASSERT_EQ(first.status, SolverStatus::kConverged) << statusName(first.status);
+  const Vector kept_control = first.controls[1];
+  // Measured: the agents 0.3 m apart. Under Euler the next knot's positions do
+  // not depend on the controls, so the min_distance cannot hold there.
+  Vector x = game.jointInitialState();
+  x.segment(0, 4) << 0.0, 0.0, 0.0, 0.0;
+  x.segment(4, 4) << 0.3, 0.0, 0.0, 0.0;
+  const Plan& second = planner.update(0.1, x);
+  EXPECT_EQ(second.status, SolverStatus::kConstraintViolation);
+  EXPECT_FALSE(second.replanned);
+  EXPECT_TRUE(second.controls[0].isApprox(kept_control));
+}
+
+TEST(ConstrainedPlanner, ConstrainedNonPotentialGameIsRefused) {
+  Game game = swapGame();
+  game.couplings[0].weight_second = 3.0;
+  EXPECT_THROW(Planner(game, PlannerOptions{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pilqr
