@@ -303,6 +303,9 @@ TEST(ConstrainedIlqr, BoundedSwapReachesTheExternalReferencePotential) {
   pilqr::ConstrainedPotentialIlqr solver(game);
   const pilqr::SolveResult& result = solver.solve();
   ASSERT_TRUE(std::isfinite(result.cost));
+  RecordProperty("potential", std::to_string(result.cost));
+  RecordProperty("outer_iterations", result.constraints.outer_iterations);
+  RecordProperty("solve_time_ms", std::to_string(result.solve_time_ms));
   const auto& by_type = result.constraints.by_type;
   for (const char* type : {"x_bounds", "min_distance", "obstacle", "halfplane"})
     EXPECT_LE(by_type.at(type), 1e-4) << type;

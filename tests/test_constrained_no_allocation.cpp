@@ -6,6 +6,7 @@
 
 #include "allocation_counter.hpp"
 #include "pilqr/dynamics/registry.hpp"
+#include "pilqr/mpc/planner.hpp"
 #include "pilqr/solvers/constrained_ilqr.hpp"
 
 namespace pilqr {
@@ -28,7 +29,7 @@ Agent doubleIntegrator(const std::string& name, Eigen::Vector4d x0, Eigen::Vecto
   return a;
 }
 
-TEST(NoAllocation, ConstrainedSolveDoesNotAllocate) {
+Game boundedSwap() {
   Game game;
   game.dt = 0.1;
   game.horizon = 40;
@@ -49,7 +50,11 @@ TEST(NoAllocation, ConstrainedSolveDoesNotAllocate) {
   obstacle.center = Eigen::Vector2d(0.0, 1.6);
   obstacle.radius = 0.8;
   game.constraints = {md, obstacle};
+  return game;
+}
 
+TEST(NoAllocation, ConstrainedSolveDoesNotAllocate) {
+  const Game game = boundedSwap();
   ConstrainedPotentialIlqr solver(game);
   long before = g_allocations.load();
   const SolveResult& cold = solver.solve();
@@ -65,6 +70,21 @@ TEST(NoAllocation, ConstrainedSolveDoesNotAllocate) {
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_EQ(again.status, SolverStatus::kConverged);
   EXPECT_LE(again.constraints.max_violation, 1e-4);
+}
+
+// A receding-horizon replan with constraints (multipliers shifted and kept).
+TEST(NoAllocation, ConstrainedPlannerUpdateDoesNotAllocate) {
+  const Game game = boundedSwap();
+  PlannerOptions options;
+  options.plan_horizon = 15;
+  Planner planner(game, options);
+  planner.update(0.0, game.jointInitialState());
+  Vector x(game.stateDim());
+  planner.nextState(x);
+  const long before = g_allocations.load();
+  const Plan& plan = planner.update(0.1, x);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(plan.replanned);
 }
 
 }  // namespace
