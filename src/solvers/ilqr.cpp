@@ -160,7 +160,7 @@ double IlqrSolver::rolloutNominal() {
   double cost = 0.0;
   for (int k = 0; k < K_; ++k) {
     if (!withinLimits(x[k]) || !withinLimits(u[k])) return kInf;
-    cost += evaluator_.stage(x[k], u[k]);
+    cost += evaluator_.stage(k, x[k], u[k]);
     dynamics_.step(x[k], u[k], x[k + 1]);
   }
   if (!withinLimits(x[K_])) return kInf;
@@ -173,7 +173,7 @@ void IlqrSolver::linearizeNominal() {
   const auto& u = result_.trajectory.u;
   for (int k = 0; k < K_; ++k) {
     dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
-    evaluator_.stageDerivatives(x[k], u[k], derivatives_[k], options_.curvature_floor);
+    evaluator_.stageDerivatives(k, x[k], u[k], derivatives_[k], options_.curvature_floor);
   }
 }
 
@@ -207,6 +207,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
   evaluator_.terminalGradient(result_.trajectory.x[K_], Vx_next_);
   Vxx_next_.setZero();
   evaluator_.addTerminalHessian(Vxx_next_);
+  evaluator_.addConstraintHessian(K_, result_.trajectory.x[K_], Vxx_next_, !second_order);  // AL terms, knot K
 
   for (int k = K_ - 1; k >= 0; --k) {
     const auto& A = A_[k];
@@ -231,6 +232,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
       }
     }
     evaluator_.addCouplingHessians(d, q_.Qxx, !second_order);
+    evaluator_.addConstraintHessian(k, result_.trajectory.x[k], q_.Qxx, !second_order);  // AL terms, knot k
     freezeUncontrolled(q_.Qu, q_.Qux, q_.Quu);
 
     // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update
@@ -381,7 +383,7 @@ double IlqrSolver::forwardPass(double alpha) {
     un[k].noalias() += result_.gains[k] * dx_;
     if (bounded_) un[k] = un[k].cwiseMax(u_lower_).cwiseMin(u_upper_);  // projected line search
     if (!withinLimits(un[k])) return kInf;
-    cost += evaluator_.stage(xn[k], un[k]);
+    cost += evaluator_.stage(k, xn[k], un[k]);
     dynamics_.step(xn[k], un[k], xn[k + 1]);
     if (!withinLimits(xn[k + 1])) return kInf;
   }
