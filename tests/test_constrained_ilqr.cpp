@@ -8,6 +8,7 @@
 
 #include "pilqr/constraints/constraint_report.hpp"
 #include "pilqr/dynamics/registry.hpp"
+#include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/constrained_ilqr.hpp"
 #include "pilqr/solvers/solve_game.hpp"
@@ -261,37 +262,14 @@ TEST(GeneralizedCertificate, RejectsAFeasibleEarlyStopAndAcceptsTheConverged) {
 
 namespace {
 
-// tests/data/bounded_swap2.yaml, built in code until the loader reads
-// constraints: two double integrators swap past each other and a disc
-// obstacle, under control and velocity bounds and a hard min_distance.
-pilqr::Game boundedSwap2() {
-  pilqr::Game game;
-  game.name = "bounded_swap2";
-  game.dt = 0.1;
-  game.horizon = 40;
-  game.integrator = pilqr::Integrator::kEuler;
-  game.agents.push_back(doubleIntegrator("p1", {-3.0, 0.3, 0.0, 0.0}, {3.0, 0.0, 0.0, 0.0}));
-  game.agents.push_back(doubleIntegrator("p2", {3.0, -0.3, 0.0, 0.0}, {-3.0, 0.0, 0.0, 0.0}));
-  for (auto& a : game.agents) {
-    a.u_min = Vector::Constant(2, -1.5);
-    a.u_max = Vector::Constant(2, 1.5);
-    a.x_min = Eigen::Vector4d(-kInf, -kInf, -1.2, -1.2);
-    a.x_max = Eigen::Vector4d(kInf, kInf, 1.2, 1.2);
-  }
-  game.couplings.push_back(proximity(0, 1, 1.2, 10.0));
-  game.constraints.push_back(minDistance({0, 1}, 1.0));
-  pilqr::ConstraintSpec obstacle;
-  obstacle.type = pilqr::ConstraintType::kObstacle;
-  obstacle.agents = {0, 1};
-  obstacle.center = Eigen::Vector2d(0.0, 1.6);
-  obstacle.radius = 0.8;
-  game.constraints.push_back(obstacle);
-  return game;
-}
+// The external reference (computed outside pilqr, tests/data/constrained/README.md):
+// two double integrators swap past each other and a disc obstacle, under
+// control and velocity bounds and a hard min_distance.
+pilqr::Game boundedSwap2() { return pilqr::loadScenarioFile(pilqr::test::dataPath("constrained/bounded_swap2.yaml")); }
 
 TEST(ConstrainedIlqr, BoundedSwapReachesTheExternalReferencePotential) {
   const pilqr::Game game = boundedSwap2();
-  const auto reference = pilqr::test::readJson(pilqr::test::dataPath("bounded_swap2.reference.json"));
+  const auto reference = pilqr::test::readJson(pilqr::test::dataPath("constrained/bounded_swap2.reference.json"));
   const double p_ref = reference.at("potential").get<double>();
   // Same cost semantics: our potential of the reference's controls is its potential,
   // and the reference is feasible by our measure.
@@ -309,18 +287,10 @@ TEST(ConstrainedIlqr, BoundedSwapReachesTheExternalReferencePotential) {
   const auto& by_type = result.constraints.by_type;
   for (const char* type : {"x_bounds", "min_distance", "obstacle", "halfplane"})
     EXPECT_LE(by_type.at(type), 1e-4) << type;
-  if (by_type.at("u_bounds") <= 1e-4) {
-    // The inner solver keeps the control bounds (box QP): the same problem.
-    EXPECT_EQ(result.status, pilqr::SolverStatus::kConverged) << pilqr::statusName(result.status);
-    EXPECT_LE(pilqr::test::relativeDifference(result.cost, p_ref), 1e-4) << result.cost;
-  } else {
-    // Control bounds not yet held by the inner solver: the solve is of the
-    // relaxation without them, whose minimum cannot be above the reference's
-    // and whose result is reported as violating them.
-    EXPECT_EQ(result.status, pilqr::SolverStatus::kConstraintViolation);
-    EXPECT_EQ(result.constraints.worst.type, "u_bounds");
-    EXPECT_LE(result.cost, p_ref * (1.0 + 1e-4)) << result.cost;
-  }
+  // The inner solver keeps the control bounds exactly (box QP).
+  EXPECT_LE(by_type.at("u_bounds"), 0.0);
+  EXPECT_EQ(result.status, pilqr::SolverStatus::kConverged) << pilqr::statusName(result.status);
+  EXPECT_LE(pilqr::test::relativeDifference(result.cost, p_ref), 1e-4) << result.cost;
 }
 
 }  // namespace
