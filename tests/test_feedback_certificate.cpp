@@ -63,10 +63,16 @@ struct LqGame : LqGameCosts, FeedbackGameModel {
   }
 
   // LqGameCosts (deviations from the zero nominal are the variables themselves).
-  void addStateHessian(int i, int k, MatrixRef H) const override { H += k == K ? QK[i] : Q[i]; }
-  void addStateGradient(int i, int k, VectorRef v) const override { v += k == K ? qK[i] : q[i]; }
-  void addControlHessian(int i, int, MatrixRef H) const override { H += R[i]; }
-  void addControlGradient(int i, int, VectorRef v) const override { v += r[i]; }
+  void addStage(int i, int, LqStage& st) const override {
+    st.Qxx += Q[i];
+    st.Qx += q[i];
+    st.Quu += R[i];
+    st.Qu += r[i];
+  }
+  void addTerminal(int i, MatrixRef Vxx, VectorRef Vx) const override {
+    Vxx += QK[i];
+    Vx += qK[i];
+  }
 
   // FeedbackGameModel.
   int stateDim() const override { return n; }

@@ -4,6 +4,12 @@
 // the whole horizon solved as one linear system; feedback Nash from the
 // textbook per-step coupled equations, plus its defining property (no player
 // gains by changing its strategy at one step while the others keep theirs).
+// With a u-x cross term in every player's cost, both against references that
+// use no costate and no value recursion of the solver's form: open loop, each
+// player's cost written as a quadratic in ALL the stacked control sequences
+// (states eliminated) and the players' gradient conditions solved as one
+// system; feedback, each step's dense joint Q-function of every player and
+// the coupled stationarity system in the joint control.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -20,13 +26,13 @@ struct DenseLqGame : LqGameCosts {
   std::vector<std::vector<Matrix>> A, B;  // per-agent blocks
   std::vector<Matrix> A_joint;                // [k]: time-varying
   std::vector<std::vector<Matrix>> B_joint;  // [k][i]: n x m_i, agent i's columns
-  std::vector<Matrix> Q, QK, R;           // per player
+  std::vector<Matrix> Q, QK, R, S;        // per player; S: m_i x n, u-x cross term
   std::vector<Vector> q, qK, r;
 
   int xo(int i) const { int o = 0; for (int a = 0; a < i; ++a) o += nx[a]; return o; }
   int uo(int i) const { int o = 0; for (int a = 0; a < i; ++a) o += nu[a]; return o; }
 
-  explicit DenseLqGame(unsigned seed) {
+  explicit DenseLqGame(unsigned seed, double cross = 0.0) {
     std::mt19937 rng(seed);
     std::normal_distribution<double> N01(0.0, 1.0);
     auto random = [&](int r, int c, double s) {
@@ -62,19 +68,29 @@ struct DenseLqGame : LqGameCosts {
       qK.push_back(random(n, 1, 1.0));
       r.push_back(random(nu[i], 1, 1.0));
     }
+    // Drawn last, so that the games without it are those of the seed alone.
+    for (int i = 0; i < N; ++i) S.push_back(cross == 0.0 ? Matrix::Zero(nu[i], n) : random(nu[i], n, cross));
   }
 
-  void addStateHessian(int i, int k, MatrixRef H) const override { H += k == K ? QK[i] : Q[i]; }
-  void addStateGradient(int i, int k, VectorRef g) const override { g += k == K ? qK[i] : q[i]; }
-  void addControlHessian(int i, int, MatrixRef H) const override { H += R[i]; }
-  void addControlGradient(int i, int, VectorRef g) const override { g += r[i]; }
+  void addStage(int i, int, LqStage& st) const override {
+    st.Qxx += Q[i];
+    st.Qx += q[i];
+    st.Qux += S[i];
+    st.Quu += R[i];
+    st.Qu += r[i];
+  }
+  void addTerminal(int i, MatrixRef Vxx, VectorRef Vx) const override {
+    Vxx += QK[i];
+    Vx += qK[i];
+  }
 
   // Player i's cost of a trajectory (absolute coordinates, nominal 0).
   double cost(int i, const std::vector<Vector>& x, const std::vector<Vector>& u) const {
     double J = 0.0;
     for (int k = 0; k < K; ++k) {
       const Vector ui = u[k].segment(uo(i), nu[i]);
-      J += 0.5 * x[k].dot(Q[i] * x[k]) + q[i].dot(x[k]) + 0.5 * ui.dot(R[i] * ui) + r[i].dot(ui);
+      J += 0.5 * x[k].dot(Q[i] * x[k]) + q[i].dot(x[k]) + 0.5 * ui.dot(R[i] * ui) + r[i].dot(ui) +
+           ui.dot(S[i] * x[k]);
     }
     return J + 0.5 * x[K].dot(QK[i] * x[K]) + qK[i].dot(x[K]);
   }
@@ -214,8 +230,7 @@ TEST(LqGame, FeedbackNashMatchesTextbookRecursion) {
 // The defining property, checked by simulation only: changing one player's
 // feedback law at one step (the others keep theirs, all later laws apply)
 // never lowers that player's cost, from any initial state.
-TEST(LqGame, FeedbackNashNoProfitableOneStepDeviation) {
-  const DenseLqGame g(7);
+void expectNoProfitableOneStepDeviation(const DenseLqGame& g) {
   LqGameSolver solver(g.nx, g.nu, g.K);
   LqGamePolicy policy = solver.makePolicy();
   ASSERT_TRUE(solver.solveFeedbackNash(g.A, g.B, g, 0.0, policy));
@@ -235,6 +250,177 @@ TEST(LqGame, FeedbackNashNoProfitableOneStepDeviation) {
     }
     rolloutPolicy(g, deviated, x0, x, u);
     EXPECT_GT(g.cost(i, x, u), base - 1e-9) << "player " << i << " step " << k;
+  }
+}
+
+TEST(LqGame, FeedbackNashNoProfitableOneStepDeviation) { expectNoProfitableOneStepDeviation(DenseLqGame(7)); }
+
+// Open loop with the cross term, by condensing: X = [x_0..x_K] = Phi x0 +
+// Gamma U over U = [u_0..u_{K-1}], player i's cost 1/2 z' H_i z + h_i' z in
+// z = (X, U), hence its gradient in U; player i's rows of it vanish at the
+// equilibrium. All players' rows stacked: one linear system in U.
+Vector condensedOpenLoopControls(const DenseLqGame& g, const Vector& x0) {
+  const int nX = (g.K + 1) * g.n, nU = g.K * g.m;
+  Matrix Phi = Matrix::Zero(nX, g.n), Gamma = Matrix::Zero(nX, nU);
+  Phi.topRows(g.n).setIdentity();
+  for (int k = 0; k < g.K; ++k) {
+    const auto rows = [&](int kk) { return kk * g.n; };
+    Phi.middleRows(rows(k + 1), g.n) = g.A_joint[k] * Phi.middleRows(rows(k), g.n);
+    Gamma.middleRows(rows(k + 1), g.n) = g.A_joint[k] * Gamma.middleRows(rows(k), g.n);
+    for (int j = 0; j < g.N; ++j)
+      Gamma.block(rows(k + 1), k * g.m + g.uo(j), g.n, g.nu[j]) += g.B_joint[k][j];
+  }
+  Matrix M = Matrix::Zero(nU, nU);
+  Vector rhs = Vector::Zero(nU);
+  for (int i = 0; i < g.N; ++i) {
+    Matrix Hxx = Matrix::Zero(nX, nX), Hux = Matrix::Zero(nU, nX), Huu = Matrix::Zero(nU, nU);
+    Vector hx = Vector::Zero(nX), hu = Vector::Zero(nU);
+    for (int k = 0; k <= g.K; ++k) {
+      Hxx.block(k * g.n, k * g.n, g.n, g.n) = k == g.K ? g.QK[i] : g.Q[i];
+      hx.segment(k * g.n, g.n) = k == g.K ? g.qK[i] : g.q[i];
+      if (k == g.K) break;
+      const int u = k * g.m + g.uo(i);
+      Hux.block(u, k * g.n, g.nu[i], g.n) = g.S[i];
+      Huu.block(u, u, g.nu[i], g.nu[i]) = g.R[i];
+      hu.segment(u, g.nu[i]) = g.r[i];
+    }
+    // J_i(U) = 1/2 X'Hxx X + U'Hux X + 1/2 U'Huu U + hx'X + hu'U, X = Phi x0 + Gamma U.
+    const Matrix hessian = Gamma.transpose() * Hxx * Gamma + Hux * Gamma + Gamma.transpose() * Hux.transpose() + Huu;
+    const Vector X0 = Phi * x0;
+    const Vector linear = Gamma.transpose() * (Hxx * X0 + hx) + Hux * X0 + hu;
+    for (int k = 0; k < g.K; ++k) {
+      const int u = k * g.m + g.uo(i);
+      M.middleRows(u, g.nu[i]) = hessian.middleRows(u, g.nu[i]);
+      rhs.segment(u, g.nu[i]) = -linear.segment(u, g.nu[i]);
+    }
+  }
+  return M.fullPivLu().solve(rhs);
+}
+
+// Feedback with the cross term, one step at a time in w = (x, u): player i's
+// Q-function 1/2 w' H_i w + h_i' w (its stage cost plus its next value at
+// x' = [A B] w); the joint control solves every player's stationarity rows
+// d/du_i = 0 at once; the value is the Q-function along u = K x + k.
+std::vector<Matrix> denseQFunctionFeedbackGains(const DenseLqGame& g, std::vector<Vector>& feedforward) {
+  std::vector<Matrix> Z = g.QK, gains(g.K);
+  std::vector<Vector> z = g.qK;
+  feedforward.assign(g.K, Vector());
+  const int w = g.n + g.m;
+  for (int k = g.K - 1; k >= 0; --k) {
+    Matrix T(g.n, w);
+    T.leftCols(g.n) = g.A_joint[k];
+    for (int j = 0; j < g.N; ++j) T.middleCols(g.n + g.uo(j), g.nu[j]) = g.B_joint[k][j];
+    std::vector<Matrix> H(g.N);
+    std::vector<Vector> h(g.N);
+    Matrix M(g.m, g.m), L(g.m, g.n);
+    Vector c(g.m);
+    for (int i = 0; i < g.N; ++i) {
+      const int u = g.n + g.uo(i);
+      Matrix stage = Matrix::Zero(w, w);
+      Vector linear = Vector::Zero(w);
+      stage.topLeftCorner(g.n, g.n) = g.Q[i];
+      stage.block(u, 0, g.nu[i], g.n) = g.S[i];
+      stage.block(0, u, g.n, g.nu[i]) = g.S[i].transpose();
+      stage.block(u, u, g.nu[i], g.nu[i]) = g.R[i];
+      linear.head(g.n) = g.q[i];
+      linear.segment(u, g.nu[i]) = g.r[i];
+      H[i] = stage + T.transpose() * Z[i] * T;
+      h[i] = linear + T.transpose() * z[i];
+      M.middleRows(g.uo(i), g.nu[i]) = H[i].block(u, g.n, g.nu[i], g.m);
+      L.middleRows(g.uo(i), g.nu[i]) = H[i].block(u, 0, g.nu[i], g.n);
+      c.segment(g.uo(i), g.nu[i]) = h[i].segment(u, g.nu[i]);
+    }
+    const auto lu = M.fullPivLu();
+    gains[k] = -lu.solve(L);
+    feedforward[k] = -lu.solve(c);
+    Matrix E = Matrix::Zero(w, g.n);
+    E.topRows(g.n).setIdentity();
+    E.bottomRows(g.m) = gains[k];
+    Vector f = Vector::Zero(w);
+    f.tail(g.m) = feedforward[k];
+    for (int i = 0; i < g.N; ++i) {
+      Z[i] = E.transpose() * H[i] * E;
+      z[i] = E.transpose() * (H[i] * f + h[i]);
+    }
+  }
+  return gains;
+}
+
+double maxAbs(const Matrix& a) { return a.cwiseAbs().maxCoeff(); }
+
+TEST(LqGame, OpenLoopNashWithCrossTermMatchesCondensedConditions) {
+  for (unsigned seed : {11u, 12u, 13u}) {
+    const DenseLqGame g(seed, 0.5), plain(seed);
+    LqGameSolver solver(g.nx, g.nu, g.K);
+    LqGamePolicy policy = solver.makePolicy();
+    ASSERT_TRUE(solver.solveOpenLoopNash(g.A, g.B, g, 0.0, policy));
+    Vector x0(g.n);
+    for (int a = 0; a < g.n; ++a) x0(a) = std::cos(0.5 + a);
+    std::vector<Vector> x, u;
+    rolloutPolicy(g, policy, x0, x, u);
+    const Vector reference = condensedOpenLoopControls(g, x0);
+    // The cross term matters: without it the equilibrium is far from this one.
+    ASSERT_GT(maxAbs(reference - condensedOpenLoopControls(plain, x0)), 1e-2);
+    for (int k = 0; k < g.K; ++k)
+      EXPECT_LT(maxAbs(u[k] - reference.segment(k * g.m, g.m)), 1e-8 * std::max(1.0, maxAbs(reference)))
+          << "seed " << seed << " step " << k;
+  }
+}
+
+// The condensed reference agrees with the costate-based one where both apply.
+TEST(LqGame, CondensedOpenLoopReferenceMatchesStackedWithoutCrossTerm) {
+  const DenseLqGame g(14);
+  Vector x0(g.n);
+  for (int a = 0; a < g.n; ++a) x0(a) = std::sin(2.0 + a);
+  const Vector a = condensedOpenLoopControls(g, x0), b = stackedOpenLoopControls(g, x0);
+  EXPECT_LT(maxAbs(a - b), 1e-9 * std::max(1.0, maxAbs(b)));
+}
+
+TEST(LqGame, FeedbackNashWithCrossTermMatchesDenseQFunctions) {
+  for (unsigned seed : {15u, 16u, 17u}) {
+    const DenseLqGame g(seed, 0.5), plain(seed);
+    LqGameSolver solver(g.nx, g.nu, g.K);
+    LqGamePolicy policy = solver.makePolicy();
+    ASSERT_TRUE(solver.solveFeedbackNash(g.A, g.B, g, 0.0, policy));
+    std::vector<Vector> ff, plain_ff;
+    const std::vector<Matrix> gains = denseQFunctionFeedbackGains(g, ff);
+    const std::vector<Matrix> plain_gains = denseQFunctionFeedbackGains(plain, plain_ff);
+    ASSERT_GT(maxAbs(gains[0] - plain_gains[0]), 1e-2);
+    for (int k = 0; k < g.K; ++k) {
+      EXPECT_LT(maxAbs(policy.K[k] - gains[k]), 1e-8 * std::max(1.0, maxAbs(gains[k]))) << "seed " << seed << " step " << k;
+      EXPECT_LT(maxAbs(policy.k[k] - ff[k]), 1e-8 * std::max(1.0, maxAbs(ff[k]))) << "seed " << seed << " step " << k;
+    }
+  }
+}
+
+// The dense Q-function reference agrees with the textbook recursion where both apply.
+TEST(LqGame, DenseQFunctionReferenceMatchesTextbookWithoutCrossTerm) {
+  const DenseLqGame g(18);
+  std::vector<Vector> ff_a, ff_b;
+  const auto a = denseQFunctionFeedbackGains(g, ff_a);
+  const auto b = textbookFeedbackGains(g, ff_b);
+  for (int k = 0; k < g.K; ++k) {
+    EXPECT_LT(maxAbs(a[k] - b[k]), 1e-9 * std::max(1.0, maxAbs(b[k])));
+    EXPECT_LT(maxAbs(ff_a[k] - ff_b[k]), 1e-9 * std::max(1.0, maxAbs(ff_b[k])));
+  }
+}
+
+TEST(LqGame, FeedbackNashWithCrossTermNoProfitableOneStepDeviation) {
+  expectNoProfitableOneStepDeviation(DenseLqGame(19, 0.5));
+}
+
+// Regularization: mu adds to every player's Quu, as a stage model with R_i + mu I would.
+TEST(LqGame, MuActsAsAddedControlWeight) {
+  DenseLqGame g(20, 0.5);
+  const double mu = 0.7;
+  LqGameSolver solver(g.nx, g.nu, g.K);
+  LqGamePolicy with_mu = solver.makePolicy(), shifted = solver.makePolicy();
+  ASSERT_TRUE(solver.solveOpenLoopNash(g.A, g.B, g, mu, with_mu));
+  for (int i = 0; i < g.N; ++i) g.R[i].diagonal().array() += mu;
+  ASSERT_TRUE(solver.solveOpenLoopNash(g.A, g.B, g, 0.0, shifted));
+  for (int k = 0; k < g.K; ++k) {
+    EXPECT_LT(maxAbs(with_mu.K[k] - shifted.K[k]), 1e-12 * std::max(1.0, maxAbs(shifted.K[k])));
+    EXPECT_LT(maxAbs(with_mu.k[k] - shifted.k[k]), 1e-12 * std::max(1.0, maxAbs(shifted.k[k])));
   }
 }
 

@@ -30,16 +30,15 @@ LqGameSolver::LqGameSolver(std::vector<int> state_dims, std::vector<int> control
   for (int i = 0; i < N_; ++i) {
     Z_next_.emplace_back(Matrix::Zero(n_, n_));
     Z_.emplace_back(Matrix::Zero(n_, n_));
-    Q_.emplace_back(Matrix::Zero(n_, n_));
     z_next_.emplace_back(Vector::Zero(n_));
     z_.emplace_back(Vector::Zero(n_));
-    q_.emplace_back(Vector::Zero(n_));
-    R_.emplace_back(Matrix::Zero(nu_[i], nu_[i]));
-    r_.emplace_back(Vector::Zero(nu_[i]));
+    stage_.emplace_back();
+    stage_.back().resize(n_, nu_[i]);
     R_llt_.emplace_back(nu_[i]);
   }
   S_.setZero(m_, m_);
   Y_.setZero(m_, n_);
+  RinvS_.setZero(m_, n_);
   F_.setZero(n_, n_);
   ZF_.setZero(n_, n_);
   Lambda_.setZero(n_, n_);
@@ -62,15 +61,9 @@ LqGamePolicy LqGameSolver::makePolicy() const {
 
 void LqGameSolver::loadStage(int k, const LqGameCosts& costs, double mu) {
   for (int i = 0; i < N_; ++i) {
-    Q_[i].setZero();
-    q_[i].setZero();
-    R_[i].setZero();
-    r_[i].setZero();
-    costs.addStateHessian(i, k, Q_[i]);
-    costs.addStateGradient(i, k, q_[i]);
-    costs.addControlHessian(i, k, R_[i]);
-    costs.addControlGradient(i, k, r_[i]);
-    R_[i].diagonal().array() += mu;
+    stage_[i].setZero();
+    costs.addStage(i, k, stage_[i]);
+    stage_[i].Quu.diagonal().array() += mu;
   }
 }
 
@@ -78,16 +71,19 @@ void LqGameSolver::loadTerminal(const LqGameCosts& costs) {
   for (int i = 0; i < N_; ++i) {
     Z_next_[i].setZero();
     z_next_[i].setZero();
-    costs.addStateHessian(i, K_, Z_next_[i]);
-    costs.addStateGradient(i, K_, z_next_[i]);
+    costs.addTerminal(i, Z_next_[i], z_next_[i]);
   }
 }
 
-// Feedback Nash (Basar & Olsder, Cor. 6.1), strategies du_j = -P_j dx - a_j:
-//   (R_i + B_i' Z_i' B_i) P_i + B_i' Z_i' sum_{j!=i} B_j P_j = B_i' Z_i' A   (all i, one system S P = Y)
+// Feedback Nash (Basar & Olsder, Cor. 6.1, with the u-x cross term), player
+// i's stage model written R_i = Quu_i, r_i = Qu_i, S_i = Qux_i, Q_i = Qxx_i,
+// q_i = Qx_i, strategies du_j = -P_j dx - a_j. Stationarity of player i's
+// Q-function in du_i, the others' strategies fixed:
+//   (R_i + B_i' Z_i' B_i) P_i + B_i' Z_i' sum_{j!=i} B_j P_j = B_i' Z_i' A + S_i   (all i, one system S P = Y)
 //   the same system for a with right-hand side B_i' zeta_i' + r_i,
 //   F = A - sum_j B_j P_j,  beta = -sum_j B_j a_j,
-//   Z_i = Q_i + P_i' R_i P_i + F' Z_i' F,  zeta_i = q_i + P_i'(R_i a_i - r_i) + F'(zeta_i' + Z_i' beta).
+//   Z_i = Q_i + P_i' R_i P_i - P_i' S_i - S_i' P_i + F' Z_i' F,
+//   zeta_i = q_i + P_i'(R_i a_i - r_i) - S_i' a_i + F'(zeta_i' + Z_i' beta).
 bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
                                      const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
                                      double mu, LqGamePolicy& policy) {
@@ -97,6 +93,7 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
     // S and the right-hand sides, block by block (B_j lives in agent j's rows).
     for (int i = 0; i < N_; ++i) {
       const auto& Bi = B[k][i];
+      const LqStage& st = stage_[i];
       const int oi = xo_[i], pi = uo_[i], ni = nx_[i], mi = nu_[i];
       for (int j = 0; j < N_; ++j) {
         const int oj = xo_[j], pj = uo_[j], nj = nx_[j], mj = nu_[j];
@@ -108,9 +105,10 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
         ZA.noalias() = Zij * A[k][j];
         Y_.block(pi, oj, mi, nj).noalias() = Bi.transpose() * ZA;
       }
-      S_.block(pi, pi, mi, mi) += R_[i];
+      S_.block(pi, pi, mi, mi) += st.Quu;
+      Y_.middleRows(pi, mi) += st.Qux;
       ya_.segment(pi, mi).noalias() = Bi.transpose() * z_next_[i].segment(oi, ni);
-      ya_.segment(pi, mi) += r_[i];
+      ya_.segment(pi, mi) += st.Qu;
     }
     lu_m_.compute(S_);
     if (!wellConditioned(lu_m_)) return false;
@@ -127,26 +125,31 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
       beta_.segment(oj, nj).noalias() = -B[k][j] * a.segment(pj, mj);
     }
     for (int i = 0; i < N_; ++i) {
+      const LqStage& st = stage_[i];
       const int pi = uo_[i], mi = nu_[i];
       const auto Pi = P.middleRows(pi, mi);
       const auto ai = a.segment(pi, mi);
-      Z_[i] = Q_[i];
+      Z_[i] = st.Qxx;
       ZF_.noalias() = Z_next_[i] * F_;
       Z_[i].noalias() += F_.transpose() * ZF_;
-      // P_i' R_i P_i and the linear terms.
+      // P_i' R_i P_i - P_i' S_i - S_i' P_i and the linear terms.
       auto RP = block_.topLeftCorner(mi, n_);
-      RP.noalias() = R_[i] * Pi;
+      RP.noalias() = st.Quu * Pi;
+      RP -= st.Qux;
+      RP -= st.Qux;  // P_i' (R_i P_i - 2 S_i), symmetrized below with Z_i
       Z_[i].noalias() += Pi.transpose() * RP;
       tmp_n_ = z_next_[i];
       tmp_n_.noalias() += Z_next_[i] * beta_;
-      z_[i] = q_[i];
+      z_[i] = st.Qx;
       z_[i].noalias() += F_.transpose() * tmp_n_;
-      tmp_m_.head(mi).noalias() = R_[i] * ai;
-      tmp_m_.head(mi) -= r_[i];
+      z_[i].noalias() -= st.Qux.transpose() * ai;
+      tmp_m_.head(mi).noalias() = st.Quu * ai;
+      tmp_m_.head(mi) -= st.Qu;
       z_[i].noalias() += Pi.transpose() * tmp_m_.head(mi);
     }
     for (int i = 0; i < N_; ++i) {
-      // Symmetrize against round-off drift.
+      // Symmetrize: against round-off drift, and it turns -2 P_i' S_i into
+      // -(P_i' S_i + S_i' P_i).
       Z_next_[i] = 0.5 * (Z_[i] + Z_[i].transpose());
       z_next_[i] = z_[i];
     }
@@ -156,11 +159,15 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
   return true;
 }
 
-// Open-loop Nash: each player's costate lambda_ik = M_ik dx_k + m_ik with
-//   R_i du_i + r_i + B_i' lambda_i' = 0,  lambda_i = Q_i dx + q_i + A' lambda_i',
-// so that  Lambda dx' = A dx + c,  Lambda = I + sum_j B_j R_j^-1 B_j' M_j',
-//   c = -sum_j B_j R_j^-1 (r_j + B_j' m_j'),
-//   M_i = Q_i + A' M_i' Lambda^-1 A,  m_i = q_i + A'(M_i' Lambda^-1 c + m_i').
+// Open-loop Nash, with the stage model named as above: each player's costate
+// lambda_ik = M_ik dx_k + m_ik with
+//   R_i du_i + r_i + S_i dx + B_i' lambda_i' = 0,
+//   lambda_i = Q_i dx + q_i + S_i' du_i + A' lambda_i',
+// so that  Lambda dx' = (A - sum_j B_j R_j^-1 S_j) dx + c,
+//   Lambda = I + sum_j B_j R_j^-1 B_j' M_j',  c = -sum_j B_j R_j^-1 (r_j + B_j' m_j'),
+//   du_i = K_i dx + k_i,  K_i = -R_i^-1 (S_i + B_i' M_i' Lambda^-1 (A - ...)),
+//   M_i = Q_i + S_i' K_i + A' M_i' Lambda^-1 (A - ...),
+//   m_i = q_i + S_i' k_i + A'(M_i' Lambda^-1 c + m_i').
 bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
                                      const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
                                      double mu, LqGamePolicy& policy) {
@@ -168,12 +175,15 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
   for (int k = K_ - 1; k >= 0; --k) {
     loadStage(k, costs, mu);
     Lambda_.setIdentity();
+    // ML_ = A - sum_j B_j R_j^-1 S_j (block diagonal A, then agent j's rows).
+    ML_.setZero();
     for (int j = 0; j < N_; ++j) {
       const int oj = xo_[j], pj = uo_[j], nj = nx_[j], mj = nu_[j];
-      R_llt_[j].compute(R_[j]);
+      const LqStage& st = stage_[j];
+      R_llt_[j].compute(st.Quu);
       if (R_llt_[j].info() != Eigen::Success) return false;
       const auto& Bj = B[k][j];
-      // G_j = B_j R_j^-1 B_j' (in G_'s top-left nj x nj), via Y_ as m_j x n_j scratch.
+      // G_j = B_j R_j^-1 B_j' (in G_'s top-left nj x nj).
       auto RinvBt = block_.topLeftCorner(mj, nj);
       RinvBt = Bj.transpose();
       R_llt_[j].solveInPlace(RinvBt);
@@ -182,16 +192,19 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
       Lambda_.middleRows(oj, nj).noalias() += Gj * Z_next_[j].middleRows(oj, nj);
       // c_j = -B_j R_j^-1 (r_j + B_j' m_j').
       auto w = tmp_m_.segment(pj, mj);
-      w = r_[j];
+      w = st.Qu;
       w.noalias() += Bj.transpose() * z_next_[j].segment(oj, nj);
       R_llt_[j].solveInPlace(w);
       c_.segment(oj, nj).noalias() = -Bj * w;
+      auto RinvS = RinvS_.middleRows(pj, mj);
+      RinvS = st.Qux;
+      R_llt_[j].solveInPlace(RinvS);
+      ML_.block(oj, oj, nj, nj) = A[k][j];
+      ML_.middleRows(oj, nj).noalias() -= Bj * RinvS;
     }
     lu_n_.compute(Lambda_);
     if (!wellConditioned(lu_n_)) return false;
-    // LA = Lambda^-1 A (A block diagonal), Lc = Lambda^-1 c.
-    ML_.setZero();
-    for (int j = 0; j < N_; ++j) ML_.block(xo_[j], xo_[j], nx_[j], nx_[j]) = A[k][j];
+    // LA = Lambda^-1 (A - sum_j B_j R_j^-1 S_j), Lc = Lambda^-1 c.
     LA_ = lu_n_.solve(ML_);
     Lc_ = lu_n_.solve(c_);
     if (!LA_.allFinite() || !Lc_.allFinite()) return false;
@@ -201,28 +214,33 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
     for (int i = 0; i < N_; ++i) {
       const int oi = xo_[i], pi = uo_[i], ni = nx_[i], mi = nu_[i];
       const auto& Bi = B[k][i];
-      // du_i = -R_i^-1 (r_i + B_i' (M_i' (LA dx + Lc) + m_i')).
+      // du_i = -R_i^-1 (S_i dx + r_i + B_i' (M_i' (LA dx + Lc) + m_i')).
       auto Ki = K.middleRows(pi, mi);
       auto ML_i = ML_.topRows(ni);
       ML_i.noalias() = Z_next_[i].middleRows(oi, ni) * LA_;
       Ki.noalias() = -Bi.transpose() * ML_i;
       R_llt_[i].solveInPlace(Ki);
+      Ki -= RinvS_.middleRows(pi, mi);
       auto ki = kff.segment(pi, mi);
       tmp_n_.head(ni) = z_next_[i].segment(oi, ni);
       tmp_n_.head(ni).noalias() += Z_next_[i].middleRows(oi, ni) * Lc_;
-      ki = r_[i];
+      ki = stage_[i].Qu;
       ki.noalias() += Bi.transpose() * tmp_n_.head(ni);
       R_llt_[i].solveInPlace(ki);
       ki = -ki;
     }
     if (!K.allFinite() || !kff.allFinite()) return false;
     for (int i = 0; i < N_; ++i) {
-      // M_i = Q_i + A' (M_i' LA), m_i = q_i + A' (M_i' Lc + m_i').
+      // M_i = Q_i + S_i' K_i + A' (M_i' LA), m_i = q_i + S_i' k_i + A' (M_i' Lc + m_i').
+      const LqStage& st = stage_[i];
+      const int pi = uo_[i], mi = nu_[i];
       ML_.noalias() = Z_next_[i] * LA_;
       tmp_n_ = z_next_[i];
       tmp_n_.noalias() += Z_next_[i] * Lc_;
-      Z_[i] = Q_[i];
-      z_[i] = q_[i];
+      Z_[i] = st.Qxx;
+      Z_[i].noalias() += st.Qux.transpose() * K.middleRows(pi, mi);
+      z_[i] = st.Qx;
+      z_[i].noalias() += st.Qux.transpose() * kff.segment(pi, mi);
       for (int j = 0; j < N_; ++j) {
         const int oj = xo_[j], nj = nx_[j];
         Z_[i].middleRows(oj, nj).noalias() += A[k][j].transpose() * ML_.middleRows(oj, nj);

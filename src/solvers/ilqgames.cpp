@@ -28,27 +28,31 @@ std::optional<Equilibrium> parseEquilibrium(std::string_view name) {
   return std::nullopt;
 }
 
-// Player i's quadratic model: its own tracking blocks (2 dt Q_i, 2 dt R_i,
-// 2 Qf_i), its own weight on each of its pairs (the positive semidefinite
-// Gauss-Newton part of the proximity Hessian: the exact one makes the LQ
-// games indefinite and the iteration unstable far from an equilibrium), and,
-// unless `curvature_` is off, the dynamics' curvature weighted by player i's
-// own costate (its x-x blocks for every agent, its u-u block for its own
-// controls; the LQ game has no u-x terms, so those are left out). The game's
-// costs never mix agents' controls.
+// Player i's quadratic model (an LqStage over the joint state and its own
+// controls): its own tracking blocks (2 dt Q_i, 2 dt R_i, 2 Qf_i), its own
+// weight on each of its pairs (the positive semidefinite Gauss-Newton part
+// of the proximity Hessian: the exact one makes the LQ games indefinite and
+// the iteration unstable far from an equilibrium), and, unless `curvature_`
+// is off, the dynamics' curvature weighted by player i's own costate: its
+// x-x blocks for every agent, and for its own controls the u-u and u-x
+// blocks. The other agents' u-x and u-u curvature involves controls that
+// player i's cost does not, so it is left out. The game's costs never mix
+// agents' controls.
 class IlqGamesSolver::Costs final : public LqGameCosts {
  public:
   explicit Costs(const IlqGamesSolver& s) : s_(s), l_(s.nominal_) {}
 
-  void addStateHessian(int i, int k, MatrixRef H) const override {
+  void addStage(int i, int k, LqStage& st) const override {
     const auto& agent = s_.game_->agents[i];
+    const double dt2 = 2.0 * s_.game_->dt;
     const int oi = s_.dynamics_.stateOffset(i), ni = s_.dynamics_.stateDim(i);
-    if (k == s_.K_) {
-      H.block(oi, oi, ni, ni) += 2.0 * agent.tracking.Qf;
-      return;
-    }
-    H.block(oi, oi, ni, ni) += (2.0 * s_.game_->dt) * agent.tracking.Q;
-    s_.evaluators_[i].addCouplingHessians(l_.stage[i][k], H, /*gauss_newton=*/true);
+    const int pi = s_.dynamics_.controlOffset(i), mi = s_.dynamics_.controlDim(i);
+    const StageDerivatives& d = l_.stage[i][k];
+    st.Qx += d.lx;
+    st.Qu += d.lu.segment(pi, mi);
+    st.Qxx.block(oi, oi, ni, ni) += dt2 * agent.tracking.Q;
+    st.Quu += dt2 * agent.tracking.R;
+    s_.evaluators_[i].addCouplingHessians(d, st.Qxx, /*gauss_newton=*/true);
     if (!s_.curvature_) return;
     const auto& x = s_.result_.trajectory.x[k];
     const auto& u = s_.result_.trajectory.u[k];
@@ -56,27 +60,26 @@ class IlqGamesSolver::Costs final : public LqGameCosts {
     for (int j = 0; j < s_.N_; ++j) {
       const int oj = s_.dynamics_.stateOffset(j), nj = s_.dynamics_.stateDim(j);
       const int pj = s_.dynamics_.controlOffset(j), mj = s_.dynamics_.controlDim(j);
-      s_.dynamics_.agentModel(j).addCurvature(x.segment(oj, nj), u.segment(pj, mj), lambda.segment(oj, nj),
-                                              H.block(oj, oj, nj, nj), s_.discard_hux_[j], s_.discard_huu_[j]);
+      const auto xj = x.segment(oj, nj);
+      const auto uj = u.segment(pj, mj);
+      const auto lj = lambda.segment(oj, nj);
+      auto hxx = st.Qxx.block(oj, oj, nj, nj);
+      if (j == i && kCrossCurvature)
+        s_.dynamics_.agentModel(j).addCurvature(xj, uj, lj, hxx, st.Qux.middleCols(oi, ni), st.Quu);
+      else if (j == i)
+        s_.dynamics_.agentModel(j).addCurvature(xj, uj, lj, hxx, s_.discard_hux_[j], st.Quu);
+      else
+        s_.dynamics_.agentModel(j).addCurvature(xj, uj, lj, hxx, s_.discard_hux_[j], s_.discard_huu_[j]);
     }
   }
-  void addStateGradient(int i, int k, VectorRef g) const override {
-    g += k == s_.K_ ? l_.terminal_gradient[i] : l_.stage[i][k].lx;
-  }
-  void addControlHessian(int i, int k, MatrixRef H) const override {
-    H += (2.0 * s_.game_->dt) * s_.game_->agents[i].tracking.R;
-    if (!s_.curvature_) return;
+  void addTerminal(int i, MatrixRef Vxx, VectorRef Vx) const override {
     const int oi = s_.dynamics_.stateOffset(i), ni = s_.dynamics_.stateDim(i);
-    const int pi = s_.dynamics_.controlOffset(i), mi = s_.dynamics_.controlDim(i);
-    s_.dynamics_.agentModel(i).addCurvature(
-        s_.result_.trajectory.x[k].segment(oi, ni), s_.result_.trajectory.u[k].segment(pi, mi),
-        l_.costate[i][k + 1].segment(oi, ni), s_.discard_hxx_[i], s_.discard_hux_[i], H);
-  }
-  void addControlGradient(int i, int k, VectorRef g) const override {
-    g += l_.stage[i][k].lu.segment(s_.dynamics_.controlOffset(i), s_.dynamics_.controlDim(i));
+    Vxx.block(oi, oi, ni, ni) += 2.0 * s_.game_->agents[i].tracking.Qf;
+    Vx += l_.terminal_gradient[i];
   }
 
  private:
+  static constexpr bool kCrossCurvature = true;
   const IlqGamesSolver& s_;
   const Linearization& l_;
 };
@@ -135,7 +138,6 @@ IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, Solver
   dx_.setZero(n_);
   for (int i = 0; i < N_; ++i) {
     const int ni = dynamics_.stateDim(i), mi = dynamics_.controlDim(i);
-    discard_hxx_.emplace_back(ni, ni);
     discard_hux_.emplace_back(mi, ni);
     discard_huu_.emplace_back(mi, mi);
   }

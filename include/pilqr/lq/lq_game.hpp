@@ -3,30 +3,36 @@
 //
 // Dynamics (deviation coordinates): dx_{k+1} = A_k dx_k + sum_j B_jk du_jk
 // with A_k block diagonal (per-agent blocks) and B_jk nonzero only in agent
-// j's rows. Player i's cost:
-//   sum_k [ 1/2 dx' Q_ik dx + q_ik' dx + 1/2 du_i' R_ik du_i + r_ik' du_i ]
-//   + 1/2 dx_K' Q_iK dx_K + q_iK' dx_K,
+// j's rows. Player i's cost, its stage model in the LqStage form over the
+// joint state and its own controls:
+//   sum_k [ 1/2 dx' Qxx_ik dx + Qx_ik' dx + du_i' Qux_ik dx
+//           + 1/2 du_i' Quu_ik du_i + Qu_ik' du_i ]
+//   + 1/2 dx_K' Vxx_iK dx_K + Vx_iK' dx_K,
 // i.e. a player's cost involves only its own controls (true of pilqr's
-// costs). The solution is a policy du_k = K_k dx_k + k_k for all players.
+// costs), possibly crossed with the joint state (Qux, m_i x n). The solution
+// is a policy du_k = K_k dx_k + k_k for all players.
 #include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include "pilqr/lq/lq_stage.hpp"
 #include "pilqr/types.hpp"
 
 namespace pilqr {
 
-// Each player's quadratic cost model, supplied lazily so that no per-step
-// dense n x n matrix per player has to be stored. k = K is the terminal step
-// (only the state terms are asked for). Every method adds into its output.
+// Each player's quadratic cost model, supplied one step at a time so that no
+// per-step dense n x n matrix per player has to be stored: the solver keeps
+// one LqStage per player and refills it at every step of its backward
+// recursion. Every method adds into its (zeroed) output.
 class LqGameCosts {
  public:
   virtual ~LqGameCosts() = default;
-  virtual void addStateHessian(int player, int k, MatrixRef H) const = 0;    // n x n
-  virtual void addStateGradient(int player, int k, VectorRef g) const = 0;   // n
-  virtual void addControlHessian(int player, int k, MatrixRef H) const = 0;  // m_i x m_i
-  virtual void addControlGradient(int player, int k, VectorRef g) const = 0; // m_i
+  // Player i's stage model at step k < K, sized (n, m_i): Qx (n), Qu (m_i),
+  // Qxx (n x n), Qux (m_i x n, the u-x cross term), Quu (m_i x m_i).
+  virtual void addStage(int player, int k, LqStage& stage) const = 0;
+  // Player i's terminal model: Vxx (n x n), Vx (n).
+  virtual void addTerminal(int player, MatrixRef Vxx, VectorRef Vx) const = 0;
 };
 
 struct LqGamePolicy {
@@ -40,7 +46,7 @@ class LqGameSolver {
   LqGameSolver(std::vector<int> state_dims, std::vector<int> control_dims, int horizon);
 
   // A[k][i], B[k][i]: agent i's dynamics blocks at step k. `mu` is added to
-  // every R_ik. Return false when a step's linear system is singular or the
+  // every Quu_ik. Return false when a step's linear system is singular or the
   // result is not finite; `policy` must be sized by makePolicy().
   bool solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
                          const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
@@ -61,12 +67,11 @@ class LqGameSolver {
   // Per player: value (Z, zeta) or costate (M, m_vec) at k+1 and k.
   std::vector<Matrix> Z_next_, Z_;
   std::vector<Vector> z_next_, z_;
-  // Per player stage model.
-  std::vector<Matrix> Q_, R_;
-  std::vector<Vector> q_, r_;
+  // Per player stage model, refilled at every step.
+  std::vector<LqStage> stage_;
   std::vector<Eigen::LLT<Matrix>> R_llt_;
   // Scratch.
-  Matrix S_, Y_, F_, ZF_, Lambda_, LA_, ML_, G_, block_;
+  Matrix S_, Y_, F_, ZF_, Lambda_, LA_, ML_, G_, block_, RinvS_;
   Vector ya_, beta_, c_, Lc_, tmp_n_, tmp_m_;
   Eigen::PartialPivLU<Matrix> lu_m_, lu_n_;
 };

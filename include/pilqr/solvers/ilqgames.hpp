@@ -41,7 +41,7 @@ class IlqGamesSolver {
   void setIterateRecorder(IterateRecorder* recorder) { recorder_ = recorder; }
 
  private:
-  class Costs;  // the LqGameCosts view of the per-agent derivatives
+  class Costs;  // the LqGameCosts view of the per-agent derivatives, one LqStage per step
   const SolveResult& run();
   // Derivatives of every J_i along a trajectory, and each player's costate
   // (adjoint) lambda_ik; returns the stationarity residual sum_i ||grad_{u_i} J_i||^2.
@@ -84,7 +84,7 @@ class IlqGamesSolver {
   double mu_ = 0.0;
   bool curvature_ = true;  // the current LQ game includes the dynamics curvature
   // Blocks of the dynamics curvature the LQ game has no place for.
-  mutable std::vector<Matrix> discard_hxx_, discard_hux_, discard_huu_;
+  mutable std::vector<Matrix> discard_hux_, discard_huu_;
   double start_time_ = 0.0;
   IterateRecorder* recorder_ = nullptr;
   SolveResult result_;
