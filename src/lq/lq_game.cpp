@@ -27,6 +27,7 @@ LqGameSolver::LqGameSolver(std::vector<int> state_dims, std::vector<int> control
   // Eigen's LLT(size) leaves its status unset, so a copy (a vector growing)
   // reads an indeterminate value: reserve, never copy.
   R_llt_.reserve(N_);
+  cross_.assign(N_, 0);
   for (int i = 0; i < N_; ++i) {
     Z_next_.emplace_back(Matrix::Zero(n_, n_));
     Z_.emplace_back(Matrix::Zero(n_, n_));
@@ -64,6 +65,8 @@ void LqGameSolver::loadStage(int k, const LqGameCosts& costs, double mu) {
     stage_[i].setZero();
     costs.addStage(i, k, stage_[i]);
     stage_[i].Quu.diagonal().array() += mu;
+    // Most stage models have none: the recursions then skip its products.
+    cross_[i] = (stage_[i].Qux.array() != 0.0).any();
   }
 }
 
@@ -106,7 +109,7 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
         Y_.block(pi, oj, mi, nj).noalias() = Bi.transpose() * ZA;
       }
       S_.block(pi, pi, mi, mi) += st.Quu;
-      Y_.middleRows(pi, mi) += st.Qux;
+      if (cross_[i]) Y_.middleRows(pi, mi) += st.Qux;
       ya_.segment(pi, mi).noalias() = Bi.transpose() * z_next_[i].segment(oi, ni);
       ya_.segment(pi, mi) += st.Qu;
     }
@@ -135,14 +138,13 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
       // P_i' R_i P_i - P_i' S_i - S_i' P_i and the linear terms.
       auto RP = block_.topLeftCorner(mi, n_);
       RP.noalias() = st.Quu * Pi;
-      RP -= st.Qux;
-      RP -= st.Qux;  // P_i' (R_i P_i - 2 S_i), symmetrized below with Z_i
+      if (cross_[i]) RP.noalias() -= 2.0 * st.Qux;  // P_i' (R_i P_i - 2 S_i), symmetrized below
       Z_[i].noalias() += Pi.transpose() * RP;
       tmp_n_ = z_next_[i];
       tmp_n_.noalias() += Z_next_[i] * beta_;
       z_[i] = st.Qx;
       z_[i].noalias() += F_.transpose() * tmp_n_;
-      z_[i].noalias() -= st.Qux.transpose() * ai;
+      if (cross_[i]) z_[i].noalias() -= st.Qux.transpose() * ai;
       tmp_m_.head(mi).noalias() = st.Quu * ai;
       tmp_m_.head(mi) -= st.Qu;
       z_[i].noalias() += Pi.transpose() * tmp_m_.head(mi);
@@ -196,10 +198,11 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
       w.noalias() += Bj.transpose() * z_next_[j].segment(oj, nj);
       R_llt_[j].solveInPlace(w);
       c_.segment(oj, nj).noalias() = -Bj * w;
+      ML_.block(oj, oj, nj, nj) = A[k][j];
+      if (!cross_[j]) continue;
       auto RinvS = RinvS_.middleRows(pj, mj);
       RinvS = st.Qux;
       R_llt_[j].solveInPlace(RinvS);
-      ML_.block(oj, oj, nj, nj) = A[k][j];
       ML_.middleRows(oj, nj).noalias() -= Bj * RinvS;
     }
     lu_n_.compute(Lambda_);
@@ -220,7 +223,7 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
       ML_i.noalias() = Z_next_[i].middleRows(oi, ni) * LA_;
       Ki.noalias() = -Bi.transpose() * ML_i;
       R_llt_[i].solveInPlace(Ki);
-      Ki -= RinvS_.middleRows(pi, mi);
+      if (cross_[i]) Ki -= RinvS_.middleRows(pi, mi);
       auto ki = kff.segment(pi, mi);
       tmp_n_.head(ni) = z_next_[i].segment(oi, ni);
       tmp_n_.head(ni).noalias() += Z_next_[i].middleRows(oi, ni) * Lc_;
@@ -238,9 +241,11 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
       tmp_n_ = z_next_[i];
       tmp_n_.noalias() += Z_next_[i] * Lc_;
       Z_[i] = st.Qxx;
-      Z_[i].noalias() += st.Qux.transpose() * K.middleRows(pi, mi);
       z_[i] = st.Qx;
-      z_[i].noalias() += st.Qux.transpose() * kff.segment(pi, mi);
+      if (cross_[i]) {
+        Z_[i].noalias() += st.Qux.transpose() * K.middleRows(pi, mi);
+        z_[i].noalias() += st.Qux.transpose() * kff.segment(pi, mi);
+      }
       for (int j = 0; j < N_; ++j) {
         const int oj = xo_[j], nj = nx_[j];
         Z_[i].middleRows(oj, nj).noalias() += A[k][j].transpose() * ML_.middleRows(oj, nj);

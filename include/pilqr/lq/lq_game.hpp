@@ -69,6 +69,7 @@ class LqGameSolver {
   std::vector<Vector> z_next_, z_;
   // Per player stage model, refilled at every step.
   std::vector<LqStage> stage_;
+  std::vector<char> cross_;  // [player] this step's Qux is nonzero
   std::vector<Eigen::LLT<Matrix>> R_llt_;
   // Scratch.
   Matrix S_, Y_, F_, ZF_, Lambda_, LA_, ML_, G_, block_, RinvS_;
