@@ -36,10 +36,10 @@ SolverOptions tight() {
 struct LqGame : LqGameCosts, FeedbackGameModel {
   static constexpr int N = 2, nx = 2, nu = 1, n = 4, m = 2, K = 8;
   Matrix A = Matrix::Zero(n, n), B = Matrix::Zero(n, m);
-  Matrix Q[N], QK[N], R[N];
+  Matrix Q[N], QK[N], R[N], S[N];  // S: the u-x cross term, nu x n
   Vector q[N], qK[N], r[N], x0;
 
-  explicit LqGame(unsigned seed) {
+  explicit LqGame(unsigned seed, double cross = 0.0) {
     std::mt19937 rng(seed);
     std::normal_distribution<double> g(0.0, 1.0);
     auto random = [&](int rows, int cols, double s) {
@@ -60,6 +60,8 @@ struct LqGame : LqGameCosts, FeedbackGameModel {
       r[i] = random(nu, 1, 0.2);
     }
     x0 = random(n, 1, 2.0);
+    // Drawn last, so that the games without it are those of the seed alone.
+    for (int i = 0; i < N; ++i) S[i] = cross == 0.0 ? Matrix::Zero(nu, n) : random(nu, n, cross);
   }
 
   // LqGameCosts (deviations from the zero nominal are the variables themselves).
@@ -68,6 +70,7 @@ struct LqGame : LqGameCosts, FeedbackGameModel {
     st.Qx += q[i];
     st.Quu += R[i];
     st.Qu += r[i];
+    st.Qux += S[i];
   }
   void addTerminal(int i, MatrixRef Vxx, VectorRef Vx) const override {
     Vxx += QK[i];
@@ -89,16 +92,17 @@ struct LqGame : LqGameCosts, FeedbackGameModel {
   }
   double stageCost(int i, int, const Vector& x, const Vector& u) override {
     const Vector ui = u.segment(nu * i, nu);
-    return 0.5 * x.dot(Q[i] * x) + q[i].dot(x) + 0.5 * ui.dot(R[i] * ui) + r[i].dot(ui);
+    return 0.5 * x.dot(Q[i] * x) + q[i].dot(x) + 0.5 * ui.dot(R[i] * ui) + r[i].dot(ui) + ui.dot(S[i] * x);
   }
   double terminalCost(int i, const Vector& x) override { return 0.5 * x.dot(QK[i] * x) + qK[i].dot(x); }
   void stageDerivatives(int i, int, const Vector& x, const Vector& u, bool, Vector& lx, Vector& lu,
                         Matrix& hxx, Matrix& hux, Matrix& huu) override {
-    lx = Q[i] * x + q[i];
+    lx = Q[i] * x + q[i] + S[i].transpose() * u.segment(nu * i, nu);
     lu.setZero(m);
-    lu.segment(nu * i, nu) = R[i] * u.segment(nu * i, nu) + r[i];
+    lu.segment(nu * i, nu) = R[i] * u.segment(nu * i, nu) + r[i] + S[i] * x;
     hxx = Q[i];
     hux.setZero(m, n);
+    hux.middleRows(nu * i, nu) = S[i];
     huu.setZero(m, m);
     huu.block(nu * i, nu * i, nu, nu) = R[i];
   }
@@ -158,6 +162,28 @@ TEST(FeedbackCertificate, LqFeedbackNashPassesAndOpenLoopNashPassesOnlyOpenLoop)
   }
 }
 
+// With a u-x cross term in each player's cost the LQ game solver's
+// equilibria still pass their certificates (whose best responses see the
+// term through the model's derivatives), and the equilibria of the same game
+// without the term do not.
+TEST(FeedbackCertificate, CrossTermLqEquilibriaPassAndThoseWithoutTheTermFail) {
+  for (unsigned seed : {6u, 7u}) {
+    LqGame game(seed, 0.4);
+    const LqGame plain(seed);
+    Trajectory fb, ol, plain_fb, plain_ol;
+    std::vector<Matrix> fb_gains, ol_gains, plain_fb_gains, plain_ol_gains;
+    game.realize(game.solve(true), fb, fb_gains);
+    game.realize(game.solve(false), ol, ol_gains);
+    plain.realize(plain.solve(true), plain_fb, plain_fb_gains);
+    plain.realize(plain.solve(false), plain_ol, plain_ol_gains);
+    const auto none = zeroGains(LqGame::K, LqGame::m, LqGame::n);
+    EXPECT_LT(certifyFeedbackNash(game, fb, fb_gains, tight()).max_gap, 1e-9) << "seed " << seed;
+    EXPECT_LT(certifyFeedbackNash(game, ol, none, tight()).max_gap, 1e-9) << "seed " << seed;
+    EXPECT_GT(certifyFeedbackNash(game, plain_fb, plain_fb_gains, tight()).max_gap, 1e-4) << "seed " << seed;
+    EXPECT_GT(certifyFeedbackNash(game, plain_ol, none, tight()).max_gap, 1e-4) << "seed " << seed;
+  }
+}
+
 // A policy whose closed loop blows up has no finite J_i: an infinite gap, never a pass.
 TEST(FeedbackCertificate, DivergingPolicyFailsTheVerdict) {
   LqGame game(5);
@@ -179,7 +205,8 @@ double agentZeroCost(const LqGame& g, const Trajectory& bar, const std::vector<M
   for (int k = 0; k < LqGame::K; ++k) {
     Vector u = bar.u[k] + gains[k] * (x - bar.x[k]);
     u(0) = v(k);
-    cost += 0.5 * x.dot(g.Q[0] * x) + g.q[0].dot(x) + 0.5 * g.R[0](0, 0) * u(0) * u(0) + g.r[0](0) * u(0);
+    cost += 0.5 * x.dot(g.Q[0] * x) + g.q[0].dot(x) + 0.5 * g.R[0](0, 0) * u(0) * u(0) + g.r[0](0) * u(0) +
+            u(0) * g.S[0].row(0).dot(x);
     x = g.A * x + g.B * u;
   }
   return cost + 0.5 * x.dot(g.QK[0] * x) + g.qK[0].dot(x);
