@@ -160,6 +160,12 @@ const SolveResult& ConstrainedIlqr::run() {
   double violation_now = 0.0, previous = std::numeric_limits<double>::infinity();
   int stalled = 0;
   bool kkt = !has_rows && inner && inner->converged();
+  // The outer loop aims below the tolerance: a violation at the tolerance
+  // itself (1e-4 m) still lets a best response gain ~lambda * 1e-4, which a
+  // tight Nash certificate reads as a gap. Further outer iterations are cheap
+  // (warm-started); converged still means within constraint_tolerance.
+  const double target = kOuterTargetFactor * options_.constraint_tolerance;
+  bool within_tolerance = false;
   for (int outer = 1; has_rows && outer <= options_.max_outer_iterations; ++outer) {
     inner = &inner_.solve(controls_);
     absorb(*inner, offset);
@@ -174,13 +180,15 @@ const SolveResult& ConstrainedIlqr::run() {
     // the Lagrangian at the updated multipliers.
     const bool stationary =
         inner->converged() || (std::isfinite(inner->stationarity) && inner->stationarity <= options_.stationarity_tolerance);
-    if (stationary && violation_now <= options_.constraint_tolerance &&
-        complementarity(x) <= options_.constraint_tolerance) {
+    const double complementarity_now = complementarity(x);
+    within_tolerance = stationary && violation_now <= options_.constraint_tolerance &&
+                       complementarity_now <= options_.constraint_tolerance;
+    if (stationary && violation_now <= target && complementarity_now <= target) {
       kkt = true;
       break;
     }
     const double rho = lagrangian_.penalty();
-    if (violation_now > options_.constraint_tolerance && violation_now > 0.25 * previous) {
+    if (violation_now > target && violation_now > 0.25 * previous) {
       if (rho >= options_.penalty_max && violation_now >= 0.9 * previous) ++stalled;
       lagrangian_.setPenalty(std::min(options_.penalty_max, rho * options_.penalty_growth));
     } else {
@@ -189,6 +197,8 @@ const SolveResult& ConstrainedIlqr::run() {
     if (stalled >= 3) break;  // at the penalty cap and no longer improving
     previous = std::min(previous, violation_now);
   }
+  // Short of the target but within the tolerance: still a KKT point to tolerance.
+  if (!kkt && within_tolerance) kkt = true;
 
   result_.trajectory.x = inner->trajectory.x;
   result_.trajectory.u = inner->trajectory.u;

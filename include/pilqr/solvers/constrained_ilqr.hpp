@@ -15,6 +15,9 @@
 //      from the last, then lambda <- max(0, lambda + rho c); rho grows by
 //      penalty_growth (up to penalty_max) whenever the violation did not
 //      shrink to a quarter.
+// The loop runs on until violation and complementarity are below
+// kOuterTargetFactor * constraint_tolerance (or it stalls), so that the
+// answer's Nash gap is not dominated by a violation at the tolerance.
 // Converged: the inner solve converged (stationarity of the Lagrangian with
 // the updated multipliers), violation and complementarity |min(lambda, -c)|
 // at most constraint_tolerance. kConstraintViolation: the outer loop ended
@@ -29,6 +32,8 @@ namespace pilqr {
 
 class ConstrainedIlqr {
  public:
+  static constexpr double kOuterTargetFactor = 1e-3;
+
   ConstrainedIlqr(const Game& game, Objective objective, SolverOptions options = {});
   ConstrainedIlqr(const ConstrainedIlqr&) = delete;
   ConstrainedIlqr& operator=(const ConstrainedIlqr&) = delete;
