@@ -86,6 +86,9 @@ void Planner::shiftPlan(int steps) {
     // Multipliers of knots 1..H move with the plan; the last repeats.
     auto& lambda = constrained_->lagrangian().multipliers();
     for (int k = 0; k < H; ++k) lambda[k] = lambda[std::min(k + steps, H - 1)];
+    // The penalty starts afresh: the last replan may have driven it high to
+    // polish its violation, and a large rho makes the next inner solves stiff.
+    constrained_->lagrangian().setPenalty(constrained_->options().penalty_initial);
   }
 }
 

@@ -129,6 +129,13 @@ void ConstrainedIlqr::fillReport() {
   }
 }
 
+void ConstrainedIlqr::saveIterate(const SolveResult& inner) {
+  result_.trajectory.x = inner.trajectory.x;  // same sizes: no allocation
+  result_.trajectory.u = inner.trajectory.u;
+  result_.gains = inner.gains;
+  result_.stationarity = inner.stationarity;
+}
+
 const SolveResult& ConstrainedIlqr::run() {
   [[maybe_unused]] NoMallocGuard no_malloc;
   start_time_ = detail::nowMs();
@@ -165,7 +172,7 @@ const SolveResult& ConstrainedIlqr::run() {
   // tight Nash certificate reads as a gap. Further outer iterations are cheap
   // (warm-started); converged still means within constraint_tolerance.
   const double target = kOuterTargetFactor * options_.constraint_tolerance;
-  bool within_tolerance = false;
+  bool within_tolerance = false, saved = false;
   for (int outer = 1; has_rows && outer <= options_.max_outer_iterations; ++outer) {
     inner = &inner_.solve(controls_);
     absorb(*inner, offset);
@@ -187,6 +194,10 @@ const SolveResult& ConstrainedIlqr::run() {
       kkt = true;
       break;
     }
+    if (within_tolerance) {  // a KKT point to tolerance: kept in case polishing further fails
+      saveIterate(*inner);
+      saved = true;
+    }
     const double rho = lagrangian_.penalty();
     if (violation_now > target && violation_now > 0.25 * previous) {
       if (rho >= options_.penalty_max && violation_now >= 0.9 * previous) ++stalled;
@@ -197,13 +208,13 @@ const SolveResult& ConstrainedIlqr::run() {
     if (stalled >= 3) break;  // at the penalty cap and no longer improving
     previous = std::min(previous, violation_now);
   }
+  if (kkt || !saved) saveIterate(*inner);
   // Short of the target but within the tolerance: still a KKT point to tolerance.
-  if (!kkt && within_tolerance) kkt = true;
+  if (!kkt && (within_tolerance || saved)) {
+    kkt = true;
+    status = SolverStatus::kConverged;  // the saved iterate's, not a failed polish's
+  }
 
-  result_.trajectory.x = inner->trajectory.x;
-  result_.trajectory.u = inner->trajectory.u;
-  result_.gains = inner->gains;
-  result_.stationarity = inner->stationarity;
   result_.cost = cost_.total(result_.trajectory.x, result_.trajectory.u);
   fillReport();
   if (status == SolverStatus::kDiverged || !std::isfinite(result_.cost)) {

@@ -297,11 +297,13 @@ def test_pilqr_potential_matches_the_independent_reference(solved, name):
 
 @pytest.mark.parametrize("name", REJECT_CASES)
 def test_early_stopped_and_perturbed_solutions_are_rejected(solved, cli, tmp_path, name):
-    """Both verdicts reject (a) pilqr stopped after 2 iterations and (b) the
+    """Both verdicts reject (a) pilqr stopped after 2 iterations of one outer
+    iteration (capping the inner iterations alone still lets the outer loop
+    run on to an equilibrium) and (b) the
     solution perturbed and made feasible again (a feasible non-equilibrium)."""
     path = SCENARIOS[name]
     sc = scenario(path)
-    early, early_path = solved(name, "--max-iterations", "2")
+    early, early_path = solved(name, "--max-iterations", "2", "--max-outer-iterations", "1")
     if early["status"] != "converged":
         Ue = load_controls(sc, early)
         infeasible = sc.measure(Ue)["max_violation"] > VIOLATION

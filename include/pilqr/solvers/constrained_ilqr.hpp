@@ -65,6 +65,8 @@ class ConstrainedIlqr {
   void setSoftStart(bool soft) { soft_start_ = soft; }
 
  private:
+  // Copies an inner solve's iterate (trajectory, gains, stationarity) into the result.
+  void saveIterate(const SolveResult& inner);
   const SolveResult& run();
   // Largest c - s over the enabled rows and knots; complementarity likewise.
   double violation(const std::vector<Vector>& x) const;
