@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace pilqr::scenario_constraints {
@@ -47,27 +48,7 @@ void boundPair(const Field& f, const char* lo_key, const char* hi_key, int dim, 
 // "all" or a list of distinct agent names -> ascending indices, at least `min_count`.
 std::vector<int> members(const Field& f, const std::map<std::string, int>& index, std::size_t min_count,
                          const std::string& why) {
-  std::vector<int> out;
-  if (f.node.IsScalar()) {
-    if (f.node.Scalar() != "all") f.fail("expected 'all' or a list of agent names, got '" + f.node.Scalar() + "'");
-    for (int i = 0; i < static_cast<int>(index.size()); ++i) out.push_back(i);
-  } else {
-    f.requireSequence();
-    std::set<std::string> known;
-    for (const auto& [name, i] : index) known.insert(name);
-    for (std::size_t e = 0; e < f.node.size(); ++e) {
-      const Field item = f.element(e);
-      const std::string name = item.asString();
-      const auto it = index.find(name);
-      if (it == index.end()) {
-        const std::string hint = yaml_fields::closestName(name, known);
-        item.fail("unknown agent '" + name + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
-      }
-      if (std::find(out.begin(), out.end(), it->second) != out.end())
-        item.fail("agent '" + name + "' is listed twice");
-      out.push_back(it->second);
-    }
-  }
+  std::vector<int> out = agentIndices(f, index);
   // "all" in a game with fewer agents is vacuous, not wrong (subGame drops such a constraint too).
   if (out.size() < min_count && !f.node.IsScalar()) f.fail(why);
   std::sort(out.begin(), out.end());
@@ -88,6 +69,30 @@ double positive(const Field& f) {
 }
 
 }  // namespace
+
+std::vector<int> agentIndices(const Field& f, const std::map<std::string, int>& index) {
+  std::vector<int> out;
+  if (f.node.IsScalar()) {
+    if (f.node.Scalar() != "all") f.fail("expected 'all' or a list of agent names, got '" + f.node.Scalar() + "'");
+    for (int i = 0; i < static_cast<int>(index.size()); ++i) out.push_back(i);
+    return out;
+  }
+  f.requireSequence();
+  std::set<std::string> known;
+  for (const auto& [name, i] : index) known.insert(name);
+  for (std::size_t e = 0; e < f.node.size(); ++e) {
+    const Field item = f.element(e);
+    const std::string name = item.asString();
+    const auto it = index.find(name);
+    if (it == index.end()) {
+      const std::string hint = yaml_fields::closestName(name, known);
+      item.fail("unknown agent '" + name + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    }
+    if (std::find(out.begin(), out.end(), it->second) != out.end()) item.fail("agent '" + name + "' is listed twice");
+    out.push_back(it->second);
+  }
+  return out;
+}
 
 void parseBounds(const Field& f, Agent& agent) {
   const int nx = agent.dynamics->stateDim(), nu = agent.dynamics->controlDim();

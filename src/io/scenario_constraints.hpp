@@ -3,11 +3,16 @@
 // (u_min, u_max, x_min, x_max) and the top-level `constraints:` list.
 #include <map>
 #include <string>
+#include <vector>
 
 #include "pilqr/game.hpp"
 #include "yaml_fields.hpp"
 
 namespace pilqr::scenario_constraints {
+
+// Resolves an `agents:` field, "all" or a list of distinct agent names, to
+// indices in the order given; couplings and constraints both use it.
+std::vector<int> agentIndices(const yaml_fields::Field& f, const std::map<std::string, int>& index);
 
 // Reads the agent's optional bounds (its dynamics already set). Given one side
 // only, the other is filled with infinities, so both have the full length.

@@ -106,27 +106,7 @@ Agent parseAgent(const Field& f) {
 
 // Resolves a coupling's agent list ("all" or names) to indices.
 std::vector<int> couplingMembers(const Field& f, const std::map<std::string, int>& index) {
-  std::vector<int> members;
-  if (f.node.IsScalar()) {
-    if (f.node.Scalar() != "all") f.fail("expected 'all' or a list of agent names, got '" + f.node.Scalar() + "'");
-    for (int i = 0; i < static_cast<int>(index.size()); ++i) members.push_back(i);
-    return members;
-  }
-  f.requireSequence();
-  std::set<std::string> known;
-  for (const auto& [name, i] : index) known.insert(name);
-  for (std::size_t e = 0; e < f.node.size(); ++e) {
-    const Field item = f.element(e);
-    const std::string name = item.asString();
-    const auto it = index.find(name);
-    if (it == index.end()) {
-      const std::string hint = yaml_fields::closestName(name, known);
-      item.fail("unknown agent '" + name + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
-    }
-    for (int m : members)
-      if (m == it->second) item.fail("agent '" + name + "' is listed twice");
-    members.push_back(it->second);
-  }
+  std::vector<int> members = scenario_constraints::agentIndices(f, index);
   if (members.size() < 2) f.fail("a coupling needs at least two agents");
   return members;
 }
