@@ -47,6 +47,7 @@ add_library(pilqr
   src/lq/lq_game.cpp
   src/mpc/closed_loop.cpp
   src/mpc/planner.cpp
+  src/mpc/decomposed_replanner.cpp src/solvers/interaction_partition.cpp
   src/bench/monte_carlo.cpp
   src/bench/scaling.cpp
   src/bench/statistics.cpp

@@ -2,7 +2,9 @@
 // and a waypoint stream.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <numeric>
 #include <cstdio>
 #include <cstring>
 #include <optional>
@@ -31,7 +33,8 @@ struct MpcFlags {
   std::string scenario, output, waypoints;
   std::optional<int> horizon_steps, seed;
   std::optional<double> duration, noise, rate, goal_tolerance;
-  bool no_plans = false, quiet = false;
+  int threads = 0;
+  bool no_plans = false, quiet = false, joint = false;
   std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
 };
 
@@ -54,6 +57,9 @@ Command addMpcCommand(CLI::App& app) {
   sub->add_option("--goal-tolerance", f->goal_tolerance, "Stop when every agent is this close to its goal (m, default 0.1)")
       ->check(flag_checks::positiveNumber());
   sub->add_option("--waypoints", f->waypoints, "Write t,agent,x,y,z,yaw rows here ('-': stream to stdout); a file appears, whole, when the run ends");
+  sub->add_option("--threads", f->threads, "Threads of the decomposed replan (default: every core)")
+      ->check(flag_checks::integerAtLeast(0));
+  sub->add_flag("--joint", f->joint, "Replan the whole game with one dense solver, never by decomposition");
   sub->add_flag("--no-plans", f->no_plans, "Leave the per-step plans out of RUN.json");
   sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   addSolverOptionFlags(*sub, f->solver_options);
@@ -74,6 +80,8 @@ Command addMpcCommand(CLI::App& app) {
     if (f->rate || d.rate) options.rate = f->rate ? *f->rate : *d.rate;
     options.goal_tolerance = f->goal_tolerance.value_or(d.goal_tolerance.value_or(options.goal_tolerance));
     options.record_plans = !f->no_plans;
+    options.decompose = !f->joint;
+    options.decomposition.threads = f->threads;
     options.solver = solverOptionsFor(game, *f->solver_options, options.solver);
 
     // Waypoints: stdout line-buffered while the run goes on (the summary then
@@ -144,8 +152,14 @@ Command addMpcCommand(CLI::App& app) {
       log << game.name << ": " << run.steps << " steps of " << run.plant_dt << " s (plan " << run.plan_horizon
           << " x " << run.dt << " s), " << run.failed_steps << " failed solves\n"
           << std::fixed << std::setprecision(3) << "solve time median " << t.median << " ms, p99 " << t.p99
-          << " ms, max " << t.max << " ms (budget " << budget_ms << " ms per replan)\n"
+          << " ms, max " << t.max << " ms (budget " << budget_ms << " ms per replan, " << run.over_budget_steps
+          << " over)\n"
           << "min distance " << run.min_distance << " m\n" << std::defaultfloat;
+      if (!run.largest_components.empty() && *std::max_element(run.components.begin(), run.components.end()) > 1)
+        log << "components per replan up to " << *std::max_element(run.components.begin(), run.components.end())
+            << ", largest " << *std::max_element(run.largest_components.begin(), run.largest_components.end())
+            << " agents; " << std::accumulate(run.rebuilt_components.begin(), run.rebuilt_components.end(), 0)
+            << " component solvers built\n";
       if (game.constrained())  // replans that came back constraint_violation kept the shifted plan
         log << run.infeasible_steps << " replans with a constraint violated (the shifted plan was kept)\n";
       for (int i = 0; i < game.agentCount(); ++i)

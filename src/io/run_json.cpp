@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <nlohmann/json.hpp>
 
 #include "json_rows.hpp"
@@ -57,11 +58,20 @@ std::string runToJson(const Game& game, const MpcRun& run) {
                      {"status", std::string(statusName(p.status))},
                      {"iterations", p.iterations},
                      {"solve_time_ms", p.solve_time_ms},
+                     {"components", p.components},
+                     {"largest_component", p.largest_component},
                      {"agents", std::move(plan_agents)}});
   }
   doc["plans"] = std::move(plans);
   const SolveTimeSummary t = summarizeSolveTimes(run.solve_times_ms);
   doc["solve_time_ms"] = {{"median", t.median}, {"p99", t.p99}, {"max", t.max}};
+  // The real-time budget: replans slower than the period, and the partitions (docs/mpc.md).
+  doc["over_budget_steps"] = run.over_budget_steps;
+  doc["components"] = {
+      {"max", run.components.empty() ? 0 : *std::max_element(run.components.begin(), run.components.end())},
+      {"largest", run.largest_components.empty()
+                      ? 0 : *std::max_element(run.largest_components.begin(), run.largest_components.end())},
+      {"rebuilt", std::accumulate(run.rebuilt_components.begin(), run.rebuilt_components.end(), 0)}};
   doc["failed_steps"] = run.failed_steps;
   // Replans that came back constraint_violation (the shifted plan was kept).
   if (game.constrained()) doc["infeasible_steps"] = run.infeasible_steps;

@@ -37,6 +37,8 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
   planner_options.rate = rate;
   planner_options.warm_start = options.warm_start;
   planner_options.solver = options.solver;
+  planner_options.decompose = options.decompose;
+  planner_options.decomposition = options.decomposition;
   Planner planner(game, planner_options);
   Game plant_game = game;
   plant_game.dt = run.plant_dt * options.plant_time_scale;
@@ -58,6 +60,10 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
     const Plan& plan = planner.update(t, x);
     run.solve_times_ms.push_back(plan.solve_time_ms);
     run.iterations.push_back(plan.iterations);
+    run.components.push_back(plan.components);
+    run.largest_components.push_back(plan.largest_component);
+    run.rebuilt_components.push_back(plan.rebuilt_components);
+    if (plan.solve_time_ms > 1000.0 * run.plant_dt) ++run.over_budget_steps;
     if (plan.status != SolverStatus::kConverged) ++run.failed_steps;
     if (plan.status == SolverStatus::kConstraintViolation) ++run.infeasible_steps;  // the shifted plan was kept
     if (options.record_plans) {
@@ -67,6 +73,8 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
       record.status = plan.status;
       record.iterations = plan.iterations;
       record.solve_time_ms = plan.solve_time_ms;
+      record.components = plan.components;
+      record.largest_component = plan.largest_component;
       record.states = plan.states;
       run.plans.push_back(std::move(record));
     }

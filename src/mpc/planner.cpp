@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "pilqr/mpc/decomposed_replanner.hpp"
 #include "pilqr/solvers/constrained_ilqr.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
@@ -37,7 +38,24 @@ ConstVectorRef Plan::control(const Game& game, int agent, int k) const {
 }
 
 Eigen::Ref<const Matrix> Plan::gain(const Game& game, int agent, int k) const {
-  return gains[k].middleRows(game.controlOffset(agent), game.agents[agent].dynamics->controlDim());
+  const int nu = game.agents[agent].dynamics->controlDim();
+  if (!gains.empty()) return gains[k].middleRows(game.controlOffset(agent), nu);
+  // Decomposed: the agent's rows are zero outside its block's states.
+  gain_scratch_.setZero(nu, game.stateDim());
+  const int b = gain_block_of.empty() ? -1 : gain_block_of[agent];
+  if (b < 0) return gain_scratch_;
+  const GainBlock& block = gain_blocks[b];
+  int row = 0;
+  for (int a : block.agents) {
+    if (a == agent) break;
+    row += game.agents[a].dynamics->controlDim();
+  }
+  for (std::size_t q = 0, col = 0; q < block.agents.size(); ++q) {
+    const int a = block.agents[q], nx = game.agents[a].dynamics->stateDim();
+    gain_scratch_.middleCols(game.stateOffset(a), nx) = block.K[k].block(row, col, nu, nx);
+    col += nx;
+  }
+  return gain_scratch_;
 }
 
 Planner::Planner(const Game& game, const PlannerOptions& options) : game_(game), options_(options) {
@@ -54,6 +72,11 @@ Planner::Planner(const Game& game, const PlannerOptions& options) : game_(game),
     constrained_ = std::make_unique<ConstrainedPotentialIlqr>(game_, options.solver);
     potential_objective_ = Objective::potential(game_);
     active_objective_ = potential_objective_;
+  } else if (check.is_potential && options.decompose &&
+             game_.agentCount() >= std::max(2, options.decomposition.min_agents)) {
+    // Never the dense joint solver: its workspace is O(N^2 K).
+    decomposed_ = std::make_unique<DecomposedReplanner>(game_, options.solver, options.decomposition,
+                                                        options.max_dense_gains_bytes);
   } else if (check.is_potential) {
     potential_ = std::make_unique<PotentialIlqr>(game_, options.solver);
     potential_objective_ = Objective::potential(game_);
@@ -67,7 +90,9 @@ Planner::Planner(const Game& game, const PlannerOptions& options) : game_(game),
   x0_ = game_.jointInitialState();
   plan_.states.assign(H + 1, x0_);
   plan_.controls.assign(H, Vector::Zero(m));
-  plan_.gains.assign(H, Matrix::Zero(m, n));
+  const bool dense_gains = !decomposed_ || static_cast<double>(m) * n * H * sizeof(double) <= options.max_dense_gains_bytes;
+  if (dense_gains) plan_.gains.assign(H, Matrix::Zero(m, n));
+  plan_.largest_component = game_.agentCount();
 }
 
 Planner::~Planner() = default;
@@ -79,7 +104,8 @@ void Planner::shiftPlan(int steps) {
   for (int k = 0; k < H; ++k) {
     const int from = std::min(k + steps, H - 1);
     plan_.controls[k] = plan_.controls[from];
-    plan_.gains[k] = plan_.gains[from];
+    if (!plan_.gains.empty()) plan_.gains[k] = plan_.gains[from];
+    for (auto& block : plan_.gain_blocks) block.K[k] = block.K[from];
   }
   for (int k = 0; k <= H; ++k) plan_.states[k] = plan_.states[std::min(k + steps, H)];
   if (constrained_) {
@@ -118,7 +144,10 @@ const Plan& Planner::update(double t, const ConstVectorRef& measured_state) {
     const auto xi = measured_state.segment(game_.stateOffset(i), game_.agents[i].dynamics->stateDim());
     if (!xi.allFinite()) throw std::invalid_argument("measured state of agent '" + game_.agents[i].name + "' is not finite");
   }
-  [[maybe_unused]] const NoMallocGuard no_malloc;  // after the checks: their messages allocate
+  // After the checks: their messages allocate. A decomposed replan builds the
+  // solvers of new components, so it goes without the guard.
+  std::optional<NoMallocGuard> no_malloc;
+  if (!decomposed_) no_malloc.emplace();
   if (!started_) {
     // Until a solve succeeds, the plan holds the measured state.
     for (auto& x : plan_.states) x = measured_state;
@@ -141,6 +170,10 @@ const Plan& Planner::update(double t, const ConstVectorRef& measured_state) {
     for (auto& u : warm_) u.segment(game_.controlOffset(i), game_.agents[i].dynamics->controlDim()).setZero();
   }
 
+  if (decomposed_) {
+    decomposed_->solve(x0_, warm_, active_, plan_);
+    return plan_;
+  }
   const SolveResult& result = solve(x0_);
   plan_.status = result.status;
   plan_.iterations = result.iterations;
@@ -171,14 +204,17 @@ void Planner::setGoal(int agent, const ConstVectorRef& goal) {
   if (!goal.allFinite()) throw std::invalid_argument("goal of agent '" + game_.agents[agent].name + "' is not finite");
   [[maybe_unused]] const NoMallocGuard no_malloc;
   tracking.goal = goal;  // the solvers read the goal from game_ at each evaluation
+  if (decomposed_) decomposed_->goalChanged(agent);  // and from their sub-games
 }
 
 void Planner::setActive(int agent, bool active) {
   checkAgent(game_, agent);
-  if (!potential_ && !constrained_)
+  if (!potential_ && !constrained_ && !decomposed_)
     throw std::invalid_argument("setActive needs a potential game (this one is solved by iLQGames)");
   active_[agent] = active;
-  applyActivity();
+  // Decomposed: an inactive agent joins no component (zero controls, no
+  // couplings), which the next update's partition takes into account.
+  if (!decomposed_) applyActivity();
 }
 
 void Planner::applyActivity() {

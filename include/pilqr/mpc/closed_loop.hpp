@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pilqr/solvers/decomposed_solve.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
 namespace pilqr {
@@ -25,6 +26,9 @@ struct MpcOptions {
   // Model mismatch: the plant's dt is scaled by this (1 = the planner's own model).
   double plant_time_scale = 1.0;
   SolverOptions solver;
+  // Large unconstrained potential games replan by decomposition (PlannerOptions).
+  bool decompose = true;
+  DecompositionOptions decomposition;
 };
 
 struct MpcPlan {
@@ -33,6 +37,8 @@ struct MpcPlan {
   SolverStatus status = SolverStatus::kConverged;
   int iterations = 0;
   double solve_time_ms = 0.0;
+  int components = 1;          // of the replan's interaction graph (1: dense joint replan)
+  int largest_component = 0;
   std::vector<Vector> states;  // joint, plan_horizon + 1 rows
 };
 
@@ -54,6 +60,10 @@ struct MpcRun {
   std::vector<MpcPlan> plans;    // empty unless record_plans
   std::vector<double> solve_times_ms;  // one per replan
   std::vector<int> iterations;         // one per replan
+  std::vector<int> components;         // one per replan: components of its interaction graph
+  std::vector<int> largest_components; // one per replan: agents in its largest component
+  std::vector<int> rebuilt_components; // one per replan: component solvers built (0: partition reused)
+  int over_budget_steps = 0;           // replans whose solve took longer than the period (1 / rate)
   int failed_steps = 0;                // replans whose solve did not converge
   int infeasible_steps = 0;            // replans that came back constraint_violation (the shifted plan was kept)
   double min_distance = 0.0;           // over executed states, among coupled pairs

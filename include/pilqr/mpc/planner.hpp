@@ -16,13 +16,16 @@
 //
 // Memory: the constructor sizes everything; update(), setGoal() and
 // setActive() do not touch the heap (they throw std::invalid_argument, which
-// allocates, only on bad input).
+// allocates, only on bad input). A decomposed replan (large unconstrained
+// potential games) does not either while the partition is unchanged; a
+// changed partition builds the new components' solvers (docs/mpc.md).
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include "pilqr/game.hpp"
 #include "pilqr/objective.hpp"
+#include "pilqr/solvers/decomposed_solve.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
 namespace pilqr {
@@ -33,6 +36,14 @@ struct PlannerOptions {
   // Shift the previous plan as each replan's initial guess (false: zero controls).
   bool warm_start = true;
   SolverOptions solver;
+  // An unconstrained potential game of at least decomposition.min_agents
+  // agents is replanned by decomposition (DecomposedReplanner, docs/mpc.md):
+  // false keeps the one dense joint solver.
+  bool decompose = true;
+  DecompositionOptions decomposition;
+  // Plan::gains (dense, m x n per step) is filled by the decomposed replan
+  // only up to this many bytes; Plan::gain() works at any size.
+  double max_dense_gains_bytes = 4.0 * 1024 * 1024;
 };
 
 // The plan in use after an update, in the game's joint layout.
@@ -44,24 +55,53 @@ struct Plan {
   bool replanned = false;      // false: the solve was unusable and the shifted previous plan is kept
   std::vector<Vector> states;    // plan_horizon + 1 joint states (n)
   std::vector<Vector> controls;  // plan_horizon joint controls (m)
-  std::vector<Matrix> gains;     // plan_horizon feedback gains (m x n): u = u_k + K_k (x - x_k)
+  // plan_horizon feedback gains (m x n): u = u_k + K_k (x - x_k). A
+  // decomposed replan fills them (block diagonal) only up to
+  // PlannerOptions::max_dense_gains_bytes, else leaves them empty.
+  std::vector<Matrix> gains;
+
+  // Decomposed replans: the interaction graph's components of this update,
+  // the largest one's agents, the component solvers built (0: the partition
+  // was reused as it was), components merged after their solutions met, and
+  // solve rounds. A dense replan reports one component of every agent.
+  int components = 1;
+  int largest_component = 0;
+  int rebuilt_components = 0;
+  int merges = 0;
+  int rounds = 1;
+  // Decomposed replans: per component, its agents (ascending) and K_k over
+  // their controls (rows) and states (columns), in that order.
+  struct GainBlock {
+    std::vector<int> agents;
+    std::vector<Matrix> K;
+  };
+  std::vector<GainBlock> gain_blocks;
+  std::vector<int> gain_block_of;  // per agent: its block, -1: zero gains (inactive)
 
   // Per-agent views of one step.
   ConstVectorRef state(const Game& game, int agent, int k) const;
   ConstVectorRef control(const Game& game, int agent, int k) const;
   // Agent's rows of K_k (m_i x n: its controls respond to the joint state).
+  // Without dense gains the rows are assembled from the agent's block into
+  // the plan's scratch: the reference holds until the next gain() call.
   Eigen::Ref<const Matrix> gain(const Game& game, int agent, int k) const;
   // Agent's command for the next period: its first planned control.
   ConstVectorRef command(const Game& game, int agent) const { return control(game, agent, 0); }
+
+ private:
+  mutable Matrix gain_scratch_;
 };
 
 class PotentialIlqr;
 class IlqGamesSolver;
 class ConstrainedIlqr;
+class DecomposedReplanner;
 
 class Planner {
  public:
-  // Potential iLQR for a potential game, open-loop iLQGames otherwise; the
+  // Potential iLQR for a potential game, open-loop iLQGames otherwise (an
+  // unconstrained potential game of at least decomposition.min_agents agents:
+  // by decomposition, one cached Potential iLQR per component); the
   // augmented-Lagrangian Potential iLQR (ConstrainedIlqr) for a constrained
   // potential game: every replan keeps the bounds and hard constraints, its
   // multipliers warm-started from the last replan's, shifted like the plan.
@@ -109,6 +149,7 @@ class Planner {
   std::unique_ptr<PotentialIlqr> potential_;
   std::unique_ptr<IlqGamesSolver> game_solver_;
   std::unique_ptr<ConstrainedIlqr> constrained_;
+  std::unique_ptr<DecomposedReplanner> decomposed_;
   std::vector<bool> active_;
   Objective potential_objective_, active_objective_;  // the game's potential; with inactive agents zeroed
   std::vector<Vector> warm_;  // plan_horizon joint controls
