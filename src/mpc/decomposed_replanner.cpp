@@ -83,6 +83,7 @@ DecomposedReplanner::DecomposedReplanner(const Game& game, const SolverOptions& 
   entries_.reserve(N);
   dirty_.reserve(N);
   remap_.reserve(2 * static_cast<std::size_t>(N));
+  prepare();
 }
 
 DecomposedReplanner::~DecomposedReplanner() = default;
@@ -111,28 +112,48 @@ int DecomposedReplanner::entryFor(const int* begin, const int* end) {
   return static_cast<int>(entries_.size()) - 1;
 }
 
-void DecomposedReplanner::solveEntries(const std::vector<int>& ids) {
+void DecomposedReplanner::build(Entry& e) const {
+  if (e.solver) return;  // a new agent list builds its sub-game and solver once
+  e.sub = std::make_unique<Game>(interactionSubGame(game_, stripped_, index_, e.agents));
+  e.solver = std::make_unique<PotentialIlqr>(*e.sub, solver_);
+  e.warm.assign(game_.horizon, Vector::Zero(e.sub->controlDim()));
+  e.x0 = Vector::Zero(e.sub->stateDim());
+}
+
+void DecomposedReplanner::prepare() {
+  // The components of the zero-control rollout from the game's x0: the
+  // first update from there finds their solvers built.
+  combined_.x[0] = game_.jointInitialState();
+  for (int k = 0; k < game_.horizon; ++k) {
+    combined_.u[k].setZero();
+    dynamics_.step(combined_.x[k], combined_.u[k], combined_.x[k + 1]);
+  }
+  findInteractingPairs(index_, combined_.x, 2.0 * margin_, pairs_, broad_);
+  partitionInteractions(index_, pairs_, margin_, owner_, include_, partition_, partition_scratch_);
+  dirty_.clear();
+  for (int c = 0; c < partition_.count(); ++c) dirty_.push_back(entryFor(partition_.begin(c), partition_.end(c)));
+  parallelFor(static_cast<int>(dirty_.size()), threads_, [this](int t) { build(*entries_[dirty_[t]]); });
+}
+
+void DecomposedReplanner::solveEntry(Entry& e) {
   const int H = game_.horizon;
-  parallelFor(static_cast<int>(ids.size()), threads_, [&](int t) {
-    Entry& e = *entries_[ids[t]];
-    if (!e.solver) {  // a new agent list: build its sub-game and solver once
-      e.sub = std::make_unique<Game>(interactionSubGame(game_, stripped_, index_, e.agents));
-      e.solver = std::make_unique<PotentialIlqr>(*e.sub, solver_);
-      e.warm.assign(H, Vector::Zero(e.sub->controlDim()));
-      e.x0 = Vector::Zero(e.sub->stateDim());
-    }
-    for (std::size_t s = 0, ox = 0; s < e.agents.size(); ox += nx_[e.agents[s]], ++s)
-      e.x0.segment(ox, nx_[e.agents[s]]) = combined_.x[0].segment(x_offset_[e.agents[s]], nx_[e.agents[s]]);
-    for (int k = 0; k < H; ++k)
-      for (std::size_t s = 0, ou = 0; s < e.agents.size(); ou += nu_[e.agents[s]], ++s)
-        e.warm[k].segment(ou, nu_[e.agents[s]]) = combined_.u[k].segment(u_offset_[e.agents[s]], nu_[e.agents[s]]);
-    e.solver->setInitialState(e.x0);
-    e.result = &e.solver->solve(e.warm);
-    const SolveResult& r = *e.result;
-    e.usable = (r.converged() || r.status == SolverStatus::kMaxIterations) && allFinite(r.trajectory.u) &&
-               allFinite(r.trajectory.x);
-    e.fresh = true;
-  });
+  build(e);
+  for (std::size_t s = 0, ox = 0; s < e.agents.size(); ox += nx_[e.agents[s]], ++s)
+    e.x0.segment(ox, nx_[e.agents[s]]) = combined_.x[0].segment(x_offset_[e.agents[s]], nx_[e.agents[s]]);
+  for (int k = 0; k < H; ++k)
+    for (std::size_t s = 0, ou = 0; s < e.agents.size(); ou += nu_[e.agents[s]], ++s)
+      e.warm[k].segment(ou, nu_[e.agents[s]]) = combined_.u[k].segment(u_offset_[e.agents[s]], nu_[e.agents[s]]);
+  e.solver->setInitialState(e.x0);
+  e.result = &e.solver->solve(e.warm);
+  const SolveResult& r = *e.result;
+  e.usable = (r.converged() || r.status == SolverStatus::kMaxIterations) && allFinite(r.trajectory.u) &&
+             allFinite(r.trajectory.x);
+  e.fresh = true;
+}
+
+void DecomposedReplanner::solveEntries(const std::vector<int>& ids) {
+  // Two pointers: the std::function holds them without a heap allocation.
+  parallelFor(static_cast<int>(ids.size()), threads_, [this, &ids](int t) { solveEntry(*entries_[ids[t]]); });
 }
 
 int DecomposedReplanner::entryStateOffset(const Entry& e, int agent) const {

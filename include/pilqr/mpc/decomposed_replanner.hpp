@@ -35,7 +35,8 @@ class PotentialIlqr;
 
 class DecomposedReplanner {
  public:
-  // `game` must outlive the replanner (the index points into it).
+  // `game` must outlive the replanner (the index points into it). Builds the
+  // solvers of the zero-control rollout's components from the game's x0.
   DecomposedReplanner(const Game& game, const SolverOptions& solver, const DecompositionOptions& decomposition,
                       double max_dense_gains_bytes);
   ~DecomposedReplanner();
@@ -54,6 +55,9 @@ class DecomposedReplanner {
  private:
   struct Entry;
   int entryFor(const int* begin, const int* end);
+  void build(Entry& e) const;
+  void prepare();
+  void solveEntry(Entry& e);
   void solveEntries(const std::vector<int>& ids);
   void writeBack(const Entry& e);
   int entryStateOffset(const Entry& e, int agent) const;

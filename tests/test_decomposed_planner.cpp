@@ -1,0 +1,241 @@
+// The Planner's decomposed replan: equal to the dense joint planner while the
+// groups stay apart, merging when they meet (and still an equilibrium of the
+// replan's game), component solvers reused between replans, setGoal and
+// setActive reaching the components.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pilqr/bench/scaling.hpp"
+#include "pilqr/mpc/closed_loop.hpp"
+#include "pilqr/mpc/planner.hpp"
+#include "pilqr/solvers/best_response.hpp"
+#include "pilqr/trajectory.hpp"
+
+namespace pilqr {
+namespace {
+
+Agent unicycleAgent(const std::string& name, double x, double y, double heading, double v, double gx, double gy,
+                    double gv) {
+  Agent a;
+  a.name = name;
+  a.dynamics_name = "unicycle";
+  a.dynamics = makeDynamics("unicycle");
+  a.x0 = (Vector(4) << x, y, heading, v).finished();
+  a.tracking.goal = (Vector(4) << gx, gy, heading, gv).finished();
+  a.tracking.u_ref = Vector::Zero(2);
+  a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 1.0).finished()).asDiagonal();
+  a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
+  a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
+  return a;
+}
+
+void coupleAll(Game& g, double d_prox = 2.0, double weight = 100.0) {
+  for (int i = 0; i < g.agentCount(); ++i)
+    for (int j = i + 1; j < g.agentCount(); ++j) {
+      ProximityCoupling c;
+      c.first = i;
+      c.second = j;
+      c.cost.d_prox = d_prox;
+      c.weight_first = c.weight_second = weight;
+      g.couplings.push_back(c);
+    }
+}
+
+// Three crossings of three agents each, 60 m apart: three groups that never meet.
+Game threeCrossings() {
+  Game g;
+  g.name = "three_crossings";
+  g.dt = 0.1;
+  g.horizon = 20;
+  for (int p = 0; p < 3; ++p) {
+    const double ox = 60.0 * p, s = std::sqrt(0.5);
+    const std::string tag = std::to_string(p);
+    g.agents.push_back(unicycleAgent("a" + tag, ox - 4, 0, 0.0, 2.0, ox + 4, 0.3, 0.0));
+    g.agents.push_back(unicycleAgent("b" + tag, ox, -4, M_PI / 2, 2.0, ox - 0.3, 4, 0.0));
+    g.agents.push_back(unicycleAgent("c" + tag, ox - 3, -3, M_PI / 4, 2.0, ox + 3 * s, 3 * s, 0.0));
+  }
+  coupleAll(g);
+  return g;
+}
+
+SolverOptions tightOptions() {
+  SolverOptions o;
+  o.tolerance = 1e-10;
+  o.stationarity_tolerance = 1e-7;
+  return o;
+}
+
+// The replan's own game: the plan horizon, from the state it planned from.
+Game replanGame(const Planner& planner, const Plan& plan) {
+  Game g = planner.game();
+  for (int i = 0; i < g.agentCount(); ++i) g.agents[i].x0 = plan.state(g, i, 0);
+  return g;
+}
+
+TEST(DecomposedPlanner, EqualsTheJointPlannerWhileGroupsStayApart) {
+  const Game g = threeCrossings();
+  PlannerOptions options;
+  options.plan_horizon = 20;
+  options.solver = tightOptions();
+  PlannerOptions joint_options = options;
+  joint_options.decompose = false;
+  PlannerOptions sparse_options = options;
+  sparse_options.max_dense_gains_bytes = 0.0;  // Plan::gain() from the blocks
+  sparse_options.decomposition.threads = 2;
+  Planner joint(g, joint_options), decomposed(g, options), sparse(g, sparse_options);
+  Vector x = g.jointInitialState();
+  for (int step = 0; step < 12; ++step) {
+    const double t = step * joint.period();
+    const Plan& a = joint.update(t, x);
+    const Plan& b = decomposed.update(t, x);
+    const Plan& c = sparse.update(t, x);
+    ASSERT_TRUE(a.replanned && b.replanned && c.replanned) << step;
+    EXPECT_EQ(a.status, SolverStatus::kConverged);
+    EXPECT_EQ(b.status, SolverStatus::kConverged) << step;
+    EXPECT_EQ(b.components, 3) << step;
+    EXPECT_EQ(b.largest_component, 3) << step;
+    EXPECT_EQ(b.merges, 0);
+    // The same partition every replan: its solvers are reused, none rebuilt.
+    EXPECT_EQ(b.rebuilt_components, 0) << step;
+    for (int k = 0; k < options.plan_horizon; ++k) {
+      EXPECT_LT((a.controls[k] - b.controls[k]).cwiseAbs().maxCoeff(), 1e-4) << step << " " << k;
+      EXPECT_LT((b.controls[k] - c.controls[k]).cwiseAbs().maxCoeff(), 1e-12) << step << " " << k;
+    }
+    for (int k = 0; k <= options.plan_horizon; ++k)
+      EXPECT_LT((a.states[k] - b.states[k]).cwiseAbs().maxCoeff(), 1e-4) << step << " " << k;
+    // Gains: dense and block-assembled rows agree with the joint planner's.
+    ASSERT_EQ(b.gains.size(), a.gains.size());
+    EXPECT_TRUE(c.gains.empty());
+    for (int agent : {0, 4, 8}) {
+      const Matrix ga = a.gain(g, agent, 0), gb = b.gain(g, agent, 0), gc = c.gain(g, agent, 0);
+      EXPECT_LT((ga - gb).cwiseAbs().maxCoeff(), 1e-3) << step << " " << agent;
+      EXPECT_LT((gb - gc).cwiseAbs().maxCoeff(), 1e-12) << step << " " << agent;
+      // Zero on the other groups' states.
+      const int group = agent / 3;
+      for (int other = 0; other < g.agentCount(); ++other)
+        if (other / 3 != group) EXPECT_EQ(gc.middleCols(g.stateOffset(other), 4).cwiseAbs().maxCoeff(), 0.0);
+      EXPECT_GT(gc.cwiseAbs().maxCoeff(), 0.0);
+    }
+    EXPECT_EQ(a.command(g, 4), a.controls[0].segment(g.controlOffset(4), 2));
+    joint.nextState(x);
+  }
+}
+
+// Two pairs driving head-on along the x axis at a held speed of 2 m/s (the
+// goals pull weakly), 24 m apart: apart in the first plans (1 s ahead), they
+// meet after a few seconds.
+Game twoPairsHeadOn() {
+  Game g;
+  g.name = "head_on";
+  g.dt = 0.1;
+  g.horizon = 10;
+  g.agents.push_back(unicycleAgent("left_a", -12, 1.5, 0.0, 2.0, 12, 1.5, 2.0));
+  g.agents.push_back(unicycleAgent("left_b", -12, -1.5, 0.0, 2.0, 12, -1.5, 2.0));
+  g.agents.push_back(unicycleAgent("right_a", 12, 1.2, M_PI, 2.0, -12, 1.2, 2.0));
+  g.agents.push_back(unicycleAgent("right_b", 12, -1.8, M_PI, 2.0, -12, -1.8, 2.0));
+  for (auto& a : g.agents) {
+    a.tracking.Q = Vector((Vector(4) << 0.01, 0.01, 0.0, 2.0).finished()).asDiagonal();
+    a.tracking.Qf = Vector((Vector(4) << 0.1, 0.1, 0.0, 2.0).finished()).asDiagonal();
+  }
+  coupleAll(g);
+  return g;
+}
+
+TEST(DecomposedPlanner, MergesWhenGroupsMeetAndStaysAnEquilibrium) {
+  const Game g = twoPairsHeadOn();
+  PlannerOptions options;
+  options.plan_horizon = 10;
+  options.solver = tightOptions();
+  options.decomposition.min_agents = 2;  // decompose this small game
+  options.decomposition.threads = 2;
+  Planner planner(g, options);
+  Vector x = g.jointInitialState();
+  int before_meeting = 0, merged_step = -1;
+  SolverOptions certify;
+  certify.tolerance = 1e-12;
+  certify.max_iterations = 500;
+  for (int step = 0; step < 80 && merged_step < 0; ++step) {
+    const Plan& plan = planner.update(step * planner.period(), x);
+    ASSERT_TRUE(plan.replanned) << step;
+    // Some component holds agents of both pairs: the groups met.
+    bool mixed = false;
+    for (const auto& block : plan.gain_blocks) {
+      bool left = false, right = false;
+      for (int a : block.agents) (a < 2 ? left : right) = true;
+      mixed = mixed || (left && right);
+    }
+    if (!mixed) {
+      before_meeting = std::max(before_meeting, plan.components);
+    } else {
+      merged_step = step;
+      EXPECT_LT(plan.components, before_meeting);
+      EXPECT_GT(plan.rebuilt_components, 0);  // the merged component's solver is new
+      EXPECT_EQ(plan.status, SolverStatus::kConverged);
+      // A certified equilibrium of this replan's game.
+      Trajectory t;
+      t.x = plan.states;
+      t.u = plan.controls;
+      const NashCertificate nash = certifyNash(replanGame(planner, plan), t, certify);
+      EXPECT_LE(nash.max_gap, 1e-4);
+    }
+    planner.nextState(x);
+  }
+  EXPECT_GE(before_meeting, 2);  // the premise: apart at first
+  ASSERT_GE(merged_step, 1) << "the pairs never met";
+}
+
+TEST(DecomposedPlanner, SetGoalAndSetActiveReachTheComponents) {
+  const Game g = threeCrossings();
+  PlannerOptions options;
+  options.plan_horizon = 20;
+  PlannerOptions joint_options = options;
+  joint_options.decompose = false;
+  Planner joint(g, joint_options), decomposed(g, options);
+  Vector x = g.jointInitialState();
+  joint.update(0.0, x);
+  decomposed.update(0.0, x);
+  // A new goal for agent 4, and agent 0 drops out.
+  Vector goal = g.agents[4].tracking.goal;
+  goal(0) += 3.0;
+  for (Planner* p : {&joint, &decomposed}) {
+    p->setGoal(4, goal);
+    p->setActive(0, false);
+  }
+  const Plan& a = joint.update(joint.period(), x);
+  const Plan& b = decomposed.update(joint.period(), x);
+  ASSERT_TRUE(a.replanned && b.replanned);
+  EXPECT_EQ(b.gain_block_of[0], -1);
+  EXPECT_EQ(b.components, 3);
+  EXPECT_EQ(b.command(g, 0).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(b.gain(g, 0, 0).cwiseAbs().maxCoeff(), 0.0);
+  const int H = options.plan_horizon;
+  EXPECT_LT((a.states[H] - b.states[H]).cwiseAbs().maxCoeff(), 1e-3);
+  // The goal moved agent 4's plan (against the first replan's end).
+  EXPECT_GT(b.states[H](g.stateOffset(4)), decomposed.game().agents[4].x0(0));
+}
+
+TEST(DecomposedPlanner, ClosedLoopRunReportsPartitionsAndBudget) {
+  const Game g = scalingGame(12, 50, ScalingVariant::kField, 2);
+  MpcOptions options;
+  options.plan_horizon = 20;
+  options.rate = 10.0;
+  options.duration = 2.0;
+  options.record_plans = true;
+  const MpcRun run = runClosedLoop(g, options);
+  ASSERT_EQ(run.components.size(), run.solve_times_ms.size());
+  ASSERT_EQ(run.largest_components.size(), run.solve_times_ms.size());
+  int over = 0, most = 0;
+  for (std::size_t r = 0; r < run.solve_times_ms.size(); ++r) {
+    over += run.solve_times_ms[r] > 1000.0 * run.plant_dt;
+    most = std::max(most, run.components[r]);
+    EXPECT_LE(run.largest_components[r], g.agentCount());
+    EXPECT_EQ(run.plans[r].components, run.components[r]);
+  }
+  EXPECT_EQ(run.over_budget_steps, over);
+  EXPECT_GT(most, 1);  // the field splits
+  EXPECT_EQ(run.failed_steps, 0);
+}
+
+}  // namespace
+}  // namespace pilqr
