@@ -7,6 +7,9 @@
 #include <cmath>
 
 #include "pilqr/bench/scaling.hpp"
+#include "pilqr/geometry/broad_phase.hpp"
+#include "pilqr/solvers/decomposed_solve.hpp"
+#include "pilqr/solvers/interaction_partition.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/mpc/planner.hpp"
 #include "pilqr/solvers/best_response.hpp"
@@ -213,6 +216,43 @@ TEST(DecomposedPlanner, SetGoalAndSetActiveReachTheComponents) {
   EXPECT_LT((a.states[H] - b.states[H]).cwiseAbs().maxCoeff(), 1e-3);
   // The goal moved agent 4's plan (against the first replan's end).
   EXPECT_GT(b.states[H](g.stateOffset(4)), decomposed.game().agents[4].x0(0));
+}
+
+// The planner's partition (flat buffers, hysteresis) is solveDecomposed's:
+// without owners, the components of interactionComponents.
+TEST(DecomposedPlanner, PartitionMatchesInteractionComponents) {
+  for (unsigned seed : {1u, 5u, 9u}) {
+    Game g = scalingGame(40, 30, ScalingVariant::kField, seed);
+    for (auto& a : g.agents) a.x0.head(2) *= 0.45;  // closer: larger components
+    const std::vector<Vector> x = rollout(g, std::vector<Vector>(g.horizon, Vector::Zero(g.controlDim())));
+    const auto reference = interactionComponents(g, x);
+    const InteractionIndex index(g);
+    const double margin = 0.1 * index.maxReach();
+    std::vector<InteractingPair> pairs;
+    BroadPhaseScratch broad;
+    findInteractingPairs(index, x, 2.0 * margin, pairs, broad);
+    InteractionPartition partition;
+    PartitionScratch scratch;
+    partitionInteractions(index, pairs, margin, std::vector<int>(g.agentCount(), -1),
+                          std::vector<bool>(g.agentCount(), true), partition, scratch);
+    ASSERT_EQ(partition.count(), static_cast<int>(reference.size())) << seed;
+    int largest = 0;
+    for (int c = 0; c < partition.count(); ++c) {
+      EXPECT_EQ(std::vector<int>(partition.begin(c), partition.end(c)), reference[c]) << seed << " " << c;
+      largest = std::max<int>(largest, reference[c].size());
+    }
+    EXPECT_EQ(partition.largest(), largest);
+    EXPECT_GT(largest, 1) << seed;  // the premise: some agents interact
+    // Hysteresis: with every agent owned by one solve, pairs up to 2 margin
+    // hold; excluding an agent drops it from every component.
+    std::vector<bool> include(g.agentCount(), true);
+    partitionInteractions(index, pairs, margin, std::vector<int>(g.agentCount(), 0), include, partition, scratch);
+    EXPECT_LE(partition.count(), static_cast<int>(reference.size()));
+    include[reference[0].front()] = false;
+    partitionInteractions(index, pairs, margin, std::vector<int>(g.agentCount(), 0), include, partition, scratch);
+    EXPECT_EQ(static_cast<int>(partition.members.size()), g.agentCount() - 1);
+    for (int a : partition.members) EXPECT_NE(a, reference[0].front());
+  }
 }
 
 TEST(DecomposedPlanner, ClosedLoopRunReportsPartitionsAndBudget) {
