@@ -4,6 +4,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/objective.hpp"
 #include "pilqr/mpc/planner.hpp"
 
@@ -99,10 +100,12 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
     if (progress) progress(t + run.plant_dt, duration);
   }
 
-  run.min_distance = minPairDistance(game, run.states);
+  // Over the broad phase's near pairs (the same value as minPairDistance):
+  // every coupling of a large field at every state is O(N^2 K).
+  run.min_distance = minPairDistanceCulled(game, run.states);
   // minPairDistance skips the last state; include it for the executed run.
-  for (const auto& c : game.couplings)
-    run.min_distance = std::min(run.min_distance, couplingDistance(game, c, run.states.back()));
+  run.min_distance = std::min(run.min_distance,
+                              minPairDistanceCulled(game, std::vector<Vector>(2, run.states.back())));
   for (int i = 0; i < game.agentCount(); ++i)
     run.reached_goal.push_back(positionError(game, i, run.states.back()) <= options.goal_tolerance);
   return run;
