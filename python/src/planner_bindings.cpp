@@ -64,14 +64,22 @@ py::array_t<double> rows(const std::vector<Vector>& v, int offset, int dim) {
   return out;
 }
 
-// Gains K_k restricted to rows [offset, offset + dim): (K, dim, n).
-py::array_t<double> gainRows(const std::vector<Matrix>& gains, int offset, int dim, int n) {
-  py::array_t<double> out({static_cast<py::ssize_t>(gains.size()), static_cast<py::ssize_t>(dim),
-                           static_cast<py::ssize_t>(n)});
+// Gains K_k of agents first..last-1 (their rows, (K, dim, n)), by Plan::gain:
+// the dense gains, or the rows assembled from a decomposed plan's blocks.
+py::array_t<double> gainRows(const PlanSnapshot& s, int first, int last) {
+  const Game& g = *s.game;
+  const int n = g.stateDim();
+  int dim = 0;
+  for (int i = first; i < last; ++i) dim += g.agents[i].dynamics->controlDim();
+  const auto K = static_cast<py::ssize_t>(s.plan.controls.size());
+  py::array_t<double> out({K, static_cast<py::ssize_t>(dim), static_cast<py::ssize_t>(n)});
   auto a = out.mutable_unchecked<3>();
-  for (std::size_t k = 0; k < gains.size(); ++k)
-    for (int r = 0; r < dim; ++r)
-      for (int c = 0; c < n; ++c) a(static_cast<py::ssize_t>(k), r, c) = gains[k](offset + r, c);
+  for (py::ssize_t k = 0; k < K; ++k)
+    for (int i = first, row = 0; i < last; row += g.agents[i].dynamics->controlDim(), ++i) {
+      const Matrix rows = s.plan.gain(g, i, static_cast<int>(k));
+      for (int r = 0; r < rows.rows(); ++r)
+        for (int c = 0; c < n; ++c) a(k, row + r, c) = rows(r, c);
+    }
   return out;
 }
 
@@ -82,7 +90,7 @@ py::dict agentPlan(const PlanSnapshot& s, int i) {
   d["name"] = g.agents[i].name;
   d["states"] = rows(s.plan.states, g.stateOffset(i), nx);
   d["controls"] = rows(s.plan.controls, g.controlOffset(i), nu);
-  d["gains"] = gainRows(s.plan.gains, g.controlOffset(i), nu, g.stateDim());
+  d["gains"] = gainRows(s, i, i + 1);
   d["command"] = Vector(s.plan.command(g, i));
   return d;
 }
@@ -105,7 +113,7 @@ void registerPlanner(py::module_& m) {
                              "Joint planned controls, (plan_horizon, m)")
       .def_property_readonly(
           "gains",
-          [](const PlanSnapshot& s) { return gainRows(s.plan.gains, 0, s.game->controlDim(), s.game->stateDim()); },
+          [](const PlanSnapshot& s) { return gainRows(s, 0, s.game->agentCount()); },
           "Feedback gains K_k, (plan_horizon, m, n): u = u_k + K_k (x - x_k)")
       .def_property_readonly("agents",
                              [](const PlanSnapshot& s) {
