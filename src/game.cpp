@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "pilqr/sub_game.hpp"
+
 namespace pilqr {
 
 int Game::stateDim() const {
@@ -41,7 +43,7 @@ bool Game::constrained() const {
   return false;
 }
 
-Game subGame(const Game& game, const std::vector<int>& agents) {
+Game subGameWithCouplings(const Game& game, const std::vector<int>& agents, const std::vector<int>& couplings) {
   Game sub;
   sub.name = game.name;
   sub.dt = game.dt;
@@ -50,15 +52,16 @@ Game subGame(const Game& game, const std::vector<int>& agents) {
   sub.solver_defaults = game.solver_defaults;
   sub.mpc_defaults = game.mpc_defaults;
   std::vector<int> local(game.agentCount(), -1);
+  sub.agents.reserve(agents.size());
   for (std::size_t s = 0; s < agents.size(); ++s) {
     local[agents[s]] = static_cast<int>(s);
     sub.agents.push_back(game.agents[agents[s]]);
   }
-  for (const auto& c : game.couplings) {
-    if (local[c.first] < 0 || local[c.second] < 0) continue;
-    ProximityCoupling copy = c;
-    copy.first = local[c.first];
-    copy.second = local[c.second];
+  sub.couplings.reserve(couplings.size());
+  for (int c : couplings) {
+    ProximityCoupling copy = game.couplings[c];
+    copy.first = local[copy.first];
+    copy.second = local[copy.second];
     sub.couplings.push_back(copy);
   }
   for (const auto& c : game.constraints) {
@@ -70,6 +73,15 @@ Game subGame(const Game& game, const std::vector<int>& agents) {
     if (copy.agents.size() >= needed) sub.constraints.push_back(copy);
   }
   return sub;
+}
+
+Game subGame(const Game& game, const std::vector<int>& agents) {
+  std::vector<char> inside(game.agentCount(), 0);
+  for (int a : agents) inside[a] = 1;
+  std::vector<int> couplings;
+  for (std::size_t c = 0; c < game.couplings.size(); ++c)
+    if (inside[game.couplings[c].first] && inside[game.couplings[c].second]) couplings.push_back(static_cast<int>(c));
+  return subGameWithCouplings(game, agents, couplings);
 }
 
 PotentialCheck checkPotential(const Game& game) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "pilqr/sub_game.hpp"
+
 namespace pilqr {
 
 InteractionIndex::InteractionIndex(const Game& game) : game_(&game) {
@@ -188,36 +190,18 @@ std::vector<InteractingPair> findInteractingPairsBruteForce(const InteractionInd
   return out;
 }
 
-Game withoutCouplings(const Game& game) {
-  Game out;
-  out.name = game.name;
-  out.dt = game.dt;
-  out.horizon = game.horizon;
-  out.integrator = game.integrator;
-  out.agents = game.agents;
-  out.constraints = game.constraints;
-  out.solver_defaults = game.solver_defaults;
-  out.mpc_defaults = game.mpc_defaults;
-  return out;
-}
-
-Game interactionSubGame(const Game& game, const Game& stripped, const InteractionIndex& index,
-                        const std::vector<int>& agents) {
-  Game sub = subGame(stripped, agents);
-  if (agents.empty()) return sub;
+Game interactionSubGame(const InteractionIndex& index, const std::vector<int>& agents) {
   std::vector<int> couplings;
   for (std::size_t a = 0; a < agents.size(); ++a)
     for (std::size_t b = a + 1; b < agents.size(); ++b) index.appendCouplings(agents[a], agents[b], couplings);
   std::sort(couplings.begin(), couplings.end());
-  std::vector<int> local(agents.back() + 1, -1);
-  for (std::size_t s = 0; s < agents.size(); ++s) local[agents[s]] = static_cast<int>(s);
-  for (int c : couplings) {
-    ProximityCoupling copy = game.couplings[c];
-    copy.first = local[copy.first];
-    copy.second = local[copy.second];
-    sub.couplings.push_back(copy);
-  }
-  return sub;
+  return subGameWithCouplings(index.game(), agents, couplings);
+}
+
+Game withoutCouplings(const Game& game) {
+  std::vector<int> all(game.agentCount());
+  for (int i = 0; i < game.agentCount(); ++i) all[i] = i;
+  return subGameWithCouplings(game, all, {});
 }
 
 }  // namespace pilqr

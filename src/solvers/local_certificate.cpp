@@ -39,7 +39,6 @@ NashCertificate certifyNashLocally(const Game& game, const Trajectory& reported,
   const std::vector<Vector> x = rollout(game, reported.u);
   const InteractionIndex index(game);
   margin = defaultMargin(index, margin);
-  const Game stripped = withoutCouplings(game);
   std::vector<int> which = agents;
   if (which.empty())
     for (int i = 0; i < game.agentCount(); ++i) which.push_back(i);
@@ -50,7 +49,7 @@ NashCertificate certifyNashLocally(const Game& game, const Trajectory& reported,
   BroadPhaseScratch scratch;
   for (int agent : which) {
     const std::vector<int> members = neighbourhood(index, x, agent, margin, pairs, scratch);
-    const Game sub = interactionSubGame(game, stripped, index, members);
+    const Game sub = interactionSubGame(index, members);
     Trajectory local;
     local.u.assign(game.horizon, Vector::Zero(sub.controlDim()));
     for (int k = 0; k < game.horizon; ++k)

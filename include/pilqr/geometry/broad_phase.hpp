@@ -78,14 +78,18 @@ std::vector<InteractingPair> findInteractingPairs(const InteractionIndex& index,
 std::vector<InteractingPair> findInteractingPairsBruteForce(const InteractionIndex& index,
                                                             const std::vector<Vector>& x, double margin);
 
-// A copy of the game without its couplings (never copies them: with
-// `agents: all` they are N (N - 1) / 2).
-Game withoutCouplings(const Game& game);
+// The game restricted to `agents` (ascending), exactly as subGame builds it
+// (sub_game.hpp), the couplings among the agents looked up in the index in
+// O(agents^2) instead of a scan of every coupling.
+Game interactionSubGame(const InteractionIndex& index, const std::vector<int>& agents);
 
-// The game restricted to `agents` (ascending), as subGame does, where
-// `stripped` is the game without its couplings: the couplings among the agents
-// come from the index in O(agents^2) instead of a scan of every coupling.
-Game interactionSubGame(const Game& game, const Game& stripped, const InteractionIndex& index,
-                        const std::vector<int>& agents);
+// The earlier form, kept for its callers: `stripped` is no longer needed.
+Game withoutCouplings(const Game& game);  // the game with every agent and no coupling
+inline Game interactionSubGame(const Game& game, const Game& stripped, const InteractionIndex& index,
+                               const std::vector<int>& agents) {
+  (void)game;
+  (void)stripped;
+  return interactionSubGame(index, agents);
+}
 
 }  // namespace pilqr
