@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "pilqr/geometry/broad_phase.hpp"
+#include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/decentralized_neighbours.hpp"
@@ -140,6 +142,7 @@ struct Plan {
 
 struct Context {
   const Game& game;
+  const InteractionIndex& index;  // the sub-games' couplings and the neighbour search, without O(N^2) scans
   const SolverOptions& inner;
   int max_contact_rounds;
   std::vector<std::vector<int>> couplings_of;  // per agent: indices into game.couplings
@@ -149,7 +152,7 @@ void bestResponse(const Context& ctx, const Trajectory& plans, Plan& plan) {
   const Game& game = ctx.game;
   plan.members = plan.heard;
   for (int round = 0;; ++round) {
-    const Game sub = subGame(game, plan.members);
+    const Game sub = interactionSubGame(ctx.index, plan.members);
     const std::vector<int> local = localIndices(plan.members, plan.cluster);
     IlqrSolver solver(sub, decisionCost(sub, local), ctx.inner);
     std::vector<bool> controlled(plan.members.size(), false);
@@ -218,7 +221,7 @@ std::vector<int> contactSet(const Context& ctx, const Trajectory& plans, const s
 std::pair<double, double> exactCosts(const Context& ctx, const Trajectory& plans, const Plan& plan) {
   const Game& game = ctx.game;
   const std::vector<int> members = contactSet(ctx, plans, plan.cluster, &plan.x);
-  const Game sub = subGame(game, members);
+  const Game sub = interactionSubGame(ctx.index, members);
   const std::vector<int> local = localIndices(members, plan.cluster);
   const ObjectiveEvaluator evaluator(sub, decisionCost(sub, local));
   std::vector<Vector> x = restrictTo(game, members, plans.x, true);
@@ -260,15 +263,15 @@ double automaticRadius(const Game& game, const Trajectory& plans) {
 // Clusters of at most `cap` agents: connected pieces of the contact graph
 // (pairs within d_prox on the current plans), grown breadth first from the
 // lowest index.
-std::vector<std::vector<int>> contactClusters(const Game& game, const Trajectory& plans, int cap) {
+std::vector<std::vector<int>> contactClusters(const InteractionIndex& index, const Trajectory& plans, int cap) {
+  const Game& game = index.game();
   const int n = game.agentCount();
   std::vector<std::vector<int>> contact(n);
   if (cap > 1)
-    for (const auto& c : game.couplings)
-      if (sweptPairDistance(game, c, plans.x) < c.cost.d_prox) {
-        contact[c.first].push_back(c.second);
-        contact[c.second].push_back(c.first);
-      }
+    for (int c : contactCouplings(index, plans.x)) {
+      contact[game.couplings[c].first].push_back(game.couplings[c].second);
+      contact[game.couplings[c].second].push_back(game.couplings[c].first);
+    }
   std::vector<int> cluster_of(n, -1);
   std::vector<std::vector<int>> clusters;
   for (int seed = 0; seed < n; ++seed) {
@@ -292,7 +295,7 @@ double stationarity(const Context& ctx, const Trajectory& plans, double potentia
   double sq = 0.0;
   for (int i = 0; i < ctx.game.agentCount(); ++i) {
     const std::vector<int> members = contactSet(ctx, plans, {i}, nullptr);
-    const Game sub = subGame(ctx.game, members);
+    const Game sub = interactionSubGame(ctx.index, members);
     Trajectory local;
     local.u = restrictTo(ctx.game, members, plans.u, false);
     local.x = restrictTo(ctx.game, members, plans.x, true);
@@ -349,7 +352,8 @@ DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& op
   threads = 1;  // Eigen's malloc switch is process-wide: one thread's guard would trip another's setup
 #endif
 
-  Context ctx{game, options, decentralized.max_contact_rounds, std::vector<std::vector<int>>(N)};
+  const InteractionIndex index(game);
+  Context ctx{game, index, options, decentralized.max_contact_rounds, std::vector<std::vector<int>>(N)};
   for (std::size_t c = 0; c < game.couplings.size(); ++c) {
     ctx.couplings_of[game.couplings[c].first].push_back(static_cast<int>(c));
     ctx.couplings_of[game.couplings[c].second].push_back(static_cast<int>(c));
@@ -360,7 +364,7 @@ DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& op
   Trajectory& plans = result.trajectory;
   plans.u = initial_controls.empty() ? Trajectory::zeros(game).u : initial_controls;
   plans.x = rollout(game, plans.u);
-  double potential = potentialCost(game, plans);
+  double potential = potentialCostCulled(game, plans);
   result.log.push_back({0, potential, 0.0, 0.0, 0.0, nowMs() - start});
   // Each agent's gains from its latest committed response, over that response's sub-game.
   std::vector<std::vector<Matrix>> gains(N);
@@ -375,8 +379,8 @@ DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& op
     const double radius = decentralized.communication_radius > 0.0 ? decentralized.communication_radius
                                                                   : automaticRadius(game, plans);
     out.communication_radius = radius;
-    const auto adjacency = sweptNeighboursBruteForce(game, plans.x, radius);
-    const auto clusters = contactClusters(game, plans, decentralized.max_cluster_size);
+    const auto adjacency = sweptNeighbours(index, plans.x, radius);
+    const auto clusters = contactClusters(index, plans, decentralized.max_cluster_size);
     record.clusters = static_cast<int>(clusters.size());
     // The clusters' graph: two clusters are adjacent when an agent of one hears one of the other.
     std::vector<int> cluster_of(N);
@@ -457,7 +461,7 @@ DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& op
         }
       }
     }
-    const double next = potentialCost(game, plans);
+    const double next = potentialCostCulled(game, plans);
     if (!(next <= potential + 1e-10 * std::max(1.0, std::abs(potential)))) out.potential_monotone = false;
     potential = next;
     record.potential = potential;
