@@ -4,8 +4,9 @@
 //   build/pilqr_decentralized_bench [--agents 30,64,100] [--central-max 64] [--threads 1,2] [--clusters 1,4]
 //                                   [--seed 1]
 //
-// The field: unicycles on a jittered grid 7 m apart, each crossing 6-8 m in a
-// random direction (so only neighbours meet), d_prox 2 m between every pair;
+// The field: `bench scaling --layout field` (scalingGame): unicycles on a
+// jittered grid 7 m apart, each crossing 6-8 m in a random direction (so only
+// neighbours meet), d_prox 2 m between every pair;
 // plus the circle, N = 8 (every pair meets at the centre). The certificate is
 // checked on up to 8 sampled agents, each by a best response on the sub-game
 // of the agents whose plans come within 3 d_prox of its own (farther agents
@@ -14,7 +15,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -30,42 +30,6 @@ using namespace pilqr;
 
 namespace {
 
-Game decentralizedField(int agents, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> jitter(-1.0, 1.0), angle(-M_PI, M_PI), length(6.0, 8.0);
-  Game g;
-  g.name = "field" + std::to_string(agents);
-  g.horizon = 50;
-  const int cols = static_cast<int>(std::ceil(std::sqrt(agents)));
-  for (int i = 0; i < agents; ++i) {
-    const double x = 7.0 * (i % cols) + jitter(rng), y = 7.0 * (i / cols) + jitter(rng);
-    const double heading = angle(rng), travel = length(rng);
-    Agent a;
-    a.name = "r" + std::to_string(i);
-    a.dynamics_name = "unicycle";
-    a.dynamics = makeDynamics("unicycle");
-    a.x0 = (Vector(4) << x, y, heading, 0.0).finished();
-    a.tracking.goal =
-        (Vector(4) << x + travel * std::cos(heading), y + travel * std::sin(heading), heading, 0.0).finished();
-    a.tracking.u_ref = Vector::Zero(2);
-    a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 0.5).finished()).asDiagonal();
-    a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
-    a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
-    g.agents.push_back(a);
-  }
-  for (int i = 0; i < agents; ++i)
-    for (int j = i + 1; j < agents; ++j) {
-      ProximityCoupling c;
-      c.first = i;
-      c.second = j;
-      c.cost.d_prox = 2.0;
-      c.cost.dim = 2;
-      c.weight_first = c.weight_second = 100.0;
-      g.couplings.push_back(c);
-    }
-  return g;
-}
-
 SolverOptions certifyOptions() {
   SolverOptions o;
   o.tolerance = 1e-9;
@@ -79,7 +43,7 @@ double sampledGap(const Game& game, const Trajectory& t) {
   Trajectory rolled;
   rolled.u = t.u;
   rolled.x = rollout(game, rolled.u);
-  const auto near = sweptNeighboursBruteForce(game, rolled.x, 6.0);
+  const auto near = sweptNeighbours(InteractionIndex(game), rolled.x, 6.0);
   const int n = game.agentCount(), samples = std::min(8, n);
   double worst = 0.0;
   for (int s = 0; s < samples; ++s) {
@@ -189,6 +153,6 @@ int main(int argc, char** argv) {
   std::printf("| layout | N | solver | time ms | iterations / sweeps | potential | status | colours | largest "
               "sub-game | sampled gap |\n|---|---|---|---|---|---|---|---|---|---|\n");
   compare("circle", scalingGame(8, 50, ScalingVariant::kCircle), true, threads, clusters);
-  for (int n : agents) compare("field", decentralizedField(n, seed), n <= central_max, threads, clusters);
+  for (int n : agents) compare("field", scalingGame(n, 50, ScalingVariant::kField, seed), n <= central_max, threads, clusters);
   return 0;
 }

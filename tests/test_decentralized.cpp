@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -14,36 +15,14 @@
 #include "pilqr/solvers/decentralized_neighbours.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/solve_game.hpp"
+#include "field_fixture.hpp"
 
 namespace pilqr {
 namespace {
 
-Agent unicycle(const std::string& name, double x, double y, double heading, double gx, double gy) {
-  Agent a;
-  a.name = name;
-  a.dynamics_name = "unicycle";
-  a.dynamics = makeDynamics("unicycle");
-  a.x0 = (Vector(4) << x, y, heading, 2.0).finished();
-  a.tracking.goal = (Vector(4) << gx, gy, heading, 2.0).finished();
-  a.tracking.u_ref = Vector::Zero(2);
-  a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 1.0).finished()).asDiagonal();
-  a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
-  a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
-  return a;
-}
-
-void coupleAll(Game& g, double d_prox, double weight) {
-  for (int i = 0; i < g.agentCount(); ++i)
-    for (int j = i + 1; j < g.agentCount(); ++j) {
-      ProximityCoupling c;
-      c.first = i;
-      c.second = j;
-      c.cost.d_prox = d_prox;
-      c.cost.dim = 2;
-      c.weight_first = c.weight_second = weight;
-      g.couplings.push_back(c);
-    }
-}
+using test::coupleAllPairs;
+using test::fieldUnicycle;
+using test::smallCrossingField;
 
 // Two agents passing head-on 1.6 m apart laterally (d_prox 2): each swerves its
 // own way, one clear basin. (At 1.2 m apart the sweeps can end in the other
@@ -52,27 +31,9 @@ Game offsetPassing() {
   Game g;
   g.name = "offset_passing";
   g.horizon = 40;
-  g.agents.push_back(unicycle("a", -8.0, 0.8, 0.0, 8.0, 0.8));
-  g.agents.push_back(unicycle("b", 8.0, -0.8, M_PI, -8.0, -0.8));
-  coupleAll(g, 2.0, 100.0);
-  return g;
-}
-
-// A small field: agents on a grid 6 m apart, each crossing towards a
-// neighbour's cell, so neighbours meet and distant agents never do.
-Game smallField(int rows, int cols) {
-  Game g;
-  g.name = "field";
-  g.horizon = 40;
-  int n = 0;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c, ++n) {
-      const double x = 6.0 * c, y = 6.0 * r;
-      const double heading = (n % 2 == 0) ? 0.3 : M_PI / 2 + 0.3;
-      g.agents.push_back(unicycle("r" + std::to_string(n), x, y, heading, x + 6.5 * std::cos(heading),
-                                  y + 6.5 * std::sin(heading)));
-    }
-  coupleAll(g, 2.0, 100.0);
+  g.agents.push_back(fieldUnicycle("a", -8.0, 0.8, 0.0, 2.0, 8.0, 0.8, 2.0));
+  g.agents.push_back(fieldUnicycle("b", 8.0, -0.8, M_PI, 2.0, -8.0, -0.8, 2.0));
+  coupleAllPairs(g, 2.0, 100.0);
   return g;
 }
 
@@ -141,7 +102,7 @@ TEST(Decentralized, PotentialNeverIncreasesWhenAgentsHearNoOne) {
 }
 
 TEST(Decentralized, ThreadsGiveTheSameIterates) {
-  const Game game = smallField(2, 3);
+  const Game game = smallCrossingField(2, 3);
   DecentralizedOptions one, two;
   one.max_sweeps = two.max_sweeps = 6;
   two.threads = 2;
@@ -153,7 +114,7 @@ TEST(Decentralized, ThreadsGiveTheSameIterates) {
 }
 
 void expectCertified(const DecentralizedOptions& d) {
-  const Game game = smallField(2, 3);
+  const Game game = smallCrossingField(2, 3);
   const DecentralizedResult r = solveDecentralized(game, tight(), d);
   ASSERT_EQ(r.result.status, SolverStatus::kConverged);
   EXPECT_TRUE(r.potential_monotone);
@@ -244,7 +205,7 @@ TEST(Decentralized, BadOptionsNameTheField) {
 }
 
 TEST(DecentralizedNeighbours, ColouringSeparatesNeighbours) {
-  const Game game = smallField(3, 3);
+  const Game game = smallCrossingField(3, 3);
   const auto x = rollout(game, Trajectory::zeros(game).u);
   const auto adjacency = sweptNeighboursBruteForce(game, x, 6.0);
   // Symmetric, and exactly the pairs within the radius.
@@ -268,6 +229,32 @@ TEST(DecentralizedNeighbours, ColouringSeparatesNeighbours) {
   for (int i = 0; i < game.agentCount(); ++i)
     for (int j : adjacency[i]) EXPECT_NE(colour[i], colour[j]);
   EXPECT_LT(classes.size(), static_cast<std::size_t>(game.agentCount()));  // not all coupled at 6 m
+}
+
+TEST(DecentralizedNeighbours, BroadPhaseFindsTheBruteForceNeighbours) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 10; ++trial) {
+    const int N = 6 + 9 * trial;
+    Game g;
+    g.horizon = 15;
+    for (int i = 0; i < N; ++i) g.agents.push_back(fieldUnicycle("r" + std::to_string(i), 0, 0, 0, 0, 0, 0, 0));
+    coupleAllPairs(g, 1.0 + 0.5 * (trial % 3));
+    // Pairs of other reach, and some pairs not coupled at all (never neighbours).
+    for (std::size_t c = 0; c < g.couplings.size(); c += 5) g.couplings[c].cost.d_prox = 0.5;
+    if (trial % 2 == 1) g.couplings.erase(g.couplings.begin() + g.couplings.size() / 2, g.couplings.end());
+    const InteractionIndex index(g);
+    const auto x = test::randomWalkPaths(N, g.horizon + 1, rng, 2.0 + trial % 4);
+    for (double radius : {0.01, 0.7, 2.0, 4.5, 12.0}) {
+      const auto fast = sweptNeighbours(index, x, radius);
+      const auto slow = sweptNeighboursBruteForce(g, x, radius);
+      ASSERT_EQ(fast, slow) << "trial " << trial << " radius " << radius;
+    }
+    // The contact pairs (within their own d_prox) of the sweeps' clusters.
+    std::vector<int> contact;
+    for (std::size_t c = 0; c < g.couplings.size(); ++c)
+      if (sweptPairDistance(g, g.couplings[c], x) < g.couplings[c].cost.d_prox) contact.push_back(static_cast<int>(c));
+    EXPECT_EQ(contactCouplings(index, x), contact) << "trial " << trial;
+  }
 }
 
 int runCli(const std::string& args, std::string* output = nullptr) {

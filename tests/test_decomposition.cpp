@@ -21,37 +21,14 @@
 #include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/parallel_for.hpp"
 #include "pilqr/solvers/solve_game.hpp"
+#include "field_fixture.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
 namespace {
 
-Agent unicycleAgent(const std::string& name, double x, double y, double heading, double v, double gx, double gy,
-                    double gv) {
-  Agent a;
-  a.name = name;
-  a.dynamics_name = "unicycle";
-  a.dynamics = makeDynamics("unicycle");
-  a.x0 = (Vector(4) << x, y, heading, v).finished();
-  a.tracking.goal = (Vector(4) << gx, gy, heading, gv).finished();
-  a.tracking.u_ref = Vector::Zero(2);
-  a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 1.0).finished()).asDiagonal();
-  a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
-  a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
-  return a;
-}
-
-void coupleAll(Game& g, double d_prox = 2.0, double weight = 100.0) {
-  for (int i = 0; i < g.agentCount(); ++i)
-    for (int j = i + 1; j < g.agentCount(); ++j) {
-      ProximityCoupling c;
-      c.first = i;
-      c.second = j;
-      c.cost.d_prox = d_prox;
-      c.weight_first = c.weight_second = weight;
-      g.couplings.push_back(c);
-    }
-}
+using test::coupleAllPairs;
+using test::fieldUnicycle;
 
 // Two crossings (each a pair whose paths meet), `gap` metres apart in x.
 Game twoCrossings(double gap) {
@@ -60,29 +37,19 @@ Game twoCrossings(double gap) {
   g.horizon = 40;
   for (int p = 0; p < 2; ++p) {
     const double ox = p * gap;
-    g.agents.push_back(unicycleAgent("a" + std::to_string(p), ox - 5, 0, 0.0, 2.0, ox + 5, 0.3, 2.0));
-    g.agents.push_back(unicycleAgent("b" + std::to_string(p), ox, -5, M_PI / 2, 2.0, ox - 0.3, 5, 2.0));
+    g.agents.push_back(fieldUnicycle("a" + std::to_string(p), ox - 5, 0, 0.0, 2.0, ox + 5, 0.3, 2.0));
+    g.agents.push_back(fieldUnicycle("b" + std::to_string(p), ox, -5, M_PI / 2, 2.0, ox - 0.3, 5, 2.0));
   }
-  coupleAll(g);
+  coupleAllPairs(g);
   return g;
 }
 
-// Random-walk trajectories of `agents` 2D agents (unicycle layout) on a field.
-std::vector<Vector> randomPaths(int agents, int knots, std::mt19937& rng, double spacing) {
-  std::normal_distribution<double> step(0.0, 0.6);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Vector> x(knots, Vector::Zero(4 * agents));
-  const int side = static_cast<int>(std::ceil(std::sqrt(agents)));
-  for (int i = 0; i < agents; ++i) {
-    double px = spacing * (i % side) + spacing * unit(rng), py = spacing * (i / side) + spacing * unit(rng);
-    for (int k = 0; k < knots; ++k) {
-      x[k](4 * i) = px;
-      x[k](4 * i + 1) = py;
-      px += step(rng);
-      py += step(rng);
-    }
-  }
-  return x;
+// A crowd of 9 packed into one component: above a cap of 4 it is solved by
+// Gauss-Seidel sweeps over its contact clusters, with the cap above 9 jointly.
+Game packedCrowd() {
+  Game crowded = scalingGame(9, 30, ScalingVariant::kCrowd, 1);
+  for (auto& a : crowded.agents) a.x0.head(2) *= 0.2;  // everyone within reach of everyone
+  return crowded;
 }
 
 TEST(BroadPhase, NeverMissesAPairAgainstBruteForce) {
@@ -91,8 +58,8 @@ TEST(BroadPhase, NeverMissesAPairAgainstBruteForce) {
     const int N = 5 + trial * 7;
     Game g;
     g.horizon = 20;
-    for (int i = 0; i < N; ++i) g.agents.push_back(unicycleAgent("r" + std::to_string(i), 0, 0, 0, 0, 0, 0, 0));
-    coupleAll(g, 1.0 + 0.25 * (trial % 4));
+    for (int i = 0; i < N; ++i) g.agents.push_back(fieldUnicycle("r" + std::to_string(i), 0, 0, 0, 0, 0, 0, 0));
+    coupleAllPairs(g, 1.0 + 0.25 * (trial % 4));
     if (trial % 3 == 0) {  // a min_distance constraint over some agents: its pairs count too
       ConstraintSpec spec;
       spec.type = ConstraintType::kMinDistance;
@@ -101,7 +68,7 @@ TEST(BroadPhase, NeverMissesAPairAgainstBruteForce) {
       g.constraints.push_back(spec);
     }
     const InteractionIndex index(g);
-    const auto x = randomPaths(N, g.horizon + 1, rng, 3.0 + trial % 5);
+    const auto x = test::randomWalkPaths(N, g.horizon + 1, rng, 3.0 + trial % 5);
     for (double margin : {0.0, 0.3, 2.0}) {
       const auto fast = findInteractingPairs(index, x, margin);
       const auto slow = findInteractingPairsBruteForce(index, x, margin);
@@ -174,9 +141,7 @@ TEST(Decomposition, EqualsTheJointSolveWhenComponentsStayApart) {
                 d.min_agents = 2;
                 return d;
               }(), {}).has_value());
-  Game crowded = scalingGame(9, 30, ScalingVariant::kCrowd, 1);
-  for (auto& a : crowded.agents) a.x0.head(2) *= 0.2;  // everyone within reach of everyone
-  EXPECT_FALSE(solveGame(crowded, request).decomposition.has_value());
+  EXPECT_FALSE(solveGame(packedCrowd(), request).decomposition.has_value());  // one component below the cap
   const GameSolution field = solveGame(scalingGame(12, 40, ScalingVariant::kField, 2), request);
   ASSERT_TRUE(field.decomposition.has_value());
   EXPECT_GT(field.decomposition->components, 1);
@@ -189,10 +154,10 @@ TEST(Decomposition, MergesComponentsWhoseSolutionsMeet) {
   Game g;
   g.name = "merge";
   g.horizon = 50;
-  g.agents.push_back(unicycleAgent("a", -6, 0, 0.0, 2.4, 6, 0, 2.4));
-  g.agents.push_back(unicycleAgent("b", 0, -6, M_PI / 2, 2.4, 0, 6, 2.4));
-  g.agents.push_back(unicycleAgent("c", 9, 9, -3 * M_PI / 4, 0.0, -3, -3, 0.0));
-  coupleAll(g);
+  g.agents.push_back(fieldUnicycle("a", -6, 0, 0.0, 2.4, 6, 0, 2.4));
+  g.agents.push_back(fieldUnicycle("b", 0, -6, M_PI / 2, 2.4, 0, 6, 2.4));
+  g.agents.push_back(fieldUnicycle("c", 9, 9, -3 * M_PI / 4, 0.0, -3, -3, 0.0));
+  coupleAllPairs(g);
   const auto start = interactionComponents(g, rollout(g, std::vector<Vector>(g.horizon, Vector::Zero(6))));
   ASSERT_EQ(start.size(), 2u);  // the premise: apart under zero controls
   SolverOptions options;
@@ -213,6 +178,47 @@ TEST(Decomposition, MergesComponentsWhoseSolutionsMeet) {
     return o;
   }());
   EXPECT_LE(nash.max_gap, 1e-4);
+}
+
+TEST(Decomposition, LargeComponentIsSweptWithoutRaisingThePotentialAndCertified) {
+  const Game g = packedCrowd();
+  ASSERT_EQ(interactionComponents(g, rollout(g, std::vector<Vector>(g.horizon, Vector::Zero(18)))).size(), 1u);
+  DecompositionOptions capped;
+  capped.max_component_agents = 4;
+  capped.gauss_seidel.max_cluster_size = 3;
+  SolverOptions options;
+  const auto split = solveDecomposedIfSplit(g, options, capped, {});
+  ASSERT_TRUE(split.has_value());  // one component, but above the cap
+  EXPECT_EQ(split->stats.gauss_seidel_components, 1);
+  EXPECT_EQ(split->stats.max_component_agents, 4);
+  EXPECT_GT(split->stats.gauss_seidel_sweeps, 1);
+  EXPECT_EQ(split->result.status, SolverStatus::kConverged);
+  ASSERT_FALSE(split->sweep_potentials.empty());
+  for (const auto& potentials : split->sweep_potentials) {
+    ASSERT_GE(potentials.size(), 3u);
+    for (std::size_t s = 1; s < potentials.size(); ++s)
+      EXPECT_LE(potentials[s], potentials[s - 1] + 1e-10 * std::abs(potentials[s - 1])) << "sweep " << s;
+    EXPECT_LT(potentials.back(), potentials.front());
+  }
+  EXPECT_NEAR(split->result.cost, potentialCost(g, split->result.trajectory), 1e-9 * std::abs(split->result.cost));
+  // Every agent certified by a best response, by the solver and independently here.
+  EXPECT_GE(split->stats.gauss_seidel_max_gap, 0.0);
+  EXPECT_LE(split->stats.gauss_seidel_max_gap, 1e-4);
+  SolverOptions certificate;
+  certificate.tolerance = 1e-12;
+  certificate.max_iterations = 500;
+  const NashCertificate nash = certifyNash(g, split->result.trajectory, certificate);
+  ASSERT_EQ(nash.agents.size(), 9u);
+  for (const auto& a : nash.agents) EXPECT_LE(a.gap, 1e-4);
+  // With the cap above N the joint solve runs, as before the cap existed.
+  DecompositionOptions uncapped;
+  uncapped.max_component_agents = 9;
+  EXPECT_FALSE(solveDecomposedIfSplit(g, options, uncapped, {}).has_value());
+  const auto joint_path = solveDecomposed(g, options, uncapped);
+  EXPECT_EQ(joint_path.stats.gauss_seidel_components, 0);
+  EXPECT_TRUE(joint_path.sweep_potentials.empty());
+  PotentialIlqr joint(g, options);
+  EXPECT_NEAR(joint_path.result.cost, joint.solve().cost, 1e-9 * std::abs(joint_path.result.cost));
 }
 
 TEST(Decomposition, FieldOfFortySplitsAndIsCertifiedOnASample) {

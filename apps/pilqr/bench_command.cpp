@@ -35,6 +35,7 @@ struct BenchFlags {
   int repeat = 1;
   std::string layouts = "circle,spread";
   int certificate_sample = 8;
+  int max_component_agents = ScalingOptions{}.max_component_agents;
   std::vector<std::string> write_scenario;  // N FILE: write that layout's game as scenario YAML instead
   bool quiet = false;
   bool no_plot = false;
@@ -144,6 +145,10 @@ Command addBenchCommand(CLI::App& app) {
   sc->add_option("--certificate-sample", f->certificate_sample,
                  "Field/crowd: agents certified per point, each on its neighbourhood (default 8)")
       ->check(flag_checks::integerAtLeast(0));
+  sc->add_option("--max-component-agents", f->max_component_agents,
+                 "Field/crowd: components of more agents are solved by Gauss-Seidel sweeps, not jointly (0: no cap; "
+                 "default " + std::to_string(ScalingOptions{}.max_component_agents) + ")")
+      ->check(flag_checks::integerAtLeast(0));
   sc->add_option("--write-scenario", f->write_scenario,
                  "N FILE: write the first --layout's N-agent game (with --seed, --horizon) as scenario YAML and exit")
       ->expected(2);
@@ -219,6 +224,7 @@ Command addBenchCommand(CLI::App& app) {
     options.seed = f->seed;
     options.threads = f->threads;
     options.certificate_sample = f->certificate_sample;
+    options.max_component_agents = f->max_component_agents;
     const auto rows = runScaling(options, [&](const ScalingRow& r) {
       if (f->quiet) return;
       std::fprintf(stderr, "%-6s N=%-4d %-15s %8.3f ms/iteration, %9.2f ms/solve, %3d iterations (%s)",
@@ -227,6 +233,7 @@ Command addBenchCommand(CLI::App& app) {
       if (r.components >= 0)
         std::fprintf(stderr, ", %d components (largest %d), peak RSS %.1f MB, certificate gap %.2e on %d agents",
                      r.components, r.largest_component, r.memory_mb, r.certificate_gap, r.certified_agents);
+      if (r.gauss_seidel_components > 0) std::fprintf(stderr, ", %d swept by Gauss-Seidel", r.gauss_seidel_components);
       std::fprintf(stderr, "\n");
     });
     writeFileAtomically(f->output + "/scaling.csv", scalingCsv(rows));

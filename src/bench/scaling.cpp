@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pilqr/bench/statistics.hpp"
+#include "pilqr/solvers/decomposed_solve.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/local_certificate.hpp"
@@ -174,15 +175,29 @@ double peakRssMb() {
 
 // Field and crowd: solveGame (the decomposed solve) and a certificate on an
 // evenly spread sample of agents, each on its neighbourhood's sub-game.
+// solveGame's path for an unconstrained potential game, with the bench's component cap.
+GameSolution solveDecomposedPoint(const Game& game, const ScalingOptions& options) {
+  GameSolution solution;
+  DecompositionOptions d;
+  d.threads = options.threads;
+  d.max_gains_bytes = SolveRequest{}.max_joint_gains_bytes;
+  d.max_component_agents = options.max_component_agents;
+  if (auto split = solveDecomposedIfSplit(game, options.solver, d, {})) {
+    solution.result = std::move(split->result);
+    solution.decomposition = split->stats;
+  } else {
+    PotentialIlqr joint(game, options.solver);
+    solution.result = joint.solve();
+  }
+  return solution;
+}
+
 ScalingRow runDecomposedPoint(const Game& game, const std::string& variant, const ScalingOptions& options) {
   ScalingRow row{game.agentCount(), "potential_ilqr", variant, 0.0, 0.0, 0, SolverStatus::kConverged};
-  SolveRequest request;
-  request.options = options.solver;
-  request.threads = options.threads;
   std::vector<double> per_iteration, per_solve;
   GameSolution solution;
   for (int r = 0; r < std::max(1, options.repeat); ++r) {
-    solution = solveGame(game, request);
+    solution = solveDecomposedPoint(game, options);
     per_iteration.push_back(perIterationMs(solution.result));
     per_solve.push_back(solution.result.solve_time_ms);
   }
@@ -192,6 +207,7 @@ ScalingRow runDecomposedPoint(const Game& game, const std::string& variant, cons
   row.status = solution.result.status;
   row.components = solution.decomposition ? solution.decomposition->components : 1;
   row.largest_component = solution.decomposition ? solution.decomposition->largest_component : game.agentCount();
+  row.gauss_seidel_components = solution.decomposition ? solution.decomposition->gauss_seidel_components : 0;
   row.memory_mb = peakRssMb();  // the whole process: the game (N (N - 1) / 2 couplings) and the solves
   const int sample = std::min(options.certificate_sample, game.agentCount());
   if (sample > 0) {
@@ -249,7 +265,7 @@ std::vector<ScalingRow> runScaling(const ScalingOptions& options,
 std::string scalingCsv(const std::vector<ScalingRow>& rows) {
   std::string out =
       "agents,solver,variant,per_iteration_ms,per_solve_ms,iterations,status,components,largest_component,"
-      "memory_mb,certificate_gap\n";
+      "memory_mb,certificate_gap,gauss_seidel_components\n";
   char line[512];
   auto number = [](double v) { return std::isfinite(v) ? std::to_string(v) : std::string(std::isnan(v) ? "" : "inf"); };
   for (const auto& r : rows) {
@@ -266,29 +282,31 @@ std::string scalingCsv(const std::vector<ScalingRow>& rows) {
     } else {
       out += number(r.certificate_gap);
     }
-    out += "\n";
+    out += "," + (r.gauss_seidel_components >= 0 ? std::to_string(r.gauss_seidel_components) : std::string()) + "\n";
   }
   return out;
 }
 
-double fittedExponent(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant) {
-  std::vector<double> agents, per_iteration;
+namespace {
+// Log-log slope of one time column against N over the rows of that solver and variant.
+double fittedSlope(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant,
+                   double ScalingRow::*time) {
+  std::vector<double> agents, times;
   for (const auto& r : rows) {
     if (r.solver != solver || r.variant != variant) continue;
     agents.push_back(r.agents);
-    per_iteration.push_back(r.per_iteration_ms);
+    times.push_back(r.*time);
   }
-  return stats::logLogSlope(agents, per_iteration);
+  return stats::logLogSlope(agents, times);
+}
+}  // namespace
+
+double fittedExponent(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant) {
+  return fittedSlope(rows, solver, variant, &ScalingRow::per_iteration_ms);
 }
 
 double fittedSolveExponent(const std::vector<ScalingRow>& rows, const std::string& solver, const std::string& variant) {
-  std::vector<double> agents, per_solve;
-  for (const auto& r : rows) {
-    if (r.solver != solver || r.variant != variant) continue;
-    agents.push_back(r.agents);
-    per_solve.push_back(r.per_solve_ms);
-  }
-  return stats::logLogSlope(agents, per_solve);
+  return fittedSlope(rows, solver, variant, &ScalingRow::per_solve_ms);
 }
 
 std::string scalingSummaryJson(const std::vector<ScalingRow>& rows, const ScalingOptions& options) {
@@ -299,6 +317,7 @@ std::string scalingSummaryJson(const std::vector<ScalingRow>& rows, const Scalin
   doc["repeat"] = options.repeat;
   doc["seed"] = options.seed;
   doc["threads"] = options.threads;
+  doc["max_component_agents"] = options.max_component_agents;
   json layouts = json::object();
   for (const auto& r : rows) {
     json& entry = layouts[r.variant][r.solver];
@@ -318,6 +337,7 @@ std::string scalingSummaryJson(const std::vector<ScalingRow>& rows, const Scalin
       row["memory_mb"] = finite(r.memory_mb);
       row["certificate_gap"] = finite(r.certificate_gap);
       row["certified_agents"] = r.certified_agents;
+      row["gauss_seidel_components"] = r.gauss_seidel_components;
     }
     entry["rows"].push_back(row);
   }

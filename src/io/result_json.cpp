@@ -131,7 +131,11 @@ std::string resultToJson(const Game& game, const SolveResult& result, const Resu
     doc["decomposition"] = {{"components", d.components},       {"largest_component", d.largest_component},
                             {"rounds", d.rounds},               {"component_solves", d.component_solves},
                             {"merges", d.merges},               {"threads", d.threads},
-                            {"joint_fallback", d.joint_fallback}};
+                            {"joint_fallback", d.joint_fallback}, {"max_component_agents", d.max_component_agents},
+                            {"gauss_seidel_components", d.gauss_seidel_components},
+                            {"gauss_seidel_sweeps", d.gauss_seidel_sweeps}};
+    // The largest local certificate gap over the swept components' agents.
+    if (d.gauss_seidel_max_gap >= 0.0) doc["decomposition"]["gauss_seidel_max_gap"] = finiteOrNull(d.gauss_seidel_max_gap);
   }
   if (options.include_log) {
     json log = json::array();

@@ -8,6 +8,7 @@
 #include "pilqr/geometry/broad_phase.hpp"
 #include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/parallel_for.hpp"
 
 namespace pilqr {
@@ -31,7 +32,45 @@ struct UnionFind {
 struct Record {
   std::vector<int> agents;
   SolveResult result;
+  bool gauss_seidel = false;
+  int sweeps = 0;
+  std::vector<double> sweep_potentials;  // Gauss-Seidel: P at the start and after each sweep
+  double max_gap = -1.0;                 // Gauss-Seidel: largest certificate gap of its agents
 };
+
+bool swept(std::size_t agents, const DecompositionOptions& d) {
+  return d.max_component_agents > 0 && static_cast<int>(agents) > d.max_component_agents;
+}
+
+// One component's sub-game, warm-started from `warm`: jointly by Potential
+// iLQR, or above the cap by Gauss-Seidel sweeps over its contact clusters
+// (each agent then certified by a local best response).
+void solveComponent(const Game& sub, const SolverOptions& options, const DecompositionOptions& d,
+                    const std::vector<Vector>& warm, int threads, Record& record) {
+  if (!swept(sub.agents.size(), d)) {
+    PotentialIlqr solver(sub, options);
+    record.result = solver.solve(warm);
+    return;
+  }
+  DecentralizedOptions sweeps = d.gauss_seidel;
+  sweeps.threads = std::max(1, threads);
+  if (sweeps.communication_radius <= 0.0) {
+    double d_prox = 0.0;
+    for (const auto& c : sub.couplings) d_prox = std::max(d_prox, c.cost.d_prox);
+    sweeps.communication_radius = d.gauss_seidel_radius_factor * d_prox;
+  }
+  DecentralizedResult r = solveDecentralized(sub, options, sweeps, warm);
+  record.gauss_seidel = true;
+  record.sweeps = static_cast<int>(r.sweeps.size());
+  for (const auto& entry : r.result.log) record.sweep_potentials.push_back(entry.cost);
+  record.result = std::move(r.result);
+  if (d.certify_gauss_seidel && std::isfinite(record.result.cost)) {
+    SolverOptions certificate = options;
+    certificate.tolerance = std::min(options.tolerance, 1e-9);
+    certificate.final_gains = false;
+    record.max_gap = certifyNashLocally(sub, record.result.trajectory, certificate).max_gap;
+  }
+}
 
 // Connected components of the pairs within reach + margin; a pair whose two
 // agents were solved together (same owner) stays joined up to reach + 2 margin.
@@ -92,6 +131,7 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
   DecomposedSolution out;
   DecompositionStats& stats = out.stats;
   stats.threads = resolveThreads(decomposition.threads);
+  stats.max_component_agents = std::max(0, decomposition.max_component_agents);
 #ifdef PILQR_CHECK_NO_MALLOC
   // Eigen's malloc switch is one process-wide flag: a guarded solve on one
   // thread would trip a component's setup on another.
@@ -112,8 +152,11 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
   }
   const double initial_cost = potentialCostCulled(game, combined);
 
+  // Component gains are only worth their backward pass when the joint ones are assembled.
+  SolverOptions component_options = options;
+  component_options.final_gains = options.final_gains && double(game.controlDim()) * game.stateDim() * K *
+                                                             sizeof(double) <= decomposition.max_gains_bytes;
   const InteractionIndex index(game);
-  const Game stripped = withoutCouplings(game);
   const double margin = decomposition.margin_fraction * index.maxReach();
   std::vector<int> owner(N, -1);  // agent -> record that holds its current solution
   std::vector<Record> records;
@@ -147,19 +190,21 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
     std::sort(dirty.begin(), dirty.end(),
               [](const auto& a, const auto& b) { return a.size() != b.size() ? a.size() > b.size() : a < b; });
     std::vector<Record> solved(dirty.size());
+    // A component solved alone gets every thread for its sweeps.
+    const int inner_threads = dirty.size() == 1 ? stats.threads : 1;
     parallelFor(static_cast<int>(dirty.size()), stats.threads, [&](int t) {
       const std::vector<int>& agents = dirty[t];
-      const Game sub = interactionSubGame(game, stripped, index, agents);
+      const Game sub = interactionSubGame(index, agents);
       std::vector<Vector> warm(K, Vector::Zero(sub.controlDim()));
       for (int k = 0; k < K; ++k)
         for (std::size_t s = 0, o = 0; s < agents.size(); o += nu[agents[s]], ++s)
           warm[k].segment(o, nu[agents[s]]) = combined.u[k].segment(u_offset[agents[s]], nu[agents[s]]);
-      PotentialIlqr solver(sub, options);
       solved[t].agents = agents;
-      solved[t].result = solver.solve(warm);
+      solveComponent(sub, component_options, decomposition, warm, inner_threads, solved[t]);
     });
     stats.component_solves += static_cast<int>(dirty.size());
     for (auto& record : solved) {
+      if (record.gauss_seidel) out.sweep_potentials.push_back(record.sweep_potentials);
       const int id = static_cast<int>(records.size());
       const Trajectory& t = record.result.trajectory;
       for (std::size_t s = 0, ox = 0, ou = 0; s < record.agents.size(); ++s) {
@@ -176,8 +221,16 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
 
   SolveResult& result = out.result;
   if (stats.joint_fallback) {
-    PotentialIlqr joint(game, options);
-    result = joint.solve(combined.u);
+    // The whole game from the combined controls: jointly, or swept above the cap.
+    Record whole;
+    solveComponent(game, options, decomposition, combined.u, stats.threads, whole);
+    if (whole.gauss_seidel) {
+      out.sweep_potentials.push_back(whole.sweep_potentials);
+      stats.gauss_seidel_components = 1;
+      stats.gauss_seidel_sweeps += whole.sweeps;
+      stats.gauss_seidel_max_gap = whole.max_gap;
+    }
+    result = std::move(whole.result);
     partition = interactionComponents(game, result.trajectory.x, decomposition.margin_fraction);
   } else {
     std::vector<bool> live(records.size(), false);
@@ -190,7 +243,12 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
       const SolveResult& rr = records[r].result;
       result.backward_passes += rr.backward_passes;
       result.forward_passes += rr.forward_passes;
+      stats.gauss_seidel_sweeps += records[r].sweeps;
       if (!live[r]) continue;
+      if (records[r].gauss_seidel) {
+        ++stats.gauss_seidel_components;
+        stats.gauss_seidel_max_gap = std::max(stats.gauss_seidel_max_gap, records[r].max_gap);
+      }
       if (statusRank(rr.status) > statusRank(result.status)) result.status = rr.status;
       result.iterations = std::max(result.iterations, rr.iterations);
       const double g = rr.stationarity * std::max(1.0, std::abs(rr.cost));
@@ -238,13 +296,17 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
   return out;
 }
 
-std::vector<int> largestInitialComponent(const Game& game) {
+std::vector<int> largestInitialComponent(const Game& game, int max_component_agents) {
   if (game.agentCount() < 2 || game.horizon <= 0 || game.constrained() || !checkPotential(game).is_potential) return {};
   const auto parts = interactionComponents(
       game, rollout(game, std::vector<Vector>(game.horizon, Vector::Zero(game.controlDim()))));
-  if (parts.size() <= 1) return {};
-  return *std::max_element(parts.begin(), parts.end(),
-                           [](const auto& a, const auto& b) { return a.size() < b.size(); });
+  std::vector<int> largest = *std::max_element(parts.begin(), parts.end(),
+                                               [](const auto& a, const auto& b) { return a.size() < b.size(); });
+  DecompositionOptions d;
+  d.max_component_agents = max_component_agents;
+  if (parts.size() <= 1 && !swept(largest.size(), d)) return {};
+  if (swept(largest.size(), d)) largest.resize(max_component_agents);
+  return largest;
 }
 
 std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const SolverOptions& options,
@@ -255,7 +317,8 @@ std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const
     return std::nullopt;
   const std::vector<Vector> u =
       initial_controls.empty() ? std::vector<Vector>(game.horizon, Vector::Zero(game.controlDim())) : initial_controls;
-  if (interactionComponents(game, rollout(game, u), decomposition.margin_fraction).size() <= 1) return std::nullopt;
+  const auto parts = interactionComponents(game, rollout(game, u), decomposition.margin_fraction);
+  if (parts.size() <= 1 && !swept(parts.front().size(), decomposition)) return std::nullopt;
   return solveDecomposed(game, options, decomposition, initial_controls);
 }
 

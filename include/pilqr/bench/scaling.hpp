@@ -44,6 +44,7 @@ struct ScalingRow {
   double memory_mb = std::numeric_limits<double>::quiet_NaN();  // process peak RSS after the point's solves
   double certificate_gap = std::numeric_limits<double>::quiet_NaN();  // largest over the sampled agents
   int certified_agents = 0;
+  int gauss_seidel_components = -1;  // components at the solution solved by sweeps (above the cap)
 };
 
 struct ScalingOptions {
@@ -61,6 +62,8 @@ struct ScalingOptions {
   unsigned seed = 1;
   int threads = 0;  // decomposition threads (field, crowd); <= 0: every core
   int certificate_sample = 8;  // agents certified per field/crowd point (0: none)
+  // Field, crowd: the decomposition's component cap (DecompositionOptions::max_component_agents; <= 0: none).
+  int max_component_agents = 100;
 };
 
 std::vector<ScalingRow> runScaling(const ScalingOptions& options,

@@ -14,10 +14,20 @@
 // components' ones side by side: the combined solution is a stationary point
 // (local minimizer) of the joint potential, an open-loop Nash equilibrium of
 // the whole game, exactly as if the joint problem had been solved there.
+//
+// A component's value function is dense (Riccati fill-in): its joint solve
+// costs O((n S)^3 K) time per iteration and O((n S)^2 K) memory for S agents.
+// Components of more than `max_component_agents` agents are therefore solved
+// by Gauss-Seidel best-response sweeps over their contact clusters
+// (decentralized.hpp: colouring, clusters of a few agents planning jointly,
+// the exact commit check that keeps the potential from rising, the inner
+// iLQR's saddle escape), and each of their agents is certified by a local
+// best response (local_certificate.hpp).
 #include <optional>
 #include <vector>
 
 #include "pilqr/game.hpp"
+#include "pilqr/solvers/decentralized.hpp"
 #include "pilqr/solvers/decomposition_stats.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
@@ -39,11 +49,31 @@ struct DecompositionOptions {
   // to fill) are assembled only up to this size in bytes (K m n 8); above it
   // SolveResult::gains stays empty. 4 MiB: about 30 unicycles at K = 50.
   double max_gains_bytes = 4.0 * 1024 * 1024;
+  // Components of more agents are solved by Gauss-Seidel sweeps instead of
+  // jointly (docs/scaling.md, "Large components": on the crowd the joint
+  // solve is still faster than the sweeps at 100 agents, with a 92 MB
+  // process; beyond, its workspace grows as S^2, about 1 GiB near 330
+  // unicycles, and its time as S^3). <= 0: no cap.
+  int max_component_agents = 100;
+  // The sweeps' options (threads: set by the decomposition, one per
+  // component solved side by side, all of them for a component solved alone).
+  DecentralizedOptions gauss_seidel;
+  // gauss_seidel.communication_radius 0: this many times the largest d_prox
+  // (the decentralized mode's automatic radius, 3 d_prox plus a step, makes
+  // every best response of a crowd plan against twice as many agents; the
+  // contact re-plans and the exact commit check keep a smaller one exact).
+  double gauss_seidel_radius_factor = 1.5;
+  // Certify every agent of a swept component by a local best response
+  // (certifyNashLocally on the component) and report the largest gap.
+  bool certify_gauss_seidel = true;
 };
 
 struct DecomposedSolution {
   SolveResult result;
   DecompositionStats stats;
+  // Per Gauss-Seidel component solve (in solve order): its potential at the
+  // start and after each sweep; non-increasing (decentralized.hpp).
+  std::vector<std::vector<double>> sweep_potentials;
 };
 
 // The agents' components (ascending agent lists, components ordered by their
@@ -51,10 +81,13 @@ struct DecomposedSolution {
 std::vector<std::vector<int>> interactionComponents(const Game& game, const std::vector<Vector>& x,
                                                     double margin_fraction = 0.1);
 
-// The largest component of the zero-control rollout when the game is one
-// the decomposed solve takes (an unconstrained potential game that splits);
-// empty otherwise. The scenario loader sizes its workspace guard by it.
-std::vector<int> largestInitialComponent(const Game& game);
+// The largest group of agents the decomposed solve plans jointly at first,
+// when the game is one it takes (an unconstrained potential game that splits,
+// or whose one component exceeds the cap): the largest component of the
+// zero-control rollout, or its first `max_component_agents` agents when it
+// is swept (a sweep plans clusters of far fewer); empty otherwise. The
+// scenario loader sizes its workspace guard by it.
+std::vector<int> largestInitialComponent(const Game& game, int max_component_agents = DecompositionOptions{}.max_component_agents);
 
 // Potential iLQR on a potential game without hard constraints or bounds, by
 // decomposition. `initial_controls` empty: zero controls.
@@ -64,7 +97,8 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
 
 // solveGame's entry: the decomposed solve when the game is an unconstrained
 // potential game of at least `min_agents` agents whose initial rollout
-// already splits into more than one component; nullopt otherwise (the joint solve then runs as before).
+// already splits into more than one component, or is one component of more
+// than `max_component_agents`; nullopt otherwise (the joint solve then runs as before).
 std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const SolverOptions& options,
                                                          const DecompositionOptions& decomposition,
                                                          const std::vector<Vector>& initial_controls);

@@ -11,6 +11,10 @@ struct DecompositionStats {
   int merges = 0;             // components merged because their solutions came within range
   int threads = 1;
   bool joint_fallback = false;  // the rounds did not settle: the joint game was solved instead
+  int max_component_agents = 0;    // the cap above which a component is swept (0: none)
+  int gauss_seidel_components = 0;  // components at the solution solved by Gauss-Seidel sweeps
+  int gauss_seidel_sweeps = 0;      // sweeps over all Gauss-Seidel solves
+  double gauss_seidel_max_gap = -1.0;  // largest certificate gap over their agents (-1: none certified)
 };
 
 }  // namespace pilqr
