@@ -88,10 +88,6 @@ Game scalingGame(int agents, int horizon, ScalingVariant variant, unsigned seed)
   }
   const double radius = 10.0 * std::max(1.0, agents / 6.0);  // keeps neighbours ~d_prox apart on the circle
   for (int i = 0; i < agents && g.agents.size() < static_cast<std::size_t>(agents); ++i) {
-    Agent a;
-    a.name = "robot" + std::to_string(i);
-    a.dynamics_name = "unicycle";
-    a.dynamics = makeDynamics("unicycle");
     Vector start(4), goal(4);
     if (variant == ScalingVariant::kCircle) {
       const double angle = 2.0 * M_PI * i / agents;
@@ -104,13 +100,7 @@ Game scalingGame(int agents, int horizon, ScalingVariant variant, unsigned seed)
       start << 0.0, 5.0 * i, 0.0, 2.0;
       goal << 2.0 * radius, 5.0 * i + ((i % 2) ? 1.0 : -1.0), 0.0, 2.0;
     }
-    a.x0 = start;
-    a.tracking.goal = goal;
-    a.tracking.u_ref = Vector::Zero(2);
-    a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 1.0).finished()).asDiagonal();
-    a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
-    a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
-    g.agents.push_back(a);
+    g.agents.push_back(unicycle(i, start, goal));
   }
   for (int i = 0; i < agents; ++i)
     for (int j = i + 1; j < agents; ++j) {
