@@ -62,6 +62,7 @@ add_library(pilqr
   src/solvers/parallel_for.cpp
   src/solvers/local_certificate.cpp
   src/geometry/broad_phase.cpp
+  src/geometry/coupling_culling.cpp
   src/geometry/culled_costs.cpp
   src/solvers/decentralized.cpp
   src/solvers/decentralized_neighbours.cpp

@@ -116,12 +116,16 @@ IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, Solver
       N_(game.agentCount()),
       x0_(game.jointInitialState()),
       dynamics_(game),
+      culler_(game),
       lq_(stateDims(game), controlDims(game), game.horizon),
       best_response_(game, Objective::agentCost(game, 0), options) {
   if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
   for (int i = 0; i < N_; ++i) {
     agent_objectives_.push_back(Objective::agentCost(game, i));
     evaluators_.emplace_back(game, agent_objectives_.back());
+    own_couplings_.emplace_back();
+    for (std::size_t c = 0; c < game.couplings.size(); ++c)
+      if (agent_objectives_.back().coupling_weight[c] != 0.0) own_couplings_.back().push_back(static_cast<int>(c));
     only_agent_.emplace_back(N_, false);
     only_agent_.back()[i] = true;
   }
@@ -155,21 +159,88 @@ const SolveResult& IlqGamesSolver::solve(const std::vector<Vector>& initial_cont
   return run();
 }
 
+long IlqGamesSolver::storedPairs() const {
+  long count = 0;
+  for (const auto& agent : nominal_.stage)
+    for (const auto& d : agent) count += static_cast<long>(d.coupling_index.size());
+  return count;
+}
+
 bool IlqGamesSolver::withinLimits(const Vector& v) const { return detail::withinLimits(v, options_); }
 
-// States from x0 under u, each agent's J_i, and their sum (inf if not finite).
+// States from x0 under u, the pairs they bring within range, each agent's
+// J_i, and their sum (inf if not finite).
 double IlqGamesSolver::rollout(std::vector<Vector>& x, const std::vector<Vector>& u,
-                               std::vector<double>& costs) {
+                               std::vector<double>& costs, Linearization& l) {
   x[0] = x0_;
   for (int k = 0; k < K_; ++k) {
     if (!withinLimits(x[k]) || !withinLimits(u[k])) return kInf;
     dynamics_.step(x[k], u[k], x[k + 1]);
   }
   if (!withinLimits(x[K_])) return kInf;
+  selectPairs(x, l);
+  return agentCostsOf(x, u, l, costs);
+}
+
+// Culling: each coupling's swept boxes first, then knot by knot; the kept
+// couplings of each (agent, step) come out ascending, the order in which the
+// unculled evaluation sums them, so every sum is bit for bit the same (the
+// culled terms are exact zeros). The lists were sized for every own pair at
+// setup: no allocation.
+void IlqGamesSolver::selectPairs(const std::vector<Vector>& x, Linearization& l) {
+  for (int i = 0; i < N_; ++i)
+    for (int k = 0; k < K_; ++k) {
+      auto& list = l.stage[i][k].coupling_index;
+      if (cull_pairs_)
+        list.clear();
+      else
+        list.assign(own_couplings_[i].begin(), own_couplings_[i].end());
+    }
+  if (cull_pairs_) {
+    culler_.sweep(x, K_);
+    const int C = static_cast<int>(game_->couplings.size());
+    for (int c = 0; c < C; ++c) {
+      const auto& p = game_->couplings[c];
+      const bool first = agent_objectives_[p.first].coupling_weight[c] != 0.0;
+      const bool second = agent_objectives_[p.second].coupling_weight[c] != 0.0;
+      if ((!first && !second) || !culler_.boxesOverlap(c)) continue;
+      for (int k = 0; k < K_; ++k) {
+        if (!culler_.near(c, x[k])) continue;
+        if (first) l.stage[p.first][k].coupling_index.push_back(c);
+        if (second) l.stage[p.second][k].coupling_index.push_back(c);
+      }
+    }
+  }
+  for (int i = 0; i < N_; ++i)
+    for (int k = 0; k < K_; ++k) l.stage[i][k].couplings.resize(l.stage[i][k].coupling_index.size());
+}
+
+// ObjectiveEvaluator::stage of J_i over the kept pairs only: the same terms in
+// the same order, less the exact zeros.
+double IlqGamesSolver::stageCost(int i, const Vector& x, const Vector& u, const StageDerivatives& pairs) const {
+  const auto& a = game_->agents[i];
+  double value = 0.0;
+  value += a.tracking.stage(x.segment(dynamics_.stateOffset(i), a.x0.size()),
+                            u.segment(dynamics_.controlOffset(i), a.tracking.u_ref.size()));
+  for (int c : pairs.coupling_index) {
+    const auto& coupling = game_->couplings[c];
+    const int oi = dynamics_.stateOffset(coupling.first), oj = dynamics_.stateOffset(coupling.second);
+    double sq = 0.0;
+    for (int d = 0; d < coupling.cost.dim; ++d) sq += (x(oi + d) - x(oj + d)) * (x(oi + d) - x(oj + d));
+    value += agent_objectives_[i].coupling_weight[c] * coupling.cost.value(std::sqrt(sq));
+  }
+  return game_->dt * value;
+}
+
+double IlqGamesSolver::agentCostsOf(const std::vector<Vector>& x, const std::vector<Vector>& u,
+                                    const Linearization& l, std::vector<double>& costs) const {
   double total = 0.0;
   for (int i = 0; i < N_; ++i) {
     double J = evaluators_[i].terminal(x[K_]);
-    for (int k = 0; k < K_; ++k) J += evaluators_[i].stage(x[k], u[k]);
+    if (cull_pairs_)
+      for (int k = 0; k < K_; ++k) J += stageCost(i, x[k], u[k], l.stage[i][k]);
+    else
+      for (int k = 0; k < K_; ++k) J += evaluators_[i].stage(x[k], u[k]);
     costs[i] = J;
     total += J;
   }
@@ -185,6 +256,8 @@ void IlqGamesSolver::sizeLinearization(Linearization& l) const {
       l.B[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
     }
   // Each agent keeps its own pairs only: O(N^2 K) in all, not O(N^3 K).
+  // Sized for all of them (the worst case: every pair near); culling
+  // shortens the lists in place.
   l.stage.resize(N_);
   for (int i = 0; i < N_; ++i) {
     l.stage[i].resize(K_);
@@ -251,14 +324,10 @@ double IlqGamesSolver::forwardPass(double alpha) {
     if (!withinLimits(candidate_.x[k + 1])) return kInf;
   }
   if ((candidate_.x[K_] - x[K_]).cwiseAbs().maxCoeff() > options_.trust_region) return kInf;
-  double total = 0.0;
-  for (int i = 0; i < N_; ++i) {
-    double J = evaluators_[i].terminal(candidate_.x[K_]);
-    for (int k = 0; k < K_; ++k) J += evaluators_[i].stage(candidate_.x[k], candidate_.u[k]);
-    candidate_costs_[i] = J;
-    total += J;
-  }
-  return std::isfinite(total) ? total : kInf;
+  // The broad phase is redone on every candidate: a step that brings a far
+  // pair within d_prox is charged for it, and its linearization has it.
+  selectPairs(candidate_.x, trial_);
+  return agentCostsOf(candidate_.x, candidate_.u, trial_, candidate_costs_);
 }
 
 bool IlqGamesSolver::improveByBestResponse() {
@@ -270,7 +339,7 @@ bool IlqGamesSolver::improveByBestResponse() {
     if (!std::isfinite(br.cost)) continue;
     if (agent_costs_[i] - br.cost > options_.tolerance * std::max(1.0, std::abs(agent_costs_[i]))) {
       for (int k = 0; k < K_; ++k) result_.trajectory.u[k] = br.trajectory.u[k];
-      result_.cost = rollout(result_.trajectory.x, result_.trajectory.u, agent_costs_);
+      result_.cost = rollout(result_.trajectory.x, result_.trajectory.u, agent_costs_, nominal_);
       linearize(result_.trajectory, nominal_);
       return true;
     }
@@ -293,7 +362,7 @@ const SolveResult& IlqGamesSolver::run() {
   result_.forward_passes = 0;
   mu_ = 0.0;
 
-  result_.cost = rollout(result_.trajectory.x, result_.trajectory.u, agent_costs_);
+  result_.cost = rollout(result_.trajectory.x, result_.trajectory.u, agent_costs_, nominal_);
   record(0, 0.0);
   if (!std::isfinite(result_.cost)) {
     result_.status = SolverStatus::kDiverged;

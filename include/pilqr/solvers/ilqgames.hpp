@@ -10,6 +10,7 @@
 #include <optional>
 #include <string_view>
 
+#include "pilqr/geometry/coupling_culling.hpp"
 #include "pilqr/lq/lq_game.hpp"
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/ilqr.hpp"
@@ -39,6 +40,20 @@ class IlqGamesSolver {
   const std::vector<double>& agentCosts() const { return agent_costs_; }
   // Copies the iterate after every iteration into `recorder` (null: none).
   void setIterateRecorder(IterateRecorder* recorder) { recorder_ = recorder; }
+  // Neighbour culling (on by default): every rollout, the nominal one and
+  // each line-search candidate, keeps per agent and step only its own pairs
+  // within d_prox (CouplingCuller), and evaluates and stores nothing else.
+  // Far pairs are exactly zero, so the iterates are those of the unculled
+  // solver (off: every own pair at every step, the reference for tests).
+  void setPairCulling(bool on) { cull_pairs_ = on; }
+  bool pairCulling() const { return cull_pairs_; }
+  // The LQ game's block-sparse products (LqGameSolver::setExploitSparsity;
+  // on by default): with far pairs culled, a player's value matrix lives on
+  // its own and its neighbours' blocks. Off: dense products, the reference.
+  void setLqSparsity(bool on) { lq_.setExploitSparsity(on); }
+  // Pair derivatives stored for the current iterate, over agents and steps
+  // (every own pair at every step when not culling).
+  long storedPairs() const;
 
  private:
   class Costs;  // the LqGameCosts view of the per-agent derivatives, one LqStage per step
@@ -55,7 +70,13 @@ class IlqGamesSolver {
   };
   void sizeLinearization(Linearization& l) const;
   void linearize(const Trajectory& t, Linearization& l);
-  double rollout(std::vector<Vector>& x, const std::vector<Vector>& u, std::vector<double>& costs);
+  double rollout(std::vector<Vector>& x, const std::vector<Vector>& u, std::vector<double>& costs, Linearization& l);
+  // Picks the pairs of l.stage[i][k] along x (all own pairs when not culling).
+  void selectPairs(const std::vector<Vector>& x, Linearization& l);
+  // Each J_i over the pairs selectPairs kept, and their sum (inf if not finite).
+  double agentCostsOf(const std::vector<Vector>& x, const std::vector<Vector>& u, const Linearization& l,
+                      std::vector<double>& costs) const;
+  double stageCost(int i, const Vector& x, const Vector& u, const StageDerivatives& pairs) const;
   double forwardPass(double alpha);
   bool solveLqGame();
   bool withinLimits(const Vector& v) const;
@@ -68,6 +89,9 @@ class IlqGamesSolver {
   Vector x0_;
   JointDynamics dynamics_;
   std::vector<ObjectiveEvaluator> evaluators_;       // J_i
+  CouplingCuller culler_;
+  bool cull_pairs_ = true;
+  std::vector<std::vector<int>> own_couplings_;      // [agent] couplings J_i weighs, ascending
   Linearization nominal_, trial_;
   LqGameSolver lq_;
   LqGamePolicy policy_;
