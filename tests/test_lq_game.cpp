@@ -426,3 +426,95 @@ TEST(LqGame, MuActsAsAddedControlWeight) {
 
 }  // namespace
 }  // namespace pilqr
+
+namespace pilqr {
+namespace {
+
+// Players in groups that never interact (each player's quadratic terms live
+// on its group's blocks; its linear terms anywhere): the value matrices stay
+// block-sparse, and the solver's block-sparse products must give the dense
+// products' policies to round-off. n = 44 >= kSparseMinStateDim.
+struct GroupedLqGame : LqGameCosts {
+  static constexpr int N = 11, nx = 4, nu = 2, n = N * nx, K = 8;
+  std::vector<int> group{0, 0, 0, 1, 2, 2, 3, 3, 3, 3, 4};
+  std::vector<std::vector<Matrix>> A, B;
+  std::vector<Matrix> Q, QK, R, S;
+  std::vector<Vector> q, qK, r;
+
+  GroupedLqGame(unsigned seed, double cross) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> N01(0.0, 1.0);
+    auto random = [&](int rows, int cols, double s) {
+      Matrix M(rows, cols);
+      for (int e = 0; e < rows * cols; ++e) M(e) = s * N01(rng);
+      return M;
+    };
+    A.resize(K);
+    B.resize(K);
+    for (int k = 0; k < K; ++k)
+      for (int i = 0; i < N; ++i) {
+        A[k].push_back(Matrix::Identity(nx, nx) + random(nx, nx, 0.2));
+        B[k].push_back(random(nx, nu, 0.5));
+      }
+    for (int i = 0; i < N; ++i) {
+      Matrix mask = Matrix::Zero(n, n);
+      for (int a = 0; a < N; ++a)
+        for (int b = 0; b < N; ++b)
+          if (group[a] == group[i] && group[b] == group[i]) mask.block(a * nx, b * nx, nx, nx).setOnes();
+      const Matrix G = random(n, n, 1.0).cwiseProduct(mask), GK = random(n, n, 1.0).cwiseProduct(mask);
+      Q.push_back(0.1 * G * G.transpose());
+      QK.push_back(0.2 * GK * GK.transpose() + 0.1 * Matrix::Identity(n, n).cwiseProduct(mask));
+      const Matrix H = random(nu, nu, 1.0);
+      R.push_back(H * H.transpose() + Matrix::Identity(nu, nu));
+      q.push_back(random(n, 1, 1.0));
+      qK.push_back(random(n, 1, 1.0));
+      r.push_back(random(nu, 1, 1.0));
+      S.push_back(random(nu, n, cross).cwiseProduct(mask.middleRows(i * nx, nu)));
+    }
+  }
+  void addStage(int i, int, LqStage& st) const override {
+    st.Qxx += Q[i];
+    st.Qx += q[i];
+    st.Qux += S[i];
+    st.Quu += R[i];
+    st.Qu += r[i];
+  }
+  void addTerminal(int i, MatrixRef Vxx, VectorRef Vx) const override {
+    Vxx += QK[i];
+    Vx += qK[i];
+  }
+};
+
+double relativeGap(const LqGamePolicy& a, const LqGamePolicy& b) {
+  double gap = 0.0;
+  for (std::size_t k = 0; k < a.K.size(); ++k) {
+    gap = std::max(gap, (a.K[k] - b.K[k]).norm() / std::max(1.0, b.K[k].norm()));
+    gap = std::max(gap, (a.k[k] - b.k[k]).norm() / std::max(1.0, b.k[k].norm()));
+  }
+  return gap;
+}
+
+TEST(LqGame, BlockSparseProductsMatchDenseOnes) {
+  for (double cross : {0.0, 0.3}) {
+    const GroupedLqGame game(11, cross);
+    std::vector<int> nx(GroupedLqGame::N, GroupedLqGame::nx), nu(GroupedLqGame::N, GroupedLqGame::nu);
+    ASSERT_GE(GroupedLqGame::n, LqGameSolver::kSparseMinStateDim);
+    LqGameSolver sparse(nx, nu, GroupedLqGame::K), dense(nx, nu, GroupedLqGame::K);
+    dense.setExploitSparsity(false);
+    for (bool feedback : {true, false}) {
+      LqGamePolicy ps = sparse.makePolicy(), pd = dense.makePolicy();
+      const bool ok_s = feedback ? sparse.solveFeedbackNash(game.A, game.B, game, 0.0, ps)
+                                 : sparse.solveOpenLoopNash(game.A, game.B, game, 0.0, ps);
+      const bool ok_d = feedback ? dense.solveFeedbackNash(game.A, game.B, game, 0.0, pd)
+                                 : dense.solveOpenLoopNash(game.A, game.B, game, 0.0, pd);
+      ASSERT_TRUE(ok_s && ok_d);
+      EXPECT_LT(relativeGap(ps, pd), 1e-12) << (feedback ? "feedback" : "open loop") << " cross " << cross;
+      // The groups do not interact: a player's gain on another group's state is exactly zero.
+      EXPECT_EQ(ps.K[0].block(0, 3 * GroupedLqGame::nx, GroupedLqGame::nu, GroupedLqGame::nx).norm(), 0.0);
+      EXPECT_GT(pd.K[0].norm(), 0.0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pilqr

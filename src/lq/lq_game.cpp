@@ -49,8 +49,54 @@ LqGameSolver::LqGameSolver(std::vector<int> state_dims, std::vector<int> control
   block_.setZero(std::max(n_, m_), std::max(n_, m_));
   for (Vector* v : {&beta_, &c_, &Lc_, &tmp_n_}) v->setZero(n_);
   for (Vector* v : {&ya_, &tmp_m_}) v->setZero(m_);
+  rows_.reserve(N_);
+  cols_.reserve(N_);
+  for (Matrix* M : {&Fs_, &Zs_, &ZFs_, &Os_}) M->setZero(n_, n_);
   lu_m_ = Eigen::PartialPivLU<Matrix>(m_);
   lu_n_ = Eigen::PartialPivLU<Matrix>(n_);
+}
+
+bool LqGameSolver::supportOf(const Matrix& M, std::vector<int>& agents) const {
+  agents.clear();
+  if (!sparse_ || n_ < kSparseMinStateDim) return false;
+  for (int a = 0; a < N_; ++a)
+    if ((M.middleRows(xo_[a], nx_[a]).array() != 0.0).any() || (M.middleCols(xo_[a], nx_[a]).array() != 0.0).any())
+      agents.push_back(a);
+  return static_cast<int>(agents.size()) < N_;
+}
+
+// F' Z' F where Z' lives on the blocks R = rows: only the columns of F that
+// are nonzero in R's rows (the agents C = cols) can be reached; gathered,
+// (F_RC)' Z'_RR F_RC costs |R|^2 |C| + |R| |C|^2 instead of 2 n^3.
+void LqGameSolver::addSparseCongruence(const Matrix& Zn, const std::vector<int>& rows, Matrix& Z) {
+  if (rows.empty()) return;
+  cols_.clear();
+  for (int b = 0; b < N_; ++b) {
+    bool reached = false;
+    for (int a : rows) reached = reached || (F_.block(xo_[a], xo_[b], nx_[a], nx_[b]).array() != 0.0).any();
+    if (reached) cols_.push_back(b);
+  }
+  if (cols_.empty()) return;
+  int nr = 0, nc = 0;
+  for (int a : rows) nr += nx_[a];
+  for (int b : cols_) nc += nx_[b];
+  auto Fs = Fs_.topLeftCorner(nr, nc);
+  auto Zs = Zs_.topLeftCorner(nr, nr);
+  for (int ra = 0, la = 0; ra < static_cast<int>(rows.size()); la += nx_[rows[ra]], ++ra) {
+    const int a = rows[ra];
+    for (int cb = 0, lb = 0; cb < static_cast<int>(cols_.size()); lb += nx_[cols_[cb]], ++cb)
+      Fs.block(la, lb, nx_[a], nx_[cols_[cb]]) = F_.block(xo_[a], xo_[cols_[cb]], nx_[a], nx_[cols_[cb]]);
+    for (int rb = 0, lb = 0; rb < static_cast<int>(rows.size()); lb += nx_[rows[rb]], ++rb)
+      Zs.block(la, lb, nx_[a], nx_[rows[rb]]) = Zn.block(xo_[a], xo_[rows[rb]], nx_[a], nx_[rows[rb]]);
+  }
+  auto ZFs = ZFs_.topLeftCorner(nr, nc);
+  ZFs.noalias() = Zs * Fs;
+  auto Os = Os_.topLeftCorner(nc, nc);
+  Os.noalias() = Fs.transpose() * ZFs;
+  for (int ca = 0, la = 0; ca < static_cast<int>(cols_.size()); la += nx_[cols_[ca]], ++ca)
+    for (int cb = 0, lb = 0; cb < static_cast<int>(cols_.size()); lb += nx_[cols_[cb]], ++cb)
+      Z.block(xo_[cols_[ca]], xo_[cols_[cb]], nx_[cols_[ca]], nx_[cols_[cb]]) +=
+          Os.block(la, lb, nx_[cols_[ca]], nx_[cols_[cb]]);
 }
 
 LqGamePolicy LqGameSolver::makePolicy() const {
@@ -133,8 +179,12 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
       const auto Pi = P.middleRows(pi, mi);
       const auto ai = a.segment(pi, mi);
       Z_[i] = st.Qxx;
-      ZF_.noalias() = Z_next_[i] * F_;
-      Z_[i].noalias() += F_.transpose() * ZF_;
+      if (supportOf(Z_next_[i], rows_)) {
+        addSparseCongruence(Z_next_[i], rows_, Z_[i]);
+      } else {
+        ZF_.noalias() = Z_next_[i] * F_;
+        Z_[i].noalias() += F_.transpose() * ZF_;
+      }
       // P_i' R_i P_i - P_i' S_i - S_i' P_i and the linear terms.
       auto RP = block_.topLeftCorner(mi, n_);
       RP.noalias() = st.Quu * Pi;
@@ -237,7 +287,27 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
       // M_i = Q_i + S_i' K_i + A' (M_i' LA), m_i = q_i + S_i' k_i + A' (M_i' Lc + m_i').
       const LqStage& st = stage_[i];
       const int pi = uo_[i], mi = nu_[i];
-      ML_.noalias() = Z_next_[i] * LA_;
+      // Z_i' lives on the blocks rows_: so do the rows of M_i' LA.
+      const bool sparse = supportOf(Z_next_[i], rows_);
+      if (sparse) {
+        int nr = 0;
+        for (int a : rows_) nr += nx_[a];
+        auto Zs = Zs_.topLeftCorner(nr, nr);
+        auto Ls = Fs_.topLeftCorner(nr, n_);
+        for (int ra = 0, la = 0; ra < static_cast<int>(rows_.size()); la += nx_[rows_[ra]], ++ra) {
+          const int a = rows_[ra];
+          Ls.middleRows(la, nx_[a]) = LA_.middleRows(xo_[a], nx_[a]);
+          for (int rb = 0, lb = 0; rb < static_cast<int>(rows_.size()); lb += nx_[rows_[rb]], ++rb)
+            Zs.block(la, lb, nx_[a], nx_[rows_[rb]]) =
+                Z_next_[i].block(xo_[a], xo_[rows_[rb]], nx_[a], nx_[rows_[rb]]);
+        }
+        auto Ms = ZFs_.topLeftCorner(nr, n_);
+        Ms.noalias() = Zs * Ls;
+        for (int ra = 0, la = 0; ra < static_cast<int>(rows_.size()); la += nx_[rows_[ra]], ++ra)
+          ML_.middleRows(xo_[rows_[ra]], nx_[rows_[ra]]) = Ms.middleRows(la, nx_[rows_[ra]]);
+      } else {
+        ML_.noalias() = Z_next_[i] * LA_;
+      }
       tmp_n_ = z_next_[i];
       tmp_n_.noalias() += Z_next_[i] * Lc_;
       Z_[i] = st.Qxx;
@@ -246,10 +316,13 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
         Z_[i].noalias() += st.Qux.transpose() * K.middleRows(pi, mi);
         z_[i].noalias() += st.Qux.transpose() * kff.segment(pi, mi);
       }
-      for (int j = 0; j < N_; ++j) {
+      for (int j = 0, t = 0; j < N_; ++j) {
         const int oj = xo_[j], nj = nx_[j];
-        Z_[i].middleRows(oj, nj).noalias() += A[k][j].transpose() * ML_.middleRows(oj, nj);
         z_[i].segment(oj, nj).noalias() += A[k][j].transpose() * tmp_n_.segment(oj, nj);
+        // Sparse: the rows of M_i' LA outside rows_ are zero (and not computed).
+        if (sparse && (t == static_cast<int>(rows_.size()) || rows_[t] != j)) continue;
+        if (sparse) ++t;
+        Z_[i].middleRows(oj, nj).noalias() += A[k][j].transpose() * ML_.middleRows(oj, nj);
       }
     }
     for (int i = 0; i < N_; ++i) {

@@ -56,12 +56,28 @@ class LqGameSolver {
                          double mu, LqGamePolicy& policy);
 
   LqGamePolicy makePolicy() const;
+  // Block sparsity (on by default): where a player's value matrix Z_i' is
+  // zero outside some agents' blocks (its own and those it interacts with:
+  // far pairs are culled, so in a spread-out game most are), the products
+  // with it, O(n^3) per player and step, run on those blocks alone. The
+  // zero test is exact, so only round-off differs from the dense products.
+  // Games with n < kSparseMinStateDim always take the dense path.
+  void setExploitSparsity(bool on) { sparse_ = on; }
+  static constexpr int kSparseMinStateDim = 32;
   int stateDim() const { return n_; }
   int controlDim() const { return m_; }
 
  private:
   void loadStage(int k, const LqGameCosts& costs, double mu);
   void loadTerminal(const LqGameCosts& costs);
+  // The agents whose block rows or columns of M are nonzero, into `agents`;
+  // false when that is every agent (or sparsity is off): take the dense path.
+  bool supportOf(const Matrix& M, std::vector<int>& agents) const;
+  // Z_i += F' Z' F where Z' is zero outside the agent blocks `rows` x `rows`.
+  void addSparseCongruence(const Matrix& Zn, const std::vector<int>& rows, Matrix& Z);
+  bool sparse_ = true;
+  std::vector<int> rows_, cols_;  // agent lists, reserved for N
+  Matrix Fs_, Zs_, ZFs_, Os_;     // gathered blocks, n x n
   int N_, n_, m_, K_;
   std::vector<int> nx_, nu_, xo_, uo_;
   // Per player: value (Z, zeta) or costate (M, m_vec) at k+1 and k.
