@@ -147,3 +147,155 @@ TEST(BestResponse, FrozenAgentsKeepTheirControls) {
 
 }  // namespace
 }  // namespace pilqr
+
+#include "pilqr/bench/scaling.hpp"
+#include "pilqr/solvers/feedback_best_response.hpp"
+#include "pilqr/solvers/ilqgames.hpp"
+
+namespace pilqr {
+namespace {
+
+// The feedback best response's model before it was restricted to J_i's own
+// pairs: every coupling's derivatives and the full-game stage cost.
+class AllPairsModel : public FeedbackGameModel {
+ public:
+  explicit AllPairsModel(const Game& game) : game_(game), dynamics_(game), evaluator_(game, Objective::agentCost(game, 0)) {
+    for (int i = 0; i < game.agentCount(); ++i) {
+      A_.emplace_back(dynamics_.stateDim(i), dynamics_.stateDim(i));
+      B_.emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
+    }
+    d_.resize(game);
+  }
+  int stateDim() const override { return game_.stateDim(); }
+  int controlDim() const override { return game_.controlDim(); }
+  int horizon() const override { return game_.horizon; }
+  int agentCount() const override { return game_.agentCount(); }
+  int agentControlOffset(int agent) const override { return game_.controlOffset(agent); }
+  int agentControlDim(int agent) const override { return dynamics_.controlDim(agent); }
+  Vector initialState() const override { return game_.jointInitialState(); }
+  void step(int, const Vector& x, const Vector& u, Vector& x_next) override { dynamics_.step(x, u, x_next); }
+  void linearize(int, const Vector& x, const Vector& u, Matrix& A, Matrix& B) override {
+    dynamics_.linearize(x, u, A_, B_);
+    A.setZero(stateDim(), stateDim());
+    B.setZero(stateDim(), controlDim());
+    for (int i = 0; i < agentCount(); ++i) {
+      A.block(dynamics_.stateOffset(i), dynamics_.stateOffset(i), A_[i].rows(), A_[i].cols()) = A_[i];
+      B.block(dynamics_.stateOffset(i), dynamics_.controlOffset(i), B_[i].rows(), B_[i].cols()) = B_[i];
+    }
+  }
+  double stageCost(int agent, int, const Vector& x, const Vector& u) override {
+    use(agent);
+    return evaluator_.stage(x, u);
+  }
+  double terminalCost(int agent, const Vector& x) override {
+    use(agent);
+    return evaluator_.terminal(x);
+  }
+  void stageDerivatives(int agent, int, const Vector& x, const Vector& u, bool gauss_newton, Vector& lx,
+                        Vector& lu, Matrix& hxx, Matrix& hux, Matrix& huu) override {
+    use(agent);
+    evaluator_.stageDerivatives(x, u, d_, SolverOptions{}.curvature_floor);
+    lx = d_.lx;
+    lu = d_.lu;
+    hxx.setZero(stateDim(), stateDim());
+    hux.setZero(controlDim(), stateDim());
+    huu.setZero(controlDim(), controlDim());
+    evaluator_.addStageTrackingHessian(hxx, huu);
+    evaluator_.addCouplingHessians(d_, hxx, gauss_newton);
+  }
+  void terminalDerivatives(int agent, const Vector& x, Vector& lx, Matrix& hxx) override {
+    use(agent);
+    lx.setZero(stateDim());
+    evaluator_.terminalGradient(x, lx);
+    hxx.setZero(stateDim(), stateDim());
+    evaluator_.addTerminalHessian(hxx);
+  }
+  void addDynamicsCurvature(int, const Vector& x, const Vector& u, const Vector& lambda, Matrix& hxx,
+                            Matrix& hux, Matrix& huu) override {
+    for (int i = 0; i < agentCount(); ++i) {
+      const int o = dynamics_.stateOffset(i), ni = dynamics_.stateDim(i);
+      const int p = dynamics_.controlOffset(i), mi = dynamics_.controlDim(i);
+      dynamics_.agent(i).addCurvature(x.segment(o, ni), u.segment(p, mi), lambda.segment(o, ni),
+                                      hxx.block(o, o, ni, ni), hux.block(p, o, mi, ni), huu.block(p, p, mi, mi));
+    }
+  }
+
+ private:
+  void use(int agent) { evaluator_.setObjective(Objective::agentCost(game_, agent)); }
+  const Game& game_;
+  JointDynamics dynamics_;
+  ObjectiveEvaluator evaluator_;
+  std::vector<Matrix> A_, B_;
+  StageDerivatives d_;
+};
+
+// Restricting agent i's best response to J_i's own pairs changes nothing:
+// the same costs, best responses and gaps, bit for bit, on a game whose
+// pairs mostly belong to other agents (a perturbed feedback iLQGames
+// solution, so every best response has work to do).
+TEST(BestResponse, FeedbackCertificateOverOwnPairsEqualsAllPairs) {
+  const Game game = scalingGame(5, 30, ScalingVariant::kCircle);
+  SolverOptions options;
+  options.max_iterations = 15;
+  IlqGamesSolver solver(game, Equilibrium::kFeedback, options);
+  Trajectory nominal = solver.solve().trajectory;
+  const std::vector<Matrix> gains = solver.solve().gains;
+  for (auto& u : nominal.u) u.array() += 0.05;
+  nominal.x = rollout(game, nominal.u);
+  SolverOptions certify;
+  certify.tolerance = 1e-10;
+  certify.max_iterations = 60;
+  const NashCertificate own = certifyFeedbackNash(game, nominal, gains, certify);
+  AllPairsModel reference(game);
+  const NashCertificate all = certifyFeedbackNash(reference, nominal, gains, certify);
+  ASSERT_EQ(own.agents.size(), all.agents.size());
+  bool some_gap = false;
+  for (std::size_t i = 0; i < own.agents.size(); ++i) {
+    EXPECT_EQ(own.agents[i].cost, all.agents[i].cost) << i;
+    EXPECT_EQ(own.agents[i].best_response_cost, all.agents[i].best_response_cost) << i;
+    EXPECT_EQ(own.agents[i].gap, all.agents[i].gap) << i;
+    some_gap = some_gap || own.agents[i].gap > 1e-6;
+  }
+  EXPECT_TRUE(some_gap);
+}
+
+// The open-loop certificate's own-cost gradient over J_i's pairs equals the
+// adjoint over every coupling (the others' are zeros in J_i), bit for bit.
+TEST(BestResponse, OwnCostGradientOverOwnPairsEqualsAllPairs) {
+  const Game game = scalingGame(5, 30, ScalingVariant::kCircle);
+  SolverOptions options;
+  options.max_iterations = 10;
+  IlqGamesSolver solver(game, Equilibrium::kOpenLoop, options);
+  const Trajectory t = solver.solve().trajectory;
+  for (int agent = 0; agent < game.agentCount(); ++agent) {
+    const ObjectiveEvaluator evaluator(game, Objective::agentCost(game, agent));
+    JointDynamics dynamics(game);
+    const int K = game.horizon, mi = dynamics.controlDim(agent), pi = dynamics.controlOffset(agent);
+    std::vector<Matrix> A, B;
+    for (int i = 0; i < game.agentCount(); ++i) {
+      A.emplace_back(dynamics.stateDim(i), dynamics.stateDim(i));
+      B.emplace_back(dynamics.stateDim(i), dynamics.controlDim(i));
+    }
+    StageDerivatives d;
+    d.resize(game);
+    Vector lambda(game.stateDim()), next(game.stateDim()), expected(K * mi);
+    evaluator.terminalGradient(t.x[K], lambda);
+    for (int k = K - 1; k >= 0; --k) {
+      dynamics.linearize(t.x[k], t.u[k], A, B);
+      evaluator.stageDerivatives(t.x[k], t.u[k], d);
+      const int oa = dynamics.stateOffset(agent);
+      expected.segment(k * mi, mi) = d.lu.segment(pi, mi) + B[agent].transpose() * lambda.segment(oa, dynamics.stateDim(agent));
+      next = d.lx;
+      for (int i = 0; i < game.agentCount(); ++i)
+        next.segment(dynamics.stateOffset(i), dynamics.stateDim(i)) +=
+            A[i].transpose() * lambda.segment(dynamics.stateOffset(i), dynamics.stateDim(i));
+      lambda.swap(next);
+    }
+    const Vector gradient = ownCostGradient(game, t, agent);
+    EXPECT_TRUE(gradient == expected) << "agent " << agent;
+    EXPECT_GT(gradient.norm(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace pilqr

@@ -12,7 +12,8 @@ namespace pilqr {
 Vector ownCostGradient(const Game& game, const Trajectory& trajectory, int agent) {
   // Adjoint recursion: lambda_K = dJ/dx_K, lambda_k = l_x + A_k' lambda_{k+1},
   // dJ/du_k = l_u + B_k' lambda_{k+1}; A and B are block diagonal.
-  const ObjectiveEvaluator evaluator(game, Objective::agentCost(game, agent));
+  const Objective objective = Objective::agentCost(game, agent);
+  const ObjectiveEvaluator evaluator(game, objective);
   JointDynamics dynamics(game);
   const int K = game.horizon, n = game.stateDim();
   const int mi = dynamics.controlDim(agent), pi = dynamics.controlOffset(agent);
@@ -22,7 +23,7 @@ Vector ownCostGradient(const Game& game, const Trajectory& trajectory, int agent
     B.emplace_back(dynamics.stateDim(i), dynamics.controlDim(i));
   }
   StageDerivatives d;
-  d.resize(game);
+  d.resize(game, objective);  // J_i's own pairs: the others' are exact zeros in J_i
   Vector lambda(n), next(n), gradient(K * mi);
   evaluator.terminalGradient(trajectory.x[K], lambda);
   for (int k = K - 1; k >= 0; --k) {

@@ -215,12 +215,17 @@ class GameModel : public FeedbackGameModel {
   GameModel(const Game& game, double curvature_floor)
       : game_(game), dynamics_(game), evaluator_(game, Objective::agentCost(game, 0)),
         curvature_floor_(curvature_floor) {
+    // Agent i's best response involves J_i's own pairs alone: its
+    // derivatives hold those (N - 1, not N (N - 1) / 2), and its stage cost
+    // sums those, in the order ObjectiveEvaluator::stage does (the others'
+    // pairs are exact zeros there), so every value is the same.
     for (int i = 0; i < game.agentCount(); ++i) {
       objectives_.push_back(Objective::agentCost(game, i));
       A_.emplace_back(dynamics_.stateDim(i), dynamics_.stateDim(i));
       B_.emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
+      d_.emplace_back();
+      d_.back().resize(game, objectives_.back());
     }
-    d_.resize(game);
   }
   int stateDim() const override { return game_.stateDim(); }
   int controlDim() const override { return game_.controlDim(); }
@@ -242,8 +247,18 @@ class GameModel : public FeedbackGameModel {
     }
   }
   double stageCost(int agent, int, const Vector& x, const Vector& u) override {
-    use(agent);
-    return evaluator_.stage(x, u);
+    const auto& a = game_.agents[agent];
+    double value = 0.0;
+    value += a.tracking.stage(x.segment(dynamics_.stateOffset(agent), a.x0.size()),
+                              u.segment(dynamics_.controlOffset(agent), a.tracking.u_ref.size()));
+    for (int c : d_[agent].coupling_index) {
+      const auto& coupling = game_.couplings[c];
+      const int oi = dynamics_.stateOffset(coupling.first), oj = dynamics_.stateOffset(coupling.second);
+      double sq = 0.0;
+      for (int e = 0; e < coupling.cost.dim; ++e) sq += (x(oi + e) - x(oj + e)) * (x(oi + e) - x(oj + e));
+      value += objectives_[agent].coupling_weight[c] * coupling.cost.value(std::sqrt(sq));
+    }
+    return game_.dt * value;
   }
   double terminalCost(int agent, const Vector& x) override {
     use(agent);
@@ -252,14 +267,15 @@ class GameModel : public FeedbackGameModel {
   void stageDerivatives(int agent, int, const Vector& x, const Vector& u, bool gauss_newton, Vector& lx,
                         Vector& lu, Matrix& hxx, Matrix& hux, Matrix& huu) override {
     use(agent);
-    evaluator_.stageDerivatives(x, u, d_, curvature_floor_);
-    lx = d_.lx;
-    lu = d_.lu;
+    StageDerivatives& d = d_[agent];
+    evaluator_.stageDerivatives(x, u, d, curvature_floor_);
+    lx = d.lx;
+    lu = d.lu;
     hxx.setZero(stateDim(), stateDim());
     hux.setZero(controlDim(), stateDim());
     huu.setZero(controlDim(), controlDim());
     evaluator_.addStageTrackingHessian(hxx, huu);
-    evaluator_.addCouplingHessians(d_, hxx, gauss_newton);
+    evaluator_.addCouplingHessians(d, hxx, gauss_newton);
   }
   void terminalDerivatives(int agent, const Vector& x, Vector& lx, Matrix& hxx) override {
     use(agent);
@@ -291,7 +307,7 @@ class GameModel : public FeedbackGameModel {
   int current_ = 0;
   double curvature_floor_;
   std::vector<Matrix> A_, B_;
-  StageDerivatives d_;
+  std::vector<StageDerivatives> d_;  // [agent]: its own pairs
 };
 
 }  // namespace
