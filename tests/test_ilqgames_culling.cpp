@@ -13,6 +13,7 @@
 #include "pilqr/lq/lq_game.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/iterate_recorder.hpp"
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
@@ -191,6 +192,25 @@ TEST(IlqGamesCulling, BlockSparseLqGameMatchesDenseIterates) {
       EXPECT_LE(gap, 1e-12) << what;
     }
   }
+}
+
+// Culling and the block-sparse products keep solve() allocation-free: the
+// pair lists were sized for every own pair at setup, the gathered blocks for n.
+// (Eigen's own heap use is guarded by the PILQR_CHECK_NO_MALLOC build.)
+// The field's value matrices are sparse (the sparse path runs); on the
+// circle every pair ends near (the lists fill up to their setup size).
+TEST(IlqGamesCulling, CulledSparseSolveDoesNotAllocate) {
+  const Game field = scalingGame(9, 50, ScalingVariant::kField, 3);
+  const Game circle = scalingGame(8, 50, ScalingVariant::kCircle);
+  for (const Game* game : {&field, &circle})
+    for (Equilibrium e : {Equilibrium::kFeedback, Equilibrium::kOpenLoop}) {
+      IlqGamesSolver solver(*game, e);
+      const long before = g_allocations.load();
+      const SolveResult& result = solver.solve();
+      EXPECT_EQ(g_allocations.load() - before, 0) << equilibriumName(e);
+      EXPECT_GT(result.iterations, 1);
+      if (game == &circle) EXPECT_GT(solver.storedPairs(), 0);
+    }
 }
 
 }  // namespace
