@@ -3,6 +3,11 @@ include(GoogleTest)
 
 # One GoogleTest binary per test file (tests/test_*.cpp), all sharing the
 # test data folder and the scenario folder by absolute path.
+# Only the tests that run the pilqr executable (test::runCli or PILQR_CLI in
+# their source) build it first: the no-malloc build then compiles the library
+# and its four tests alone. The TSan build (scripts/sanitizers.sh) runs none of
+# the CLI tests and turns the dependency off altogether.
+option(PILQR_TESTS_BUILD_CLI "Tests that run the pilqr executable build it first" ON)
 file(GLOB PILQR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${PILQR_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
@@ -12,6 +17,9 @@ foreach(source ${PILQR_TEST_SOURCES})
     PILQR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     PILQR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
     PILQR_CLI="$<TARGET_FILE:pilqr_cli>")
-  add_dependencies(${name} pilqr_cli)
+  file(READ ${source} text)
+  if(PILQR_TESTS_BUILD_CLI AND text MATCHES "runCli|PILQR_CLI")
+    add_dependencies(${name} pilqr_cli)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
