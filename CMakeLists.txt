@@ -79,6 +79,17 @@ add_library(pilqr
   src/version.cpp
   src/viewer/viewer_page.cpp
 )
+# The sanitizer, no-malloc and fuzz builds (scripts/) compile the library as
+# unity batches (-DCMAKE_UNITY_BUILD=ON; the Release build/ does not): names in
+# anonymous namespaces must then differ between sources of one batch. These
+# files define such a name a batched file defines too (kInf, nowMs) and are
+# compiled alone; renaming the name is the fix that takes a file off the list.
+set_source_files_properties(
+  src/solvers/decomposed_solve.cpp
+  src/solvers/feedback_best_response.cpp
+  src/solvers/ilqgames.cpp
+  src/io/scenario_constraints.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS PILQR_VERSION="${PROJECT_VERSION}")
 # The browser viewer's template (three.js inlined by npm + node; skipped, with
 # a message, when npm or its registry is unreachable).
@@ -161,6 +172,11 @@ if(PILQR_BUILD_PYTHON)
                              PILQR_PYTHON_PACKAGE_DIR="${CMAKE_BINARY_DIR}/python")
 endif()
 
+# The benchmark programs: built by default, left out of the sanitizer builds
+# (scripts/sanitizers.sh), which run tests only. (Body not indented, so that
+# one-line additions merge.)
+option(PILQR_BUILD_BENCHMARKS "Build the benchmark programs (bench/)" ON)
+if(PILQR_BUILD_BENCHMARKS)
 add_executable(pilqr_warm_start_study bench/warm_start_study.cpp)
 set_target_properties(pilqr_warm_start_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_warm_start_study PRIVATE pilqr)
@@ -176,6 +192,7 @@ if(benchmark_FOUND)
   target_link_libraries(pilqr_micro_benchmarks PRIVATE pilqr benchmark::benchmark)
   target_compile_definitions(pilqr_micro_benchmarks PRIVATE PILQR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 endif()
+endif()  # PILQR_BUILD_BENCHMARKS
 
 if(PILQR_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -7,8 +7,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-60}
 
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPILQR_FUZZ=ON \
-  -DPILQR_BUILD_TESTS=OFF -DPILQR_BUILD_PYTHON=OFF >/dev/null
+# -O2 for the solver's speed (inputs per second), -g1: line tables are all a
+# crash report needs, and cheaper to compile than full debug information; the
+# library in unity batches, as in scripts/sanitizers.sh.
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" -DPILQR_FUZZ=ON \
+  -DPILQR_BUILD_TESTS=OFF -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF -DPILQR_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build build-fuzz -j2 --target fuzz_scenario_loader fuzz_solve_verify
 
 for target in fuzz_scenario_loader fuzz_solve_verify; do

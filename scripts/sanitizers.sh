@@ -7,14 +7,17 @@ cd "$(dirname "$0")/.."
 
 # -O1 -g1: line tables are all a report needs, and the build takes ~11 min
 # instead of ~18 at RelWithDebInfo's -O2 -g on 2 cores (same suite, same result).
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
-  -DPILQR_SANITIZE=address,undefined -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF >/dev/null
+# Tests only: no Python module, ROS node or benchmark programs; the library and
+# the CLI in unity batches (CMakeLists.txt says what that asks of sources).
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+       -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF -DPILQR_BUILD_BENCHMARKS=OFF -DCMAKE_UNITY_BUILD=ON)
+cmake -S . -B build-asan "${flags[@]}" -DPILQR_SANITIZE=address,undefined >/dev/null
 cmake --build build-asan -j2
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j2
 
-cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPILQR_SANITIZE=thread \
-  -DPILQR_BUILD_PYTHON=OFF >/dev/null
+# The same -O1 -g1; the two TSan tests run no CLI test, so the CLI is not built.
+cmake -S . -B build-tsan "${flags[@]}" -DPILQR_SANITIZE=thread -DPILQR_TESTS_BUILD_CLI=OFF >/dev/null
 cmake --build build-tsan -j2 --target test_bench test_decomposition
 TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/test_bench --gtest_brief=1
 # The decomposition's thread pool: component solves on two threads (bounded: two small games).
