@@ -14,7 +14,7 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" -DPILQR_FUZZ=ON \
   -DPILQR_BUILD_TESTS=OFF -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF -DPILQR_BUILD_BENCHMARKS=OFF \
   -DCMAKE_UNITY_BUILD=ON >/dev/null
-cmake --build build-fuzz -j2 --target fuzz_scenario_loader fuzz_solve_verify
+cmake --build build-fuzz -j2 --target pilqr_fuzzers  # both targets, in parallel
 
 for target in fuzz_scenario_loader fuzz_solve_verify; do
   corpus=$(mktemp -d)  # new inputs go here, not into the repository

@@ -17,8 +17,9 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
   ctest --test-dir build-asan --output-on-failure -j2
 
 # The same -O1 -g1; the two TSan tests run no CLI test, so the CLI is not built.
-cmake -S . -B build-tsan "${flags[@]}" -DPILQR_SANITIZE=thread -DPILQR_TESTS_BUILD_CLI=OFF >/dev/null
-cmake --build build-tsan -j2 --target test_bench test_decomposition
+cmake -S . -B build-tsan "${flags[@]}" -DPILQR_SANITIZE=thread -DPILQR_TESTS_BUILD_CLI=OFF \
+  "-DPILQR_TEST_GROUP=test_bench;test_decomposition" >/dev/null
+cmake --build build-tsan -j2 --target pilqr_test_group  # both tests, in parallel
 TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/test_bench --gtest_brief=1
 # The decomposition's thread pool: component solves on two threads (bounded: two small games).
 TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/test_decomposition --gtest_brief=1 \

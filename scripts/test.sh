@@ -24,10 +24,13 @@ stage() {
 # four test targets and the library are built (none of them runs the CLI), the
 # library in unity batches as in scripts/sanitizers.sh.
 no_malloc() {
-  cmake -S . -B build-nomalloc -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O2 \
-    -DPILQR_CHECK_NO_MALLOC=ON -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
   local tests=(test_no_allocation test_planner_no_allocation test_shipped_scenarios test_best_response)
-  cmake --build build-nomalloc -j2 --target "${tests[@]}"
+  local group
+  group=$(IFS=';'; echo "${tests[*]}")
+  cmake -S . -B build-nomalloc -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O2 \
+    -DPILQR_CHECK_NO_MALLOC=ON -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF -DCMAKE_UNITY_BUILD=ON \
+    "-DPILQR_TEST_GROUP=$group" >/dev/null
+  cmake --build build-nomalloc -j2 --target pilqr_test_group  # the four in parallel
   for t in "${tests[@]}"; do build-nomalloc/tests/$t --gtest_brief=1; done
 }
 

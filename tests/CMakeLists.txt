@@ -23,3 +23,10 @@ foreach(source ${PILQR_TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# scripts/ build a few tests of a build as one target, pilqr_test_group
+# (cmake --build with several --target options builds them one at a time).
+set(PILQR_TEST_GROUP "" CACHE STRING "Test targets that the target pilqr_test_group builds, in parallel")
+if(PILQR_TEST_GROUP)
+  add_custom_target(pilqr_test_group)
+  add_dependencies(pilqr_test_group ${PILQR_TEST_GROUP})
+endif()

@@ -7,3 +7,6 @@ foreach(target fuzz_scenario_loader fuzz_solve_verify)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endforeach()
+# Both at once: cmake --build build-fuzz --target pilqr_fuzzers (scripts/fuzz.sh).
+add_custom_target(pilqr_fuzzers)
+add_dependencies(pilqr_fuzzers fuzz_scenario_loader fuzz_solve_verify)
