@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The C++ suite under AddressSanitizer + UndefinedBehaviorSanitizer, and the
-# multithreaded Monte Carlo runner's and the decomposition pool's tests under ThreadSanitizer. Any report
+# multithreaded Monte Carlo runner's, the decomposition pool's and the decomposed planner's tests under ThreadSanitizer. Any report
 # fails the run. Called by scripts/test.sh (dependencies already installed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,9 +18,12 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 
 # The same -O1 -g1; the two TSan tests run no CLI test, so the CLI is not built.
 cmake -S . -B build-tsan "${flags[@]}" -DPILQR_SANITIZE=thread -DPILQR_TESTS_BUILD_CLI=OFF \
-  "-DPILQR_TEST_GROUP=test_bench;test_decomposition" >/dev/null
+  "-DPILQR_TEST_GROUP=test_bench;test_decomposition;test_decomposed_planner" >/dev/null
 cmake --build build-tsan -j2 --target pilqr_test_group  # both tests, in parallel
 TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/test_bench --gtest_brief=1
 # The decomposition's thread pool: component solves on two threads (bounded: two small games).
 TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/test_decomposition --gtest_brief=1 \
   --gtest_filter='ParallelFor.*:Decomposition.EqualsTheJointSolveWhenComponentsStayApart'
+# The decomposed receding-horizon replan: its component solves on two threads.
+TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/test_decomposed_planner --gtest_brief=1 \
+  --gtest_filter='DecomposedPlanner.EqualsTheJointPlannerWhileGroupsStayApart:DecomposedPlanner.MergesWhenGroupsMeetAndStaysAnEquilibrium'
