@@ -325,8 +325,53 @@ bool IlqrSolver::solveBackward() {
   // pass through each other. While mu is small, a failure lets mu grow; past
   // gauss_newton_switch the positive semidefinite Gauss-Newton model is used
   // for this iteration instead, rather than inflating mu until every step is tiny.
+  used_gauss_newton_ = false;
   if (backwardPass(mu_, HessianModel::kSecondOrder)) return true;
-  return mu_ >= options_.gauss_newton_switch && backwardPass(mu_, HessianModel::kGaussNewton);
+  if (mu_ < options_.gauss_newton_switch) {
+    skipHopelessRegularization();
+    return false;
+  }
+  // The Gauss-Newton pass runs at the second-order model's mu (a damped
+  // step while that model is badly indefinite) until released (see run():
+  // mu_gauss_newton_factor_ == 0 marks "follows mu_"); then at its own mu,
+  // which it needs only to shorten steps: its Q_uu is positive definite.
+  if (mu_gauss_newton_factor_ == 0.0) mu_gauss_newton_ = mu_;
+  used_gauss_newton_ = true;
+  while (!backwardPass(mu_gauss_newton_, HessianModel::kGaussNewton)) {
+    if (mu_gauss_newton_ >= options_.regularization_max) {
+      used_gauss_newton_ = false;
+      return false;
+    }
+    increaseRegularization(mu_gauss_newton_, mu_gauss_newton_factor_);
+  }
+  return true;
+}
+
+void IlqrSolver::skipHopelessRegularization() {
+  // The failed pass stopped at one step with Q_uu + mu I indefinite there;
+  // its most negative eigenvalue lambda says that every mu up to
+  // mu - lambda fails at that step again (for the same propagated value).
+  // Rather than spending a backward pass on each of those values of the
+  // schedule, advance the schedule past them, stopping before the value the
+  // caller's increase then tries (and never beyond gauss_newton_switch,
+  // where the Gauss-Newton model takes over). The box QP needs positive
+  // definiteness on its free controls only: there the schedule is left alone.
+  if (bounded_ || failed_step_ < 0) return;
+  if (!negativeCurvatureDirection(Quu_reg_, direction_, w_)) return;
+  w_.noalias() = Quu_reg_ * direction_;
+  const double lambda = direction_.dot(w_);
+  if (!(lambda < 0.0)) return;
+  const double needed = mu_ - lambda;
+  for (;;) {
+    const double mu = mu_, factor = mu_factor_;
+    increaseRegularization();  // the value the caller would try next
+    const bool hopeless =
+        mu_ < needed && mu_ < options_.gauss_newton_switch && mu_ < options_.regularization_max;
+    mu_ = mu;
+    mu_factor_ = factor;
+    if (!hopeless) return;
+    increaseRegularization();  // skip it
+  }
 }
 
 bool IlqrSolver::escapeSaddle() {
@@ -391,20 +436,21 @@ double IlqrSolver::forwardPass(double alpha) {
   return std::isfinite(cost) ? cost : kInf;
 }
 
-void IlqrSolver::increaseRegularization() {
-  mu_factor_ = std::max(options_.regularization_factor, mu_factor_ * options_.regularization_factor);
-  mu_ = std::max(options_.regularization_min, mu_ * mu_factor_);
+void IlqrSolver::increaseRegularization(double& mu, double& factor) const {
+  factor = std::max(options_.regularization_factor, factor * options_.regularization_factor);
+  mu = std::max(options_.regularization_min, mu * factor);
 }
 
-void IlqrSolver::decreaseRegularization() {
-  mu_factor_ = std::min(1.0 / options_.regularization_factor, mu_factor_ / options_.regularization_factor);
-  mu_ = mu_ * mu_factor_ > options_.regularization_min ? mu_ * mu_factor_ : 0.0;
+void IlqrSolver::decreaseRegularization(double& mu, double& factor) const {
+  factor = std::min(1.0 / options_.regularization_factor, factor / options_.regularization_factor);
+  mu = mu * factor > options_.regularization_min ? mu * factor : 0.0;
 }
 
 void IlqrSolver::record(int iteration, double step_size, double expected) {
   if (recorder_) recorder_->capture(result_.trajectory, detail::nowMs() - start_time_);
   if (result_.log.size() == result_.log.capacity()) return;  // never reallocate inside solve()
-  result_.log.push_back({iteration, result_.cost, mu_, step_size, expected, detail::nowMs() - start_time_});
+  result_.log.push_back(
+      {iteration, result_.cost, usedRegularization(), step_size, expected, detail::nowMs() - start_time_});
 }
 
 double IlqrSolver::stationarityMeasure() {
@@ -456,6 +502,9 @@ const SolveResult& IlqrSolver::run() {
   result_.forward_passes = 0;
   mu_ = 0.0;
   mu_factor_ = 1.0;
+  mu_gauss_newton_ = 0.0;
+  mu_gauss_newton_factor_ = 0.0;  // follows mu_
+  used_gauss_newton_ = false;
 
   result_.cost = rolloutNominal();
   result_.stationarity = std::numeric_limits<double>::quiet_NaN();
@@ -508,7 +557,7 @@ const SolveResult& IlqrSolver::run() {
       // A stationary point: the model predicts no decrease worth taking.
       const double scale = std::max(1.0, std::abs(result_.cost));
       if (-(expected_linear_ + expected_quadratic_) < options_.tolerance * scale * 1e-2) {
-        const double mu_used = mu_;
+        const double mu_used = usedRegularization();
         const bool escaped = escapes < options_.max_saddle_escapes && escapeSaddle();
         have_gains = false;  // the saddle test's backward pass replaced the gains
         if (escaped) {
@@ -525,8 +574,11 @@ const SolveResult& IlqrSolver::run() {
         }
       }
       record(iter, 0.0, expected);
-      increaseRegularization();
-      if (mu_ >= options_.regularization_max) {
+      // A rejected step: more regularization for the model that made it.
+      const bool own = used_gauss_newton_ && mu_gauss_newton_factor_ != 0.0;
+      double& mu_rejected = own ? mu_gauss_newton_ : mu_;
+      increaseRegularization(mu_rejected, own ? mu_gauss_newton_factor_ : mu_factor_);
+      if (mu_rejected >= options_.regularization_max) {
         result_.status = SolverStatus::kLineSearchFailed;
         break;
       }
@@ -534,12 +586,20 @@ const SolveResult& IlqrSolver::run() {
     }
 
     const double decrease = result_.cost - new_cost;
-    const double mu_used = mu_;
+    const double mu_used = usedRegularization();
     std::swap(result_.trajectory.x, candidate_.x);
     std::swap(result_.trajectory.u, candidate_.u);
     result_.cost = new_cost;
     record(iter, alpha, expected);
-    decreaseRegularization();
+    // After a Gauss-Newton iteration mu stays: the second-order model was
+    // indefinite at this mu, and one at half of it would fail first and
+    // bring mu back here (same iterate, one backward pass less).
+    if (used_gauss_newton_) {
+      mu_factor_ = options_.regularization_factor;
+      if (mu_gauss_newton_factor_ != 0.0) decreaseRegularization(mu_gauss_newton_, mu_gauss_newton_factor_);
+    } else {
+      decreaseRegularization();
+    }
     linearizeNominal();
     have_gains = false;
     // Converged when both the achieved decrease and the model's full-step
@@ -556,6 +616,13 @@ const SolveResult& IlqrSolver::run() {
       if (stationaryEnough(mu_used)) {
         result_.status = SolverStatus::kConverged;
         break;
+      }
+      // Gauss-Newton steps damped by the second-order model's mu have
+      // stalled short of the stopping test (mu too large, or not yet
+      // stationary): from here that model runs at its own, shrinking mu.
+      if (used_gauss_newton_ && mu_gauss_newton_factor_ == 0.0) {
+        mu_gauss_newton_factor_ = 1.0;
+        decreaseRegularization(mu_gauss_newton_, mu_gauss_newton_factor_);
       }
     }
   }

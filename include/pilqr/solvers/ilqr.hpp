@@ -73,14 +73,22 @@ class IlqrSolver {
   void setUpBounds();
   void projectControls(std::vector<Vector>& controls) const;
   bool solveBackward();
+  // After a failed second-order pass below gauss_newton_switch: advances mu's
+  // schedule past the values that would fail at the same step.
+  void skipHopelessRegularization();
   bool escapeSaddle();
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
   double rolloutNominal();
   void linearizeNominal();
   bool withinLimits(const Vector& v) const;
-  void increaseRegularization();
-  void decreaseRegularization();
+  // Tassa's schedule on one (mu, factor) pair: the second-order model's or the Gauss-Newton model's.
+  void increaseRegularization(double& mu, double& factor) const;
+  void decreaseRegularization(double& mu, double& factor) const;
+  void increaseRegularization() { increaseRegularization(mu_, mu_factor_); }
+  void decreaseRegularization() { decreaseRegularization(mu_, mu_factor_); }
+  // mu of the model the last successful backward pass used.
+  double usedRegularization() const { return used_gauss_newton_ ? mu_gauss_newton_ : mu_; }
   void record(int iteration, double step_size, double expected);
   // ||grad_u J|| / max(1, |J|) at the nominal, by the adjoint over the stored
   // derivatives; with control bounds the projected gradient u - P(u - grad_u J).
@@ -115,9 +123,13 @@ class IlqrSolver {
   Matrix Vxx_, Vxx_next_, VA_, VB_, Quu_reg_, G_;
   detail::SmallCholesky cholesky_;
   int failed_step_ = -1;  // step where the last backward pass failed
+  bool used_gauss_newton_ = false;  // the last successful backward pass used the Gauss-Newton model
 
   std::vector<bool> controlled_;
   double mu_ = 0.0, mu_factor_ = 1.0;
+  // The Gauss-Newton model's own mu: its Q_uu is positive definite without
+  // regularization, so it needs mu only to shorten steps the line search rejects.
+  double mu_gauss_newton_ = 0.0, mu_gauss_newton_factor_ = 1.0;
   double expected_linear_ = 0.0, expected_quadratic_ = 0.0;
   double start_time_ = 0.0;
   IterateRecorder* recorder_ = nullptr;
