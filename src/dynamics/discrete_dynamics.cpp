@@ -1,5 +1,8 @@
 #include "pilqr/dynamics/discrete_dynamics.hpp"
 
+#include "pilqr/dynamics/unicycle.hpp"
+#include "pilqr/dynamics/unicycle_rk4.hpp"
+
 namespace pilqr {
 
 std::string_view integratorName(Integrator integrator) {
@@ -36,6 +39,7 @@ DiscreteDynamics::DiscreteDynamics(std::shared_ptr<const DynamicsModel> model, d
       fu_(nx_, nu_),
       dynamic_rk4_(nx_, nu_) {
   for (auto& k : k_) k.resize(nx_);
+  unicycle_rk4_ = integrator_ == Integrator::kRk4 && dynamic_cast<const Unicycle*>(model_.get()) != nullptr;
 }
 
 void DiscreteDynamics::step(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next) {
@@ -44,6 +48,7 @@ void DiscreteDynamics::step(const ConstVectorRef& x, const ConstVectorRef& u, Ve
     x_next = x + dt_ * k_[0];
     return;
   }
+  if (unicycle_rk4_) return detail::UnicycleRk4::step(dt_, x, u, x_next);
   for (int s = 0; s < 4; ++s) {
     if (s == 0) {
       stage_state_ = x;
@@ -64,6 +69,7 @@ void DiscreteDynamics::linearize(const ConstVectorRef& x, const ConstVectorRef& 
     B = dt_ * fu_;
     return;
   }
+  if (unicycle_rk4_) return detail::UnicycleRk4::linearize(dt_, x, u, A, B);
   if (nx_ == 4 && nu_ == 2) return rk4Linearize<4, 2>(*model_, dt_, x, u, A, B);
   if (nx_ == 6 && nu_ == 6) return rk4Linearize<6, 6>(*model_, dt_, x, u, A, B);
   dynamic_rk4_.run(*model_, dt_, x, u, A, B);

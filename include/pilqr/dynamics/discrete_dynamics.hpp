@@ -43,6 +43,9 @@ class DiscreteDynamics {
   double dt_;
   Integrator integrator_;
   int nx_, nu_;
+  // The unicycle under RK4 (the paper's model) takes its structure-exploiting
+  // kernel (unicycle_rk4.hpp): same bits, a fraction of the work.
+  bool unicycle_rk4_ = false;
   // RK4 stages (step), Euler Jacobians, and RK4 linearization scratch for
   // models without a fixed-size instance.
   Vector stage_state_, k_[4];
