@@ -6,6 +6,38 @@
 #include "pilqr/constraints/augmented_lagrangian.hpp"
 
 namespace pilqr {
+namespace {
+
+bool isDiagonal(const Matrix& M) {
+  for (Eigen::Index c = 0; c < M.cols(); ++c)
+    for (Eigen::Index r = 0; r < M.rows(); ++r)
+      if (r != c && M(r, c) != 0.0) return false;
+  return M.rows() == M.cols();
+}
+
+// The tracking terms of a diagonal Q, R or Qf: the same operations, in the
+// same order, as TrackingCost's dense loops perform on the nonzero entries
+// (their products with the structural zeros add exact zeros), so both give
+// the same bits, at a quarter of the work for a 4-state agent.
+double diagonalForm(const Matrix& M, const ConstVectorRef& z, const Vector& ref) {
+  double value = 0.0;
+  for (Eigen::Index c = 0; c < z.size(); ++c) {
+    const double zc = z(c) - ref(c);
+    if (zc == 0.0) continue;
+    value += zc * (M(c, c) * zc);
+  }
+  return value;
+}
+
+void addDiagonalGradient(const Matrix& M, const ConstVectorRef& z, const Vector& ref, double scale, VectorRef g) {
+  for (Eigen::Index c = 0; c < z.size(); ++c) {
+    const double zc = scale * 2.0 * (z(c) - ref(c));
+    if (zc == 0.0) continue;
+    g(c) += M(c, c) * zc;
+  }
+}
+
+}  // namespace
 
 Objective Objective::potential(const Game& game) {
   Objective o;
@@ -48,6 +80,8 @@ ObjectiveEvaluator::ObjectiveEvaluator(const Game& game, Objective objective)
   for (int i = 0; i < game.agentCount(); ++i) {
     x_offset_.push_back(game.stateOffset(i));
     u_offset_.push_back(game.controlOffset(i));
+    const TrackingCost& t = game.agents[i].tracking;
+    diagonal_tracking_.push_back(isDiagonal(t.Q) && isDiagonal(t.R) && isDiagonal(t.Qf));
   }
 }
 
@@ -76,8 +110,11 @@ double ObjectiveEvaluator::stage(const ConstVectorRef& x, const ConstVectorRef& 
     const double s = objective_.tracking_scale[i];
     if (s == 0.0) continue;
     const auto& a = game_->agents[i];
-    value += s * a.tracking.stage(x.segment(x_offset_[i], a.x0.size()),
-                                  u.segment(u_offset_[i], a.tracking.u_ref.size()));
+    const auto xi = x.segment(x_offset_[i], a.x0.size());
+    const auto ui = u.segment(u_offset_[i], a.tracking.u_ref.size());
+    const TrackingCost& t = a.tracking;
+    value += s * (diagonal_tracking_[i] ? diagonalForm(t.Q, xi, t.goal) + diagonalForm(t.R, ui, t.u_ref)
+                                        : t.stage(xi, ui));
   }
   for (size_t c = 0; c < game_->couplings.size(); ++c) {
     const double w = objective_.coupling_weight[c];
@@ -86,6 +123,8 @@ double ObjectiveEvaluator::stage(const ConstVectorRef& x, const ConstVectorRef& 
     const int oi = x_offset_[coupling.first], oj = x_offset_[coupling.second];
     double sq = 0.0;
     for (int a = 0; a < coupling.cost.dim; ++a) sq += (x(oi + a) - x(oj + a)) * (x(oi + a) - x(oj + a));
+    // Out of range (sqrt(fl(d^2)) = d, and sqrt is monotone): C = 0, no sqrt.
+    if (!(sq < coupling.cost.d_prox * coupling.cost.d_prox)) continue;
     value += w * coupling.cost.value(std::sqrt(sq));
   }
   return game_->dt * value;
@@ -97,7 +136,8 @@ double ObjectiveEvaluator::terminal(const ConstVectorRef& x) const {
     const double s = objective_.tracking_scale[i];
     if (s == 0.0) continue;
     const auto& a = game_->agents[i];
-    value += s * a.tracking.terminal(x.segment(x_offset_[i], a.x0.size()));
+    const auto xi = x.segment(x_offset_[i], a.x0.size());
+    value += s * (diagonal_tracking_[i] ? diagonalForm(a.tracking.Qf, xi, a.tracking.goal) : a.tracking.terminal(xi));
   }
   if (objective_.constraints) value += objective_.constraints->value(game_->horizon, x);
   return value;
@@ -129,8 +169,15 @@ void ObjectiveEvaluator::stageDerivatives(const ConstVectorRef& x, const ConstVe
     if (s == 0.0) continue;
     const auto& a = game_->agents[i];
     const int nx = static_cast<int>(a.x0.size()), nu = static_cast<int>(a.tracking.u_ref.size());
-    a.tracking.addStageGradient(x.segment(x_offset_[i], nx), u.segment(u_offset_[i], nu), dt * s,
-                                out.lx.segment(x_offset_[i], nx), out.lu.segment(u_offset_[i], nu));
+    const auto xi = x.segment(x_offset_[i], nx);
+    const auto ui = u.segment(u_offset_[i], nu);
+    const TrackingCost& t = a.tracking;
+    if (diagonal_tracking_[i]) {
+      addDiagonalGradient(t.Q, xi, t.goal, dt * s, out.lx.segment(x_offset_[i], nx));
+      addDiagonalGradient(t.R, ui, t.u_ref, dt * s, out.lu.segment(u_offset_[i], nu));
+    } else {
+      t.addStageGradient(xi, ui, dt * s, out.lx.segment(x_offset_[i], nx), out.lu.segment(u_offset_[i], nu));
+    }
   }
   for (size_t s = 0; s < out.couplings.size(); ++s) {
     const int c = out.coupling_index[s];
@@ -143,7 +190,17 @@ void ObjectiveEvaluator::stageDerivatives(const ConstVectorRef& x, const ConstVe
     }
     const int oi = x_offset_[coupling.first], oj = x_offset_[coupling.second];
     Eigen::Vector3d delta = Eigen::Vector3d::Zero();
-    for (int a = 0; a < coupling.cost.dim; ++a) delta(a) = x(oi + a) - x(oj + a);
+    double sq = 0.0;
+    for (int a = 0; a < coupling.cost.dim; ++a) {
+      delta(a) = x(oi + a) - x(oj + a);
+      sq += delta(a) * delta(a);
+    }
+    // Out of range: inactive, all zero (an inactive entry is kept zero, so
+    // only one that was active needs clearing).
+    if (!(sq < coupling.cost.d_prox * coupling.cost.d_prox)) {
+      if (d.active) d = ProximityDerivatives{};
+      continue;
+    }
     d = coupling.cost.derivatives(delta, curvature_floor);
     if (!d.active) continue;
     d.scale(dt * w);
@@ -163,7 +220,11 @@ void ObjectiveEvaluator::terminalGradient(const ConstVectorRef& x, VectorRef lx)
     const int nx = static_cast<int>(a.x0.size());
     // terminal gradient is linear in s: scale after adding.
     auto seg = lx.segment(x_offset_[i], nx);
-    a.tracking.addTerminalGradient(x.segment(x_offset_[i], nx), seg);
+    if (diagonal_tracking_[i]) {
+      addDiagonalGradient(a.tracking.Qf, x.segment(x_offset_[i], nx), a.tracking.goal, 1.0, seg);
+    } else {
+      a.tracking.addTerminalGradient(x.segment(x_offset_[i], nx), seg);
+    }
     seg *= s;
   }
   if (objective_.constraints) objective_.constraints->addGradient(game_->horizon, x, lx);
@@ -175,8 +236,14 @@ void ObjectiveEvaluator::addStageTrackingHessian(MatrixRef hxx, MatrixRef huu) c
     const double s = objective_.tracking_scale[i];
     if (s == 0.0) continue;
     const auto& t = game_->agents[i].tracking;
-    hxx.block(x_offset_[i], x_offset_[i], t.Q.rows(), t.Q.cols()) += (2.0 * dt * s) * t.Q;
-    huu.block(u_offset_[i], u_offset_[i], t.R.rows(), t.R.cols()) += (2.0 * dt * s) * t.R;
+    const double factor = 2.0 * dt * s;
+    if (diagonal_tracking_[i]) {
+      for (Eigen::Index c = 0; c < t.Q.rows(); ++c) hxx(x_offset_[i] + c, x_offset_[i] + c) += factor * t.Q(c, c);
+      for (Eigen::Index c = 0; c < t.R.rows(); ++c) huu(u_offset_[i] + c, u_offset_[i] + c) += factor * t.R(c, c);
+      continue;
+    }
+    hxx.block(x_offset_[i], x_offset_[i], t.Q.rows(), t.Q.cols()) += factor * t.Q;
+    huu.block(u_offset_[i], u_offset_[i], t.R.rows(), t.R.cols()) += factor * t.R;
   }
 }
 
@@ -185,6 +252,10 @@ void ObjectiveEvaluator::addTerminalHessian(MatrixRef hxx) const {
     const double s = objective_.tracking_scale[i];
     if (s == 0.0) continue;
     const auto& t = game_->agents[i].tracking;
+    if (diagonal_tracking_[i]) {
+      for (Eigen::Index c = 0; c < t.Qf.rows(); ++c) hxx(x_offset_[i] + c, x_offset_[i] + c) += (2.0 * s) * t.Qf(c, c);
+      continue;
+    }
     hxx.block(x_offset_[i], x_offset_[i], t.Qf.rows(), t.Qf.cols()) += (2.0 * s) * t.Qf;
   }
 }

@@ -92,6 +92,9 @@ class ObjectiveEvaluator {
   const Game* game_;
   Objective objective_;
   std::vector<int> x_offset_, u_offset_;
+  // Per agent: Q, R and Qf all diagonal (the usual case), read at
+  // construction; their tracking terms then skip the structural zeros.
+  std::vector<char> diagonal_tracking_;
 };
 
 // Distance between the positions of a coupling's two agents in a joint state.
