@@ -19,10 +19,11 @@ struct BlockLayout {
   std::vector<int> x_offset, u_offset, nx, nu;
 };
 
+// Any block sizes: column blocks of V_xx' times each agent's A_i and B_i.
 template <int NI, int MI>
-void propagateValue(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,
-                    const Vector& Vx_next, const Matrix& Vxx_next, Vector& Qx, Vector& Qu, Matrix& VA,
-                    Matrix& VB, Matrix& Qxx, Matrix& Qux, Matrix& Quu) {
+void propagateValueColumns(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,
+                           const Vector& Vx_next, const Matrix& Vxx_next, Vector& Qx, Vector& Qu, Matrix& VA,
+                           Matrix& VB, Matrix& Qxx, Matrix& Qux, Matrix& Quu) {
   using AgentA = Eigen::Map<const Eigen::Matrix<double, NI, NI>>;
   using AgentB = Eigen::Map<const Eigen::Matrix<double, NI, MI>>;
   const int N = static_cast<int>(A.size());
@@ -53,7 +54,58 @@ void propagateValue(const BlockLayout& layout, const std::vector<Matrix>& A, con
   }
 }
 
-using PropagateValueFn = decltype(&propagateValue<Eigen::Dynamic, Eigen::Dynamic>);
+// Every agent of size (NI, MI), both fixed: block by block with unrolled
+// fixed-size products, Q_xx_ij = A_i' (V_ij A_j), Q_ux_ij = B_i' (V_ij A_j),
+// Q_uu_ij = B_i' (V_ij B_j). Q_xx and Q_uu are symmetric: their blocks below
+// the diagonal are computed and mirrored above it (Q_xx's diagonal blocks in
+// full), which leaves both exactly symmetric and saves a third of the work.
+template <int NI, int MI>
+void propagateValueBlocks(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,
+                          const Vector& Vx_next, const Matrix& Vxx_next, Vector& Qx, Vector& Qu, Matrix& VA,
+                          Matrix& VB, Matrix& Qxx, Matrix& Qux, Matrix& Quu) {
+  using AgentA = Eigen::Map<const Eigen::Matrix<double, NI, NI>>;
+  using AgentB = Eigen::Map<const Eigen::Matrix<double, NI, MI>>;
+  const int N = static_cast<int>(A.size());
+  for (int i = 0; i < N; ++i) {
+    const int oi = layout.x_offset[i], pi = layout.u_offset[i];
+    const AgentA Ai(A[i].data());
+    const AgentB Bi(B[i].data());
+    const auto v = Vx_next.segment<NI>(oi);
+    Qx.segment<NI>(oi).noalias() += Ai.transpose() * v;
+    Qu.segment<MI>(pi).noalias() += Bi.transpose() * v;
+  }
+  for (int j = 0; j < N; ++j) {
+    const int oj = layout.x_offset[j], pj = layout.u_offset[j];
+    const AgentA Aj(A[j].data());
+    const AgentB Bj(B[j].data());
+    for (int i = 0; i < N; ++i) {
+      const int oi = layout.x_offset[i], pi = layout.u_offset[i];
+      const AgentA Ai(A[i].data());
+      const AgentB Bi(B[i].data());
+      const auto Vij = Vxx_next.block<NI, NI>(oi, oj);
+      auto VAij = VA.block<NI, NI>(oi, oj);
+      VAij.noalias() = Vij.lazyProduct(Aj);
+      Qux.block<MI, NI>(pi, oj).noalias() = Bi.transpose().lazyProduct(VAij);
+      if (i < j) continue;
+      auto Qij = Qxx.block<NI, NI>(oi, oj);
+      Qij.noalias() = Ai.transpose().lazyProduct(VAij);
+      auto VBij = VB.block<NI, MI>(oi, pj);
+      VBij.noalias() = Vij.lazyProduct(Bj);
+      auto Quu_ij = Quu.block<MI, MI>(pi, pj);
+      Quu_ij.noalias() = Bi.transpose().lazyProduct(VBij);
+      if (i == j) {
+        // Q_uu's diagonal block: mirror its own lower triangle.
+        for (int c = 0; c < MI; ++c)
+          for (int r = c + 1; r < MI; ++r) Quu(pi + c, pj + r) = Quu(pi + r, pj + c);
+        continue;
+      }
+      Qxx.block<NI, NI>(oj, oi) = Qij.transpose();
+      Quu.block<MI, MI>(pj, pi) = Quu_ij.transpose();
+    }
+  }
+}
+
+using PropagateValueFn = decltype(&propagateValueColumns<Eigen::Dynamic, Eigen::Dynamic>);
 
 // The fixed-size instance for a game whose agents all share one built-in
 // block size, else the dynamic one.
@@ -63,9 +115,9 @@ inline PropagateValueFn selectPropagateValue(const BlockLayout& layout) {
       if (layout.nx[i] != nx || layout.nu[i] != nu) return false;
     return true;
   };
-  if (uniform(4, 2)) return &propagateValue<4, 2>;
-  if (uniform(6, 6)) return &propagateValue<6, 6>;
-  return &propagateValue<Eigen::Dynamic, Eigen::Dynamic>;
+  if (uniform(4, 2)) return &propagateValueBlocks<4, 2>;
+  if (uniform(6, 6)) return &propagateValueBlocks<6, 6>;
+  return &propagateValueColumns<Eigen::Dynamic, Eigen::Dynamic>;
 }
 
 }  // namespace pilqr::detail

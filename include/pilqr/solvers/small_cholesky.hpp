@@ -1,10 +1,13 @@
 #pragma once
 // Cholesky factorization and triangular solves for the backward pass's
-// control Hessian Q_uu. Up to kSmallSize, plain loops: Eigen's LLT routes its
-// solves through blocked matrix kernels whose packing costs several times
-// the arithmetic there. Larger ones use Eigen's LLT, whose vectorized
-// kernels win once there is arithmetic to amortize them. Allocation-free:
-// every buffer is sized once.
+// control Hessian Q_uu. Up to kSmallSize, plain loops instantiated for each
+// size 1..kSmallSize, so that their trip counts are compile-time constants
+// (unrolled, no loop overhead): Eigen's LLT routes its solves through blocked
+// matrix kernels whose packing costs several times the arithmetic there.
+// Larger ones use Eigen's LLT, whose vectorized kernels win once there is
+// arithmetic to amortize them. Allocation-free: every buffer is sized once.
+// The loops' summation order does not depend on the size dispatch, so the
+// results are those of the plain loops bit for bit.
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -12,6 +15,85 @@
 #include "pilqr/types.hpp"
 
 namespace pilqr::detail {
+
+namespace small_cholesky {
+
+// L (column-major n x n, lower triangle) from M's lower triangle (leading
+// dimension ld); U = L' (L's rows as contiguous columns). False when M is not
+// numerically positive definite.
+template <int N>
+bool factor(const double* M, Eigen::Index ld, double* L, double* U, double* inverse_diagonal) {
+  for (int j = 0; j < N; ++j) {
+    double* column = L + j * N;
+    for (int i = j; i < N; ++i) column[i] = M[i + j * ld];
+    for (int p = 0; p < j; ++p) {
+      const double* done = L + p * N;
+      const double factor = done[j];
+      for (int i = j; i < N; ++i) column[i] -= done[i] * factor;
+    }
+    if (!(column[j] > 0.0)) return false;  // also catches NaN
+    const double pivot = std::sqrt(column[j]);
+    const double inverse = 1.0 / pivot;
+    column[j] = pivot;
+    for (int i = j + 1; i < N; ++i) column[i] *= inverse;
+    inverse_diagonal[j] = inverse;
+  }
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i < N; ++i) U[j + i * N] = L[i + j * N];
+  return true;
+}
+
+// x <- L^-1 x for `cols` columns of stride `stride`, in dot-product form over
+// contiguous memory (U's columns are L's rows).
+template <int N>
+void solveLower(const double* U, const double* inverse_diagonal, double* X, Eigen::Index cols,
+                Eigen::Index stride) {
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    double* x = X + c * stride;
+    for (int i = 0; i < N; ++i) {
+      const double* row = U + i * N;  // L(i, 0..i-1)
+      double value = x[i];
+      for (int p = 0; p < i; ++p) value -= row[p] * x[p];
+      x[i] = value * inverse_diagonal[i];
+    }
+  }
+}
+
+// x <- L'^-1 x.
+template <int N>
+void solveUpper(const double* L, const double* inverse_diagonal, double* X, Eigen::Index cols,
+                Eigen::Index stride) {
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    double* x = X + c * stride;
+    for (int i = N - 1; i >= 0; --i) {
+      const double* column = L + i * N;  // L(i+1..n-1, i)
+      double value = x[i];
+      for (int p = i + 1; p < N; ++p) value -= column[p] * x[p];
+      x[i] = value * inverse_diagonal[i];
+    }
+  }
+}
+
+// Calls f.template operator()<n>() for the runtime size n in 1..12.
+template <class F>
+decltype(auto) dispatch(Eigen::Index n, F&& f) {
+  switch (n) {
+    case 1: return f.template operator()<1>();
+    case 2: return f.template operator()<2>();
+    case 3: return f.template operator()<3>();
+    case 4: return f.template operator()<4>();
+    case 5: return f.template operator()<5>();
+    case 6: return f.template operator()<6>();
+    case 7: return f.template operator()<7>();
+    case 8: return f.template operator()<8>();
+    case 9: return f.template operator()<9>();
+    case 10: return f.template operator()<10>();
+    case 11: return f.template operator()<11>();
+    default: return f.template operator()<12>();
+  }
+}
+
+}  // namespace small_cholesky
 
 class SmallCholesky {
  public:
@@ -30,60 +112,30 @@ class SmallCholesky {
       llt_.compute(M);
       return llt_.info() == Eigen::Success;
     }
-    const Eigen::Index n = M.rows();
-    double* L = L_.data();
-    for (Eigen::Index j = 0; j < n; ++j) {
-      // Column j of L from M's column j minus the columns already done.
-      double* column = L + j * n;
-      for (Eigen::Index i = j; i < n; ++i) column[i] = M(i, j);
-      for (Eigen::Index p = 0; p < j; ++p) {
-        const double* done = L + p * n;
-        const double factor = done[j];
-        for (Eigen::Index i = j; i < n; ++i) column[i] -= done[i] * factor;
-      }
-      if (!(column[j] > 0.0)) return false;  // also catches NaN
-      const double pivot = std::sqrt(column[j]);
-      const double inverse = 1.0 / pivot;
-      column[j] = pivot;
-      for (Eigen::Index i = j + 1; i < n; ++i) column[i] *= inverse;
-      inverse_diagonal_[j] = inverse;
-    }
-    U_ = L_.transpose();  // rows of L as contiguous columns, for the forward solve
-    return true;
+    if (M.rows() == 0) return true;
+    return small_cholesky::dispatch(M.rows(), [&]<int N>() {
+      return small_cholesky::factor<N>(M.data(), M.outerStride(), L_.data(), U_.data(), inverse_diagonal_.data());
+    });
   }
 
-  // X <- L^-1 X, column by column (X: a column-major vector or matrix). Both
-  // solves are in dot-product form over contiguous memory: at these sizes
-  // short scalar loops beat vectorized ones with their set-up cost.
+  // X <- L^-1 X, column by column (X: a column-major vector or matrix).
   template <class Rhs>
   void solveLower(Rhs& X) const {
     if (!small_) return llt_.matrixL().solveInPlace(X);
-    const Eigen::Index n = L_.rows();
-    for (Eigen::Index c = 0; c < X.cols(); ++c) {
-      double* x = X.data() + c * X.outerStride();
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double* row = U_.data() + i * n;  // L(i, 0..i-1)
-        double value = x[i];
-        for (Eigen::Index p = 0; p < i; ++p) value -= row[p] * x[p];
-        x[i] = value * inverse_diagonal_[i];
-      }
-    }
+    if (L_.rows() == 0) return;
+    small_cholesky::dispatch(L_.rows(), [&]<int N>() {
+      small_cholesky::solveLower<N>(U_.data(), inverse_diagonal_.data(), X.data(), X.cols(), X.outerStride());
+    });
   }
 
   // X <- L'^-1 X.
   template <class Rhs>
   void solveUpper(Rhs& X) const {
     if (!small_) return llt_.matrixU().solveInPlace(X);
-    const Eigen::Index n = L_.rows();
-    for (Eigen::Index c = 0; c < X.cols(); ++c) {
-      double* x = X.data() + c * X.outerStride();
-      for (Eigen::Index i = n - 1; i >= 0; --i) {
-        const double* column = L_.data() + i * n;  // L(i+1..n-1, i)
-        double value = x[i];
-        for (Eigen::Index p = i + 1; p < n; ++p) value -= column[p] * x[p];
-        x[i] = value * inverse_diagonal_[i];
-      }
-    }
+    if (L_.rows() == 0) return;
+    small_cholesky::dispatch(L_.rows(), [&]<int N>() {
+      small_cholesky::solveUpper<N>(L_.data(), inverse_diagonal_.data(), X.data(), X.cols(), X.outerStride());
+    });
   }
 
   // X <- M^-1 X.
