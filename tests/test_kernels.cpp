@@ -1,0 +1,233 @@
+// The hot-loop kernels against their plain references: the unicycle's RK4
+// kernel and the diagonal tracking terms must give the generic code's bits;
+// the fixed-size value propagation and the small Cholesky must agree with
+// dense Eigen to rounding.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+
+#include <Eigen/Cholesky>
+
+#include "pilqr/dynamics/discrete_dynamics.hpp"
+#include "pilqr/dynamics/unicycle.hpp"
+#include "pilqr/game.hpp"
+#include "pilqr/objective.hpp"
+#include "pilqr/solvers/block_propagation.hpp"
+#include "pilqr/solvers/small_cholesky.hpp"
+
+namespace pilqr {
+namespace {
+
+// A unicycle the dynamics cannot recognize as one: it takes the generic RK4.
+class OpaqueUnicycle final : public DynamicsModel {
+ public:
+  std::string_view name() const override { return "opaque_unicycle"; }
+  int stateDim() const override { return 4; }
+  int controlDim() const override { return 2; }
+  int positionDim() const override { return 2; }
+  void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
+    model_.evaluate(x, u, xdot);
+  }
+  void jacobians(const ConstVectorRef& x, const ConstVectorRef& u, MatrixRef fx, MatrixRef fu) const override {
+    model_.jacobians(x, u, fx, fu);
+  }
+  void evaluateWithJacobians(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot, MatrixRef fx,
+                             MatrixRef fu) const override {
+    model_.evaluateWithJacobians(x, u, xdot, fx, fu);
+  }
+
+ private:
+  Unicycle model_;
+};
+
+TEST(UnicycleRk4Kernel, GivesTheGenericRk4sBits) {
+  DiscreteDynamics fast(std::make_shared<Unicycle>(), 0.1, Integrator::kRk4);
+  DiscreteDynamics generic(std::make_shared<OpaqueUnicycle>(), 0.1, Integrator::kRk4);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uniform(-4.0, 4.0);
+  Vector x(4), u(2), next_fast(4), next_generic(4);
+  Matrix A_fast(4, 4), B_fast(4, 2), A_generic(4, 4), B_generic(4, 2);
+  for (int trial = 0; trial < 200; ++trial) {
+    for (int a = 0; a < 4; ++a) x(a) = uniform(rng);
+    for (int a = 0; a < 2; ++a) u(a) = uniform(rng);
+    if (trial == 0) u.setZero();  // the solver's cold start
+    fast.step(x, u, next_fast);
+    generic.step(x, u, next_generic);
+    fast.linearize(x, u, A_fast, B_fast);
+    generic.linearize(x, u, A_generic, B_generic);
+    for (int a = 0; a < 4; ++a) EXPECT_EQ(next_fast(a), next_generic(a)) << "trial " << trial;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) EXPECT_EQ(A_fast(r, c), A_generic(r, c)) << "A(" << r << "," << c << ")";
+      for (int c = 0; c < 2; ++c) EXPECT_EQ(B_fast(r, c), B_generic(r, c)) << "B(" << r << "," << c << ")";
+    }
+  }
+}
+
+TEST(UnicycleRk4Kernel, StepsInPlace) {
+  DiscreteDynamics fast(std::make_shared<Unicycle>(), 0.1, Integrator::kRk4);
+  Vector x(4), next(4);
+  x << 1.0, -2.0, 0.3, 1.5;
+  const Vector u = (Vector(2) << 0.4, -0.2).finished();
+  fast.step(x, u, next);
+  fast.step(x, u, x);
+  for (int a = 0; a < 4; ++a) EXPECT_EQ(x(a), next(a));
+}
+
+Game twoUnicycles(bool diagonal) {
+  Game game;
+  game.dt = 0.1;
+  game.horizon = 5;
+  game.integrator = Integrator::kRk4;
+  for (int i = 0; i < 2; ++i) {
+    Agent a;
+    a.name = "a" + std::to_string(i);
+    a.dynamics = std::make_shared<Unicycle>();
+    a.dynamics_name = "unicycle";
+    a.x0 = Vector::Zero(4);
+    a.tracking.goal = (Vector(4) << 1.0 + i, -2.0, 0.5, 0.25).finished();
+    a.tracking.u_ref = (Vector(2) << 0.1, -0.3).finished();
+    a.tracking.Q = Eigen::Vector4d(1.0, 2.0, 0.0, 0.5).asDiagonal();
+    a.tracking.R = Eigen::Vector2d(1.5, 0.75).asDiagonal();
+    a.tracking.Qf = Eigen::Vector4d(10.0, 10.0, 0.0, 3.0).asDiagonal();
+    if (!diagonal && i == 1) a.tracking.Q(0, 1) = a.tracking.Q(1, 0) = 1e-300;  // dense, same values
+    game.agents.push_back(a);
+  }
+  ProximityCoupling c;
+  c.first = 0;
+  c.second = 1;
+  c.cost.d_prox = 2.0;
+  c.weight_first = c.weight_second = 5.0;
+  game.couplings.push_back(c);
+  return game;
+}
+
+TEST(DiagonalTracking, GivesTheDenseTermsBits) {
+  const Game diagonal = twoUnicycles(true), dense = twoUnicycles(false);
+  const ObjectiveEvaluator fast(diagonal, Objective::potential(diagonal));
+  const ObjectiveEvaluator slow(dense, Objective::potential(dense));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uniform(-3.0, 3.0);
+  Vector x(8), u(4);
+  StageDerivatives d_fast, d_slow;
+  d_fast.resize(diagonal);
+  d_slow.resize(dense);
+  for (int trial = 0; trial < 50; ++trial) {
+    for (int a = 0; a < 8; ++a) x(a) = uniform(rng);
+    for (int a = 0; a < 4; ++a) u(a) = uniform(rng);
+    if (trial == 0) x(6) = diagonal.agents[1].tracking.goal(2);  // a zero residual is skipped
+    EXPECT_EQ(fast.stage(x, u), slow.stage(x, u));
+    EXPECT_EQ(fast.terminal(x), slow.terminal(x));
+    fast.stageDerivatives(x, u, d_fast);
+    slow.stageDerivatives(x, u, d_slow);
+    for (int a = 0; a < 8; ++a) EXPECT_EQ(d_fast.lx(a), d_slow.lx(a));
+    for (int a = 0; a < 4; ++a) EXPECT_EQ(d_fast.lu(a), d_slow.lu(a));
+    Vector g_fast(8), g_slow(8);
+    fast.terminalGradient(x, g_fast);
+    slow.terminalGradient(x, g_slow);
+    for (int a = 0; a < 8; ++a) EXPECT_EQ(g_fast(a), g_slow(a));
+  }
+  Matrix hxx_fast = Matrix::Constant(8, 8, 0.5), huu_fast = Matrix::Constant(4, 4, 0.25);
+  Matrix hxx_slow = hxx_fast, huu_slow = huu_fast;
+  fast.addStageTrackingHessian(hxx_fast, huu_fast);
+  slow.addStageTrackingHessian(hxx_slow, huu_slow);
+  fast.addTerminalHessian(hxx_fast);
+  slow.addTerminalHessian(hxx_slow);
+  EXPECT_EQ(hxx_fast, hxx_slow);
+  EXPECT_EQ(huu_fast, huu_slow);
+  EXPECT_NE(hxx_fast(1, 1), 0.5);  // the terms were added
+}
+
+// Q_xx = A'VA, Q_ux = B'VA, Q_uu = B'VB, Q_x += A'v, Q_u += B'v with
+// block-diagonal A, B formed densely.
+template <int NI, int MI>
+void checkPropagation(int agents) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  const auto random = [&](int r, int c) {
+    Matrix M(r, c);
+    for (int j = 0; j < c; ++j)
+      for (int i = 0; i < r; ++i) M(i, j) = normal(rng);
+    return M;
+  };
+  const int n = agents * NI, m = agents * MI;
+  detail::BlockLayout layout;
+  std::vector<Matrix> A, B;
+  Matrix Ad = Matrix::Zero(n, n), Bd = Matrix::Zero(n, m);
+  for (int i = 0; i < agents; ++i) {
+    layout.x_offset.push_back(i * NI);
+    layout.u_offset.push_back(i * MI);
+    layout.nx.push_back(NI);
+    layout.nu.push_back(MI);
+    A.push_back(random(NI, NI));
+    B.push_back(random(NI, MI));
+    Ad.block(i * NI, i * NI, NI, NI) = A.back();
+    Bd.block(i * NI, i * MI, NI, MI) = B.back();
+  }
+  const Matrix W = random(n, n);
+  const Matrix V = W + W.transpose();
+  const Vector v = random(n, 1), lx = random(n, 1), lu = random(m, 1);
+  for (const auto propagate : {detail::selectPropagateValue(layout),
+                               &detail::propagateValueColumns<Eigen::Dynamic, Eigen::Dynamic>}) {
+    Vector Qx = lx, Qu = lu;
+    Matrix VA(n, n), VB(n, m), Qxx(n, n), Qux(m, n), Quu(m, m);
+    propagate(layout, A, B, v, V, Qx, Qu, VA, VB, Qxx, Qux, Quu);
+    const double tol = 1e-12 * (1.0 + V.norm() * Ad.norm() * Ad.norm());
+    EXPECT_LT((Qx - (lx + Ad.transpose() * v)).norm(), tol);
+    EXPECT_LT((Qu - (lu + Bd.transpose() * v)).norm(), tol);
+    EXPECT_LT((Qxx - Ad.transpose() * V * Ad).norm(), tol);
+    EXPECT_LT((Qux - Bd.transpose() * V * Ad).norm(), tol);
+    EXPECT_LT((Quu - Bd.transpose() * V * Bd).norm(), tol);
+  }
+  // The fixed-size path leaves the symmetric blocks exactly symmetric.
+  Vector Qx = lx, Qu = lu;
+  Matrix VA(n, n), VB(n, m), Qxx(n, n), Qux(m, n), Quu(m, m);
+  detail::propagateValueBlocks<NI, MI>(layout, A, B, v, V, Qx, Qu, VA, VB, Qxx, Qux, Quu);
+  EXPECT_EQ(Quu, Quu.transpose());
+  for (int i = 0; i < agents; ++i)
+    for (int j = 0; j < i; ++j)
+      EXPECT_EQ(Matrix(Qxx.block(i * NI, j * NI, NI, NI)), Matrix(Qxx.block(j * NI, i * NI, NI, NI).transpose()));
+}
+
+TEST(BlockPropagation, UnicycleBlocksMatchDenseProducts) { checkPropagation<4, 2>(3); }
+TEST(BlockPropagation, QuadrotorBlocksMatchDenseProducts) { checkPropagation<6, 6>(2); }
+TEST(BlockPropagation, OneAgent) { checkPropagation<4, 2>(1); }
+
+TEST(SmallCholesky, SolvesLikeEigensLltAtEverySize) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  for (int n = 1; n <= 16; ++n) {
+    Matrix W(n, n), X(n, 7);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) W(i, j) = normal(rng);
+    for (int j = 0; j < 7; ++j)
+      for (int i = 0; i < n; ++i) X(i, j) = normal(rng);
+    Matrix M = W * W.transpose();
+    M.diagonal().array() += 1.0;
+    Matrix M_upper_garbage = M;
+    if (n > 1) M_upper_garbage(0, n - 1) = 1e6;  // only the lower triangle is read
+    detail::SmallCholesky chol(n);
+    ASSERT_TRUE(chol.compute(M_upper_garbage)) << n;
+    const Eigen::LLT<Matrix> llt(M);
+    const Matrix expected = llt.solve(X);
+    Matrix solved = X;
+    chol.solve(solved);
+    EXPECT_LT((solved - expected).norm(), 1e-10 * (1.0 + expected.norm())) << n;
+    Matrix lower = X;
+    chol.solveLower(lower);
+    EXPECT_LT((Matrix(llt.matrixL()) * lower - X).norm(), 1e-10 * (1.0 + X.norm())) << n;
+    Vector x = X.col(0);
+    chol.solve(x);
+    EXPECT_LT((x - expected.col(0)).norm(), 1e-10 * (1.0 + expected.norm())) << n;
+    // Indefinite and NaN matrices are refused.
+    Matrix indefinite = M;
+    indefinite(n - 1, n - 1) = -1.0 - M.norm();
+    EXPECT_FALSE(chol.compute(indefinite)) << n;
+    Matrix nan = M;
+    nan(n - 1, 0) = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_FALSE(chol.compute(nan)) << n;
+  }
+}
+
+}  // namespace
+}  // namespace pilqr
