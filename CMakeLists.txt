@@ -83,15 +83,8 @@ add_library(pilqr
 )
 # The sanitizer, no-malloc and fuzz builds (scripts/) compile the library as
 # unity batches (-DCMAKE_UNITY_BUILD=ON; the Release build/ does not): names in
-# anonymous namespaces must then differ between sources of one batch. These
-# files define such a name a batched file defines too (kInf, nowMs) and are
-# compiled alone; renaming the name is the fix that takes a file off the list.
-set_source_files_properties(
-  src/solvers/decomposed_solve.cpp
-  src/solvers/feedback_best_response.cpp
-  src/solvers/ilqgames.cpp
-  src/io/scenario_constraints.cpp
-  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# anonymous namespaces must then differ between the sources of one batch, so
+# shared ones live in headers (kInf in types.hpp, detail::nowMs in solver_common.hpp).
 set_source_files_properties(src/version.cpp PROPERTIES COMPILE_DEFINITIONS PILQR_VERSION="${PROJECT_VERSION}")
 # The browser viewer's template (three.js inlined by npm + node; skipped, with
 # a message, when npm or its registry is unreachable).

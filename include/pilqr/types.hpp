@@ -1,6 +1,8 @@
 #pragma once
 // Eigen aliases used across pilqr: dynamic sizes, double precision, and the
 // Ref types through which callers pass preallocated storage.
+#include <limits>
+
 #include <Eigen/Core>
 
 namespace pilqr {
@@ -11,5 +13,7 @@ using VectorRef = Eigen::Ref<Vector>;
 using ConstVectorRef = Eigen::Ref<const Vector>;
 using MatrixRef = Eigen::Ref<Matrix>;
 using ConstMatrixRef = Eigen::Ref<const Matrix>;
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace pilqr

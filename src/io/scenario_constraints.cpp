@@ -11,7 +11,6 @@ namespace {
 
 using yaml_fields::Field;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string number(double value) {
   std::ostringstream out;

@@ -1,3 +1,4 @@
+#include "pilqr/solvers/solver_common.hpp"
 #include "pilqr/mpc/decomposed_replanner.hpp"
 
 #include <algorithm>
@@ -29,9 +30,7 @@ bool allFinite(const std::vector<T>& v) {
   return true;
 }
 
-double nowMs() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using detail::nowMs;
 
 }  // namespace
 

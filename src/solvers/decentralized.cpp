@@ -1,3 +1,4 @@
+#include "pilqr/solvers/solver_common.hpp"
 #include "pilqr/solvers/decentralized.hpp"
 
 #include <algorithm>
@@ -22,10 +23,7 @@
 namespace pilqr {
 namespace {
 
-double nowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
+using detail::nowMs;
 
 // Runs f(0..count-1) on up to `threads` threads (this one included). Each
 // index writes only its own output, so the only shared state is the counter.

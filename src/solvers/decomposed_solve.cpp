@@ -1,32 +1,20 @@
+#include "pilqr/solvers/solver_common.hpp"
 #include "pilqr/solvers/decomposed_solve.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
+#include <limits>
 
 #include "pilqr/geometry/broad_phase.hpp"
 #include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/interaction_partition.hpp"
 #include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/parallel_for.hpp"
 
 namespace pilqr {
 namespace {
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // One component solve: its agents (ascending) and the sub-game's result.
 struct Record {
@@ -73,26 +61,16 @@ void solveComponent(const Game& sub, const SolverOptions& options, const Decompo
 }
 
 // Connected components of the pairs within reach + margin; a pair whose two
-// agents were solved together (same owner) stays joined up to reach + 2 margin.
+// agents were solved together (same owner) stays joined up to reach + 2 margin
+// (the planner's rule too: interaction_partition.hpp).
 std::vector<std::vector<int>> components(const InteractionIndex& index, const std::vector<InteractingPair>& pairs,
                                          double margin, const std::vector<int>& owner) {
-  const int N = index.game().agentCount();
-  UnionFind sets(N);
-  for (const auto& p : pairs) {
-    const double reach = index.reach(p.first, p.second);
-    const bool together = owner[p.first] >= 0 && owner[p.first] == owner[p.second];
-    if (p.distance <= reach + (together ? 2.0 : 1.0) * margin) sets.unite(p.first, p.second);
-  }
-  std::vector<int> slot(N, -1);
-  std::vector<std::vector<int>> out;
-  for (int i = 0; i < N; ++i) {
-    const int root = sets.find(i);
-    if (slot[root] < 0) {
-      slot[root] = static_cast<int>(out.size());
-      out.emplace_back();
-    }
-    out[slot[root]].push_back(i);
-  }
+  InteractionPartition partition;
+  PartitionScratch scratch;
+  partitionInteractions(index, pairs, margin, owner, std::vector<bool>(index.game().agentCount(), true), partition,
+                        scratch);
+  std::vector<std::vector<int>> out(partition.count());
+  for (int c = 0; c < partition.count(); ++c) out[c].assign(partition.begin(c), partition.end(c));
   return out;
 }
 
@@ -107,9 +85,7 @@ int statusRank(SolverStatus s) {
   return 4;
 }
 
-double nowMs() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using detail::nowMs;
 
 }  // namespace
 

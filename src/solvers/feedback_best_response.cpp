@@ -13,7 +13,6 @@
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Dense iLQR in agent i's controls v with the others' policies folded in.
 class ClosedLoopBestResponse {

@@ -9,41 +9,11 @@
 #include "pilqr/solvers/negative_curvature.hpp"
 #include "pilqr/solvers/no_malloc_guard.hpp"
 #include "pilqr/solvers/solver_common.hpp"
+#include "pilqr/solvers/value_update.hpp"
 
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double dot(const double* a, const double* b, Eigen::Index size) {
-  double sum = 0.0;
-  for (Eigen::Index p = 0; p < size; ++p) sum += a[p] * b[p];
-  return sum;
-}
-
-// dst = sym(dst) - G'G - mu K'K, from dst's lower triangle: the value
-// Hessian stays exactly symmetric. For short columns (m entries) plain dot
-// products are cheaper than Eigen's vectorized kernels; for long ones not.
-void subtractGrams(Matrix& dst, const Matrix& G, double mu, const Matrix& K) {
-  const Eigen::Index n = G.cols(), m = G.rows();
-  if (m > detail::SmallCholesky::kSmallSize) {
-    dst.noalias() -= G.transpose() * G;
-    if (mu != 0.0) dst.noalias() -= mu * (K.transpose() * K);
-    for (Eigen::Index c = 0; c < n; ++c)
-      for (Eigen::Index r = c + 1; r < n; ++r) dst(c, r) = dst(r, c);
-    return;
-  }
-  for (Eigen::Index c = 0; c < n; ++c) {
-    const double* gc = G.data() + c * m;
-    const double* kc = K.data() + c * m;
-    for (Eigen::Index r = c; r < n; ++r) {
-      double value = dst(r, c) - dot(G.data() + r * m, gc, m);
-      if (mu != 0.0) value -= mu * dot(K.data() + r * m, kc, m);
-      dst(r, c) = value;
-      dst(c, r) = value;
-    }
-  }
-}
 
 }  // namespace
 
@@ -243,7 +213,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
       return false;
     }
     Vxx_ = q_.Qxx;
-    subtractGrams(Vxx_, G_, mu, gains[k]);
+    detail::subtractGrams(Vxx_, G_, mu, gains[k]);
     // A non-finite V_xx shows up one step earlier in K's finiteness check.
     if (!Vx_.allFinite()) return false;
     Vx_.swap(Vx_next_);
