@@ -1,4 +1,3 @@
-#include "pilqr/solvers/solver_common.hpp"
 #include "pilqr/mpc/decomposed_replanner.hpp"
 
 #include <algorithm>
@@ -8,28 +7,13 @@
 #include "pilqr/mpc/planner.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/parallel_for.hpp"
+#include "pilqr/solvers/solver_common.hpp"
 
 namespace pilqr {
 namespace {
 
-int statusRank(SolverStatus s) {
-  switch (s) {
-    case SolverStatus::kConverged: return 0;
-    case SolverStatus::kMaxIterations: return 1;
-    case SolverStatus::kLineSearchFailed: return 2;
-    case SolverStatus::kConstraintViolation: return 3;
-    case SolverStatus::kDiverged: return 4;
-  }
-  return 4;
-}
-
-template <class T>
-bool allFinite(const std::vector<T>& v) {
-  for (const auto& x : v)
-    if (!x.allFinite()) return false;
-  return true;
-}
-
+using detail::statusRank;
+using detail::allFinite;
 using detail::nowMs;
 
 }  // namespace

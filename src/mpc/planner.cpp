@@ -10,16 +10,12 @@
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/no_malloc_guard.hpp"
+#include "pilqr/solvers/solver_common.hpp"
 
 namespace pilqr {
 namespace {
 
-template <class T>
-bool allFinite(const std::vector<T>& v) {
-  for (const auto& x : v)
-    if (!x.allFinite()) return false;
-  return true;
-}
+using detail::allFinite;
 
 void checkAgent(const Game& game, int agent) {
   if (agent < 0 || agent >= game.agentCount())

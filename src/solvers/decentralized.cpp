@@ -1,4 +1,3 @@
-#include "pilqr/solvers/solver_common.hpp"
 #include "pilqr/solvers/decentralized.hpp"
 
 #include <algorithm>
@@ -18,6 +17,7 @@
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/decentralized_neighbours.hpp"
 #include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/solver_common.hpp"
 #include "pilqr/trajectory.hpp"
 
 namespace pilqr {

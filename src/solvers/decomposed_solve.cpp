@@ -1,4 +1,3 @@
-#include "pilqr/solvers/solver_common.hpp"
 #include "pilqr/solvers/decomposed_solve.hpp"
 
 #include <algorithm>
@@ -12,9 +11,13 @@
 #include "pilqr/solvers/interaction_partition.hpp"
 #include "pilqr/solvers/local_certificate.hpp"
 #include "pilqr/solvers/parallel_for.hpp"
+#include "pilqr/solvers/solver_common.hpp"
 
 namespace pilqr {
 namespace {
+
+using detail::statusRank;
+using detail::nowMs;
 
 // One component solve: its agents (ascending) and the sub-game's result.
 struct Record {
@@ -73,19 +76,6 @@ std::vector<std::vector<int>> components(const InteractionIndex& index, const st
   for (int c = 0; c < partition.count(); ++c) out[c].assign(partition.begin(c), partition.end(c));
   return out;
 }
-
-int statusRank(SolverStatus s) {
-  switch (s) {
-    case SolverStatus::kConverged: return 0;
-    case SolverStatus::kMaxIterations: return 1;
-    case SolverStatus::kLineSearchFailed: return 2;
-    case SolverStatus::kConstraintViolation: return 3;
-    case SolverStatus::kDiverged: return 4;
-  }
-  return 4;
-}
-
-using detail::nowMs;
 
 }  // namespace
 

@@ -30,4 +30,24 @@ inline bool withinLimits(const Vector& v, const SolverOptions& options) {
   return v.allFinite() && v.cwiseAbs().maxCoeff() <= options.divergence_limit;
 }
 
+// How bad a status is, for the worst of several solves: converged first, diverged last.
+inline int statusRank(SolverStatus s) {
+  switch (s) {
+    case SolverStatus::kConverged: return 0;
+    case SolverStatus::kMaxIterations: return 1;
+    case SolverStatus::kLineSearchFailed: return 2;
+    case SolverStatus::kConstraintViolation: return 3;
+    case SolverStatus::kDiverged: return 4;
+  }
+  return 4;
+}
+
+// Every vector (or matrix) of a trajectory-shaped list is finite.
+template <class T>
+bool allFinite(const std::vector<T>& v) {
+  for (const auto& x : v)
+    if (!x.allFinite()) return false;
+  return true;
+}
+
 }  // namespace pilqr::detail
