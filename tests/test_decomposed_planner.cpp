@@ -14,36 +14,10 @@
 #include "pilqr/mpc/planner.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/trajectory.hpp"
+#include "field_fixture.hpp"
 
 namespace pilqr {
 namespace {
-
-Agent unicycleAgent(const std::string& name, double x, double y, double heading, double v, double gx, double gy,
-                    double gv) {
-  Agent a;
-  a.name = name;
-  a.dynamics_name = "unicycle";
-  a.dynamics = makeDynamics("unicycle");
-  a.x0 = (Vector(4) << x, y, heading, v).finished();
-  a.tracking.goal = (Vector(4) << gx, gy, heading, gv).finished();
-  a.tracking.u_ref = Vector::Zero(2);
-  a.tracking.Q = Vector((Vector(4) << 0.5, 0.5, 0.0, 1.0).finished()).asDiagonal();
-  a.tracking.R = Vector((Vector(2) << 2.0, 1.0).finished()).asDiagonal();
-  a.tracking.Qf = Vector((Vector(4) << 20.0, 20.0, 0.0, 5.0).finished()).asDiagonal();
-  return a;
-}
-
-void coupleAll(Game& g, double d_prox = 2.0, double weight = 100.0) {
-  for (int i = 0; i < g.agentCount(); ++i)
-    for (int j = i + 1; j < g.agentCount(); ++j) {
-      ProximityCoupling c;
-      c.first = i;
-      c.second = j;
-      c.cost.d_prox = d_prox;
-      c.weight_first = c.weight_second = weight;
-      g.couplings.push_back(c);
-    }
-}
 
 // Three crossings of three agents each, 60 m apart: three groups that never meet.
 Game threeCrossings() {
@@ -54,11 +28,11 @@ Game threeCrossings() {
   for (int p = 0; p < 3; ++p) {
     const double ox = 60.0 * p, s = std::sqrt(0.5);
     const std::string tag = std::to_string(p);
-    g.agents.push_back(unicycleAgent("a" + tag, ox - 4, 0, 0.0, 2.0, ox + 4, 0.3, 0.0));
-    g.agents.push_back(unicycleAgent("b" + tag, ox, -4, M_PI / 2, 2.0, ox - 0.3, 4, 0.0));
-    g.agents.push_back(unicycleAgent("c" + tag, ox - 3, -3, M_PI / 4, 2.0, ox + 3 * s, 3 * s, 0.0));
+    g.agents.push_back(test::fieldUnicycle("a" + tag, ox - 4, 0, 0.0, 2.0, ox + 4, 0.3, 0.0));
+    g.agents.push_back(test::fieldUnicycle("b" + tag, ox, -4, M_PI / 2, 2.0, ox - 0.3, 4, 0.0));
+    g.agents.push_back(test::fieldUnicycle("c" + tag, ox - 3, -3, M_PI / 4, 2.0, ox + 3 * s, 3 * s, 0.0));
   }
-  coupleAll(g);
+  test::coupleAllPairs(g);
   return g;
 }
 
@@ -133,15 +107,15 @@ Game twoPairsHeadOn() {
   g.name = "head_on";
   g.dt = 0.1;
   g.horizon = 10;
-  g.agents.push_back(unicycleAgent("left_a", -12, 1.5, 0.0, 2.0, 12, 1.5, 2.0));
-  g.agents.push_back(unicycleAgent("left_b", -12, -1.5, 0.0, 2.0, 12, -1.5, 2.0));
-  g.agents.push_back(unicycleAgent("right_a", 12, 1.2, M_PI, 2.0, -12, 1.2, 2.0));
-  g.agents.push_back(unicycleAgent("right_b", 12, -1.8, M_PI, 2.0, -12, -1.8, 2.0));
+  g.agents.push_back(test::fieldUnicycle("left_a", -12, 1.5, 0.0, 2.0, 12, 1.5, 2.0));
+  g.agents.push_back(test::fieldUnicycle("left_b", -12, -1.5, 0.0, 2.0, 12, -1.5, 2.0));
+  g.agents.push_back(test::fieldUnicycle("right_a", 12, 1.2, M_PI, 2.0, -12, 1.2, 2.0));
+  g.agents.push_back(test::fieldUnicycle("right_b", 12, -1.8, M_PI, 2.0, -12, -1.8, 2.0));
   for (auto& a : g.agents) {
     a.tracking.Q = Vector((Vector(4) << 0.01, 0.01, 0.0, 2.0).finished()).asDiagonal();
     a.tracking.Qf = Vector((Vector(4) << 0.1, 0.1, 0.0, 2.0).finished()).asDiagonal();
   }
-  coupleAll(g);
+  test::coupleAllPairs(g);
   return g;
 }
 
