@@ -573,10 +573,12 @@ const SolveResult& IlqrSolver::run() {
     linearizeNominal();
     have_gains = false;
     // Converged when both the achieved decrease and the model's full-step
-    // prediction fall below the tolerance (a short step alone proves nothing).
+    // prediction fall below the tolerance: a short step alone proves nothing,
+    // and neither does a full step that fell far short of a larger
+    // prediction (the model was poor there; the point need not be stationary).
     const double threshold = options_.tolerance * std::max(1.0, std::abs(new_cost));
     const double predicted_full = -(expected_linear_ + expected_quadratic_);
-    if (decrease < threshold && (alpha == 1.0 || predicted_full < threshold)) {
+    if (decrease < threshold && predicted_full < threshold) {
       if (escapes < options_.max_saddle_escapes && escapeSaddle()) {
         ++escapes;
         record(iter, 0.0, 0.0);
