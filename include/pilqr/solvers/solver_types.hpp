@@ -20,8 +20,9 @@ std::string_view statusName(SolverStatus status);
 
 struct SolverOptions {
   int max_iterations = 100;
-  // Converged when an accepted full step lowers the cost by less than
-  // tolerance * max(1, |cost|), and the two tests below hold.
+  // Converged when an accepted step lowers the cost by less than
+  // tolerance * max(1, |cost|), the model's full-step prediction is below
+  // that too, and the two tests below hold.
   double tolerance = 1e-6;
   // ... and the first-order stationarity measure, ||grad_u J|| / max(1, |J|)
   // (the adjoint gradient over the free agents' controls at every step), is at
