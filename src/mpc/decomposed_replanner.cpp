@@ -139,20 +139,11 @@ void DecomposedReplanner::solveEntries(const std::vector<int>& ids) {
   parallelFor(static_cast<int>(ids.size()), threads_, [this, &ids](int t) { solveEntry(*entries_[ids[t]]); });
 }
 
-int DecomposedReplanner::entryStateOffset(const Entry& e, int agent) const {
+int DecomposedReplanner::offsetInEntry(const Entry& e, int agent, const std::vector<int>& dims) {
   int o = 0;
   for (int a : e.agents) {
     if (a == agent) break;
-    o += nx_[a];
-  }
-  return o;
-}
-
-int DecomposedReplanner::entryControlOffset(const Entry& e, int agent) const {
-  int o = 0;
-  for (int a : e.agents) {
-    if (a == agent) break;
-    o += nu_[a];
+    o += dims[a];
   }
   return o;
 }
@@ -273,10 +264,10 @@ void DecomposedReplanner::solve(const Vector& x0, const std::vector<Vector>& war
       // The block's rows and columns among the entry's (the same agents, or a subset after a split).
       for (std::size_t r = 0, br = 0; r < block.agents.size(); br += nu_[block.agents[r]], ++r) {
         const int ar = block.agents[r];
-        const int er = entryControlOffset(*e, ar);
+        const int er = offsetInEntry(*e, ar, nu_);
         for (std::size_t q = 0, bc = 0; q < block.agents.size(); bc += nx_[block.agents[q]], ++q) {
           const int aq = block.agents[q];
-          const int ec = entryStateOffset(*e, aq);
+          const int ec = offsetInEntry(*e, aq, nx_);
           for (int k = 0; k < H; ++k)
             block.K[k].block(br, bc, nu_[ar], nx_[aq]) = e->result->gains[k].block(er, ec, nu_[ar], nx_[aq]);
         }

@@ -60,8 +60,8 @@ class DecomposedReplanner {
   void solveEntry(Entry& e);
   void solveEntries(const std::vector<int>& ids);
   void writeBack(const Entry& e);
-  int entryStateOffset(const Entry& e, int agent) const;
-  int entryControlOffset(const Entry& e, int agent) const;
+  // Where agent's block starts in the entry's sub-game layout (dims: nx_ or nu_).
+  static int offsetInEntry(const Entry& e, int agent, const std::vector<int>& dims);
   void dropUnowned();
 
   const Game& game_;
