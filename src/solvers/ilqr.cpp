@@ -243,9 +243,7 @@ bool IlqrSolver::unconstrainedPolicy(int k, double mu) {
   const double kq = kff.dot(q_.Qu);
   expected_linear_ += kq;
   expected_quadratic_ += 0.5 * (-kq - mu * kff.squaredNorm());
-  Vx_ = q_.Qx;
-  Vx_.noalias() += q_.Qux.transpose() * kff;
-  if (mu != 0.0) Vx_.noalias() -= mu * (K.transpose() * kff);
+  detail::costateUpdate(Vx_, q_.Qx, q_.Qux, kff, mu, K);
   return true;
 }
 
@@ -351,7 +349,8 @@ bool IlqrSolver::escapeSaddle() {
   // agents swapping places head-on, where the gradient has no sideways
   // component): step along Q_uu's most negative eigenvector at the failing
   // step, letting later steps follow the feedback gains, if that lowers the cost.
-  if (backwardPass(0.0, HessianModel::kSecondOrder) || failed_step_ < 0) return false;
+  saddle_test_passed_ = backwardPass(0.0, HessianModel::kSecondOrder);
+  if (saddle_test_passed_ || failed_step_ < 0) return false;
   const int k = failed_step_;
   if (bounded_) {
     // Only the box QP's free controls can move: look for negative curvature
@@ -529,7 +528,9 @@ const SolveResult& IlqrSolver::run() {
       if (-(expected_linear_ + expected_quadratic_) < options_.tolerance * scale * 1e-2) {
         const double mu_used = usedRegularization();
         const bool escaped = escapes < options_.max_saddle_escapes && escapeSaddle();
-        have_gains = false;  // the saddle test's backward pass replaced the gains
+        // The saddle test's backward pass replaced the gains: they belong to
+        // this trajectory if that pass succeeded (and no step was taken).
+        have_gains = !escaped && escapes < options_.max_saddle_escapes && saddle_test_passed_;
         if (escaped) {
           ++escapes;
           record(iter, 0.0, 0.0);
@@ -579,10 +580,15 @@ const SolveResult& IlqrSolver::run() {
     const double threshold = options_.tolerance * std::max(1.0, std::abs(new_cost));
     const double predicted_full = -(expected_linear_ + expected_quadratic_);
     if (decrease < threshold && predicted_full < threshold) {
-      if (escapes < options_.max_saddle_escapes && escapeSaddle()) {
-        ++escapes;
-        record(iter, 0.0, 0.0);
-        continue;
+      if (escapes < options_.max_saddle_escapes) {
+        if (escapeSaddle()) {
+          ++escapes;
+          record(iter, 0.0, 0.0);
+          continue;
+        }
+        // The saddle test's pass at mu = 0 succeeded (a local minimum): its
+        // gains, of the exact second-order model, are those of this trajectory.
+        have_gains = saddle_test_passed_;
       }
       // Otherwise iterate on: the cap reports a stall honestly (max_iterations).
       if (stationaryEnough(mu_used)) {

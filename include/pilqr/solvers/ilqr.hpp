@@ -124,6 +124,7 @@ class IlqrSolver {
   detail::SmallCholesky cholesky_;
   int failed_step_ = -1;  // step where the last backward pass failed
   bool used_gauss_newton_ = false;  // the last successful backward pass used the Gauss-Newton model
+  bool saddle_test_passed_ = false;  // escapeSaddle's pass at mu = 0 succeeded: its gains are current
 
   std::vector<bool> controlled_;
   double mu_ = 0.0, mu_factor_ = 1.0;

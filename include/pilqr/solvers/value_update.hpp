@@ -1,5 +1,5 @@
 #pragma once
-// The backward pass's value-Hessian update
+// The backward pass's value-function update. The Hessian
 //   V_xx = sym(Q_xx) - G'G - mu K'K   (G: m x n, K: m x n),
 // from Q_xx's lower triangle, leaving V_xx exactly symmetric.
 //   m <= kSmallControls: plain dot products over the short contiguous
@@ -67,6 +67,42 @@ inline void subtractGrams(Matrix& dst, const Matrix& G, double mu, const Matrix&
   // m = 0 (nothing to subtract) and the rank updates: mirror the lower triangle.
   for (Eigen::Index c = 0; c < n; ++c)
     for (Eigen::Index r = c + 1; r < n; ++r) dst(c, r) = dst(r, c);
+}
+
+// The value gradient V_x = Q_x + Q_ux' k - mu K'k (k: m, Q_ux and K: m x n).
+// Up to kSmallControls, per-m dot products over the contiguous columns:
+// Eigen's dynamic matrix-vector product costs more in setup than in
+// arithmetic at these sizes.
+inline void costateUpdate(Vector& Vx, const Vector& Qx, const Matrix& Qux, const Vector& k, double mu,
+                          const Matrix& K) {
+  const Eigen::Index n = Qux.cols(), m = Qux.rows();
+  if (m == 0 || m > kSmallControls) {
+    Vx = Qx;
+    Vx.noalias() += Qux.transpose() * k;
+    if (mu != 0.0) Vx.noalias() -= mu * (K.transpose() * k);
+    return;
+  }
+  const auto update = [&]<int M>() {
+    for (Eigen::Index c = 0; c < n; ++c) {
+      double value = Qx[c] + value_update::dot<M>(Qux.data() + c * M, k.data());
+      if (mu != 0.0) value -= mu * value_update::dot<M>(K.data() + c * M, k.data());
+      Vx[c] = value;
+    }
+  };
+  switch (m) {
+    case 1: return update.template operator()<1>();
+    case 2: return update.template operator()<2>();
+    case 3: return update.template operator()<3>();
+    case 4: return update.template operator()<4>();
+    case 5: return update.template operator()<5>();
+    case 6: return update.template operator()<6>();
+    case 7: return update.template operator()<7>();
+    case 8: return update.template operator()<8>();
+    case 9: return update.template operator()<9>();
+    case 10: return update.template operator()<10>();
+    case 11: return update.template operator()<11>();
+    default: return update.template operator()<12>();
+  }
 }
 
 }  // namespace pilqr::detail
