@@ -75,8 +75,10 @@ TEST(Decentralized, PotentialNeverIncreasesOverSweeps) {
 TEST(Decentralized, PotentialNeverIncreasesWhenAgentsHearNoOne) {
   // A radius too small to hear anyone and no contact re-plans: best responses
   // run into agents they never heard, and the exact commit check is all that
-  // keeps the potential from rising.
-  const Game game = scalingGame(6, 30, ScalingVariant::kCircle);
+  // keeps the potential from rising. (Which best responses rise depends on
+  // how rounding breaks the circle's symmetry; 7 agents over 40 steps give
+  // dozens of rejections with either block kernel of the backward pass.)
+  const Game game = scalingGame(7, 40, ScalingVariant::kCircle);
   DecentralizedOptions d;
   d.max_sweeps = 15;
   d.max_cluster_size = 1;

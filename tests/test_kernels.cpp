@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 
 #include "pilqr/dynamics/discrete_dynamics.hpp"
+#include "pilqr/dynamics/registry.hpp"
 #include "pilqr/dynamics/unicycle.hpp"
 #include "pilqr/game.hpp"
 #include "pilqr/objective.hpp"
@@ -140,8 +141,10 @@ TEST(DiagonalTracking, GivesTheDenseTermsBits) {
 
 // Q_xx = A'VA, Q_ux = B'VA, Q_uu = B'VB, Q_x += A'v, Q_u += B'v with
 // block-diagonal A, B formed densely.
+// chain > 0: every A_i = [I E_i; 0 I] with a chain x (NI - chain) block E_i
+// (the position-chain structure), which selects that kernel.
 template <int NI, int MI>
-void checkPropagation(int agents) {
+void checkPropagation(int agents, int chain = 0) {
   std::mt19937 rng(11);
   std::normal_distribution<double> normal;
   const auto random = [&](int r, int c) {
@@ -159,7 +162,13 @@ void checkPropagation(int agents) {
     layout.u_offset.push_back(i * MI);
     layout.nx.push_back(NI);
     layout.nu.push_back(MI);
+    layout.chain_position_dim = chain;
     A.push_back(random(NI, NI));
+    if (chain > 0) {
+      const Matrix E = A.back().topRightCorner(chain, NI - chain);
+      A.back().setIdentity();
+      A.back().topRightCorner(chain, NI - chain) = E;
+    }
     B.push_back(random(NI, MI));
     Ad.block(i * NI, i * NI, NI, NI) = A.back();
     Bd.block(i * NI, i * MI, NI, MI) = B.back();
@@ -182,7 +191,7 @@ void checkPropagation(int agents) {
   // The fixed-size path leaves the symmetric blocks exactly symmetric.
   Vector Qx = lx, Qu = lu;
   Matrix VA(n, n), VB(n, m), Qxx(n, n), Qux(m, n), Quu(m, m);
-  detail::propagateValueBlocks<NI, MI>(layout, A, B, v, V, Qx, Qu, VA, VB, Qxx, Qux, Quu);
+  detail::selectPropagateValue(layout)(layout, A, B, v, V, Qx, Qu, VA, VB, Qxx, Qux, Quu);
   EXPECT_EQ(Quu, Quu.transpose());
   for (int i = 0; i < agents; ++i)
     for (int j = 0; j < i; ++j)
@@ -192,6 +201,43 @@ void checkPropagation(int agents) {
 TEST(BlockPropagation, UnicycleBlocksMatchDenseProducts) { checkPropagation<4, 2>(3); }
 TEST(BlockPropagation, QuadrotorBlocksMatchDenseProducts) { checkPropagation<6, 6>(2); }
 TEST(BlockPropagation, OneAgent) { checkPropagation<4, 2>(1); }
+TEST(BlockPropagation, PositionChainBlocksMatchDenseProducts) {
+  checkPropagation<4, 2>(3, 2);
+  checkPropagation<4, 2>(1, 2);
+  detail::BlockLayout layout{{0, 4}, {0, 2}, {4, 4}, {2, 2}, 2};
+  EXPECT_EQ(detail::selectPropagateValue(layout), (&detail::propagateValueChainBlocks<4, 2, 2>));
+  layout.chain_position_dim = 0;
+  EXPECT_EQ(detail::selectPropagateValue(layout), (&detail::propagateValueBlocks<4, 2>));
+}
+
+// Every model that claims the position-chain structure has discrete
+// Jacobians A = [I E; 0 I] exactly, under both integrators, at random points
+// (the chain kernel never reads the identity and zero entries).
+TEST(PositionChainStructure, HoldsForEveryModelThatClaimsIt) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(-3.0, 3.0);
+  int claimed = 0;
+  for (const std::string& name : dynamicsNames()) {
+    const auto model = makeDynamics(name, {});
+    if (!model->positionChainStructure()) continue;
+    ++claimed;
+    const int nx = model->stateDim(), nu = model->controlDim(), P = model->positionDim();
+    for (const Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {
+      DiscreteDynamics dynamics(model, 0.1, integrator);
+      for (int trial = 0; trial < 20; ++trial) {
+        Vector x(nx), u(nu);
+        for (auto& e : x) e = unit(rng);
+        for (auto& e : u) e = unit(rng);
+        Matrix A(nx, nx), B(nx, nu);
+        dynamics.linearize(x, u, A, B);
+        Matrix structural = A;
+        structural.topRightCorner(P, nx - P).setZero();
+        EXPECT_EQ(structural, Matrix::Identity(nx, nx)) << name << " at trial " << trial;
+      }
+    }
+  }
+  EXPECT_GE(claimed, 2);  // the unicycle and the double integrator
+}
 
 TEST(SmallCholesky, SolvesLikeEigensLltAtEverySize) {
   std::mt19937 rng(5);

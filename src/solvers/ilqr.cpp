@@ -14,6 +14,17 @@
 namespace pilqr {
 namespace {
 
+// The position dimension P when every agent's model has the position-chain
+// structure with the same P (so A_i = [I E_i; 0 I]), else 0.
+int chainPositionDim(const JointDynamics& dynamics) {
+  int P = 0;
+  for (int i = 0; i < dynamics.agentCount(); ++i) {
+    const DynamicsModel& model = dynamics.agentModel(i).model();
+    if (!model.positionChainStructure() || (P != 0 && P != model.positionDim())) return 0;
+    P = model.positionDim();
+  }
+  return P;
+}
 
 }  // namespace
 
@@ -46,6 +57,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
     layout_.nx.push_back(dynamics_.stateDim(i));
     layout_.nu.push_back(dynamics_.controlDim(i));
   }
+  layout_.chain_position_dim = chainPositionDim(dynamics_);
   propagate_value_ = detail::selectPropagateValue(layout_);
   derivatives_.resize(K_);
   for (auto& d : derivatives_) d.resize(game);

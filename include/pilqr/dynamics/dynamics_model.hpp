@@ -17,6 +17,12 @@ class DynamicsModel {
   virtual int controlDim() const = 0;
   // The position is the first positionDim() entries of the state (2 or 3).
   virtual int positionDim() const = 0;
+  // True when the position moves with the rest of the state and the
+  // controls only, and the rest with the controls only:
+  //   x_p' = g(x_r, u),  x_r' = h(u)   (x = (x_p, x_r), x_p: positionDim()).
+  // Every discrete-time A (Euler or RK4) is then the identity but for its
+  // x_p-by-x_r block, which the backward pass exploits (block_propagation.hpp).
+  virtual bool positionChainStructure() const { return false; }
   // Heading (yaw, rad) of a state, for waypoints; 0 for models without one.
   virtual double yaw(const ConstVectorRef& x) const {
     (void)x;

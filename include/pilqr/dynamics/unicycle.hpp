@@ -12,6 +12,7 @@ class Unicycle final : public DynamicsModel {
   int stateDim() const override { return 4; }
   int controlDim() const override { return 2; }
   int positionDim() const override { return 2; }
+  bool positionChainStructure() const override { return true; }
   double yaw(const ConstVectorRef& x) const override { return x(2); }
 
   void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {

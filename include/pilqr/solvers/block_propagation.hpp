@@ -17,6 +17,10 @@ namespace pilqr::detail {
 
 struct BlockLayout {
   std::vector<int> x_offset, u_offset, nx, nu;
+  // P > 0 when every agent's A_i is the identity but for its top-right
+  // P x (n_i - P) block (DynamicsModel::positionChainStructure, P its
+  // position dimension): A_i = [I E_i; 0 I].
+  int chain_position_dim = 0;
 };
 
 // Any block sizes: column blocks of V_xx' times each agent's A_i and B_i.
@@ -105,6 +109,64 @@ void propagateValueBlocks(const BlockLayout& layout, const std::vector<Matrix>& 
   }
 }
 
+// Every agent of size (NI, MI) with A_i = [I E_i; 0 I] (E_i: P x R, R = NI - P):
+// the blocks of propagateValueBlocks with the identity applied implicitly,
+//   V_ij A_j = V_ij + V_ij[:, :P] E_j (into the last R columns),
+//   A_i' W = W + E_i' W[:P, :] (into the last R rows),
+// a quarter of the multiplications of the dense 4 x 4 products.
+template <int NI, int MI, int P>
+void propagateValueChainBlocks(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,
+                               const Vector& Vx_next, const Matrix& Vxx_next, Vector& Qx, Vector& Qu, Matrix& VA,
+                               Matrix& VB, Matrix& Qxx, Matrix& Qux, Matrix& Quu) {
+  constexpr int R = NI - P;
+  using AgentB = Eigen::Map<const Eigen::Matrix<double, NI, MI>>;
+  using ChainBlock = Eigen::Map<const Eigen::Matrix<double, P, R>, 0, Eigen::OuterStride<NI>>;
+  const int N = static_cast<int>(A.size());
+  for (int i = 0; i < N; ++i) {
+    const int oi = layout.x_offset[i], pi = layout.u_offset[i];
+    const ChainBlock Ei(A[i].data() + P * NI);
+    const AgentB Bi(B[i].data());
+    const auto v = Vx_next.segment<NI>(oi);
+    Qx.segment<NI>(oi) += v;
+    Qx.segment<R>(oi + P).noalias() += Ei.transpose() * v.template head<P>();
+    Qu.segment<MI>(pi).noalias() += Bi.transpose() * v;
+  }
+  for (int j = 0; j < N; ++j) {
+    const int oj = layout.x_offset[j], pj = layout.u_offset[j];
+    const ChainBlock Ej(A[j].data() + P * NI);
+    const AgentB Bj(B[j].data());
+    for (int i = 0; i < N; ++i) {
+      const int oi = layout.x_offset[i], pi = layout.u_offset[i];
+      const ChainBlock Ei(A[i].data() + P * NI);
+      const AgentB Bi(B[i].data());
+      const auto Vij = Vxx_next.block<NI, NI>(oi, oj);
+      auto VAij = VA.block<NI, NI>(oi, oj);
+      VAij = Vij;
+      VAij.template rightCols<R>().noalias() += Vij.template leftCols<P>().lazyProduct(Ej);
+      Qux.block<MI, NI>(pi, oj).noalias() = Bi.transpose().lazyProduct(VAij);
+      if (i < j) continue;
+      auto Qij = Qxx.block<NI, NI>(oi, oj);
+      Qij = VAij;
+      Qij.template bottomRows<R>().noalias() += Ei.transpose().lazyProduct(VAij.template topRows<P>());
+      auto VBij = VB.block<NI, MI>(oi, pj);
+      VBij.noalias() = Vij.lazyProduct(Bj);
+      auto Quu_ij = Quu.block<MI, MI>(pi, pj);
+      Quu_ij.noalias() = Bi.transpose().lazyProduct(VBij);
+      if (i == j) {
+        // The diagonal blocks: mirror their lower triangles (Q_xx's is
+        // symmetric only up to rounding otherwise).
+        for (int c = 0; c < NI; ++c)
+          for (int r = c + 1; r < NI; ++r) Qxx(oi + c, oj + r) = Qxx(oi + r, oj + c);
+        for (int c = 0; c < MI; ++c)
+          for (int r = c + 1; r < MI; ++r) Quu(pi + c, pj + r) = Quu(pi + r, pj + c);
+        continue;
+      }
+      Qxx.block<NI, NI>(oj, oi) = Qij.transpose();
+      Quu.block<MI, MI>(pj, pi) = Quu_ij.transpose();
+    }
+  }
+}
+
 using PropagateValueFn = decltype(&propagateValueColumns<Eigen::Dynamic, Eigen::Dynamic>);
 
 // The fixed-size instance for a game whose agents all share one built-in
@@ -115,7 +177,7 @@ inline PropagateValueFn selectPropagateValue(const BlockLayout& layout) {
       if (layout.nx[i] != nx || layout.nu[i] != nu) return false;
     return true;
   };
-  if (uniform(4, 2)) return &propagateValueBlocks<4, 2>;
+  if (uniform(4, 2)) return layout.chain_position_dim == 2 ? &propagateValueChainBlocks<4, 2, 2> : &propagateValueBlocks<4, 2>;
   if (uniform(6, 6)) return &propagateValueBlocks<6, 6>;
   return &propagateValueColumns<Eigen::Dynamic, Eigen::Dynamic>;
 }
