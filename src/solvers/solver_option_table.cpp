@@ -18,7 +18,9 @@ const std::vector<SolverOptionSpec>& solverOptionTable() {
   // name, description, kind, minimum, minimum excluded, member
   static const std::vector<SolverOptionSpec> table = {
       {"max_iterations", "Iteration cap", K::kInteger, 1, false, &O::max_iterations},
-      {"tolerance", "Converged when a full step lowers the cost by less than tolerance * max(1, |cost|)",
+      {"tolerance",
+       "Converged when an accepted step, and the model's full-step prediction, lower the cost by less than "
+       "tolerance * max(1, |cost|)",
        K::kNumber, 0, true, &O::tolerance},
       {"regularization_min", "Smallest Levenberg-Marquardt mu added to Q_uu", K::kNumber, 0, true,
        &O::regularization_min},
