@@ -18,7 +18,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -26,6 +25,7 @@
 
 #include "node_settings.hpp"
 #include "odometry_mapping.hpp"
+#include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/planner.hpp"
 #include "pilqr/trajectory.hpp"
@@ -229,14 +229,16 @@ class Node {
       status["iterations"] = plan.iterations;
       status["replanned"] = plan.replanned;
       publishPlan(plan);
-      status["plan_min_distance"] = minPairDistance(planner_.game(), plan.states);
+      // Over the broad phase's near pairs: the dense scan of every pair per
+      // plan costs more than the replan itself at a few hundred agents.
+      status["plan_min_distance"] = minPairDistanceCulled(planner_.game(), plan.states);
     } catch (const std::exception& e) {
       stopAll();
       status["status"] = "error";
       status["error"] = e.what();
     }
-    double measured_min = std::numeric_limits<double>::infinity();
-    for (const auto& c : game_.couplings) measured_min = std::min(measured_min, couplingDistance(game_, c, x_));
+    // One state as a one-step trajectory (minPairDistance reads the knots k < K).
+    const double measured_min = minPairDistanceCulled(game_, std::vector<Vector>(2, x_));
     status["min_distance"] = std::isfinite(measured_min) ? nlohmann::json(measured_min) : nlohmann::json(nullptr);
     const double latency_ms = 1e3 * secondsSince(begin);
     latency_.add(latency_ms);
