@@ -69,6 +69,8 @@ add_library(pilqr
   src/solvers/decentralized_neighbours.cpp
   src/solvers/negative_curvature.cpp
   src/solvers/box_qp.cpp
+  src/solvers/block_diagonal_policy.cpp
+  src/solvers/agent_partitioner.cpp
   src/solvers/solver_status.cpp
   src/solvers/solver_option_table.cpp
   src/io/scenario_loader.cpp

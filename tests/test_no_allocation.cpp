@@ -6,7 +6,9 @@
 
 #include <limits>
 
+#include "pilqr/bench/scaling.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/agent_partitioner.hpp"
 #include "pilqr/solvers/best_response.hpp"
 #include "pilqr/solvers/ilqgames.hpp"
 #include "pilqr/solvers/ilqr.hpp"
@@ -157,6 +159,26 @@ TEST(NoAllocation, SolveIntoKeepsEarlierResultsWithoutAllocating) {
   bool differs = false;
   for (int k = 0; k < game.horizon; ++k) differs = differs || !(warm.trajectory.u[k] == cold.trajectory.u[k]);
   EXPECT_TRUE(differs || warm.iterations != cold.iterations);
+}
+
+// The joint step's block-diagonal backward pass: its workspace grows only
+// when the partition changes (inside a MallocAllowedScope); a solve whose
+// partition stays as the last one left it touches no heap.
+TEST(NoAllocation, JointStepWithAnUnchangedPartitionDoesNotAllocate) {
+  const Game game = scalingGame(12, 40, ScalingVariant::kField, 3);
+  const InteractionIndex index(game);
+  InteractionBlocks blocks(index, 0.1);
+  PotentialIlqr solver(game);
+  solver.setAgentPartitioner(&blocks);
+  const SolveResult cold = solver.solve();  // sizes the blocks (their partition changes here)
+  ASSERT_TRUE(cold.converged());
+  const int changes = blocks.changes();
+  const long before = g_allocations.load();
+  const SolveResult& warm = solver.solve(cold.trajectory.u);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(blocks.changes(), changes);  // the premise: the same partition throughout
+  EXPECT_TRUE(warm.converged());
+  EXPECT_NEAR(warm.cost, cold.cost, 1e-9 * std::abs(cold.cost));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "pilqr/geometry/broad_phase.hpp"
+#include "pilqr/solvers/agent_partitioner.hpp"
 #include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/interaction_partition.hpp"
@@ -77,6 +78,27 @@ std::vector<std::vector<int>> components(const InteractionIndex& index, const st
   return out;
 }
 
+// The joint step: the whole game's iLQR with the block-diagonal backward pass.
+DecomposedSolution solveJointStep(const Game& game, const SolverOptions& options,
+                                  const DecompositionOptions& decomposition,
+                                  const std::vector<Vector>& initial_controls) {
+  DecomposedSolution out;
+  const InteractionIndex index(game);
+  InteractionBlocks blocks(index, decomposition.margin_fraction);
+  PotentialIlqr solver(game, options);
+  solver.setAgentPartitioner(&blocks);
+  out.result = initial_controls.empty() ? solver.solve() : solver.solve(initial_controls);
+  DecompositionStats& stats = out.stats;
+  stats.threads = 1;
+  stats.rounds = 1;
+  stats.component_solves = 1;
+  stats.merges = blocks.changes();  // partition changes over the iterates
+  const auto partition = interactionComponents(game, out.result.trajectory.x, decomposition.margin_fraction);
+  stats.components = static_cast<int>(partition.size());
+  for (const auto& c : partition) stats.largest_component = std::max<int>(stats.largest_component, c.size());
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::vector<int>> interactionComponents(const Game& game, const std::vector<Vector>& x,
@@ -92,6 +114,7 @@ std::vector<std::vector<int>> interactionComponents(const Game& game, const std:
 DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& options,
                                    const DecompositionOptions& decomposition,
                                    const std::vector<Vector>& initial_controls) {
+  if (decomposition.joint_step) return solveJointStep(game, options, decomposition, initial_controls);
   const double start = nowMs();
   const int N = game.agentCount(), K = game.horizon;
   DecomposedSolution out;

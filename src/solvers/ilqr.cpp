@@ -108,6 +108,33 @@ void IlqrSolver::setControlledAgents(const std::vector<bool>& controlled) {
   setUpBounds();
 }
 
+void IlqrSolver::setAgentPartitioner(AgentPartitioner* partitioner) {
+  if (partitioner && (bounded_ || evaluator_.objective().constraints))
+    throw std::invalid_argument("the block-diagonal backward pass needs a game without control bounds or constraints");
+  partitioner_ = partitioner;
+  if (!partitioner_ && !layout_.block.empty()) {
+    layout_.block.clear();
+    block_of_agent_.clear();
+  }
+}
+
+void IlqrSolver::refreshBlocks() {
+  partitioner_->partition(result_.trajectory.x, block_of_agent_);
+  const bool one_block = std::all_of(block_of_agent_.begin(), block_of_agent_.end(), [](int b) { return b == 0; });
+  if (one_block ? layout_.block.empty() : block_of_agent_ == layout_.block) return;
+  // A new partition: bounded growth inside the solve (the blocks' buffers).
+  [[maybe_unused]] MallocAllowedScope allowed;
+  if (one_block) {
+    layout_.block.clear();
+    return;
+  }
+  layout_.block = block_of_agent_;
+  block_policy_.setBlocks(layout_, block_of_agent_);
+  // Block by block, nothing writes the cross blocks again: they must be zero.
+  for (Matrix* M : {&q_.Qxx, &q_.Qux, &q_.Quu, &Vxx_, &Vxx_next_}) M->setZero();
+  for (auto& K : result_.gains) K.setZero();
+}
+
 void IlqrSolver::setOptions(const SolverOptions& options) {
   if (options.max_iterations > capacity_iterations_)
     throw std::invalid_argument("max_iterations exceeds the value the solver was set up with");
@@ -157,6 +184,7 @@ void IlqrSolver::linearizeNominal() {
     dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
     evaluator_.stageDerivatives(k, x[k], u[k], derivatives_[k], options_.curvature_floor);
   }
+  if (partitioner_) refreshBlocks();
 }
 
 void IlqrSolver::freezeUncontrolled(VectorRef Qu, MatrixRef Qux, MatrixRef Quu) const {
@@ -220,12 +248,23 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
     // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update
     // below). Unbounded, it must be positive definite; bounded, only on the box
     // QP's free controls (a clamped direction may have negative curvature).
-    if (!(bounded_ ? boundedPolicy(k, mu) : factorizeRegularized(mu) && unconstrainedPolicy(k, mu))) {
+    const bool blocks = !layout_.block.empty();
+    const bool ok = bounded_  ? boundedPolicy(k, mu)
+                    : blocks ? block_policy_.solve(q_, mu, k_ff_[k], gains[k], Vx_, Vxx_, expected_linear_,
+                                                   expected_quadratic_)
+                             : factorizeRegularized(mu) && unconstrainedPolicy(k, mu);
+    if (!ok) {
+      if (blocks) {  // the joint Q_uu + mu I, for the eigenvalue tests that follow a failure
+        Quu_reg_ = q_.Quu;
+        Quu_reg_.diagonal().array() += mu;
+      }
       failed_step_ = k;
       return false;
     }
-    Vxx_ = q_.Qxx;
-    detail::subtractGrams(Vxx_, G_, mu, gains[k]);
+    if (!blocks) {
+      Vxx_ = q_.Qxx;
+      detail::subtractGrams(Vxx_, G_, mu, gains[k]);
+    }
     // A non-finite V_xx shows up one step earlier in K's finiteness check.
     if (!Vx_.allFinite()) return false;
     Vx_.swap(Vx_next_);

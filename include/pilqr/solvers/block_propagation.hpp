@@ -21,6 +21,11 @@ struct BlockLayout {
   // P x (n_i - P) block (DynamicsModel::positionChainStructure, P its
   // position dimension): A_i = [I E_i; 0 I].
   int chain_position_dim = 0;
+  // Non-empty: agent i's block; the fixed-size kernels then skip the pairs
+  // across blocks, whose Q blocks stay as they are (zero: the value function
+  // is block diagonal, see block_diagonal_policy.hpp).
+  std::vector<int> block;
+  bool crossesBlocks(int i, int j) const { return !block.empty() && block[i] != block[j]; }
 };
 
 // Any block sizes: column blocks of V_xx' times each agent's A_i and B_i.
@@ -86,6 +91,7 @@ void propagateValueBlocks(const BlockLayout& layout, const std::vector<Matrix>& 
       const int oi = layout.x_offset[i], pi = layout.u_offset[i];
       const AgentA Ai(A[i].data());
       const AgentB Bi(B[i].data());
+      if (layout.crossesBlocks(i, j)) continue;
       const auto Vij = Vxx_next.block<NI, NI>(oi, oj);
       auto VAij = VA.block<NI, NI>(oi, oj);
       VAij.noalias() = Vij.lazyProduct(Aj);
@@ -139,6 +145,7 @@ void propagateValueChainBlocks(const BlockLayout& layout, const std::vector<Matr
       const int oi = layout.x_offset[i], pi = layout.u_offset[i];
       const ChainBlock Ei(A[i].data() + P * NI);
       const AgentB Bi(B[i].data());
+      if (layout.crossesBlocks(i, j)) continue;
       const auto Vij = Vxx_next.block<NI, NI>(oi, oj);
       auto VAij = VA.block<NI, NI>(oi, oj);
       VAij = Vij;

@@ -63,6 +63,14 @@ struct DecompositionOptions {
   // every best response of a crowd plan against twice as many agents; the
   // contact re-plans and the exact commit check keep a smaller one exact).
   double gauss_seidel_radius_factor = 1.5;
+  // The joint step (docs/scaling.md, "The joint step"): one iLQR over the
+  // whole game, one mu and one step size for all components, its backward
+  // pass block by block over the components of each iterate (every pair
+  // still counted in each candidate's cost). Its iterates are the joint
+  // solve's up to rounding; by default each component takes its own mu and
+  // step size, which may reach another local equilibrium. Ignores
+  // max_component_agents, max_rounds and threads (one solve, one thread).
+  bool joint_step = false;
   // Certify every agent of a swept component by a local best response
   // (certifyNashLocally on the component) and report the largest gap.
   bool certify_gauss_seidel = true;

@@ -8,7 +8,7 @@ struct DecompositionStats {
   int largest_component = 0;  // agents in the largest one
   int rounds = 0;             // solve / re-check rounds until the partition was stable
   int component_solves = 0;   // sub-game solves over all rounds
-  int merges = 0;             // components merged because their solutions came within range
+  int merges = 0;             // components merged because their solutions came within range (joint step: partition changes)
   int threads = 1;
   bool joint_fallback = false;  // the rounds did not settle: the joint game was solved instead
   int max_component_agents = 0;    // the cap above which a component is swept (0: none)

@@ -16,9 +16,11 @@
 // setup() (the constructor) sizes every buffer; solve() does not touch the heap.
 #include "pilqr/lq/lq_stage.hpp"
 #include "pilqr/objective.hpp"
+#include "pilqr/solvers/agent_partitioner.hpp"
+#include "pilqr/solvers/block_diagonal_policy.hpp"
+#include "pilqr/solvers/block_propagation.hpp"
 #include "pilqr/solvers/box_qp.hpp"
 #include "pilqr/solvers/iterate_recorder.hpp"
-#include "pilqr/solvers/block_propagation.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
@@ -55,6 +57,14 @@ class IlqrSolver {
   const SolveResult& result() const { return result_; }
   // Copies the iterate after every iteration into `recorder` (null: none).
   void setIterateRecorder(IterateRecorder* recorder) { recorder_ = recorder; }
+  // The joint step of the decomposed solve (docs/scaling.md): at every
+  // nominal trajectory, `partitioner` splits the agents into blocks with no
+  // pair in range across them, and the backward pass works block by block
+  // (block_diagonal_policy.hpp). Everything else, mu and the step size
+  // included, is the joint solve's: the same iterates up to rounding. Games
+  // without control bounds and objectives without constraints only
+  // (std::invalid_argument otherwise); null: the dense pass.
+  void setAgentPartitioner(AgentPartitioner* partitioner);
 
  private:
   // The backward pass's Hessian model: second order (dynamics curvature and
@@ -81,6 +91,8 @@ class IlqrSolver {
   double forwardPass(double alpha);
   double rolloutNominal();
   void linearizeNominal();
+  // The partitioner's blocks at the nominal; a change resets the workspaces' cross blocks to zero.
+  void refreshBlocks();
   bool withinLimits(const Vector& v) const;
   // Tassa's schedule on one (mu, factor) pair: the second-order model's or the Gauss-Newton model's.
   void increaseRegularization(double& mu, double& factor) const;
@@ -122,6 +134,9 @@ class IlqrSolver {
   Vector lambda_, lambda_next_;  // costates of the stationarity measure
   Matrix Vxx_, Vxx_next_, VA_, VB_, Quu_reg_, G_;
   detail::SmallCholesky cholesky_;
+  AgentPartitioner* partitioner_ = nullptr;
+  std::vector<int> block_of_agent_;
+  detail::BlockDiagonalPolicy block_policy_;
   int failed_step_ = -1;  // step where the last backward pass failed
   bool used_gauss_newton_ = false;  // the last successful backward pass used the Gauss-Newton model
   bool saddle_test_passed_ = false;  // escapeSaddle's pass at mu = 0 succeeded: its gains are current

@@ -22,4 +22,23 @@ class NoMallocGuard {
   NoMallocGuard& operator=(const NoMallocGuard&) = delete;
 };
 
+// Lifts a NoMallocGuard for its scope: a documented, bounded growth inside a
+// solve (the block-diagonal backward pass's workspace when its partition changes).
+class MallocAllowedScope {
+ public:
+#ifdef PILQR_CHECK_NO_MALLOC
+  MallocAllowedScope() : previous_(Eigen::internal::is_malloc_allowed()) {
+    Eigen::internal::set_is_malloc_allowed(true);
+  }
+  ~MallocAllowedScope() { Eigen::internal::set_is_malloc_allowed(previous_); }
+
+ private:
+  bool previous_;
+#else
+  MallocAllowedScope() = default;
+#endif
+  MallocAllowedScope(const MallocAllowedScope&) = delete;
+  MallocAllowedScope& operator=(const MallocAllowedScope&) = delete;
+};
+
 }  // namespace pilqr
