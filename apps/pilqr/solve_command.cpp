@@ -42,6 +42,7 @@ struct SolveFlags {
   bool symmetrize = false;
   std::optional<std::string> warm_start;
   int threads = 0;
+  bool joint_step = false;
   // --mode decentralized (docs/decentralized.md)
   std::string mode = "centralized";
   DecentralizedOptions decentralized;
@@ -108,6 +109,9 @@ Command addSolveCommand(CLI::App& app) {
                   "Threads for the independent groups of agents of a decomposed solve (default: every core; "
                   "docs/scaling.md)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--joint-step", flags->joint_step,
+                "Decomposed solve: one regularization and step size for all groups of agents, so the iterates "
+                "are those of the joint solve (its backward pass block by block; docs/scaling.md)");
   // Decentralized mode: its flags in one block.
   sub->add_option("--mode", flags->mode,
                   "centralized (default: one joint solve) | decentralized (each agent best-responds to its "
@@ -138,6 +142,7 @@ Command addSolveCommand(CLI::App& app) {
     request.equilibrium = *parseEquilibrium(flags->equilibrium);
     request.symmetrize = flags->symmetrize;
     request.threads = flags->threads;
+    request.joint_step = flags->joint_step;
     if (flags->gains) request.max_joint_gains_bytes = std::numeric_limits<double>::infinity();
     if (flags->warm_start) request.warm_start = parseWarmStart(*flags->warm_start);
     request.mode = *parseSolveMode(flags->mode);

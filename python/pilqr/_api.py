@@ -44,6 +44,7 @@ def solve(
     tolerance: Optional[float] = None,
     options: Optional[Mapping[str, Any]] = None,
     mode: str = "centralized",
+    joint_step: bool = False,
     **solver_options: Any,
 ) -> Result:
     """Solve a game, as ``pilqr solve`` does.
@@ -61,7 +62,10 @@ def solve(
     ``"decentralized"`` (each agent best-responds to its neighbours' plans in
     Gauss-Seidel sweeps, ``pilqr solve --mode decentralized``,
     docs/decentralized.md; ``result.log`` then has the potential after each
-    sweep). Every solver option (:func:`pilqr.solver_options`,
+    sweep); ``joint_step``: when the game splits into independent groups of
+    agents, one regularization and step size for all of them, so the iterates
+    are those of the joint solve (``pilqr solve --joint-step``,
+    docs/scaling.md). Every solver option (:func:`pilqr.solver_options`,
     docs/solver-options.md) is a keyword, e.g. ``dynamics_curvature=False``,
     or an entry of the ``options`` dict; unset ones default to the
     scenario's ``solver:`` block, else the built-in defaults.
@@ -71,6 +75,8 @@ def solve(
     (e.g. Potential iLQR requested for a non-potential game).
     """
     g = as_game(game)
+    if not isinstance(joint_step, bool):
+        raise ValueError(f"joint_step must be True or False, got {joint_step!r}")
     merged = dict(options) if options is not None else {}
     merged.update(solver_options)
     initial = None
@@ -88,6 +94,7 @@ def solve(
         options=merged or None,
         initial_controls=initial,
         mode=mode,
+        joint_step=joint_step,
     )
     return Result(native)
 

@@ -382,8 +382,9 @@ void registerSolve(py::module_& m) {
       [](const Game& game, const std::string& solver, const std::string& equilibrium,
          const std::optional<std::string>& warm_start, bool symmetrize, bool verify,
          std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options,
-         const std::optional<Matrix>& initial_controls, const std::string& mode) {
+         const std::optional<Matrix>& initial_controls, const std::string& mode, bool joint_step) {
         SolveRequest request;
+        request.joint_step = joint_step;
         request.mode = parseChoice("mode", mode, parseSolveMode(mode), "centralized, decentralized");
         if (initial_controls) {
           const Matrix& U = *initial_controls;
@@ -413,7 +414,7 @@ void registerSolve(py::module_& m) {
       py::arg("game"), py::arg("solver") = "auto", py::arg("equilibrium") = "open_loop",
       py::arg("warm_start") = py::none(), py::arg("symmetrize") = false, py::arg("verify") = false,
       py::arg("max_iterations") = py::none(), py::arg("tolerance") = py::none(), py::arg("options") = py::none(),
-      py::arg("initial_controls") = py::none(), py::arg("mode") = "centralized");
+      py::arg("initial_controls") = py::none(), py::arg("mode") = "centralized", py::arg("joint_step") = false);
 
   m.def(
       "verify_file",

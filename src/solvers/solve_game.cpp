@@ -87,6 +87,7 @@ GameSolution solveGame(const Game& game, const SolveRequest& request) {
       DecompositionOptions split_options;
       split_options.threads = request.threads;
       split_options.max_gains_bytes = request.max_joint_gains_bytes;
+      split_options.joint_step = request.joint_step;
       if (auto split = solveDecomposedIfSplit(g, request.options, split_options, request.initial_controls)) {
         solution.result = std::move(split->result);
         solution.decomposition = split->stats;

@@ -43,6 +43,9 @@ struct SolveRequest {
   // (<= 0: every core), until the partition is stable (docs/scaling.md).
   bool decompose = true;
   int threads = 0;
+  // The decomposed solve's joint step (DecompositionOptions::joint_step): one
+  // mu and one step size for all groups, the joint solve's iterates.
+  bool joint_step = false;
   // The decomposed solve's joint gains are block diagonal but stored dense
   // (K m n doubles): filled only up to this many bytes, else left empty.
   double max_joint_gains_bytes = 4.0 * 1024 * 1024;
