@@ -59,6 +59,20 @@ inline Game smallCrossingField(int rows, int cols, int horizon = 40) {
   return g;
 }
 
+// A crossing pair, and a third agent standing still under zero controls far
+// from it, whose goal lies across the crossing: apart at the start, its
+// solution runs into the pair's (the interaction components merge).
+inline Game mergingCrossing() {
+  Game g;
+  g.name = "merge";
+  g.horizon = 50;
+  g.agents.push_back(fieldUnicycle("a", -6, 0, 0.0, 2.4, 6, 0, 2.4));
+  g.agents.push_back(fieldUnicycle("b", 0, -6, M_PI / 2, 2.4, 0, 6, 2.4));
+  g.agents.push_back(fieldUnicycle("c", 9, 9, -3 * M_PI / 4, 0.0, -3, -3, 0.0));
+  coupleAllPairs(g);
+  return g;
+}
+
 // Random-walk joint state trajectories (knots x 4 agents, unicycle layout:
 // positions in the first two entries) of agents started on a grid `spacing` apart.
 inline std::vector<Vector> randomWalkPaths(int agents, int knots, std::mt19937& rng, double spacing) {

@@ -148,16 +148,9 @@ TEST(Decomposition, EqualsTheJointSolveWhenComponentsStayApart) {
 }
 
 TEST(Decomposition, MergesComponentsWhoseSolutionsMeet) {
-  // A crossing pair, and a third agent standing still under zero controls far
-  // from it, whose goal lies across the crossing: apart at the start, its
-  // solution runs into the pair's, so the two components must merge.
-  Game g;
-  g.name = "merge";
-  g.horizon = 50;
-  g.agents.push_back(fieldUnicycle("a", -6, 0, 0.0, 2.4, 6, 0, 2.4));
-  g.agents.push_back(fieldUnicycle("b", 0, -6, M_PI / 2, 2.4, 0, 6, 2.4));
-  g.agents.push_back(fieldUnicycle("c", 9, 9, -3 * M_PI / 4, 0.0, -3, -3, 0.0));
-  coupleAllPairs(g);
+  // Apart at the start; the third agent's solution runs into the pair's, so
+  // the two components must merge.
+  const Game g = test::mergingCrossing();
   const auto start = interactionComponents(g, rollout(g, std::vector<Vector>(g.horizon, Vector::Zero(6))));
   ASSERT_EQ(start.size(), 2u);  // the premise: apart under zero controls
   SolverOptions options;

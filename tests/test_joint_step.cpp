@@ -17,9 +17,6 @@
 namespace pilqr {
 namespace {
 
-using test::coupleAllPairs;
-using test::fieldUnicycle;
-
 // InteractionBlocks, recording how many blocks each nominal had.
 class RecordingBlocks final : public AgentPartitioner {
  public:
@@ -82,13 +79,7 @@ TEST(JointStep, ReproducesTheDenseSolveOnAField) {
 TEST(JointStep, ReproducesTheDenseSolveWhenComponentsMerge) {
   // Apart under zero controls, the third agent's path runs into the crossing
   // pair's: the partition changes during the solve.
-  Game g;
-  g.name = "merge";
-  g.horizon = 50;
-  g.agents.push_back(fieldUnicycle("a", -6, 0, 0.0, 2.4, 6, 0, 2.4));
-  g.agents.push_back(fieldUnicycle("b", 0, -6, M_PI / 2, 2.4, 0, 6, 2.4));
-  g.agents.push_back(fieldUnicycle("c", 9, 9, -3 * M_PI / 4, 0.0, -3, -3, 0.0));
-  coupleAllPairs(g);
+  const Game g = test::mergingCrossing();
   const SolverOptions options = tightOptions();
   PotentialIlqr dense(g, options);
   const SolveResult reference = dense.solve();

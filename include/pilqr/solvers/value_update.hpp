@@ -9,6 +9,7 @@
 //     triangle alone (half the arithmetic of the two full Gram products).
 #include <Eigen/Core>
 
+#include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/types.hpp"
 
 namespace pilqr::detail {
@@ -82,27 +83,13 @@ inline void costateUpdate(Vector& Vx, const Vector& Qx, const Matrix& Qux, const
     if (mu != 0.0) Vx.noalias() -= mu * (K.transpose() * k);
     return;
   }
-  const auto update = [&]<int M>() {
+  small_cholesky::dispatch(m, [&]<int M>() {
     for (Eigen::Index c = 0; c < n; ++c) {
       double value = Qx[c] + value_update::dot<M>(Qux.data() + c * M, k.data());
       if (mu != 0.0) value -= mu * value_update::dot<M>(K.data() + c * M, k.data());
       Vx[c] = value;
     }
-  };
-  switch (m) {
-    case 1: return update.template operator()<1>();
-    case 2: return update.template operator()<2>();
-    case 3: return update.template operator()<3>();
-    case 4: return update.template operator()<4>();
-    case 5: return update.template operator()<5>();
-    case 6: return update.template operator()<6>();
-    case 7: return update.template operator()<7>();
-    case 8: return update.template operator()<8>();
-    case 9: return update.template operator()<9>();
-    case 10: return update.template operator()<10>();
-    case 11: return update.template operator()<11>();
-    default: return update.template operator()<12>();
-  }
+  });
 }
 
 }  // namespace pilqr::detail
