@@ -8,7 +8,8 @@ namespace pilqr::detail {
 
 void BlockDiagonalPolicy::setBlocks(const BlockLayout& layout, const std::vector<int>& block_of_agent) {
   const int count = block_of_agent.empty() ? 0 : *std::max_element(block_of_agent.begin(), block_of_agent.end()) + 1;
-  blocks_.assign(count, Block{});
+  blocks_.clear();
+  blocks_.resize(count);
   for (std::size_t i = 0; i < block_of_agent.size(); ++i) {
     Block& b = blocks_[block_of_agent[i]];
     for (int r = 0; r < layout.nx[i]; ++r) b.x_index.push_back(layout.x_offset[i] + r);
