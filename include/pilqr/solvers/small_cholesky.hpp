@@ -99,9 +99,11 @@ class SmallCholesky {
  public:
   static constexpr Eigen::Index kSmallSize = 12;
 
+  // llt_ from the identity, not LLT(size): that leaves its status unset,
+  // which copying or moving this object would read.
   explicit SmallCholesky(Eigen::Index size = 0)
       : L_(Matrix::Zero(size, size)), U_(Matrix::Zero(size, size)), inverse_diagonal_(Vector::Zero(size)),
-        llt_(size), small_(size <= kSmallSize) {}
+        llt_(Matrix::Identity(size, size)), small_(size <= kSmallSize) {}
 
   bool small() const { return small_; }
 
