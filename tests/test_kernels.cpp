@@ -16,6 +16,7 @@
 #include "pilqr/objective.hpp"
 #include "pilqr/solvers/block_propagation.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
+#include "pilqr/solvers/value_update.hpp"
 
 namespace pilqr {
 namespace {
@@ -262,6 +263,17 @@ TEST(SmallCholesky, SolvesLikeEigensLltAtEverySize) {
     Matrix lower = X;
     chol.solveLower(lower);
     EXPECT_LT((Matrix(llt.matrixL()) * lower - X).norm(), 1e-10 * (1.0 + X.norm())) << n;
+    // The row-wise solves: X' <- X' L^-T and X' <- X' L^-1, against the
+    // column solves they transpose.
+    Matrix rows_lower = X.transpose();
+    chol.solveLowerOnRows(rows_lower);
+    EXPECT_LT((rows_lower.transpose() - lower).norm(), 1e-12 * (1.0 + lower.norm())) << n;
+    Matrix upper = X;
+    chol.solveUpper(upper);
+    Matrix rows_upper = X.transpose();
+    chol.solveUpperOnRows(rows_upper);
+    EXPECT_LT((rows_upper.transpose() - upper).norm(), 1e-12 * (1.0 + upper.norm())) << n;
+    EXPECT_LT((Matrix(llt.matrixU()) * upper - X).norm(), 1e-10 * (1.0 + X.norm())) << n;
     Vector x = X.col(0);
     chol.solve(x);
     EXPECT_LT((x - expected.col(0)).norm(), 1e-10 * (1.0 + expected.norm())) << n;
@@ -274,6 +286,35 @@ TEST(SmallCholesky, SolvesLikeEigensLltAtEverySize) {
     Matrix nan = M;
     nan(n - 1, 0) = std::numeric_limits<double>::quiet_NaN();
     if (n <= detail::SmallCholesky::kSmallSize) EXPECT_FALSE(chol.compute(nan)) << n;
+  }
+}
+
+// V_xx = sym(Q_xx) - G'G - mu K'K from G' and K', against the dense
+// products: every control count (the per-m kernels up to kSmallControls,
+// Eigen's rank updates above), state counts on and off the kernel's
+// four-row blocks, mu zero and not; only Q_xx's lower triangle is read.
+TEST(ValueUpdate, GramsMatchDenseProducts) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> normal;
+  const auto random = [&](Eigen::Index rows, Eigen::Index cols) {
+    Matrix M(rows, cols);
+    for (auto& e : M.reshaped()) e = normal(rng);
+    return M;
+  };
+  for (int m = 0; m <= detail::kSmallControls + 2; ++m) {
+    for (int n : {1, 3, 4, 7, 12, 13}) {
+      for (double mu : {0.0, 0.7}) {
+        const Matrix Gt = random(n, m), Kt = random(n, m);
+        Matrix Q = random(n, n);
+        const Matrix lower = Q.triangularView<Eigen::Lower>();
+        Matrix symmetric = lower + lower.transpose();
+        symmetric.diagonal() = lower.diagonal();
+        const Matrix expected = symmetric - Gt * Gt.transpose() - mu * Kt * Kt.transpose();
+        detail::subtractGrams(Q, Gt, mu, Kt);
+        EXPECT_LT((Q - expected).norm(), 1e-12 * (1.0 + expected.norm())) << "m " << m << " n " << n;
+        EXPECT_EQ(Q, Matrix(Q.transpose())) << "m " << m << " n " << n;  // exactly symmetric
+      }
+    }
   }
 }
 

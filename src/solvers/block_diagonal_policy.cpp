@@ -20,7 +20,8 @@ void BlockDiagonalPolicy::setBlocks(const BlockLayout& layout, const std::vector
     b.Quu.setZero(m, m);
     b.Qux.setZero(m, n);
     b.Qxx.setZero(n, n);
-    b.G.setZero(m, n);
+    b.Gt.setZero(n, m);
+    b.Kt.setZero(n, m);
     b.K.setZero(m, n);
     b.Vxx.setZero(n, n);
     b.Qu.setZero(m);
@@ -51,17 +52,18 @@ bool BlockDiagonalPolicy::solve(const LqStage& q, double mu, Vector& kff, Matrix
     if (!b.cholesky.compute(b.Quu)) return false;
     b.kff = -b.Qu;
     b.cholesky.solve(b.kff);
-    b.G = b.Qux;
-    b.cholesky.solveLower(b.G);
-    b.K = -b.G;
-    b.cholesky.solveUpper(b.K);
+    b.Gt = b.Qux.transpose();
+    b.cholesky.solveLowerOnRows(b.Gt);
+    b.Kt = -b.Gt;
+    b.cholesky.solveUpperOnRows(b.Kt);
+    b.K = b.Kt.transpose();
     if (!b.kff.allFinite() || !b.K.allFinite()) return false;
     const double kq = b.kff.dot(b.Qu);
     linear += kq;
     quadratic += 0.5 * (-kq - mu * b.kff.squaredNorm());
     costateUpdate(b.Vx, b.Qx, b.Qux, b.kff, mu, b.K);
     b.Vxx = b.Qxx;
-    subtractGrams(b.Vxx, b.G, mu, b.K);
+    subtractGrams(b.Vxx, b.Gt, mu, b.Kt);
     // Scatter.
     for (int r = 0; r < m; ++r) kff[U[r]] = b.kff[r];
     for (int c = 0; c < n; ++c) {

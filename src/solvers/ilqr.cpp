@@ -73,6 +73,8 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_}) M->setZero(n_, n_);
   Quu_reg_.setZero(m_, m_);
   G_.setZero(m_, n_);
+  Gt_.setZero(n_, m_);
+  Kt_.setZero(n_, m_);
   VB_.setZero(n_, m_);
   for (const Agent& agent : game.agents) bounded_ = bounded_ || agent.hasControlBounds();
   u_lower_.setConstant(m_, -kInf);
@@ -263,7 +265,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
     }
     if (!blocks) {
       Vxx_ = q_.Qxx;
-      detail::subtractGrams(Vxx_, G_, mu, gains[k]);
+      detail::subtractGrams(Vxx_, Gt_, mu, Kt_);
     }
     // A non-finite V_xx shows up one step earlier in K's finiteness check.
     if (!Vx_.allFinite()) return false;
@@ -283,10 +285,13 @@ bool IlqrSolver::unconstrainedPolicy(int k, double mu) {
   auto& kff = k_ff_[k];
   kff = -q_.Qu;
   cholesky_.solve(kff);
-  G_ = q_.Qux;
-  cholesky_.solveLower(G_);
-  K = -G_;
-  cholesky_.solveUpper(K);
+  // G and K are solved transposed: every row of G' = Q_ux' is its own
+  // triangular solve, independent of the others.
+  Gt_ = q_.Qux.transpose();
+  cholesky_.solveLowerOnRows(Gt_);
+  Kt_ = -Gt_;
+  cholesky_.solveUpperOnRows(Kt_);
+  K = Kt_.transpose();
   if (!kff.allFinite() || !K.allFinite()) return false;
 
   // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2,
@@ -323,6 +328,8 @@ bool IlqrSolver::boundedPolicy(int k, double mu) {
   K = -G_;
   box_qp_.solveFreeUpper(K);
   if (!kff.allFinite() || !K.allFinite()) return false;
+  Gt_ = G_.transpose();
+  Kt_ = K.transpose();
 
   // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2.
   box_residual_ = q_.Qu;

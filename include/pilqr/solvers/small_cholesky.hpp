@@ -74,6 +74,43 @@ void solveUpper(const double* L, const double* inverse_diagonal, double* X, Eige
   }
 }
 
+// The same two solves applied to every row of X (rows x N, column-major,
+// leading dimension ld): X <- X L^-T and X <- X L^-1. Each row sees the
+// operations of solveLower / solveUpper in the same order (same bits); the
+// rows form the inner loop, so the solves of different rows are independent
+// and vectorize, where one column's back substitution is a dependency chain.
+template <int N>
+void solveLowerOnRows(const double* U, const double* inverse_diagonal, double* X, Eigen::Index rows,
+                      Eigen::Index ld) {
+  for (int i = 0; i < N; ++i) {
+    double* xi = X + i * ld;
+    const double* row = U + i * N;  // L(i, 0..i-1)
+    for (int p = 0; p < i; ++p) {
+      const double l = row[p];
+      const double* xp = X + p * ld;
+      for (Eigen::Index r = 0; r < rows; ++r) xi[r] -= l * xp[r];
+    }
+    const double inverse = inverse_diagonal[i];
+    for (Eigen::Index r = 0; r < rows; ++r) xi[r] *= inverse;
+  }
+}
+
+template <int N>
+void solveUpperOnRows(const double* L, const double* inverse_diagonal, double* X, Eigen::Index rows,
+                      Eigen::Index ld) {
+  for (int i = N - 1; i >= 0; --i) {
+    double* xi = X + i * ld;
+    const double* column = L + i * N;  // L(i+1..n-1, i)
+    for (int p = i + 1; p < N; ++p) {
+      const double l = column[p];
+      const double* xp = X + p * ld;
+      for (Eigen::Index r = 0; r < rows; ++r) xi[r] -= l * xp[r];
+    }
+    const double inverse = inverse_diagonal[i];
+    for (Eigen::Index r = 0; r < rows; ++r) xi[r] *= inverse;
+  }
+}
+
 // Calls f.template operator()<n>() for the runtime size n in 1..12.
 template <class F>
 decltype(auto) dispatch(Eigen::Index n, F&& f) {
@@ -137,6 +174,25 @@ class SmallCholesky {
     if (L_.rows() == 0) return;
     small_cholesky::dispatch(L_.rows(), [&]<int N>() {
       small_cholesky::solveUpper<N>(L_.data(), inverse_diagonal_.data(), X.data(), X.cols(), X.outerStride());
+    });
+  }
+
+  // Every row x of X (any number of rows, size() columns) <- L^-1 x, that
+  // is X <- X L^-T: the solve of a transposed right-hand side.
+  void solveLowerOnRows(Matrix& X) const {
+    if (!small_) return llt_.matrixU().solveInPlace<Eigen::OnTheRight>(X);
+    if (L_.rows() == 0) return;
+    small_cholesky::dispatch(L_.rows(), [&]<int N>() {
+      small_cholesky::solveLowerOnRows<N>(U_.data(), inverse_diagonal_.data(), X.data(), X.rows(), X.outerStride());
+    });
+  }
+
+  // Every row x of X <- L'^-1 x: X <- X L^-1.
+  void solveUpperOnRows(Matrix& X) const {
+    if (!small_) return llt_.matrixL().solveInPlace<Eigen::OnTheRight>(X);
+    if (L_.rows() == 0) return;
+    small_cholesky::dispatch(L_.rows(), [&]<int N>() {
+      small_cholesky::solveUpperOnRows<N>(L_.data(), inverse_diagonal_.data(), X.data(), X.rows(), X.outerStride());
     });
   }
 

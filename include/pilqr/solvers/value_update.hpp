@@ -1,10 +1,12 @@
 #pragma once
 // The backward pass's value-function update. The Hessian
 //   V_xx = sym(Q_xx) - G'G - mu K'K   (G: m x n, K: m x n),
-// from Q_xx's lower triangle, leaving V_xx exactly symmetric.
-//   m <= kSmallControls: plain dot products over the short contiguous
-//     columns, instantiated per m so the trip count is a constant (the
-//     same summation order as a runtime loop: same bits);
+// from Q_xx's lower triangle, leaving V_xx exactly symmetric, is given G'
+// and K' (n x m: the policy solves them in that layout, see
+// SmallCholesky::solveLowerOnRows).
+//   m <= kSmallControls: each entry's dot products summed in a fixed order
+//     over p = 0..m-1, m a compile-time constant; a column's entries are
+//     computed four rows at a time, so the products vectorize over rows;
 //   larger m: Eigen's symmetric rank-m updates, which form the lower
 //     triangle alone (half the arithmetic of the two full Gram products).
 #include <Eigen/Core>
@@ -23,18 +25,40 @@ double dot(const double* a, const double* b) {
   return sum;
 }
 
-template <int M>
-void subtractSmallGrams(Matrix& dst, const Matrix& G, double mu, const Matrix& K) {
-  const Eigen::Index n = G.cols();
-  for (Eigen::Index c = 0; c < n; ++c) {
-    const double* gc = G.data() + c * M;
-    const double* kc = K.data() + c * M;
-    for (Eigen::Index r = c; r < n; ++r) {
-      double value = dst(r, c) - dot<M>(G.data() + r * M, gc);
-      if (mu != 0.0) value -= mu * dot<M>(K.data() + r * M, kc);
-      dst(r, c) = value;
-      dst(c, r) = value;
+// Entries r0..r0+W-1 of column c: dst(r, c) - G'(r,:).G'(c,:) - mu K'(r,:).K'(c,:).
+template <int M, int W>
+void subtractGramRows(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt, Eigen::Index r0, Eigen::Index c) {
+  const Eigen::Index n = Gt.rows();
+  const double* g = Gt.data();
+  const double* k = Kt.data();
+  double gram[W] = {}, gain_gram[W] = {};
+  for (int p = 0; p < M; ++p) {
+    const double gc = g[c + p * n];
+    for (int t = 0; t < W; ++t) gram[t] += g[r0 + t + p * n] * gc;
+  }
+  if (mu != 0.0) {
+    for (int p = 0; p < M; ++p) {
+      const double kc = k[c + p * n];
+      for (int t = 0; t < W; ++t) gain_gram[t] += k[r0 + t + p * n] * kc;
     }
+  }
+  for (int t = 0; t < W; ++t) {
+    double value = dst(r0 + t, c) - gram[t];
+    if (mu != 0.0) value -= mu * gain_gram[t];
+    dst(r0 + t, c) = value;
+  }
+}
+
+template <int M>
+void subtractSmallGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt) {
+  constexpr int kWidth = 4;
+  const Eigen::Index n = Gt.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    // From the aligned row at or above the diagonal: the few entries above
+    // it are overwritten by the mirror, and the blocks need no ragged start.
+    Eigen::Index r = c - c % kWidth;
+    for (; r + kWidth <= n; r += kWidth) subtractGramRows<M, kWidth>(dst, Gt, mu, Kt, r, c);
+    for (; r < n; ++r) subtractGramRows<M, 1>(dst, Gt, mu, Kt, r, c);
   }
 }
 
@@ -42,30 +66,31 @@ void subtractSmallGrams(Matrix& dst, const Matrix& G, double mu, const Matrix& K
 
 inline constexpr Eigen::Index kSmallControls = 12;
 
-inline void subtractGrams(Matrix& dst, const Matrix& G, double mu, const Matrix& K) {
-  const Eigen::Index n = G.cols(), m = G.rows();
+// dst <- sym(dst) - Gt Gt' - mu Kt Kt' (Gt, Kt: n x m).
+inline void subtractGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt) {
+  const Eigen::Index n = Gt.rows(), m = Gt.cols();
   switch (m) {
     case 0: break;
-    case 1: value_update::subtractSmallGrams<1>(dst, G, mu, K); return;
-    case 2: value_update::subtractSmallGrams<2>(dst, G, mu, K); return;
-    case 3: value_update::subtractSmallGrams<3>(dst, G, mu, K); return;
-    case 4: value_update::subtractSmallGrams<4>(dst, G, mu, K); return;
-    case 5: value_update::subtractSmallGrams<5>(dst, G, mu, K); return;
-    case 6: value_update::subtractSmallGrams<6>(dst, G, mu, K); return;
-    case 7: value_update::subtractSmallGrams<7>(dst, G, mu, K); return;
-    case 8: value_update::subtractSmallGrams<8>(dst, G, mu, K); return;
-    case 9: value_update::subtractSmallGrams<9>(dst, G, mu, K); return;
-    case 10: value_update::subtractSmallGrams<10>(dst, G, mu, K); return;
-    case 11: value_update::subtractSmallGrams<11>(dst, G, mu, K); return;
-    case 12: value_update::subtractSmallGrams<12>(dst, G, mu, K); return;
+    case 1: value_update::subtractSmallGrams<1>(dst, Gt, mu, Kt); break;
+    case 2: value_update::subtractSmallGrams<2>(dst, Gt, mu, Kt); break;
+    case 3: value_update::subtractSmallGrams<3>(dst, Gt, mu, Kt); break;
+    case 4: value_update::subtractSmallGrams<4>(dst, Gt, mu, Kt); break;
+    case 5: value_update::subtractSmallGrams<5>(dst, Gt, mu, Kt); break;
+    case 6: value_update::subtractSmallGrams<6>(dst, Gt, mu, Kt); break;
+    case 7: value_update::subtractSmallGrams<7>(dst, Gt, mu, Kt); break;
+    case 8: value_update::subtractSmallGrams<8>(dst, Gt, mu, Kt); break;
+    case 9: value_update::subtractSmallGrams<9>(dst, Gt, mu, Kt); break;
+    case 10: value_update::subtractSmallGrams<10>(dst, Gt, mu, Kt); break;
+    case 11: value_update::subtractSmallGrams<11>(dst, Gt, mu, Kt); break;
+    case 12: value_update::subtractSmallGrams<12>(dst, Gt, mu, Kt); break;
     default: {
       auto lower = dst.selfadjointView<Eigen::Lower>();
-      lower.rankUpdate(G.transpose(), -1.0);
-      if (mu != 0.0) lower.rankUpdate(K.transpose(), -mu);
+      lower.rankUpdate(Gt, -1.0);
+      if (mu != 0.0) lower.rankUpdate(Kt, -mu);
       break;
     }
   }
-  // m = 0 (nothing to subtract) and the rank updates: mirror the lower triangle.
+  // Every case formed the lower triangle: mirror it.
   for (Eigen::Index c = 0; c < n; ++c)
     for (Eigen::Index r = c + 1; r < n; ++r) dst(c, r) = dst(r, c);
 }
