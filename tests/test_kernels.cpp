@@ -292,7 +292,8 @@ TEST(SmallCholesky, SolvesLikeEigensLltAtEverySize) {
 // V_xx = sym(Q_xx) - G'G - mu K'K from G' and K', against the dense
 // products: every control count (the per-m kernels up to kSmallControls,
 // Eigen's rank updates above), state counts on and off the kernel's
-// four-row blocks, mu zero and not; only Q_xx's lower triangle is read.
+// four-row blocks, mu zero and not; only Q_xx's lower triangle is read,
+// and only the first n rows of G' and K'.
 TEST(ValueUpdate, GramsMatchDenseProducts) {
   std::mt19937 rng(9);
   std::normal_distribution<double> normal;
@@ -304,12 +305,15 @@ TEST(ValueUpdate, GramsMatchDenseProducts) {
   for (int m = 0; m <= detail::kSmallControls + 2; ++m) {
     for (int n : {1, 3, 4, 7, 12, 13}) {
       for (double mu : {0.0, 0.7}) {
-        const Matrix Gt = random(n, m), Kt = random(n, m);
+        // A row past n (the solver keeps k' there) is not read.
+        const int extra = (n + m) % 2;
+        const Matrix Gt = random(n + extra, m), Kt = random(n + extra, m);
+        const Matrix G = Gt.topRows(n).transpose(), K = Kt.topRows(n).transpose();
         Matrix Q = random(n, n);
         const Matrix lower = Q.triangularView<Eigen::Lower>();
         Matrix symmetric = lower + lower.transpose();
         symmetric.diagonal() = lower.diagonal();
-        const Matrix expected = symmetric - Gt * Gt.transpose() - mu * Kt * Kt.transpose();
+        const Matrix expected = symmetric - G.transpose() * G - mu * K.transpose() * K;
         detail::subtractGrams(Q, Gt, mu, Kt);
         EXPECT_LT((Q - expected).norm(), 1e-12 * (1.0 + expected.norm())) << "m " << m << " n " << n;
         EXPECT_EQ(Q, Matrix(Q.transpose())) << "m " << m << " n " << n;  // exactly symmetric

@@ -73,8 +73,8 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   for (Matrix* M : {&Vxx_, &Vxx_next_, &VA_}) M->setZero(n_, n_);
   Quu_reg_.setZero(m_, m_);
   G_.setZero(m_, n_);
-  Gt_.setZero(n_, m_);
-  Kt_.setZero(n_, m_);
+  Gt_.setZero(n_ + 1, m_);
+  Kt_.setZero(n_ + 1, m_);
   VB_.setZero(n_, m_);
   for (const Agent& agent : game.agents) bounded_ = bounded_ || agent.hasControlBounds();
   u_lower_.setConstant(m_, -kInf);
@@ -281,17 +281,19 @@ bool IlqrSolver::unconstrainedPolicy(int k, double mu) {
   //   V_x = Q_x + Q_ux' k - mu K'k,  V_xx = Q_xx - G'G - mu K'K,
   // which is V_xx = Q_xx + K'Q_uu K + K'Q_ux + Q_ux'K with the
   // unregularized Q_uu (Tassa et al. 2012): mu shapes the policy only.
+  // Solved transposed, Q_ux' and Q_u' as the rows of one right-hand side:
+  // every row is its own triangular solve, independent of the others (one
+  // column's back substitution is a dependency chain). Negating commutes
+  // with the solves exactly, so k's bits are those of L'^-1 L^-1 (-Q_u).
   auto& K = result_.gains[k];
   auto& kff = k_ff_[k];
-  kff = -q_.Qu;
-  cholesky_.solve(kff);
-  // G and K are solved transposed: every row of G' = Q_ux' is its own
-  // triangular solve, independent of the others.
-  Gt_ = q_.Qux.transpose();
-  cholesky_.solveLowerOnRows(Gt_);
+  Gt_.topRows(n_) = q_.Qux.transpose();
+  Gt_.row(n_) = q_.Qu.transpose();
+  cholesky_.solveLowerOnRows(Gt_);  // G' and (L^-1 Q_u)'
   Kt_ = -Gt_;
-  cholesky_.solveUpperOnRows(Kt_);
-  K = Kt_.transpose();
+  cholesky_.solveUpperOnRows(Kt_);  // K' and k'
+  K = Kt_.topRows(n_).transpose();
+  kff = Kt_.row(n_).transpose();
   if (!kff.allFinite() || !K.allFinite()) return false;
 
   // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2,
@@ -328,8 +330,8 @@ bool IlqrSolver::boundedPolicy(int k, double mu) {
   K = -G_;
   box_qp_.solveFreeUpper(K);
   if (!kff.allFinite() || !K.allFinite()) return false;
-  Gt_ = G_.transpose();
-  Kt_ = K.transpose();
+  Gt_.topRows(n_) = G_.transpose();
+  Kt_.topRows(n_) = K.transpose();
 
   // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2.
   box_residual_ = q_.Qu;

@@ -28,7 +28,7 @@ double dot(const double* a, const double* b) {
 // Entries r0..r0+W-1 of column c: dst(r, c) - G'(r,:).G'(c,:) - mu K'(r,:).K'(c,:).
 template <int M, int W>
 void subtractGramRows(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt, Eigen::Index r0, Eigen::Index c) {
-  const Eigen::Index n = Gt.rows();
+  const Eigen::Index n = Gt.rows();  // the leading dimension (rows past dst's size are not read)
   const double* g = Gt.data();
   const double* k = Kt.data();
   double gram[W] = {}, gain_gram[W] = {};
@@ -52,7 +52,7 @@ void subtractGramRows(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt
 template <int M>
 void subtractSmallGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt) {
   constexpr int kWidth = 4;
-  const Eigen::Index n = Gt.rows();
+  const Eigen::Index n = dst.rows();
   for (Eigen::Index c = 0; c < n; ++c) {
     // From the aligned row at or above the diagonal: the few entries above
     // it are overwritten by the mirror, and the blocks need no ragged start.
@@ -66,9 +66,10 @@ void subtractSmallGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& 
 
 inline constexpr Eigen::Index kSmallControls = 12;
 
-// dst <- sym(dst) - Gt Gt' - mu Kt Kt' (Gt, Kt: n x m).
+// dst <- sym(dst) - Gt Gt' - mu Kt Kt' (dst: n x n; Gt, Kt: n x m, or with
+// further rows, which are not read).
 inline void subtractGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt) {
-  const Eigen::Index n = Gt.rows(), m = Gt.cols();
+  const Eigen::Index n = dst.rows(), m = Gt.cols();
   switch (m) {
     case 0: break;
     case 1: value_update::subtractSmallGrams<1>(dst, Gt, mu, Kt); break;
@@ -85,8 +86,8 @@ inline void subtractGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix
     case 12: value_update::subtractSmallGrams<12>(dst, Gt, mu, Kt); break;
     default: {
       auto lower = dst.selfadjointView<Eigen::Lower>();
-      lower.rankUpdate(Gt, -1.0);
-      if (mu != 0.0) lower.rankUpdate(Kt, -mu);
+      lower.rankUpdate(Gt.topRows(n), -1.0);
+      if (mu != 0.0) lower.rankUpdate(Kt.topRows(n), -mu);
       break;
     }
   }
