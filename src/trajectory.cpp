@@ -37,6 +37,21 @@ void JointDynamics::linearize(const ConstVectorRef& x, const ConstVectorRef& u,
   }
 }
 
+void JointDynamics::stepAndLinearize(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next,
+                                     std::vector<Matrix>& A, std::vector<Matrix>& B) {
+  for (int i = 0; i < agentCount(); ++i) {
+    const int nx = stateDim(i), nu = controlDim(i);
+    agents_[i].stepAndLinearize(x.segment(x_offset_[i], nx), u.segment(u_offset_[i], nu),
+                                x_next.segment(x_offset_[i], nx), A[i], B[i]);
+  }
+}
+
+bool JointDynamics::sharesStepWork() const {
+  for (const DiscreteDynamics& agent : agents_)
+    if (!agent.sharesStepWork()) return false;
+  return !agents_.empty();
+}
+
 std::vector<Vector> rollout(const Game& game, const Vector& x0, const std::vector<Vector>& u) {
   JointDynamics dynamics(game);
   std::vector<Vector> x(u.size() + 1, Vector(game.stateDim()));

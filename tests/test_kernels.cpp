@@ -14,9 +14,13 @@
 #include "pilqr/dynamics/unicycle.hpp"
 #include "pilqr/game.hpp"
 #include "pilqr/objective.hpp"
+#include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/block_propagation.hpp"
+#include "pilqr/solvers/ilqgames.hpp"
+#include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/value_update.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
@@ -28,6 +32,7 @@ class OpaqueUnicycle final : public DynamicsModel {
   int stateDim() const override { return 4; }
   int controlDim() const override { return 2; }
   int positionDim() const override { return 2; }
+  bool positionChainStructure() const override { return model_.positionChainStructure(); }
   void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
     model_.evaluate(x, u, xdot);
   }
@@ -37,6 +42,10 @@ class OpaqueUnicycle final : public DynamicsModel {
   void evaluateWithJacobians(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot, MatrixRef fx,
                              MatrixRef fu) const override {
     model_.evaluateWithJacobians(x, u, xdot, fx, fu);
+  }
+  void addCurvature(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& lambda, double dt,
+                    MatrixRef hxx, MatrixRef hux, MatrixRef huu) const override {
+    model_.addCurvature(x, u, lambda, dt, hxx, hux, huu);
   }
 
  private:
@@ -74,6 +83,68 @@ TEST(UnicycleRk4Kernel, StepsInPlace) {
   fast.step(x, u, next);
   fast.step(x, u, x);
   for (int a = 0; a < 4; ++a) EXPECT_EQ(x(a), next(a));
+}
+
+// stepAndLinearize (the forward passes' call where the dynamics share the
+// work) gives step's and linearize's bits, also in place, for every model
+// under both integrators; only the unicycle under RK4 claims to share work.
+TEST(StepAndLinearize, GivesTheSeparateCallsBits) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uniform(-3.0, 3.0);
+  int sharing = 0;
+  for (const std::string& name : dynamicsNames()) {
+    const auto model = makeDynamics(name, {});
+    const int nx = model->stateDim(), nu = model->controlDim();
+    for (const Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {
+      DiscreteDynamics dynamics(model, 0.1, integrator);
+      sharing += dynamics.sharesStepWork();
+      EXPECT_EQ(dynamics.sharesStepWork(), name == "unicycle" && integrator == Integrator::kRk4) << name;
+      for (int trial = 0; trial < 20; ++trial) {
+        Vector x(nx), u(nu), next(nx), fused(nx);
+        for (auto& e : x) e = uniform(rng);
+        for (auto& e : u) e = uniform(rng);
+        Matrix A(nx, nx), B(nx, nu), A_fused(nx, nx), B_fused(nx, nu);
+        dynamics.step(x, u, next);
+        dynamics.linearize(x, u, A, B);
+        dynamics.stepAndLinearize(x, u, fused, A_fused, B_fused);
+        EXPECT_EQ(fused, next) << name << " trial " << trial;
+        EXPECT_EQ(A_fused, A) << name << " trial " << trial;
+        EXPECT_EQ(B_fused, B) << name << " trial " << trial;
+        dynamics.stepAndLinearize(x, u, x, A_fused, B_fused);  // in place
+        EXPECT_EQ(x, next) << name << " trial " << trial;
+        EXPECT_EQ(A_fused, A) << name << " trial " << trial;
+      }
+    }
+  }
+  EXPECT_EQ(sharing, 1);
+}
+
+// The solvers linearize in their forward passes where the dynamics share
+// the work (the unicycle under RK4): the same iterates, bit for bit, as the
+// separate linearization that the same model behind an opaque type takes.
+TEST(StepAndLinearize, SolversGiveTheSameIteratesWithAndWithout) {
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  Game opaque = game;
+  for (Agent& agent : opaque.agents) agent.dynamics = std::make_shared<OpaqueUnicycle>();
+  ASSERT_TRUE(JointDynamics(game).sharesStepWork());
+  ASSERT_FALSE(JointDynamics(opaque).sharesStepWork());
+  const auto expectSame = [](const SolveResult& a, const SolveResult& b) {
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.forward_passes, b.forward_passes);
+    EXPECT_EQ(a.cost, b.cost);
+    EXPECT_EQ(a.trajectory.u, b.trajectory.u);
+    EXPECT_EQ(a.trajectory.x, b.trajectory.x);
+  };
+  PotentialIlqr fused(game), separate(opaque);
+  const SolveResult& a = fused.solve();
+  EXPECT_EQ(a.status, SolverStatus::kConverged);
+  expectSame(a, separate.solve());
+  SolverOptions few;
+  few.max_iterations = 12;
+  IlqGamesSolver game_fused(game, Equilibrium::kOpenLoop, few), game_separate(opaque, Equilibrium::kOpenLoop, few);
+  const SolveResult& g = game_fused.solve();
+  EXPECT_GT(g.forward_passes, 0);
+  expectSame(g, game_separate.solve());
 }
 
 Game twoUnicycles(bool diagonal) {

@@ -31,6 +31,11 @@ class JointDynamics {
   // A[i] (n_i x n_i), B[i] (n_i x m_i) are agent i's discrete Jacobian blocks.
   void linearize(const ConstVectorRef& x, const ConstVectorRef& u, std::vector<Matrix>& A,
                  std::vector<Matrix>& B);
+  // Both at once (DiscreteDynamics::stepAndLinearize); sharesStepWork(): every
+  // agent's model gains from it, so a rollout may linearize as it goes.
+  void stepAndLinearize(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next,
+                        std::vector<Matrix>& A, std::vector<Matrix>& B);
+  bool sharesStepWork() const;
   DiscreteDynamics& agent(int i) { return agents_[i]; }
   const DiscreteDynamics& agentModel(int i) const { return agents_[i]; }
 

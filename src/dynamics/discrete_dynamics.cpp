@@ -75,4 +75,11 @@ void DiscreteDynamics::linearize(const ConstVectorRef& x, const ConstVectorRef& 
   dynamic_rk4_.run(*model_, dt_, x, u, A, B);
 }
 
+void DiscreteDynamics::stepAndLinearize(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next,
+                                        MatrixRef A, MatrixRef B) {
+  if (unicycle_rk4_) return detail::UnicycleRk4::stepAndLinearize(dt_, x, u, x_next, A, B);
+  linearize(x, u, A, B);
+  step(x, u, x_next);
+}
+
 }  // namespace pilqr

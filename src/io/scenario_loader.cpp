@@ -275,9 +275,10 @@ static std::string sizeProblem(double bytes) {
 
 std::string workspaceSizeProblem(const Game& game) {
   const double n = game.stateDim(), m = game.controlDim();
-  // Per step: gains, dynamics blocks, trajectories and derivatives (x3 for
-  // nominal, candidate and result copies), plus a few dense n x n buffers.
-  const double per_step = 8.0 * (m * n + 2.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
+  // Per step: gains, dynamics blocks (the nominal's and, linearizing in
+  // rollouts, the candidate's), trajectories and derivatives (x3 for nominal,
+  // candidate and result copies), plus a few dense n x n buffers.
+  const double per_step = 8.0 * (m * n + 4.0 * n * n / std::max(1, game.agentCount()) + 3.0 * (n + m));
   // Plus iLQGames' own workspace: `pilqr solve` runs it on games that are not
   // potential games, `bench montecarlo` on every instance.
   double bytes = per_step * game.horizon + 8.0 * 8.0 * n * n + ilqGamesWorkspaceBytes(game);

@@ -115,6 +115,7 @@ IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, Solver
       N_(game.agentCount()),
       x0_(game.jointInitialState()),
       dynamics_(game),
+      linearize_in_rollouts_(dynamics_.sharesStepWork()),
       culler_(game),
       lq_(stateDims(game), controlDims(game), game.horizon),
       best_response_(game, Objective::agentCost(game, 0), options) {
@@ -267,9 +268,9 @@ void IlqGamesSolver::sizeLinearization(Linearization& l) const {
   l.gradient_squared.assign(N_, 0.0);
 }
 
-void IlqGamesSolver::linearize(const Trajectory& t, Linearization& l) {
+void IlqGamesSolver::linearize(const Trajectory& t, Linearization& l, bool with_dynamics) {
   for (int k = 0; k < K_; ++k) {
-    dynamics_.linearize(t.x[k], t.u[k], l.A[k], l.B[k]);
+    if (with_dynamics) dynamics_.linearize(t.x[k], t.u[k], l.A[k], l.B[k]);
     for (int i = 0; i < N_; ++i) evaluators_[i].stageDerivatives(t.x[k], t.u[k], l.stage[i][k], options_.curvature_floor);
   }
   // Player i's adjoint: lambda_iK = dJ_i/dx_K, lambda_ik = l_x + A' lambda_i,k+1;
@@ -319,7 +320,12 @@ double IlqGamesSolver::forwardPass(double alpha) {
     candidate_.u[k] = u[k] + alpha * policy_.k[k];
     candidate_.u[k].noalias() += policy_.K[k] * dx_;
     if (!withinLimits(candidate_.u[k])) return kInf;
-    dynamics_.step(candidate_.x[k], candidate_.u[k], candidate_.x[k + 1]);
+    // Every finite candidate is linearized next (the line search's test needs
+    // its residual): where the dynamics share the work, the Jacobians come now.
+    if (linearize_in_rollouts_)
+      dynamics_.stepAndLinearize(candidate_.x[k], candidate_.u[k], candidate_.x[k + 1], trial_.A[k], trial_.B[k]);
+    else
+      dynamics_.step(candidate_.x[k], candidate_.u[k], candidate_.x[k + 1]);
     if (!withinLimits(candidate_.x[k + 1])) return kInf;
   }
   if ((candidate_.x[K_] - x[K_]).cwiseAbs().maxCoeff() > options_.trust_region) return kInf;
@@ -411,7 +417,7 @@ const SolveResult& IlqGamesSolver::run() {
     for (int ls = 0; ls < options_.max_line_search_steps; ++ls, alpha *= 0.5) {
       total = forwardPass(alpha);
       if (!std::isfinite(total)) continue;
-      linearize(candidate_, trial_);
+      linearize(candidate_, trial_, !linearize_in_rollouts_);
       if (!open_loop) {
         accepted = true;
         break;

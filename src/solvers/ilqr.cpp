@@ -51,6 +51,7 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       B_[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
     }
   }
+
   for (int i = 0; i < N; ++i) {
     layout_.x_offset.push_back(dynamics_.stateOffset(i));
     layout_.u_offset.push_back(dynamics_.controlOffset(i));
@@ -80,6 +81,11 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   u_lower_.setConstant(m_, -kInf);
   u_upper_.setConstant(m_, kInf);
   setUpBounds();
+  linearize_in_rollouts_ = dynamics_.sharesStepWork();
+  if (linearize_in_rollouts_) {
+    candidate_A_ = A_;
+    candidate_B_ = B_;
+  }
 }
 
 void IlqrSolver::setUpBounds() {
@@ -179,11 +185,21 @@ double IlqrSolver::rolloutNominal() {
   return std::isfinite(cost) ? cost : kInf;
 }
 
-void IlqrSolver::linearizeNominal() {
+void IlqrSolver::acceptCandidate(double cost) {
+  std::swap(result_.trajectory.x, candidate_.x);
+  std::swap(result_.trajectory.u, candidate_.u);
+  result_.cost = cost;
+  if (linearize_in_rollouts_) {
+    std::swap(A_, candidate_A_);
+    std::swap(B_, candidate_B_);
+  }
+}
+
+void IlqrSolver::linearizeNominal(bool with_dynamics) {
   const auto& x = result_.trajectory.x;
   const auto& u = result_.trajectory.u;
   for (int k = 0; k < K_; ++k) {
-    dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
+    if (with_dynamics) dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
     evaluator_.stageDerivatives(k, x[k], u[k], derivatives_[k], options_.curvature_floor);
   }
   if (partitioner_) refreshBlocks();
@@ -432,10 +448,8 @@ bool IlqrSolver::escapeSaddle() {
       k_ff_[k] = (sign * step) * direction_;
       const double cost = forwardPass(1.0);
       if (cost < result_.cost - options_.tolerance * scale) {
-        std::swap(result_.trajectory.x, candidate_.x);
-        std::swap(result_.trajectory.u, candidate_.u);
-        result_.cost = cost;
-        linearizeNominal();
+        acceptCandidate(cost);
+        linearizeNominal(!linearize_in_rollouts_);
         return true;
       }
     }
@@ -458,7 +472,10 @@ double IlqrSolver::forwardPass(double alpha) {
     if (bounded_) un[k] = un[k].cwiseMax(u_lower_).cwiseMin(u_upper_);  // projected line search
     if (!withinLimits(un[k])) return kInf;
     cost += evaluator_.stage(k, xn[k], un[k]);
-    dynamics_.step(xn[k], un[k], xn[k + 1]);
+    if (linearize_in_rollouts_)
+      dynamics_.stepAndLinearize(xn[k], un[k], xn[k + 1], candidate_A_[k], candidate_B_[k]);
+    else
+      dynamics_.step(xn[k], un[k], xn[k + 1]);
     if (!withinLimits(xn[k + 1])) return kInf;
   }
   cost += evaluator_.terminal(xn[K_]);
@@ -618,9 +635,7 @@ const SolveResult& IlqrSolver::run() {
 
     const double decrease = result_.cost - new_cost;
     const double mu_used = usedRegularization();
-    std::swap(result_.trajectory.x, candidate_.x);
-    std::swap(result_.trajectory.u, candidate_.u);
-    result_.cost = new_cost;
+    acceptCandidate(new_cost);
     record(iter, alpha, expected);
     // After a Gauss-Newton iteration mu stays: the second-order model was
     // indefinite at this mu, and one at half of it would fail first and
@@ -631,7 +646,7 @@ const SolveResult& IlqrSolver::run() {
     } else {
       decreaseRegularization();
     }
-    linearizeNominal();
+    linearizeNominal(!linearize_in_rollouts_);
     have_gains = false;
     // Converged when both the achieved decrease and the model's full-step
     // prediction fall below the tolerance: a short step alone proves nothing,

@@ -29,6 +29,12 @@ class DiscreteDynamics {
   void step(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next);
   // A = dF/dx (nx x nx), B = dF/du (nx x nu).
   void linearize(const ConstVectorRef& x, const ConstVectorRef& u, MatrixRef A, MatrixRef B);
+  // step and linearize at (x, u) in one call, with the same bits; x_next may
+  // alias x. Only worth it where the two share work (sharesStepWork()):
+  // otherwise it is the two calls.
+  void stepAndLinearize(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next, MatrixRef A,
+                        MatrixRef B);
+  bool sharesStepWork() const { return unicycle_rk4_; }
   // Adds the curvature of lambda' F to hxx (nx x nx), hux (nu x nx), huu (nu x nu),
   // approximated by its Euler part dt lambda' f_zz (exact for Euler). It only
   // shapes the solver's Hessian model, so the approximation changes the

@@ -33,7 +33,26 @@ struct UnicycleRk4 {
   };
 
   static void step(double dt, const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next) {
+    advance(dt, Stages(dt, x, u), x, u, x_next);
+  }
+
+  static void linearize(double dt, const ConstVectorRef& x, const ConstVectorRef& u, MatrixRef A, MatrixRef B) {
+    jacobians(dt, Stages(dt, x, u), A, B);
+  }
+
+  // Both from one set of stages: a rollout that needs the Jacobians of every
+  // step it takes pays for the sines and cosines once. The Jacobians are
+  // written first, so x_next may alias x.
+  static void stepAndLinearize(double dt, const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next,
+                               MatrixRef A, MatrixRef B) {
     const Stages st(dt, x, u);
+    jacobians(dt, st, A, B);
+    advance(dt, st, x, u, x_next);
+  }
+
+ private:
+  static void advance(double dt, const Stages& st, const ConstVectorRef& x, const ConstVectorRef& u,
+                      VectorRef x_next) {
     const double w = dt / 6.0;
     // k_0 + 2 k_1 + 2 k_2 + k_3 with k_1 = k_2, summed left to right.
     const double kx[3] = {st.v[0] * st.c[0], st.v[1] * st.c[1], st.v[2] * st.c[2]};
@@ -45,8 +64,7 @@ struct UnicycleRk4 {
     x_next(3) = x3 + w * (((u(1) + 2.0 * u(1)) + 2.0 * u(1)) + u(1));
   }
 
-  static void linearize(double dt, const ConstVectorRef& x, const ConstVectorRef& u, MatrixRef A, MatrixRef B) {
-    const Stages st(dt, x, u);
+  static void jacobians(double dt, const Stages& st, MatrixRef A, MatrixRef B) {
     const double w = dt / 6.0;
     // f_x entries per stage: (px, theta) = -v s, (px, v) = c, (py, theta) = v c, (py, v) = s.
     double fx[3][2][2];

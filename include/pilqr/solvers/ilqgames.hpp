@@ -69,7 +69,9 @@ class IlqGamesSolver {
     double residual = 0.0;                                 // their sum
   };
   void sizeLinearization(Linearization& l) const;
-  void linearize(const Trajectory& t, Linearization& l);
+  // with_dynamics false: l.A and l.B are already t's (the forward pass
+  // linearized as it went, where the dynamics share that work).
+  void linearize(const Trajectory& t, Linearization& l, bool with_dynamics = true);
   double rollout(std::vector<Vector>& x, const std::vector<Vector>& u, std::vector<double>& costs, Linearization& l);
   // Picks the pairs of l.stage[i][k] along x (all own pairs when not culling).
   void selectPairs(const std::vector<Vector>& x, Linearization& l);
@@ -88,6 +90,7 @@ class IlqGamesSolver {
   int n_, m_, K_, N_;
   Vector x0_;
   JointDynamics dynamics_;
+  bool linearize_in_rollouts_;  // dynamics_.sharesStepWork()
   std::vector<ObjectiveEvaluator> evaluators_;       // J_i
   CouplingCuller culler_;
   bool cull_pairs_ = true;

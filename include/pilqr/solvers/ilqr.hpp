@@ -90,7 +90,11 @@ class IlqrSolver {
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
   double rolloutNominal();
-  void linearizeNominal();
+  // The candidate becomes the nominal, with its cost (and, linearizing in
+  // rollouts, its A and B).
+  void acceptCandidate(double cost);
+  // with_dynamics false: A_ and B_ are already the nominal's (see candidate_A_).
+  void linearizeNominal(bool with_dynamics = true);
   // The partitioner's blocks at the nominal; a change resets the workspaces' cross blocks to zero.
   void refreshBlocks();
   bool withinLimits(const Vector& v) const;
@@ -128,6 +132,11 @@ class IlqrSolver {
   BoxQp box_qp_;
   // candidate trajectory of the line search
   Trajectory candidate_;
+  // Where the dynamics share work between a step and its Jacobians
+  // (JointDynamics::sharesStepWork), the forward pass linearizes as it goes,
+  // into these; an accepted candidate's become A_ and B_.
+  bool linearize_in_rollouts_ = false;
+  std::vector<std::vector<Matrix>> candidate_A_, candidate_B_;
   // backward-pass scratch
   LqStage q_;  // the Q-function at the current step
   Vector Vx_, Vx_next_, w_, dx_, direction_;
