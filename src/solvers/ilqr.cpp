@@ -51,7 +51,6 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
       B_[k].emplace_back(dynamics_.stateDim(i), dynamics_.controlDim(i));
     }
   }
-
   for (int i = 0; i < N; ++i) {
     layout_.x_offset.push_back(dynamics_.stateOffset(i));
     layout_.u_offset.push_back(dynamics_.controlOffset(i));
