@@ -328,26 +328,16 @@ TEST(SmallCholesky, SolvesLikeEigensLltAtEverySize) {
     ASSERT_TRUE(chol.compute(M_upper_garbage)) << n;
     const Eigen::LLT<Matrix> llt(M);
     const Matrix expected = llt.solve(X);
-    Matrix solved = X;
-    chol.solve(solved);
-    EXPECT_LT((solved - expected).norm(), 1e-10 * (1.0 + expected.norm())) << n;
-    Matrix lower = X;
-    chol.solveLower(lower);
-    EXPECT_LT((Matrix(llt.matrixL()) * lower - X).norm(), 1e-10 * (1.0 + X.norm())) << n;
-    // The row-wise solves: X' <- X' L^-T and X' <- X' L^-1, against the
-    // column solves they transpose.
+    // The row-wise solves on X' (the solver's layout): X' <- X' L^-T is
+    // L^-1 X, X' <- X' L^-1 is L'^-1 X, and the two in turn M^-1 X.
     Matrix rows_lower = X.transpose();
     chol.solveLowerOnRows(rows_lower);
-    EXPECT_LT((rows_lower.transpose() - lower).norm(), 1e-12 * (1.0 + lower.norm())) << n;
-    Matrix upper = X;
-    chol.solveUpper(upper);
+    EXPECT_LT((Matrix(llt.matrixL()) * rows_lower.transpose() - X).norm(), 1e-10 * (1.0 + X.norm())) << n;
     Matrix rows_upper = X.transpose();
     chol.solveUpperOnRows(rows_upper);
-    EXPECT_LT((rows_upper.transpose() - upper).norm(), 1e-12 * (1.0 + upper.norm())) << n;
-    EXPECT_LT((Matrix(llt.matrixU()) * upper - X).norm(), 1e-10 * (1.0 + X.norm())) << n;
-    Vector x = X.col(0);
-    chol.solve(x);
-    EXPECT_LT((x - expected.col(0)).norm(), 1e-10 * (1.0 + expected.norm())) << n;
+    EXPECT_LT((Matrix(llt.matrixU()) * rows_upper.transpose() - X).norm(), 1e-10 * (1.0 + X.norm())) << n;
+    chol.solveUpperOnRows(rows_lower);
+    EXPECT_LT((rows_lower.transpose() - expected).norm(), 1e-10 * (1.0 + expected.norm())) << n;
     // Indefinite and NaN matrices are refused.
     Matrix indefinite = M;
     indefinite(n - 1, n - 1) = -1.0 - M.norm();

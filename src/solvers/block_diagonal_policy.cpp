@@ -20,8 +20,8 @@ void BlockDiagonalPolicy::setBlocks(const BlockLayout& layout, const std::vector
     b.Quu.setZero(m, m);
     b.Qux.setZero(m, n);
     b.Qxx.setZero(n, n);
-    b.Gt.setZero(n, m);
-    b.Kt.setZero(n, m);
+    b.Gt.setZero(n + 1, m);
+    b.Kt.setZero(n + 1, m);
     b.K.setZero(m, n);
     b.Vxx.setZero(n, n);
     b.Qu.setZero(m);
@@ -50,14 +50,7 @@ bool BlockDiagonalPolicy::solve(const LqStage& q, double mu, Vector& kff, Matrix
       b.Qx[c] = q.Qx[X[c]];
     }
     if (!b.cholesky.compute(b.Quu)) return false;
-    b.kff = -b.Qu;
-    b.cholesky.solve(b.kff);
-    b.Gt = b.Qux.transpose();
-    b.cholesky.solveLowerOnRows(b.Gt);
-    b.Kt = -b.Gt;
-    b.cholesky.solveUpperOnRows(b.Kt);
-    b.K = b.Kt.transpose();
-    if (!b.kff.allFinite() || !b.K.allFinite()) return false;
+    if (!solveGains(b.cholesky, b.Qux, b.Qu, b.Gt, b.Kt, b.K, b.kff)) return false;
     const double kq = b.kff.dot(b.Qu);
     linear += kq;
     quadratic += 0.5 * (-kq - mu * b.kff.squaredNorm());

@@ -296,20 +296,9 @@ bool IlqrSolver::unconstrainedPolicy(int k, double mu) {
   //   V_x = Q_x + Q_ux' k - mu K'k,  V_xx = Q_xx - G'G - mu K'K,
   // which is V_xx = Q_xx + K'Q_uu K + K'Q_ux + Q_ux'K with the
   // unregularized Q_uu (Tassa et al. 2012): mu shapes the policy only.
-  // Solved transposed, Q_ux' and Q_u' as the rows of one right-hand side:
-  // every row is its own triangular solve, independent of the others (one
-  // column's back substitution is a dependency chain). Negating commutes
-  // with the solves exactly, so k's bits are those of L'^-1 L^-1 (-Q_u).
   auto& K = result_.gains[k];
   auto& kff = k_ff_[k];
-  Gt_.topRows(n_) = q_.Qux.transpose();
-  Gt_.row(n_) = q_.Qu.transpose();
-  cholesky_.solveLowerOnRows(Gt_);  // G' and (L^-1 Q_u)'
-  Kt_ = -Gt_;
-  cholesky_.solveUpperOnRows(Kt_);  // K' and k'
-  K = Kt_.topRows(n_).transpose();
-  kff = Kt_.row(n_).transpose();
-  if (!kff.allFinite() || !K.allFinite()) return false;
+  if (!detail::solveGains(cholesky_, q_.Qux, q_.Qu, Gt_, Kt_, K, kff)) return false;
 
   // Expected decrease under the unregularized model: k'Q_u + k'Q_uu k / 2,
   // where k'(Q_uu + mu I) k = -k'Q_u.

@@ -35,7 +35,7 @@ class BlockDiagonalPolicy {
  private:
   struct Block {
     std::vector<int> x_index, u_index;  // the block's joint state and control indices
-    Matrix Quu, Qux, Qxx, Gt, Kt, K, Vxx;  // Gt, Kt: G' and K' (n x m)
+    Matrix Quu, Qux, Qxx, Gt, Kt, K, Vxx;  // Gt, Kt: solveGains's workspaces
     Vector Qu, Qx, kff, Vx;
     SmallCholesky cholesky;
   };

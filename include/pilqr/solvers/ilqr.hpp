@@ -142,7 +142,7 @@ class IlqrSolver {
   Vector Vx_, Vx_next_, w_, dx_, direction_;
   Vector lambda_, lambda_next_;  // costates of the stationarity measure
   Matrix Vxx_, Vxx_next_, VA_, VB_, Quu_reg_, G_;
-  Matrix Gt_, Kt_;  // G' and K' (n x m) over one more row, (L^-1 Q_u)' and k': see unconstrainedPolicy
+  Matrix Gt_, Kt_;  // G' and K' (n x m) over one more row: detail::solveGains's workspaces
   detail::SmallCholesky cholesky_;
   AgentPartitioner* partitioner_ = nullptr;
   std::vector<int> block_of_agent_;

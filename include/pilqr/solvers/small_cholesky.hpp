@@ -19,10 +19,9 @@ namespace pilqr::detail {
 namespace small_cholesky {
 
 // L (column-major n x n, lower triangle) from M's lower triangle (leading
-// dimension ld); U = L' (L's rows as contiguous columns). False when M is not
-// numerically positive definite.
+// dimension ld). False when M is not numerically positive definite.
 template <int N>
-bool factor(const double* M, Eigen::Index ld, double* L, double* U, double* inverse_diagonal) {
+bool factor(const double* M, Eigen::Index ld, double* L, double* inverse_diagonal) {
   for (int j = 0; j < N; ++j) {
     double* column = L + j * N;
     for (int i = j; i < N; ++i) column[i] = M[i + j * ld];
@@ -38,55 +37,22 @@ bool factor(const double* M, Eigen::Index ld, double* L, double* U, double* inve
     for (int i = j + 1; i < N; ++i) column[i] *= inverse;
     inverse_diagonal[j] = inverse;
   }
-  for (int j = 0; j < N; ++j)
-    for (int i = 0; i < N; ++i) U[j + i * N] = L[i + j * N];
   return true;
 }
 
-// x <- L^-1 x for `cols` columns of stride `stride`, in dot-product form over
-// contiguous memory (U's columns are L's rows).
-template <int N>
-void solveLower(const double* U, const double* inverse_diagonal, double* X, Eigen::Index cols,
-                Eigen::Index stride) {
-  for (Eigen::Index c = 0; c < cols; ++c) {
-    double* x = X + c * stride;
-    for (int i = 0; i < N; ++i) {
-      const double* row = U + i * N;  // L(i, 0..i-1)
-      double value = x[i];
-      for (int p = 0; p < i; ++p) value -= row[p] * x[p];
-      x[i] = value * inverse_diagonal[i];
-    }
-  }
-}
-
-// x <- L'^-1 x.
-template <int N>
-void solveUpper(const double* L, const double* inverse_diagonal, double* X, Eigen::Index cols,
-                Eigen::Index stride) {
-  for (Eigen::Index c = 0; c < cols; ++c) {
-    double* x = X + c * stride;
-    for (int i = N - 1; i >= 0; --i) {
-      const double* column = L + i * N;  // L(i+1..n-1, i)
-      double value = x[i];
-      for (int p = i + 1; p < N; ++p) value -= column[p] * x[p];
-      x[i] = value * inverse_diagonal[i];
-    }
-  }
-}
-
-// The same two solves applied to every row of X (rows x N, column-major,
-// leading dimension ld): X <- X L^-T and X <- X L^-1. Each row sees the
-// operations of solveLower / solveUpper in the same order (same bits); the
+// The two triangular solves applied to every row x of X (rows x N,
+// column-major, leading dimension ld): x <- L^-1 x and x <- L'^-1 x, that is
+// X <- X L^-T and X <- X L^-1. Each row sees forward (back) substitution's
+// operations in their usual order, x_i = (x_i - sum_p L_ip x_p) / L_ii; the
 // rows form the inner loop, so the solves of different rows are independent
-// and vectorize, where one column's back substitution is a dependency chain.
+// and vectorize, where one vector's substitution is a dependency chain.
 template <int N>
-void solveLowerOnRows(const double* U, const double* inverse_diagonal, double* X, Eigen::Index rows,
+void solveLowerOnRows(const double* L, const double* inverse_diagonal, double* X, Eigen::Index rows,
                       Eigen::Index ld) {
   for (int i = 0; i < N; ++i) {
     double* xi = X + i * ld;
-    const double* row = U + i * N;  // L(i, 0..i-1)
     for (int p = 0; p < i; ++p) {
-      const double l = row[p];
+      const double l = L[i + p * N];
       const double* xp = X + p * ld;
       for (Eigen::Index r = 0; r < rows; ++r) xi[r] -= l * xp[r];
     }
@@ -139,7 +105,7 @@ class SmallCholesky {
   // llt_ from the identity, not LLT(size): that leaves its status unset,
   // which copying or moving this object would read.
   explicit SmallCholesky(Eigen::Index size = 0)
-      : L_(Matrix::Zero(size, size)), U_(Matrix::Zero(size, size)), inverse_diagonal_(Vector::Zero(size)),
+      : L_(Matrix::Zero(size, size)), inverse_diagonal_(Vector::Zero(size)),
         llt_(Matrix::Identity(size, size)), small_(size <= kSmallSize) {}
 
   bool small() const { return small_; }
@@ -153,27 +119,7 @@ class SmallCholesky {
     }
     if (M.rows() == 0) return true;
     return small_cholesky::dispatch(M.rows(), [&]<int N>() {
-      return small_cholesky::factor<N>(M.data(), M.outerStride(), L_.data(), U_.data(), inverse_diagonal_.data());
-    });
-  }
-
-  // X <- L^-1 X, column by column (X: a column-major vector or matrix).
-  template <class Rhs>
-  void solveLower(Rhs& X) const {
-    if (!small_) return llt_.matrixL().solveInPlace(X);
-    if (L_.rows() == 0) return;
-    small_cholesky::dispatch(L_.rows(), [&]<int N>() {
-      small_cholesky::solveLower<N>(U_.data(), inverse_diagonal_.data(), X.data(), X.cols(), X.outerStride());
-    });
-  }
-
-  // X <- L'^-1 X.
-  template <class Rhs>
-  void solveUpper(Rhs& X) const {
-    if (!small_) return llt_.matrixU().solveInPlace(X);
-    if (L_.rows() == 0) return;
-    small_cholesky::dispatch(L_.rows(), [&]<int N>() {
-      small_cholesky::solveUpper<N>(L_.data(), inverse_diagonal_.data(), X.data(), X.cols(), X.outerStride());
+      return small_cholesky::factor<N>(M.data(), M.outerStride(), L_.data(), inverse_diagonal_.data());
     });
   }
 
@@ -183,7 +129,7 @@ class SmallCholesky {
     if (!small_) return llt_.matrixU().solveInPlace<Eigen::OnTheRight>(X);
     if (L_.rows() == 0) return;
     small_cholesky::dispatch(L_.rows(), [&]<int N>() {
-      small_cholesky::solveLowerOnRows<N>(U_.data(), inverse_diagonal_.data(), X.data(), X.rows(), X.outerStride());
+      small_cholesky::solveLowerOnRows<N>(L_.data(), inverse_diagonal_.data(), X.data(), X.rows(), X.outerStride());
     });
   }
 
@@ -196,15 +142,8 @@ class SmallCholesky {
     });
   }
 
-  // X <- M^-1 X.
-  template <class Rhs>
-  void solve(Rhs& X) const {
-    solveLower(X);
-    solveUpper(X);
-  }
-
  private:
-  Matrix L_, U_;  // L's lower triangle, and L' (its rows as columns)
+  Matrix L_;  // L's lower triangle
   Vector inverse_diagonal_;
   Eigen::LLT<Matrix> llt_;
   bool small_;

@@ -1,5 +1,5 @@
 #pragma once
-// The backward pass's value-function update. The Hessian
+// The backward pass's gains (solveGains) and value-function update. The Hessian
 //   V_xx = sym(Q_xx) - G'G - mu K'K   (G: m x n, K: m x n),
 // from Q_xx's lower triangle, leaving V_xx exactly symmetric, is given G'
 // and K' (n x m: the policy solves them in that layout, see
@@ -64,34 +64,42 @@ void subtractSmallGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& 
 
 }  // namespace value_update
 
-inline constexpr Eigen::Index kSmallControls = 12;
+// The per-m kernels' range: small_cholesky::dispatch's.
+inline constexpr Eigen::Index kSmallControls = SmallCholesky::kSmallSize;
+
+// One step's gains from the factor L L' = Q_uu + mu I: with G = L^-1 Q_ux,
+//   K = -L'^-1 G,  k = -L'^-1 L^-1 Q_u.
+// Solved transposed, Q_ux' and Q_u' as the rows of one right-hand side:
+// every row is its own triangular solve, independent of the others (one
+// column's back substitution is a dependency chain). Negating commutes with
+// the solves exactly, so k's bits are those of L'^-1 L^-1 (-Q_u). Gt and Kt
+// are (n + 1) x m workspaces whose first n rows end as G' and K', the
+// layout subtractGrams reads. False when K or k is not finite.
+inline bool solveGains(const SmallCholesky& cholesky, const Matrix& Qux, const Vector& Qu, Matrix& Gt, Matrix& Kt,
+                       Matrix& K, Vector& k) {
+  const Eigen::Index n = Qux.cols();
+  Gt.topRows(n) = Qux.transpose();
+  Gt.row(n) = Qu.transpose();
+  cholesky.solveLowerOnRows(Gt);  // G' and (L^-1 Q_u)'
+  Kt = -Gt;
+  cholesky.solveUpperOnRows(Kt);  // K' and k'
+  K = Kt.topRows(n).transpose();
+  k = Kt.row(n).transpose();
+  return k.allFinite() && K.allFinite();
+}
 
 // dst <- sym(dst) - Gt Gt' - mu Kt Kt' (dst: n x n; Gt, Kt: n x m, or with
 // further rows, which are not read).
 inline void subtractGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt) {
   const Eigen::Index n = dst.rows(), m = Gt.cols();
-  switch (m) {
-    case 0: break;
-    case 1: value_update::subtractSmallGrams<1>(dst, Gt, mu, Kt); break;
-    case 2: value_update::subtractSmallGrams<2>(dst, Gt, mu, Kt); break;
-    case 3: value_update::subtractSmallGrams<3>(dst, Gt, mu, Kt); break;
-    case 4: value_update::subtractSmallGrams<4>(dst, Gt, mu, Kt); break;
-    case 5: value_update::subtractSmallGrams<5>(dst, Gt, mu, Kt); break;
-    case 6: value_update::subtractSmallGrams<6>(dst, Gt, mu, Kt); break;
-    case 7: value_update::subtractSmallGrams<7>(dst, Gt, mu, Kt); break;
-    case 8: value_update::subtractSmallGrams<8>(dst, Gt, mu, Kt); break;
-    case 9: value_update::subtractSmallGrams<9>(dst, Gt, mu, Kt); break;
-    case 10: value_update::subtractSmallGrams<10>(dst, Gt, mu, Kt); break;
-    case 11: value_update::subtractSmallGrams<11>(dst, Gt, mu, Kt); break;
-    case 12: value_update::subtractSmallGrams<12>(dst, Gt, mu, Kt); break;
-    default: {
-      auto lower = dst.selfadjointView<Eigen::Lower>();
-      lower.rankUpdate(Gt.topRows(n), -1.0);
-      if (mu != 0.0) lower.rankUpdate(Kt.topRows(n), -mu);
-      break;
-    }
+  if (m > 0 && m <= kSmallControls) {
+    small_cholesky::dispatch(m, [&]<int M>() { value_update::subtractSmallGrams<M>(dst, Gt, mu, Kt); });
+  } else if (m > kSmallControls) {
+    auto lower = dst.selfadjointView<Eigen::Lower>();
+    lower.rankUpdate(Gt.topRows(n), -1.0);
+    if (mu != 0.0) lower.rankUpdate(Kt.topRows(n), -mu);
   }
-  // Every case formed the lower triangle: mirror it.
+  // Every case formed the lower triangle (m = 0: nothing to subtract): mirror it.
   for (Eigen::Index c = 0; c < n; ++c)
     for (Eigen::Index r = c + 1; r < n; ++r) dst(c, r) = dst(r, c);
 }
