@@ -53,5 +53,38 @@ TEST(RegularizationSchedule, CircleConvergesWithoutStallingAtLargeMu) {
   EXPECT_LE(certificate.max_gap, 1e-6);
 }
 
+TEST(RegularizationSchedule, SixteenOnACircleLeaveDampedGaussNewtonForConvexCosts) {
+  // Sixteen unicycles: the second-order model stays indefinite at mu = 1.34
+  // throughout, and the damped Gauss-Newton steps, which drop the dynamics'
+  // curvature, backtracked to alpha 1/4 .. 1/2 for 50 iterations and
+  // stopped 3e-3 short of an equilibrium. After three backtracked steps in
+  // a row the solve keeps the dynamics' curvature and convexifies only the
+  // costs' Hessians, and converges in 16 iterations.
+  const Game game = loadScenarioFile(std::string(PILQR_TEST_DATA_DIR) + "/circle16.yaml");
+  PotentialIlqr solver(game);
+  const SolveResult& result = solver.solve();
+  ASSERT_EQ(result.status, SolverStatus::kConverged);
+  EXPECT_LE(result.iterations, 25);
+  EXPECT_LE(result.log.back().regularization, solver.options().converged_regularization_max);
+  // The converged point has slight negative curvature of the potential (an
+  // equilibrium, not a minimum of P): the saddle escape's rollouts stop
+  // where the quadratic model says no step can pass the acceptance test
+  // (the halvings down to 1e-4 took 28 rollouts).
+  EXPECT_LT(result.forward_passes, 2 * result.iterations);
+  // Each best response run to a tight tolerance (as pilqr verify does): at
+  // the default one it stops before it resolves a gap of this size.
+  SolverOptions tight;
+  tight.tolerance = 1e-12;
+  tight.max_iterations = 500;
+  const NashCertificate certificate = certifyNash(game, result.trajectory, tight);
+  EXPECT_LE(certificate.max_gap, 1e-4);
+
+  SolverOptions damped_only = solver.options();
+  damped_only.convex_costs_after = 0;
+  PotentialIlqr without(game, damped_only);
+  const SolveResult& slow = without.solve();
+  EXPECT_GT(slow.iterations, 2 * result.iterations);
+}
+
 }  // namespace
 }  // namespace pilqr

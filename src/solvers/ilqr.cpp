@@ -226,6 +226,7 @@ bool IlqrSolver::factorizeRegularized(double mu) {
 bool IlqrSolver::backwardPass(double mu, HessianModel model) {
   const int N = game_->agentCount();
   const bool second_order = model != HessianModel::kGaussNewton;
+  const bool exact_costs = model == HessianModel::kSecondOrder;
   auto& gains = result_.gains;
   expected_linear_ = 0.0;
   expected_quadratic_ = 0.0;
@@ -234,7 +235,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
   evaluator_.terminalGradient(result_.trajectory.x[K_], Vx_next_);
   Vxx_next_.setZero();
   evaluator_.addTerminalHessian(Vxx_next_);
-  evaluator_.addConstraintHessian(K_, result_.trajectory.x[K_], Vxx_next_, !second_order);  // AL terms, knot K
+  evaluator_.addConstraintHessian(K_, result_.trajectory.x[K_], Vxx_next_, !exact_costs);  // AL terms, knot K
 
   for (int k = K_ - 1; k >= 0; --k) {
     const auto& A = A_[k];
@@ -258,8 +259,8 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
                                         q_.Quu.block(pi, pi, mi, mi));
       }
     }
-    evaluator_.addCouplingHessians(d, q_.Qxx, !second_order);
-    evaluator_.addConstraintHessian(k, result_.trajectory.x[k], q_.Qxx, !second_order);  // AL terms, knot k
+    evaluator_.addCouplingHessians(d, q_.Qxx, !exact_costs);
+    evaluator_.addConstraintHessian(k, result_.trajectory.x[k], q_.Qxx, !exact_costs);  // AL terms, knot k
     freezeUncontrolled(q_.Qu, q_.Qux, q_.Quu);
 
     // Levenberg-Marquardt: Q_uu + mu I for the policy only (see the value update
@@ -358,7 +359,7 @@ bool IlqrSolver::solveBackward() {
   // gauss_newton_switch the positive semidefinite Gauss-Newton model is used
   // for this iteration instead, rather than inflating mu until every step is tiny.
   used_gauss_newton_ = false;
-  if (backwardPass(mu_, HessianModel::kSecondOrder)) return true;
+  if (backwardPass(mu_, first_model_)) return true;
   if (mu_ < options_.gauss_newton_switch) {
     skipHopelessRegularization();
     return false;
@@ -377,6 +378,28 @@ bool IlqrSolver::solveBackward() {
     increaseRegularization(mu_gauss_newton_, mu_gauss_newton_factor_);
   }
   return true;
+}
+
+void IlqrSolver::noteStepModel(double step_size) {
+  // Damped Gauss-Newton steps (at the second-order model's mu) serve while
+  // that model is badly indefinite for a few iterations, as on the
+  // intersection's first ones, where they take full steps. When they keep
+  // needing backtracking, the Gauss-Newton model itself is poor: it drops
+  // the dynamics' curvature, which the unicycle's heading makes large when
+  // many pairs push at once (the circle: some 50 damped iterations at alpha 1/4
+  // to 1/2). What made the second-order model indefinite there is the pair
+  // terms' across-separation curvature, so from here on each iteration
+  // starts from the model that keeps the dynamics' curvature and takes the
+  // costs' Gauss-Newton Hessians, at its own shrinking mu. The saddle test
+  // at convergence still uses the exact second-order model.
+  const bool damped_gauss_newton = used_gauss_newton_ && mu_gauss_newton_factor_ == 0.0;
+  if (!damped_gauss_newton || step_size >= 1.0) {
+    backtracked_gauss_newton_steps_ = 0;
+    return;
+  }
+  ++backtracked_gauss_newton_steps_;
+  if (options_.convex_costs_after > 0 && backtracked_gauss_newton_steps_ >= options_.convex_costs_after)
+    first_model_ = HessianModel::kConvexCosts;
 }
 
 void IlqrSolver::skipHopelessRegularization() {
@@ -431,7 +454,18 @@ bool IlqrSolver::escapeSaddle() {
   for (int j = 0; j < K_; ++j) k_ff_[j].setZero();
   for (int j = 0; j <= k; ++j) result_.gains[j].setZero();
   const double scale = std::max(1.0, std::abs(result_.cost));
+  const double threshold = options_.tolerance * scale;
+  // Step k's quadratic model predicts the change +-s Q_u'd + s^2 lambda / 2
+  // for a step s along +-d. Once the better sign's predicted decrease falls
+  // below a quarter of the acceptance threshold, smaller steps (tried in
+  // turn, halving) would fail that test too, up to the model's error; a
+  // stationary point with slight negative curvature then costs a few
+  // rollouts, not 28.
+  w_.noalias() = Quu_reg_ * direction_;
+  const double curvature = direction_.dot(w_);  // negative
+  const double slope = std::abs(direction_.dot(q_.Qu));
   for (double step = 1.0; step > 1e-4; step *= 0.5) {
+    if (slope * step - 0.5 * curvature * step * step < 0.25 * threshold) break;
     for (double sign : {1.0, -1.0}) {
       k_ff_[k] = (sign * step) * direction_;
       const double cost = forwardPass(1.0);
@@ -539,6 +573,8 @@ const SolveResult& IlqrSolver::run() {
   mu_gauss_newton_ = 0.0;
   mu_gauss_newton_factor_ = 0.0;  // follows mu_
   used_gauss_newton_ = false;
+  first_model_ = HessianModel::kSecondOrder;
+  backtracked_gauss_newton_steps_ = 0;
 
   result_.cost = rolloutNominal();
   result_.stationarity = std::numeric_limits<double>::quiet_NaN();
@@ -625,6 +661,7 @@ const SolveResult& IlqrSolver::run() {
     const double mu_used = usedRegularization();
     acceptCandidate(new_cost);
     record(iter, alpha, expected);
+    noteStepModel(alpha);
     // After a Gauss-Newton iteration mu stays: the second-order model was
     // indefinite at this mu, and one at half of it would fail first and
     // bring mu back here (same iterate, one backward pass less).

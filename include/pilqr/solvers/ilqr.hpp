@@ -68,8 +68,9 @@ class IlqrSolver {
 
  private:
   // The backward pass's Hessian model: second order (dynamics curvature and
-  // exact pair Hessians) or Gauss-Newton (positive semidefinite).
-  enum class HessianModel { kSecondOrder, kGaussNewton };
+  // exact pair Hessians); convex costs (dynamics curvature, the pair and
+  // constraint terms' Gauss-Newton Hessians); or Gauss-Newton (positive semidefinite).
+  enum class HessianModel { kSecondOrder, kConvexCosts, kGaussNewton };
 
   const SolveResult& run();
   bool backwardPass(double mu, HessianModel model);
@@ -87,6 +88,10 @@ class IlqrSolver {
   // schedule past the values that would fail at the same step.
   void skipHopelessRegularization();
   bool escapeSaddle();
+  // After an accepted step: counts the damped Gauss-Newton steps that needed
+  // backtracking in a row, and past options_.convex_costs_after switches the
+  // solve to the convex-costs model.
+  void noteStepModel(double step_size);
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
   double rolloutNominal();
@@ -149,6 +154,10 @@ class IlqrSolver {
   detail::BlockDiagonalPolicy block_policy_;
   int failed_step_ = -1;  // step where the last backward pass failed
   bool used_gauss_newton_ = false;  // the last successful backward pass used the Gauss-Newton model
+  // The first model each iteration tries: kSecondOrder, or kConvexCosts for
+  // the rest of the solve once damped Gauss-Newton steps keep backtracking.
+  HessianModel first_model_ = HessianModel::kSecondOrder;
+  int backtracked_gauss_newton_steps_ = 0;  // in a row
   bool saddle_test_passed_ = false;  // escapeSaddle's pass at mu = 0 succeeded: its gains are current
 
   std::vector<bool> controlled_;

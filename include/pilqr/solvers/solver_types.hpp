@@ -66,6 +66,11 @@ struct SolverOptions {
   // When the second-order model's Q_uu is not positive definite even with mu
   // at this value, the iteration uses the Gauss-Newton model instead.
   double gauss_newton_switch = 1.0;
+  // After this many accepted Gauss-Newton steps in a row that needed
+  // backtracking (at the second-order model's mu), each iteration starts
+  // from the model that keeps the dynamics' curvature and takes the costs'
+  // Gauss-Newton Hessians (docs/algorithm.md); 0: never.
+  int convex_costs_after = 3;
   // How many times one solve may step off a saddle point (see escapeSaddle).
   int max_saddle_escapes = 10;
   // After convergence, recompute feedback gains at the returned trajectory.
