@@ -20,6 +20,7 @@
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/value_update.hpp"
+#include "pilqr/solvers/wide_gram.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
@@ -378,6 +379,27 @@ TEST(ValueUpdate, GramsMatchDenseProducts) {
         detail::subtractGrams(Q, Gt, mu, Kt);
         EXPECT_LT((Q - expected).norm(), 1e-12 * (1.0 + expected.norm())) << "m " << m << " n " << n;
         EXPECT_EQ(Q, Matrix(Q.transpose())) << "m " << m << " n " << n;  // exactly symmetric
+      }
+    }
+  }
+}
+
+TEST(WideGram, MatchesEigensRankUpdateOnTheLowerTriangle) {
+  if (!detail::wideGramAvailable()) GTEST_SKIP() << "this CPU has no AVX2 and FMA";
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  for (int n : {1, 3, 4, 5, 8, 12, 13, 17, 30, 64, 67}) {
+    for (int k : {1, 13, 32, 33}) {
+      for (int extra_rows : {0, 3}) {  // u's leading dimension past n
+        Matrix u(n + extra_rows, k), dst(n, n);
+        for (auto& e : u.reshaped()) e = normal(rng);
+        for (auto& e : dst.reshaped()) e = normal(rng);
+        const double alpha = k % 2 ? 0.3 : 1.0;
+        Matrix expected = dst;
+        expected.selfadjointView<Eigen::Lower>().rankUpdate(u.topRows(n), -alpha);
+        detail::subtractGramWide(dst.data(), dst.outerStride(), u.data(), u.outerStride(), n, k, alpha);
+        const Matrix error = (dst - expected).triangularView<Eigen::Lower>();
+        EXPECT_LT(error.norm(), 1e-12 * (1.0 + expected.norm())) << "n " << n << " k " << k;
       }
     }
   }

@@ -7,11 +7,13 @@
 //   m <= kSmallControls: each entry's dot products summed in a fixed order
 //     over p = 0..m-1, m a compile-time constant; a column's entries are
 //     computed four rows at a time, so the products vectorize over rows;
-//   larger m: Eigen's symmetric rank-m updates, which form the lower
-//     triangle alone (half the arithmetic of the two full Gram products).
+//   larger m: symmetric rank-m updates, which form the lower triangle
+//     alone (half the arithmetic of the two full Gram products): AVX2 tiles
+//     where the CPU has them (wide_gram.hpp), else Eigen's.
 #include <Eigen/Core>
 
 #include "pilqr/solvers/small_cholesky.hpp"
+#include "pilqr/solvers/wide_gram.hpp"
 #include "pilqr/types.hpp"
 
 namespace pilqr::detail {
@@ -94,6 +96,9 @@ inline void subtractGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix
   const Eigen::Index n = dst.rows(), m = Gt.cols();
   if (m > 0 && m <= kSmallControls) {
     small_cholesky::dispatch(m, [&]<int M>() { value_update::subtractSmallGrams<M>(dst, Gt, mu, Kt); });
+  } else if (m > kSmallControls && wideGramAvailable()) {
+    subtractGramWide(dst.data(), dst.outerStride(), Gt.data(), Gt.outerStride(), n, m, 1.0);
+    if (mu != 0.0) subtractGramWide(dst.data(), dst.outerStride(), Kt.data(), Kt.outerStride(), n, m, mu);
   } else if (m > kSmallControls) {
     auto lower = dst.selfadjointView<Eigen::Lower>();
     lower.rankUpdate(Gt.topRows(n), -1.0);

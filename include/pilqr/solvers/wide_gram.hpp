@@ -1,0 +1,23 @@
+#pragma once
+// The value update's symmetric rank-k update dst -= alpha U U' (lower
+// triangle) with AVX2 and FMA, chosen at run time: the library is built for
+// plain x86-64, where Eigen's products run two doubles wide. Above
+// kSmallControls controls these updates are a third of the backward pass
+// (the 16-agent circle: two rank-32 updates of a 64 x 64 V_xx per step).
+// Plain pointers, not Eigen types: Eigen's templates instantiated under
+// other target flags would share their names with the portable ones.
+#include <cstddef>
+
+namespace pilqr::detail {
+
+// True when this CPU runs the kernel below (AVX2 and FMA).
+bool wideGramAvailable();
+
+// For column-major dst (n x n, leading dimension ld_dst) and u (n x k,
+// leading dimension ld_u): dst(r, c) -= alpha sum_p u(r, p) u(c, p) for
+// every r >= c. Entries above the diagonal may be overwritten too (the
+// caller mirrors the lower triangle). Only where wideGramAvailable().
+void subtractGramWide(double* dst, std::ptrdiff_t ld_dst, const double* u, std::ptrdiff_t ld_u, std::ptrdiff_t n,
+                      std::ptrdiff_t k, double alpha);
+
+}  // namespace pilqr::detail
