@@ -73,5 +73,6 @@ void subtractGramWide(double*, std::ptrdiff_t, const double*, std::ptrdiff_t, st
                       double) {}
 
 #endif
+#undef PILQR_WIDE_GRAM  // unity builds: the next source of the batch starts clean
 
 }  // namespace pilqr::detail
