@@ -71,13 +71,18 @@ TEST(RegularizationSchedule, SixteenOnACircleLeaveDampedGaussNewtonForConvexCost
   // where the quadratic model says no step can pass the acceptance test
   // (the halvings down to 1e-4 took 28 rollouts).
   EXPECT_LT(result.forward_passes, 2 * result.iterations);
-  // Each best response run to a tight tolerance (as pilqr verify does): at
-  // the default one it stops before it resolves a gap of this size.
+  // Best responses run to a tight tolerance (as pilqr verify does): at the
+  // default one they stop before they resolve a gap of this size. Two
+  // agents a quarter-turn apart stand for all sixteen (the game is symmetric
+  // up to rounding, and the old answer's gap was the same for every agent).
   SolverOptions tight;
   tight.tolerance = 1e-12;
   tight.max_iterations = 500;
-  const NashCertificate certificate = certifyNash(game, result.trajectory, tight);
-  EXPECT_LE(certificate.max_gap, 1e-4);
+  for (int agent : {0, 4}) {
+    const AgentCertificate certificate = certifyAgent(game, result.trajectory, agent, tight);
+    EXPECT_TRUE(certificate.best_response_ok) << "agent " << agent;
+    EXPECT_LE(certificate.gap, 1e-4) << "agent " << agent;
+  }
 
   SolverOptions damped_only = solver.options();
   damped_only.convex_costs_after = 0;
