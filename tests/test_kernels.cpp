@@ -353,7 +353,7 @@ TEST(SmallCholesky, SolvesLikeEigensLltAtEverySize) {
 
 // V_xx = sym(Q_xx) - G'G - mu K'K from G' and K', against the dense
 // products: every control count (the per-m kernels up to kSmallControls,
-// Eigen's rank updates above), state counts on and off the kernel's
+// the AVX2 tiles or Eigen's rank updates above), state counts on and off the kernel's
 // four-row blocks, mu zero and not; only Q_xx's lower triangle is read,
 // and only the first n rows of G' and K'.
 TEST(ValueUpdate, GramsMatchDenseProducts) {
@@ -389,17 +389,21 @@ TEST(WideGram, MatchesEigensRankUpdateOnTheLowerTriangle) {
   std::mt19937 rng(11);
   std::normal_distribution<double> normal;
   for (int n : {1, 3, 4, 5, 8, 12, 13, 17, 30, 64, 67}) {
-    for (int k : {1, 13, 32, 33}) {
-      for (int extra_rows : {0, 3}) {  // u's leading dimension past n
-        Matrix u(n + extra_rows, k), dst(n, n);
+    for (int k : {0, 1, 13, 32, 33}) {
+      for (int extra_rows : {0, 3}) {  // the leading dimensions past n
+        // dst is the top-left n x n of a padded matrix: the padding must stay as it was.
+        Matrix u(n + extra_rows, k), padded(n + extra_rows, n + 1);
         for (auto& e : u.reshaped()) e = normal(rng);
-        for (auto& e : dst.reshaped()) e = normal(rng);
+        for (auto& e : padded.reshaped()) e = normal(rng);
+        const Matrix before = padded;
         const double alpha = k % 2 ? 0.3 : 1.0;
-        Matrix expected = dst;
-        expected.selfadjointView<Eigen::Lower>().rankUpdate(u.topRows(n), -alpha);
-        detail::subtractGramWide(dst.data(), dst.outerStride(), u.data(), u.outerStride(), n, k, alpha);
-        const Matrix error = (dst - expected).triangularView<Eigen::Lower>();
+        Matrix expected = padded.topLeftCorner(n, n);
+        if (k > 0) expected.selfadjointView<Eigen::Lower>().rankUpdate(u.topRows(n), -alpha);  // Eigen: not at k = 0
+        detail::subtractGramWide(padded.data(), padded.outerStride(), u.data(), u.outerStride(), n, k, alpha);
+        const Matrix error = (padded.topLeftCorner(n, n) - expected).triangularView<Eigen::Lower>();
         EXPECT_LT(error.norm(), 1e-12 * (1.0 + expected.norm())) << "n " << n << " k " << k;
+        EXPECT_EQ(padded.bottomRows(extra_rows), before.bottomRows(extra_rows)) << "n " << n << " k " << k;
+        EXPECT_EQ(padded.col(n), before.col(n)) << "n " << n << " k " << k;
       }
     }
   }

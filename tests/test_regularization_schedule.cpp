@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/solvers/best_response.hpp"
@@ -89,6 +90,27 @@ TEST(RegularizationSchedule, SixteenOnACircleLeaveDampedGaussNewtonForConvexCost
   PotentialIlqr without(game, damped_only);
   const SolveResult& slow = without.solve();
   EXPECT_GT(slow.iterations, 2 * result.iterations);
+}
+
+// Games where the damped Gauss-Newton steps backtrack early but the exact
+// model is positive definite again near the solution: there the endgame
+// must run on it (a solve that kept the convex-costs model to the end
+// converged linearly and stopped at stationarity 7e-4 on t_junction3, a
+// Nash gap of 5e-7 on intersection3_limits).
+TEST(RegularizationSchedule, TheEndgameRunsOnTheExactModel) {
+  SolverOptions tight;
+  tight.tolerance = 1e-12;
+  tight.max_iterations = 500;
+  for (const std::string path : {test::dataPath("t_junction3.yaml"),
+                                 test::scenarioPath("intersection3_limits.yaml")}) {
+    const Game game = loadScenarioFile(path);
+    PotentialIlqr solver(game);
+    const SolveResult& result = solver.solve();
+    ASSERT_EQ(result.status, SolverStatus::kConverged) << path;
+    EXPECT_LE(result.stationarity, 1e-6) << path;
+    const NashCertificate certificate = certifyNash(game, result.trajectory, tight);
+    EXPECT_LE(certificate.max_gap, 1e-9) << path;
+  }
 }
 
 }  // namespace

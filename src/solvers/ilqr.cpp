@@ -358,9 +358,15 @@ bool IlqrSolver::solveBackward() {
   // pass through each other. While mu is small, a failure lets mu grow; past
   // gauss_newton_switch the positive semidefinite Gauss-Newton model is used
   // for this iteration instead, rather than inflating mu until every step is tiny.
+  // With convex_costs_ the convex-costs model replaces the second-order one
+  // at mu >= gauss_newton_switch (where the damped Gauss-Newton steps it
+  // replaces ran) and backs it up below, where the exact model, whenever it
+  // is positive definite, keeps the endgame's fast convergence.
   used_gauss_newton_ = false;
-  if (backwardPass(mu_, first_model_)) return true;
-  if (mu_ < options_.gauss_newton_switch) {
+  const bool below_switch = mu_ < options_.gauss_newton_switch;
+  if ((!convex_costs_ || below_switch) && backwardPass(mu_, HessianModel::kSecondOrder)) return true;
+  if (convex_costs_ && backwardPass(mu_, HessianModel::kConvexCosts)) return true;
+  if (below_switch) {
     skipHopelessRegularization();
     return false;
   }
@@ -388,10 +394,11 @@ void IlqrSolver::noteStepModel(double step_size) {
   // the dynamics' curvature, which the unicycle's heading makes large when
   // many pairs push at once (the circle: some 50 damped iterations at alpha 1/4
   // to 1/2). What made the second-order model indefinite there is the pair
-  // terms' across-separation curvature, so from here on each iteration
-  // starts from the model that keeps the dynamics' curvature and takes the
-  // costs' Gauss-Newton Hessians, at its own shrinking mu. The saddle test
-  // at convergence still uses the exact second-order model.
+  // terms' across-separation curvature, so from here on the model that
+  // keeps the dynamics' curvature and takes the costs' Gauss-Newton
+  // Hessians stands in for the second-order one (solveBackward), at the
+  // shared mu, which then shrinks on accepted steps. The saddle test at
+  // convergence still uses the exact second-order model.
   const bool damped_gauss_newton = used_gauss_newton_ && mu_gauss_newton_factor_ == 0.0;
   if (!damped_gauss_newton || step_size >= 1.0) {
     backtracked_gauss_newton_steps_ = 0;
@@ -399,7 +406,7 @@ void IlqrSolver::noteStepModel(double step_size) {
   }
   ++backtracked_gauss_newton_steps_;
   if (options_.convex_costs_after > 0 && backtracked_gauss_newton_steps_ >= options_.convex_costs_after)
-    first_model_ = HessianModel::kConvexCosts;
+    convex_costs_ = true;
 }
 
 void IlqrSolver::skipHopelessRegularization() {
@@ -456,16 +463,17 @@ bool IlqrSolver::escapeSaddle() {
   const double scale = std::max(1.0, std::abs(result_.cost));
   const double threshold = options_.tolerance * scale;
   // Step k's quadratic model predicts the change +-s Q_u'd + s^2 lambda / 2
-  // for a step s along +-d. Once the better sign's predicted decrease falls
-  // below a quarter of the acceptance threshold, smaller steps (tried in
-  // turn, halving) would fail that test too, up to the model's error; a
-  // stationary point with slight negative curvature then costs a few
-  // rollouts, not 28.
+  // for a step s along +-d. The full step is always tried (there the model
+  // is least reliable, and a real escape, agents passing each other, is
+  // long); the halvings stop once the better sign's predicted decrease falls
+  // below a quarter of the acceptance threshold, since shorter steps would
+  // fail that test too, up to the model's error. A stationary point with
+  // slight negative curvature then costs a few rollouts, not 28.
   w_.noalias() = Quu_reg_ * direction_;
   const double curvature = direction_.dot(w_);  // negative
   const double slope = std::abs(direction_.dot(q_.Qu));
   for (double step = 1.0; step > 1e-4; step *= 0.5) {
-    if (slope * step - 0.5 * curvature * step * step < 0.25 * threshold) break;
+    if (step < 1.0 && slope * step - 0.5 * curvature * step * step < 0.25 * threshold) break;
     for (double sign : {1.0, -1.0}) {
       k_ff_[k] = (sign * step) * direction_;
       const double cost = forwardPass(1.0);
@@ -573,7 +581,7 @@ const SolveResult& IlqrSolver::run() {
   mu_gauss_newton_ = 0.0;
   mu_gauss_newton_factor_ = 0.0;  // follows mu_
   used_gauss_newton_ = false;
-  first_model_ = HessianModel::kSecondOrder;
+  convex_costs_ = false;
   backtracked_gauss_newton_steps_ = 0;
 
   result_.cost = rolloutNominal();

@@ -1,5 +1,8 @@
 #include "pilqr/solvers/wide_gram.hpp"
 
+#include <cstdlib>
+#include <string_view>
+
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #define PILQR_WIDE_GRAM 1
@@ -45,7 +48,14 @@ double gramEntry(const double* u, std::ptrdiff_t ld_u, std::ptrdiff_t k, std::pt
 }  // namespace
 
 bool wideGramAvailable() {
-  static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  // PILQR_PORTABLE_KERNELS=1 keeps Eigen's path: the kernels round
+  // differently, so runs above 12 controls are reproducible across CPUs only on it.
+  static const bool available = [] {
+    const char* portable = std::getenv("PILQR_PORTABLE_KERNELS");
+    if (portable && *portable && std::string_view(portable) != "0") return false;
+    __builtin_cpu_init();  // in case this first runs during static initialization
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
   return available;
 }
 

@@ -89,8 +89,8 @@ class IlqrSolver {
   void skipHopelessRegularization();
   bool escapeSaddle();
   // After an accepted step: counts the damped Gauss-Newton steps that needed
-  // backtracking in a row, and past options_.convex_costs_after switches the
-  // solve to the convex-costs model.
+  // backtracking in a row (rejected iterations in between do not break the
+  // run), and at options_.convex_costs_after sets convex_costs_.
   void noteStepModel(double step_size);
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
@@ -154,9 +154,9 @@ class IlqrSolver {
   detail::BlockDiagonalPolicy block_policy_;
   int failed_step_ = -1;  // step where the last backward pass failed
   bool used_gauss_newton_ = false;  // the last successful backward pass used the Gauss-Newton model
-  // The first model each iteration tries: kSecondOrder, or kConvexCosts for
-  // the rest of the solve once damped Gauss-Newton steps keep backtracking.
-  HessianModel first_model_ = HessianModel::kSecondOrder;
+  // Damped Gauss-Newton steps kept backtracking (noteStepModel): for the rest
+  // of the solve the convex-costs model stands in for the second-order one.
+  bool convex_costs_ = false;
   int backtracked_gauss_newton_steps_ = 0;  // in a row
   bool saddle_test_passed_ = false;  // escapeSaddle's pass at mu = 0 succeeded: its gains are current
 

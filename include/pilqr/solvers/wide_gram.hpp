@@ -10,7 +10,8 @@
 
 namespace pilqr::detail {
 
-// True when this CPU runs the kernel below (AVX2 and FMA).
+// True when this CPU runs the kernel below (AVX2 and FMA) and the
+// environment does not ask for the portable path (PILQR_PORTABLE_KERNELS=1).
 bool wideGramAvailable();
 
 // For column-major dst (n x n, leading dimension ld_dst) and u (n x k,
