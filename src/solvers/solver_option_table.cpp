@@ -44,8 +44,8 @@ const std::vector<SolverOptionSpec>& solverOptionTable() {
       {"gauss_newton_switch", "mu above which an indefinite second-order Q_uu falls back to Gauss-Newton",
        K::kNumber, 0, true, &O::gauss_newton_switch},
       {"convex_costs_after",
-       "After this many backtracked Gauss-Newton steps in a row, iterations keep the dynamics curvature and take "
-       "the costs' Gauss-Newton Hessians (0: never)",
+       "After this many backtracked Gauss-Newton steps in a row, the convex-costs model (dynamics curvature, the "
+       "costs' Gauss-Newton Hessians) stands in for the second-order one (0: never)",
        K::kInteger, 0, false, &O::convex_costs_after},
       {"max_saddle_escapes", "How many times one solve may step off a saddle point", K::kInteger, 0, false,
        &O::max_saddle_escapes},

@@ -67,9 +67,10 @@ struct SolverOptions {
   // at this value, the iteration uses the Gauss-Newton model instead.
   double gauss_newton_switch = 1.0;
   // After this many accepted Gauss-Newton steps in a row that needed
-  // backtracking (at the second-order model's mu), each iteration starts
-  // from the model that keeps the dynamics' curvature and takes the costs'
-  // Gauss-Newton Hessians (docs/algorithm.md); 0: never.
+  // backtracking (at the second-order model's mu), the convex-costs model
+  // (the dynamics' curvature, the costs' Gauss-Newton Hessians) stands in
+  // for the second-order one for the rest of the solve: in its place at
+  // mu >= gauss_newton_switch, behind it below (docs/algorithm.md); 0: never.
   int convex_costs_after = 3;
   // How many times one solve may step off a saddle point (see escapeSaddle).
   int max_saddle_escapes = 10;
