@@ -70,6 +70,7 @@ add_library(pilqr
   src/solvers/negative_curvature.cpp
   src/solvers/box_qp.cpp
   src/solvers/block_diagonal_policy.cpp
+  src/solvers/separable_step.cpp
   src/solvers/wide_gram.cpp
   src/solvers/agent_partitioner.cpp
   src/solvers/solver_status.cpp

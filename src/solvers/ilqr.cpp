@@ -59,6 +59,9 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   }
   layout_.chain_position_dim = chainPositionDim(dynamics_);
   propagate_value_ = detail::selectPropagateValue(layout_);
+  agent_layout_ = layout_;
+  for (int i = 0; i < N; ++i) agent_layout_.block.push_back(i);
+  separable_tail_available_ = N > 1 && separable_policy_.setUp(layout_);
   derivatives_.resize(K_);
   for (auto& d : derivatives_) d.resize(game);
   k_ff_.assign(K_, Vector::Zero(m_));
@@ -201,6 +204,14 @@ void IlqrSolver::linearizeNominal(bool with_dynamics) {
     if (with_dynamics) dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
     evaluator_.stageDerivatives(k, x[k], u[k], derivatives_[k], options_.curvature_floor);
   }
+  // The backward pass is separable after the last step with a pair in range.
+  last_contact_ = -1;
+  for (int k = K_ - 1; k >= 0 && last_contact_ < 0; --k)
+    for (const auto& pair : derivatives_[k].couplings)
+      if (pair.active) {
+        last_contact_ = k;
+        break;
+      }
   if (partitioner_) refreshBlocks();
 }
 
@@ -236,15 +247,22 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
   Vxx_next_.setZero();
   evaluator_.addTerminalHessian(Vxx_next_);
   evaluator_.addConstraintHessian(K_, result_.trajectory.x[K_], Vxx_next_, !exact_costs);  // AL terms, knot K
+  // The steps after the agents' last contact run agent by agent
+  // (separable_step.hpp); the value function's cross blocks stay zero there.
+  bool separable = options_.separable_tail && separable_tail_available_ && !bounded_ && !evaluator_.objective().constraints &&
+                   layout_.block.empty() && last_contact_ < K_ - 1;
+  if (separable) Vxx_.setZero();
 
   for (int k = K_ - 1; k >= 0; --k) {
     const auto& A = A_[k];
     const auto& B = B_[k];
     const auto& d = derivatives_[k];
+    separable = separable && k > last_contact_;
     // The Q-function of step k: stage terms plus the propagated value.
     q_.Qx = d.lx;
     q_.Qu = d.lu;
-    propagate_value_(layout_, A, B, Vx_next_, Vxx_next_, q_.Qx, q_.Qu, VA_, VB_, q_.Qxx, q_.Qux, q_.Quu);
+    propagate_value_(separable ? agent_layout_ : layout_, A, B, Vx_next_, Vxx_next_, q_.Qx, q_.Qu, VA_, VB_, q_.Qxx,
+                     q_.Qux, q_.Quu);
     evaluator_.addStageTrackingHessian(q_.Qxx, q_.Quu);
     if (second_order && options_.dynamics_curvature) {
       // Second-order (DDP) term: curvature of each agent's dynamics weighted
@@ -267,19 +285,22 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
     // below). Unbounded, it must be positive definite; bounded, only on the box
     // QP's free controls (a clamped direction may have negative curvature).
     const bool blocks = !layout_.block.empty();
-    const bool ok = bounded_  ? boundedPolicy(k, mu)
-                    : blocks ? block_policy_.solve(q_, mu, k_ff_[k], gains[k], Vx_, Vxx_, expected_linear_,
-                                                   expected_quadratic_)
-                             : factorizeRegularized(mu) && unconstrainedPolicy(k, mu);
+    const bool ok = bounded_     ? boundedPolicy(k, mu)
+                    : blocks    ? block_policy_.solve(q_, mu, k_ff_[k], gains[k], Vx_, Vxx_, expected_linear_,
+                                                      expected_quadratic_)
+                    : separable ? separablePolicy(k, mu)
+                                : factorizeRegularized(mu) && unconstrainedPolicy(k, mu);
     if (!ok) {
-      if (blocks) {  // the joint Q_uu + mu I, for the eigenvalue tests that follow a failure
+      // The joint Q_uu + mu I, for the eigenvalue tests that follow a failure.
+      if (blocks) {
         Quu_reg_ = q_.Quu;
         Quu_reg_.diagonal().array() += mu;
       }
+      if (separable) separable_policy_.regularizedControlHessian(q_, mu, Quu_reg_);
       failed_step_ = k;
       return false;
     }
-    if (!blocks) {
+    if (!blocks && !separable) {
       Vxx_ = q_.Qxx;
       detail::subtractGrams(Vxx_, Gt_, mu, Kt_);
     }
@@ -307,6 +328,18 @@ bool IlqrSolver::unconstrainedPolicy(int k, double mu) {
   expected_linear_ += kq;
   expected_quadratic_ += 0.5 * (-kq - mu * kff.squaredNorm());
   detail::costateUpdate(Vx_, q_.Qx, q_.Qux, kff, mu, K);
+  return true;
+}
+
+bool IlqrSolver::separablePolicy(int k, double mu) {
+  auto& K = result_.gains[k];
+  auto& kff = k_ff_[k];
+  K.setZero();  // its cross blocks
+  if (!separable_policy_.solve(q_, mu, kff, K, Vx_, Vxx_)) return false;
+  // unconstrainedPolicy's expected decrease, over the joint vectors.
+  const double kq = kff.dot(q_.Qu);
+  expected_linear_ += kq;
+  expected_quadratic_ += 0.5 * (-kq - mu * kff.squaredNorm());
   return true;
 }
 

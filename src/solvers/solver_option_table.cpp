@@ -47,6 +47,9 @@ const std::vector<SolverOptionSpec>& solverOptionTable() {
        "After this many backtracked Gauss-Newton steps in a row, the convex-costs model (dynamics curvature, the "
        "costs' Gauss-Newton Hessians) stands in for the second-order one (0: never)",
        K::kInteger, 0, false, &O::convex_costs_after},
+      {"separable_tail",
+       "Backward-pass steps after the agents' last contact run agent by agent (the same values; false: joint)",
+       K::kFlag, 0, false, &O::separable_tail},
       {"max_saddle_escapes", "How many times one solve may step off a saddle point", K::kInteger, 0, false,
        &O::max_saddle_escapes},
       {"final_gains", "Recompute feedback gains at the returned trajectory", K::kFlag, 0, false,

@@ -21,6 +21,7 @@
 #include "pilqr/solvers/block_propagation.hpp"
 #include "pilqr/solvers/box_qp.hpp"
 #include "pilqr/solvers/iterate_recorder.hpp"
+#include "pilqr/solvers/separable_step.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/solver_types.hpp"
 
@@ -79,6 +80,8 @@ class IlqrSolver {
   // The policy at step k from the factored Q_uu + mu I: unconstrained, or the
   // box QP's when the game has control bounds. False if not finite.
   bool unconstrainedPolicy(int k, double mu);
+  // unconstrainedPolicy agent by agent, on the separable tail (separable_step.hpp).
+  bool separablePolicy(int k, double mu);
   bool boundedPolicy(int k, double mu);
   // The joint control box of the controlled agents (frozen ones unbounded).
   void setUpBounds();
@@ -152,6 +155,12 @@ class IlqrSolver {
   AgentPartitioner* partitioner_ = nullptr;
   std::vector<int> block_of_agent_;
   detail::BlockDiagonalPolicy block_policy_;
+  // The separable tail: layout_ with every agent its own block, the per-agent
+  // policy, and the last step with a pair in range at the nominal (-1: none).
+  detail::BlockLayout agent_layout_;
+  detail::SeparableStepPolicy separable_policy_;
+  bool separable_tail_available_ = false;
+  int last_contact_ = -1;
   int failed_step_ = -1;  // step where the last backward pass failed
   bool used_gauss_newton_ = false;  // the last successful backward pass used the Gauss-Newton model
   // Damped Gauss-Newton steps kept backtracking (noteStepModel): for the rest

@@ -1,0 +1,209 @@
+// The separable tail of the backward pass (separable_step.hpp): after the
+// agents' last contact the pass runs agent by agent. Up to 12 joint controls
+// it must reproduce the joint pass bit for bit, on the per-agent kernel and
+// through whole solves.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "pilqr/bench/monte_carlo.hpp"
+#include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/solvers/ilqr.hpp"
+#include "pilqr/solvers/separable_step.hpp"
+#include "pilqr/solvers/small_cholesky.hpp"
+#include "pilqr/solvers/value_update.hpp"
+#include "test_support.hpp"
+
+namespace pilqr {
+namespace {
+
+detail::BlockLayout layoutOf(const std::vector<std::pair<int, int>>& sizes) {
+  detail::BlockLayout layout;
+  int ox = 0, ou = 0;
+  for (auto [n, m] : sizes) {
+    layout.x_offset.push_back(ox);
+    layout.u_offset.push_back(ou);
+    layout.nx.push_back(n);
+    layout.nu.push_back(m);
+    ox += n;
+    ou += m;
+  }
+  return layout;
+}
+
+// A Q-function that is block diagonal by agent, with random blocks; agent
+// `indefinite` (if any) gets a control Hessian with a negative eigenvalue.
+LqStage blockDiagonalStage(const detail::BlockLayout& layout, std::mt19937& rng, int indefinite = -1) {
+  std::normal_distribution<double> normal;
+  const int n = layout.x_offset.back() + layout.nx.back(), m = layout.u_offset.back() + layout.nu.back();
+  LqStage q;
+  q.resize(n, m);
+  for (int e = 0; e < n; ++e) q.Qx[e] = normal(rng);
+  for (int e = 0; e < m; ++e) q.Qu[e] = normal(rng);
+  for (std::size_t i = 0; i < layout.nx.size(); ++i) {
+    const int ox = layout.x_offset[i], ni = layout.nx[i], ou = layout.u_offset[i], mi = layout.nu[i];
+    Matrix S = Matrix::NullaryExpr(ni, ni, [&]() { return normal(rng); });
+    q.Qxx.block(ox, ox, ni, ni) = S * S.transpose();
+    Matrix R = Matrix::NullaryExpr(mi, mi, [&]() { return normal(rng); });
+    q.Quu.block(ou, ou, mi, mi) = R * R.transpose() + 0.5 * Matrix::Identity(mi, mi);
+    if (static_cast<int>(i) == indefinite) q.Quu(ou, ou) = -3.0;
+    q.Qux.block(ou, ox, mi, ni) = Matrix::NullaryExpr(mi, ni, [&]() { return normal(rng); });
+  }
+  return q;
+}
+
+struct JointStep {
+  bool ok = false;
+  Vector kff, Vx;
+  Matrix K, Vxx;
+};
+
+// The joint step as IlqrSolver::unconstrainedPolicy and backwardPass take it.
+JointStep jointStep(const LqStage& q, double mu) {
+  const Eigen::Index n = q.Qx.size(), m = q.Qu.size();
+  JointStep s;
+  Matrix Quu_reg = q.Quu;
+  Quu_reg.diagonal().array() += mu;
+  detail::SmallCholesky cholesky(m);
+  if (!cholesky.compute(Quu_reg)) return s;
+  Matrix Gt = Matrix::Zero(n + 1, m), Kt = Matrix::Zero(n + 1, m);
+  s.K = Matrix::Zero(m, n);
+  s.kff = Vector::Zero(m);
+  if (!detail::solveGains(cholesky, q.Qux, q.Qu, Gt, Kt, s.K, s.kff)) return s;
+  s.Vx = Vector::Zero(n);
+  detail::costateUpdate(s.Vx, q.Qx, q.Qux, s.kff, mu, s.K);
+  s.Vxx = q.Qxx;
+  detail::subtractGrams(s.Vxx, Gt, mu, Kt);
+  s.ok = true;
+  return s;
+}
+
+// Equal bit for bit (a signed zero counts as zero: the joint step's cross
+// entries come out as -0 where the per-agent one leaves +0).
+void expectSameBits(const Matrix& a, const Matrix& b, const char* what) {
+  ASSERT_EQ(a.rows(), b.rows());
+  ASSERT_EQ(a.cols(), b.cols());
+  for (Eigen::Index c = 0; c < a.cols(); ++c)
+    for (Eigen::Index r = 0; r < a.rows(); ++r) ASSERT_EQ(a(r, c), b(r, c)) << what << "(" << r << ", " << c << ")";
+}
+
+TEST(SeparableStepPolicy, GivesTheJointStepsBitsOnBlockDiagonalStages) {
+  // Mixed sizes, an agent without controls, a joint m of 12 (the largest
+  // the joint step's plain loops take).
+  const std::vector<std::vector<std::pair<int, int>>> layouts = {
+      {{4, 2}, {4, 2}, {4, 2}}, {{4, 2}, {6, 3}, {3, 1}, {2, 0}, {5, 6}}, {{12, 12}}, {{1, 1}, {7, 5}}};
+  std::mt19937 rng(11);
+  for (const auto& sizes : layouts) {
+    const detail::BlockLayout layout = layoutOf(sizes);
+    detail::SeparableStepPolicy policy;
+    ASSERT_TRUE(policy.setUp(layout));
+    for (double mu : {0.0, 0.37}) {
+      for (int trial = 0; trial < 20; ++trial) {
+        const LqStage q = blockDiagonalStage(layout, rng);
+        const JointStep joint = jointStep(q, mu);
+        ASSERT_TRUE(joint.ok);
+        const Eigen::Index n = q.Qx.size(), m = q.Qu.size();
+        Vector kff = Vector::Constant(m, 99.0), Vx = Vector::Constant(n, 99.0);
+        Matrix K = Matrix::Zero(m, n), Vxx = Matrix::Zero(n, n);
+        ASSERT_TRUE(policy.solve(q, mu, kff, K, Vx, Vxx));
+        expectSameBits(kff, joint.kff, "k");
+        expectSameBits(K, joint.K, "K");
+        expectSameBits(Vx, joint.Vx, "V_x");
+        expectSameBits(Vxx, joint.Vxx, "V_xx");
+      }
+    }
+  }
+}
+
+TEST(SeparableStepPolicy, ReportsAnIndefiniteAgentAndItsJointControlHessian) {
+  const detail::BlockLayout layout = layoutOf({{4, 2}, {3, 3}, {4, 2}});
+  detail::SeparableStepPolicy policy;
+  ASSERT_TRUE(policy.setUp(layout));
+  std::mt19937 rng(5);
+  LqStage q = blockDiagonalStage(layout, rng, /*indefinite=*/1);
+  // Stale cross blocks (the tail never writes them) must not leak into the joint Q_uu + mu I.
+  const Matrix diagonal_blocks = q.Quu;
+  q.Quu(0, 3) = q.Quu(3, 0) = 42.0;
+  Vector kff = Vector::Zero(7), Vx = Vector::Zero(11);
+  Matrix K = Matrix::Zero(7, 11), Vxx = Matrix::Zero(11, 11);
+  EXPECT_FALSE(policy.solve(q, 0.5, kff, K, Vx, Vxx));
+  Matrix Quu_reg = Matrix::Constant(7, 7, 1.0);
+  policy.regularizedControlHessian(q, 0.5, Quu_reg);
+  Matrix expected = diagonal_blocks;
+  expected.diagonal().array() += 0.5;
+  expectSameBits(Quu_reg, expected, "Q_uu + mu I");
+  // Too many controls for one agent: the per-agent kernels decline.
+  EXPECT_FALSE(policy.setUp(layoutOf({{4, 2}, {13, 13}})));
+}
+
+// The last knot with a pair in range, from the trajectory's positions.
+int lastContact(const Game& game, const Trajectory& t) {
+  int last = -1;
+  for (int k = 0; k <= game.horizon; ++k)
+    for (const auto& c : game.couplings) {
+      const int oi = game.stateOffset(c.first), oj = game.stateOffset(c.second);
+      const double d = (t.x[k].segment(oi, 2) - t.x[k].segment(oj, 2)).norm();
+      if (d < c.cost.d_prox) last = k;
+    }
+  return last;
+}
+
+void expectSameSolve(const Game& game, const SolverOptions& options, const std::string& name,
+                     const std::vector<bool>& controlled = {}, int agent = -1) {
+  SolverOptions joint_options = options;
+  joint_options.separable_tail = false;
+  const Objective objective = agent < 0 ? Objective::potential(game) : Objective::agentCost(game, agent);
+  IlqrSolver separable(game, objective, options), joint(game, objective, joint_options);
+  if (!controlled.empty()) {
+    separable.setControlledAgents(controlled);
+    joint.setControlledAgents(controlled);
+  }
+  const SolveResult& a = separable.solve();
+  const SolveResult& b = joint.solve();
+  SCOPED_TRACE(name);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.backward_passes, b.backward_passes);
+  EXPECT_EQ(a.forward_passes, b.forward_passes);
+  EXPECT_EQ(a.cost, b.cost);
+  for (int k = 0; k < game.horizon; ++k) {
+    expectSameBits(a.trajectory.u[k], b.trajectory.u[k], "u");
+    expectSameBits(a.gains[k], b.gains[k], "gain");
+  }
+}
+
+TEST(SeparableTail, WholeSolvesMatchTheJointPassBitForBit) {
+  // The intersection's Monte Carlo instances: contact ends well before the
+  // horizon, so most of each pass is the tail.
+  const Game base = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  MonteCarloOptions mc;
+  int with_tail = 0;
+  for (int i = 0; i < 24; ++i) {
+    const Game game = perturbedInstance(base, mc, i);
+    expectSameSolve(game, SolverOptions{}, "intersection instance " + std::to_string(i));
+    PotentialIlqr solver(game);
+    if (lastContact(game, solver.solve().trajectory) < game.horizon - 10) ++with_tail;
+  }
+  EXPECT_GE(with_tail, 12);  // the comparison above exercised the tail
+  // Other layouts: a generic (mixed-dynamics) game, 6-state agents, four agents.
+  for (const char* name : {"mixed_crossing.yaml", "quad_swap.yaml", "bottleneck4.yaml", "roundabout6.yaml"})
+    expectSameSolve(loadScenarioFile(test::scenarioPath(name)), SolverOptions{}, name);
+  expectSameSolve(loadScenarioFile(test::dataPath("t_junction3.yaml")), SolverOptions{}, "t_junction3");
+}
+
+TEST(SeparableTail, BestResponsesMatchTheJointPassBitForBit) {
+  // One agent's own cost, the others frozen (the certificate's inner solve).
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  SolverOptions tight;
+  tight.tolerance = 1e-12;
+  tight.max_iterations = 200;
+  for (int agent = 0; agent < game.agentCount(); ++agent) {
+    std::vector<bool> controlled(game.agentCount(), false);
+    controlled[agent] = true;
+    expectSameSolve(game, tight, "best response of agent " + std::to_string(agent), controlled, agent);
+  }
+}
+
+}  // namespace
+}  // namespace pilqr
