@@ -45,6 +45,7 @@ add_library(pilqr
   src/objective.cpp
   src/trajectory.cpp
   src/lq/lq_game.cpp
+  src/lq/lq_game_separable.cpp
   src/mpc/closed_loop.cpp
   src/mpc/planner.cpp
   src/mpc/decomposed_replanner.cpp src/solvers/interaction_partition.cpp

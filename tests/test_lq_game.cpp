@@ -173,6 +173,49 @@ TEST(LqGame, OpenLoopNashMatchesStackedFirstOrderConditions) {
   }
 }
 
+// Every player's cost on its own block alone: the game separates, and the
+// open-loop recursion takes its separable step at every knot
+// (lq_game_separable.cpp).
+DenseLqGame separated(DenseLqGame g) {
+  for (int i = 0; i < g.N; ++i) {
+    const int o = g.xo(i), n = g.nx[i];
+    const auto own = [&](const Matrix& M) {
+      Matrix masked = Matrix::Zero(M.rows(), M.cols());
+      masked.block(o, o, n, n) = M.block(o, o, n, n);
+      return masked;
+    };
+    g.Q[i] = own(g.Q[i]);
+    g.QK[i] = own(g.QK[i]);
+    for (Vector* v : {&g.q[i], &g.qK[i]}) {
+      Vector masked = Vector::Zero(g.n);
+      masked.segment(o, n) = v->segment(o, n);
+      *v = masked;
+    }
+    Matrix S = Matrix::Zero(g.nu[i], g.n);
+    S.middleCols(o, n) = g.S[i].middleCols(o, n);
+    g.S[i] = S;
+  }
+  return g;
+}
+
+TEST(LqGame, OpenLoopSeparableStepsMatchStackedFirstOrderConditions) {
+  for (unsigned seed : {4u, 5u}) {
+    const DenseLqGame g = separated(DenseLqGame(seed));
+    LqGameSolver solver(g.nx, g.nu, g.K);
+    LqGamePolicy policy = solver.makePolicy();
+    ASSERT_TRUE(solver.solveOpenLoopNash(g.A, g.B, g, 0.0, policy));
+    Vector x0(g.n);
+    for (int a = 0; a < g.n; ++a) x0(a) = std::cos(0.5 + a);
+    std::vector<Vector> x, u;
+    rolloutPolicy(g, policy, x0, x, u);
+    const Vector reference = stackedOpenLoopControls(g, x0);
+    for (int k = 0; k < g.K; ++k)
+      EXPECT_LT((u[k] - reference.segment(k * g.m, g.m)).cwiseAbs().maxCoeff(),
+                1e-8 * std::max(1.0, reference.cwiseAbs().maxCoeff()))
+          << "seed " << seed << " step " << k;
+  }
+}
+
 // Textbook feedback Nash (Basar & Olsder Cor. 6.1) in dense joint matrices,
 // solving each player's stage condition as one Kronecker-free block system
 // built from the dense B_i (n x m_i), then the value recursion.
@@ -512,6 +555,34 @@ TEST(LqGame, BlockSparseProductsMatchDenseOnes) {
       // The groups do not interact: a player's gain on another group's state is exactly zero.
       EXPECT_EQ(ps.K[0].block(0, 3 * GroupedLqGame::nx, GroupedLqGame::nu, GroupedLqGame::nx).norm(), 0.0);
       EXPECT_GT(pd.K[0].norm(), 0.0);
+    }
+  }
+}
+
+// Coupled before step `contact_end`, separated from there on: the joint
+// steps, then the separable tail.
+struct ContactLqGame : LqGameCosts {
+  DenseLqGame coupled, apart;
+  int contact_end;
+  ContactLqGame(unsigned seed, double cross, int end)
+      : coupled(seed, cross), apart(separated(DenseLqGame(seed, cross))), contact_end(end) {}
+  void addStage(int i, int k, LqStage& st) const override {
+    (k < contact_end ? coupled : apart).addStage(i, k, st);
+  }
+  void addTerminal(int i, MatrixRef Vxx, VectorRef Vx) const override { apart.addTerminal(i, Vxx, Vx); }
+};
+
+TEST(LqGame, OpenLoopSeparableTailMatchesTheJointSteps) {
+  for (double cross : {0.0, 0.4}) {
+    for (int end : {0, 2, 6}) {
+      const ContactLqGame game(9, cross, end);
+      const DenseLqGame& g = game.coupled;
+      LqGameSolver tail(g.nx, g.nu, g.K), joint(g.nx, g.nu, g.K);
+      joint.setSeparableTail(false);
+      LqGamePolicy pt = tail.makePolicy(), pj = joint.makePolicy();
+      ASSERT_TRUE(tail.solveOpenLoopNash(g.A, g.B, game, 0.3, pt));
+      ASSERT_TRUE(joint.solveOpenLoopNash(g.A, g.B, game, 0.3, pj));
+      EXPECT_LT(relativeGap(pt, pj), 1e-12) << "cross " << cross << " contact until " << end;
     }
   }
 }

@@ -37,6 +37,8 @@ LqGameSolver::LqGameSolver(std::vector<int> state_dims, std::vector<int> control
     stage_.back().resize(n_, nu_[i]);
     R_llt_.emplace_back(nu_[i]);
   }
+  agent_lu_.reserve(N_);
+  for (int i = 0; i < N_; ++i) agent_lu_.emplace_back(nx_[i]);
   S_.setZero(m_, m_);
   Y_.setZero(m_, n_);
   RinvS_.setZero(m_, n_);
@@ -224,8 +226,14 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
                                      const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
                                      double mu, LqGamePolicy& policy) {
   loadTerminal(costs);
+  bool separable = separable_tail_ && N_ > 1;
   for (int k = K_ - 1; k >= 0; --k) {
     loadStage(k, costs, mu);
+    separable = separable && separableStep();
+    if (separable) {
+      if (!solveOpenLoopSeparableStep(k, A, B, policy)) return false;
+      continue;
+    }
     Lambda_.setIdentity();
     // ML_ = A - sum_j B_j R_j^-1 S_j (block diagonal A, then agent j's rows).
     ML_.setZero();

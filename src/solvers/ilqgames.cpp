@@ -131,6 +131,7 @@ IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, Solver
   }
   sizeLinearization(nominal_);
   sizeLinearization(trial_);
+  lq_.setSeparableTail(options.separable_tail);
   policy_ = lq_.makePolicy();
   candidate_.x.assign(K_ + 1, Vector::Zero(n_));
   candidate_.u.assign(K_, Vector::Zero(m_));

@@ -51,8 +51,14 @@ bool SeparableStepPolicy::solve(const LqStage& q, double mu, Vector& kff, Matrix
         for (int r = c; r < n; ++r) Vxx(o + r, o + c) = Vxx(o + c, o + r) = q.Qxx(o + r, o + c);
       continue;
     }
-    const bool ok =
-        small_cholesky::dispatch(nu_[i], [&]<int M>() { return solveAgent<M>(q, mu, agent, kff, K, Vx, Vxx); });
+    // The common state sizes fixed too, so that every loop unrolls.
+    const bool ok = small_cholesky::dispatch(nu_[i], [&]<int M>() {
+      switch (nx_[i]) {
+        case 4: return solveAgent<4, M>(q, mu, agent, kff, K, Vx, Vxx);
+        case 6: return solveAgent<6, M>(q, mu, agent, kff, K, Vx, Vxx);
+        default: return solveAgent<0, M>(q, mu, agent, kff, K, Vx, Vxx);
+      }
+    });
     if (!ok) return false;
   }
   return true;
@@ -62,10 +68,12 @@ bool SeparableStepPolicy::solve(const LqStage& q, double mu, Vector& kff, Matrix
 // with L L' = Q_uu,i + mu I and G = L^-1 Q_ux,i,
 //   k_i = -L'^-1 L^-1 Q_u,i,  K_i = -L'^-1 G,
 //   V_x,i = Q_x,i + Q_ux,i' k_i - mu K_i'k_i,  V_xx,i = Q_xx,i - G'G - mu K_i'K_i.
-template <int M>
+// NI: the agent's state size, or 0 for "nx_[agent], at run time".
+template <int NI, int M>
 bool SeparableStepPolicy::solveAgent(const LqStage& q, double mu, int agent, Vector& kff, Matrix& K, Vector& Vx,
                                      Matrix& Vxx) {
-  const int ox = x_offset_[agent], ou = u_offset_[agent], n = nx_[agent];
+  const int ox = x_offset_[agent], ou = u_offset_[agent];
+  const int n = NI > 0 ? NI : nx_[agent];
   const Eigen::Index ld = n + 1;
   double* Quu = Quu_.data();
   for (int c = 0; c < M; ++c)

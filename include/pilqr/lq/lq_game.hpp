@@ -64,6 +64,11 @@ class LqGameSolver {
   // Games with n < kSparseMinStateDim always take the dense path.
   void setExploitSparsity(bool on) { sparse_ = on; }
   static constexpr int kSparseMinStateDim = 32;
+  // The open-loop recursion's separable tail (on by default): at the steps
+  // where every player's stage model and next costate live on the player's
+  // own block (after the players' last contact), the step runs player by
+  // player (lq_game_separable.cpp); only round-off differs from the joint step.
+  void setSeparableTail(bool on) { separable_tail_ = on; }
   int stateDim() const { return n_; }
   int controlDim() const { return m_; }
 
@@ -75,7 +80,14 @@ class LqGameSolver {
   bool supportOf(const Matrix& M, std::vector<int>& agents) const;
   // Z_i += F' Z' F where Z' is zero outside the agent blocks `rows` x `rows`.
   void addSparseCongruence(const Matrix& Zn, const std::vector<int>& rows, Matrix& Z);
+  // True when step k's (loaded) stage models and the next costates are
+  // zero off every player's own block.
+  bool separableStep() const;
+  bool solveOpenLoopSeparableStep(int k, const std::vector<std::vector<Matrix>>& A,
+                                  const std::vector<std::vector<Matrix>>& B, LqGamePolicy& policy);
   bool sparse_ = true;
+  bool separable_tail_ = true;
+  std::vector<Eigen::PartialPivLU<Matrix>> agent_lu_;  // [player] its block of Lambda
   std::vector<int> rows_, cols_;  // agent lists, reserved for N
   Matrix Fs_, Zs_, ZFs_, Os_;     // gathered blocks, n x n
   int N_, n_, m_, K_;

@@ -39,7 +39,7 @@ class SeparableStepPolicy {
   void regularizedControlHessian(const LqStage& q, double mu, Matrix& Quu_reg) const;
 
  private:
-  template <int M>
+  template <int NI, int M>
   bool solveAgent(const LqStage& q, double mu, int agent, Vector& kff, Matrix& K, Vector& Vx, Matrix& Vxx);
 
   std::vector<int> x_offset_, u_offset_, nx_, nu_;
