@@ -32,9 +32,6 @@ bool SeparableStepPolicy::setUp(const BlockLayout& layout) {
     m = std::max(m, nu_[i]);
   }
   if (m > kSmallControls) return false;
-  Quu_.assign(static_cast<std::size_t>(m * m), 0.0);
-  L_.assign(static_cast<std::size_t>(m * m), 0.0);
-  inverse_diagonal_.assign(static_cast<std::size_t>(m), 0.0);
   Gt_.assign(static_cast<std::size_t>((n + 1) * m), 0.0);
   Kt_.assign(static_cast<std::size_t>((n + 1) * m), 0.0);
   return true;
@@ -75,23 +72,28 @@ bool SeparableStepPolicy::solveAgent(const LqStage& q, double mu, int agent, Vec
   const int ox = x_offset_[agent], ou = u_offset_[agent];
   const int n = NI > 0 ? NI : nx_[agent];
   const Eigen::Index ld = n + 1;
-  double* Quu = Quu_.data();
+  // Fixed sizes keep the scratch on the stack, where the unrolled loops can
+  // hold it in registers; a run-time n uses the members sized in setUp.
+  constexpr int kFixedRows = NI > 0 ? NI + 1 : 1;
+  double Quu[M * M], L[M * M], inverse_diagonal[M], Gt_fixed[kFixedRows * M], Kt_fixed[kFixedRows * M];
+  double* Gt = NI > 0 ? Gt_fixed : Gt_.data();
+  double* Kt = NI > 0 ? Kt_fixed : Kt_.data();
   for (int c = 0; c < M; ++c)
     for (int r = c; r < M; ++r) Quu[r + c * M] = q.Quu(ou + r, ou + c);
   for (int c = 0; c < M; ++c) Quu[c + c * M] += mu;
-  if (!small_cholesky::factor<M>(Quu, M, L_.data(), inverse_diagonal_.data())) return false;
+  if (!small_cholesky::factor<M>(Quu, M, L, inverse_diagonal)) return false;
 
-  double* Gt = Gt_.data();
-  double* Kt = Kt_.data();
   for (int p = 0; p < M; ++p) {
     for (int r = 0; r < n; ++r) Gt[r + p * ld] = q.Qux(ou + p, ox + r);
     Gt[n + p * ld] = q.Qu[ou + p];
   }
-  small_cholesky::solveLowerOnRows<M>(L_.data(), inverse_diagonal_.data(), Gt, ld, ld);  // G' and (L^-1 Q_u)'
+  small_cholesky::solveLowerOnRows<M>(L, inverse_diagonal, Gt, ld, ld);  // G' and (L^-1 Q_u)'
+  // x - x is 0 for a finite x and NaN otherwise: one test for all of K' and k'.
+  double non_finite = 0.0;
   for (Eigen::Index e = 0; e < ld * M; ++e) Kt[e] = -Gt[e];
-  small_cholesky::solveUpperOnRows<M>(L_.data(), inverse_diagonal_.data(), Kt, ld, ld);  // K' and k'
-  for (Eigen::Index e = 0; e < ld * M; ++e)
-    if (!std::isfinite(Kt[e])) return false;
+  small_cholesky::solveUpperOnRows<M>(L, inverse_diagonal, Kt, ld, ld);  // K' and k'
+  for (Eigen::Index e = 0; e < ld * M; ++e) non_finite += Kt[e] - Kt[e];
+  if (!(non_finite == 0.0)) return false;
   for (int p = 0; p < M; ++p) {
     for (int r = 0; r < n; ++r) K(ou + p, ox + r) = Kt[r + p * ld];
     kff[ou + p] = Kt[n + p * ld];

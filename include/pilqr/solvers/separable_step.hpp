@@ -43,9 +43,9 @@ class SeparableStepPolicy {
   bool solveAgent(const LqStage& q, double mu, int agent, Vector& kff, Matrix& K, Vector& Vx, Matrix& Vxx);
 
   std::vector<int> x_offset_, u_offset_, nx_, nu_;
-  // One agent's scratch at a time, sized for the largest: Q_uu + mu I and its
-  // factor (m_i x m_i), and G', K' over one more row ((n_i + 1) x m_i).
-  std::vector<double> Quu_, L_, inverse_diagonal_, Gt_, Kt_;
+  // G', K' over one more row ((n_i + 1) x m_i) for agents of a state size
+  // without a fixed-size instance, sized for the largest.
+  std::vector<double> Gt_, Kt_;
 };
 
 }  // namespace pilqr::detail
