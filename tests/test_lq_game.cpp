@@ -155,21 +155,27 @@ Vector stackedOpenLoopControls(const DenseLqGame& g, const Vector& x0) {
   return z.head(nu_all);
 }
 
+// The solver's open-loop policy, rolled out from x0, against the stacked
+// first-order conditions' controls.
+void expectMatchesStackedOpenLoop(const DenseLqGame& g, const Vector& x0, unsigned seed) {
+  LqGameSolver solver(g.nx, g.nu, g.K);
+  LqGamePolicy policy = solver.makePolicy();
+  ASSERT_TRUE(solver.solveOpenLoopNash(g.A, g.B, g, 0.0, policy));
+  std::vector<Vector> x, u;
+  rolloutPolicy(g, policy, x0, x, u);
+  const Vector reference = stackedOpenLoopControls(g, x0);
+  for (int k = 0; k < g.K; ++k)
+    EXPECT_LT((u[k] - reference.segment(k * g.m, g.m)).cwiseAbs().maxCoeff(),
+              1e-8 * std::max(1.0, reference.cwiseAbs().maxCoeff()))
+        << "seed " << seed << " step " << k;
+}
+
 TEST(LqGame, OpenLoopNashMatchesStackedFirstOrderConditions) {
   for (unsigned seed : {1u, 2u, 3u}) {
     const DenseLqGame g(seed);
-    LqGameSolver solver(g.nx, g.nu, g.K);
-    LqGamePolicy policy = solver.makePolicy();
-    ASSERT_TRUE(solver.solveOpenLoopNash(g.A, g.B, g, 0.0, policy));
     Vector x0(g.n);
     for (int a = 0; a < g.n; ++a) x0(a) = std::sin(1.0 + a);
-    std::vector<Vector> x, u;
-    rolloutPolicy(g, policy, x0, x, u);
-    const Vector reference = stackedOpenLoopControls(g, x0);
-    for (int k = 0; k < g.K; ++k)
-      EXPECT_LT((u[k] - reference.segment(k * g.m, g.m)).cwiseAbs().maxCoeff(),
-                1e-8 * std::max(1.0, reference.cwiseAbs().maxCoeff()))
-          << "seed " << seed << " step " << k;
+    expectMatchesStackedOpenLoop(g, x0, seed);
   }
 }
 
@@ -201,18 +207,9 @@ DenseLqGame separated(DenseLqGame g) {
 TEST(LqGame, OpenLoopSeparableStepsMatchStackedFirstOrderConditions) {
   for (unsigned seed : {4u, 5u}) {
     const DenseLqGame g = separated(DenseLqGame(seed));
-    LqGameSolver solver(g.nx, g.nu, g.K);
-    LqGamePolicy policy = solver.makePolicy();
-    ASSERT_TRUE(solver.solveOpenLoopNash(g.A, g.B, g, 0.0, policy));
     Vector x0(g.n);
     for (int a = 0; a < g.n; ++a) x0(a) = std::cos(0.5 + a);
-    std::vector<Vector> x, u;
-    rolloutPolicy(g, policy, x0, x, u);
-    const Vector reference = stackedOpenLoopControls(g, x0);
-    for (int k = 0; k < g.K; ++k)
-      EXPECT_LT((u[k] - reference.segment(k * g.m, g.m)).cwiseAbs().maxCoeff(),
-                1e-8 * std::max(1.0, reference.cwiseAbs().maxCoeff()))
-          << "seed " << seed << " step " << k;
+    expectMatchesStackedOpenLoop(g, x0, seed);
   }
 }
 
