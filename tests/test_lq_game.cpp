@@ -252,19 +252,27 @@ std::vector<Matrix> textbookFeedbackGains(const DenseLqGame& g, std::vector<Vect
   return P;
 }
 
-TEST(LqGame, FeedbackNashMatchesTextbookRecursion) {
-  for (unsigned seed : {4u, 5u, 6u}) {
-    const DenseLqGame g(seed);
-    LqGameSolver solver(g.nx, g.nu, g.K);
-    LqGamePolicy policy = solver.makePolicy();
-    ASSERT_TRUE(solver.solveFeedbackNash(g.A, g.B, g, 0.0, policy));
-    std::vector<Vector> ff;
-    const std::vector<Matrix> gains = textbookFeedbackGains(g, ff);
-    for (int k = 0; k < g.K; ++k) {
-      EXPECT_LT((policy.K[k] - gains[k]).cwiseAbs().maxCoeff(), 1e-8 * std::max(1.0, gains[k].cwiseAbs().maxCoeff()));
-      EXPECT_LT((policy.k[k] - ff[k]).cwiseAbs().maxCoeff(), 1e-8 * std::max(1.0, ff[k].cwiseAbs().maxCoeff()));
-    }
+void expectMatchesTextbookFeedback(const DenseLqGame& g, unsigned seed) {
+  LqGameSolver solver(g.nx, g.nu, g.K);
+  LqGamePolicy policy = solver.makePolicy();
+  ASSERT_TRUE(solver.solveFeedbackNash(g.A, g.B, g, 0.0, policy));
+  std::vector<Vector> ff;
+  const std::vector<Matrix> gains = textbookFeedbackGains(g, ff);
+  for (int k = 0; k < g.K; ++k) {
+    EXPECT_LT((policy.K[k] - gains[k]).cwiseAbs().maxCoeff(), 1e-8 * std::max(1.0, gains[k].cwiseAbs().maxCoeff()))
+        << "seed " << seed << " step " << k;
+    EXPECT_LT((policy.k[k] - ff[k]).cwiseAbs().maxCoeff(), 1e-8 * std::max(1.0, ff[k].cwiseAbs().maxCoeff()))
+        << "seed " << seed << " step " << k;
   }
+}
+
+TEST(LqGame, FeedbackNashMatchesTextbookRecursion) {
+  for (unsigned seed : {4u, 5u, 6u}) expectMatchesTextbookFeedback(DenseLqGame(seed), seed);
+}
+
+// Separated games: every step is the separable one (lq_game_separable.cpp).
+TEST(LqGame, FeedbackSeparableStepsMatchTextbookRecursion) {
+  for (unsigned seed : {4u, 5u}) expectMatchesTextbookFeedback(separated(DenseLqGame(seed)), seed);
 }
 
 // The defining property, checked by simulation only: changing one player's
@@ -447,6 +455,7 @@ TEST(LqGame, DenseQFunctionReferenceMatchesTextbookWithoutCrossTerm) {
 
 TEST(LqGame, FeedbackNashWithCrossTermNoProfitableOneStepDeviation) {
   expectNoProfitableOneStepDeviation(DenseLqGame(19, 0.5));
+  expectNoProfitableOneStepDeviation(separated(DenseLqGame(19, 0.5)));  // the separable steps
 }
 
 // Regularization: mu adds to every player's Quu, as a stage model with R_i + mu I would.
@@ -569,17 +578,28 @@ struct ContactLqGame : LqGameCosts {
   void addTerminal(int i, MatrixRef Vxx, VectorRef Vx) const override { apart.addTerminal(i, Vxx, Vx); }
 };
 
-TEST(LqGame, OpenLoopSeparableTailMatchesTheJointSteps) {
-  for (double cross : {0.0, 0.4}) {
-    for (int end : {0, 2, 6}) {
-      const ContactLqGame game(9, cross, end);
-      const DenseLqGame& g = game.coupled;
-      LqGameSolver tail(g.nx, g.nu, g.K), joint(g.nx, g.nu, g.K);
-      joint.setSeparableTail(false);
-      LqGamePolicy pt = tail.makePolicy(), pj = joint.makePolicy();
-      ASSERT_TRUE(tail.solveOpenLoopNash(g.A, g.B, game, 0.3, pt));
-      ASSERT_TRUE(joint.solveOpenLoopNash(g.A, g.B, game, 0.3, pj));
-      EXPECT_LT(relativeGap(pt, pj), 1e-12) << "cross " << cross << " contact until " << end;
+TEST(LqGame, SeparableTailMatchesTheJointSteps) {
+  for (bool feedback : {false, true}) {
+    for (double cross : {0.0, 0.4}) {
+      for (int end : {0, 2, 6}) {
+        const ContactLqGame game(9, cross, end);
+        const DenseLqGame& g = game.coupled;
+        LqGameSolver tail(g.nx, g.nu, g.K), joint(g.nx, g.nu, g.K);
+        joint.setSeparableTail(false);
+        LqGamePolicy pt = tail.makePolicy(), pj = joint.makePolicy();
+        if (feedback) {
+          ASSERT_TRUE(tail.solveFeedbackNash(g.A, g.B, game, 0.3, pt));
+          ASSERT_TRUE(joint.solveFeedbackNash(g.A, g.B, game, 0.3, pj));
+        } else {
+          ASSERT_TRUE(tail.solveOpenLoopNash(g.A, g.B, game, 0.3, pt));
+          ASSERT_TRUE(joint.solveOpenLoopNash(g.A, g.B, game, 0.3, pj));
+        }
+        EXPECT_LT(relativeGap(pt, pj), 1e-12)
+            << (feedback ? "feedback" : "open loop") << ", cross " << cross << ", contact until " << end;
+        // Every step from the contact's end on is separable, and only those.
+        EXPECT_EQ(tail.separableSteps(), g.K - end);
+        EXPECT_EQ(joint.separableSteps(), 0);
+      }
     }
   }
 }

@@ -149,8 +149,10 @@ int lastContact(const Game& game, const Trajectory& t) {
   return last;
 }
 
-void expectSameSolve(const Game& game, const SolverOptions& options, const std::string& name,
-                     const std::vector<bool>& controlled = {}, int agent = -1) {
+// The solve with the separable tail against the all-joint one; returns how
+// many backward-pass steps the first ran agent by agent.
+int expectSameSolve(const Game& game, const SolverOptions& options, const std::string& name,
+                    const std::vector<bool>& controlled = {}, int agent = -1) {
   SolverOptions joint_options = options;
   joint_options.separable_tail = false;
   const Objective objective = agent < 0 ? Objective::potential(game) : Objective::agentCost(game, agent);
@@ -171,6 +173,8 @@ void expectSameSolve(const Game& game, const SolverOptions& options, const std::
     expectSameBits(a.trajectory.u[k], b.trajectory.u[k], "u");
     expectSameBits(a.gains[k], b.gains[k], "gain");
   }
+  EXPECT_EQ(b.separable_steps, 0);
+  return a.separable_steps;
 }
 
 TEST(SeparableTail, WholeSolvesMatchTheJointPassBitForBit) {
@@ -181,15 +185,40 @@ TEST(SeparableTail, WholeSolvesMatchTheJointPassBitForBit) {
   int with_tail = 0;
   for (int i = 0; i < 24; ++i) {
     const Game game = perturbedInstance(base, mc, i);
-    expectSameSolve(game, SolverOptions{}, "intersection instance " + std::to_string(i));
+    const int tail_steps = expectSameSolve(game, SolverOptions{}, "intersection instance " + std::to_string(i));
+    EXPECT_GT(tail_steps, 0);
     PotentialIlqr solver(game);
     if (lastContact(game, solver.solve().trajectory) < game.horizon - 10) ++with_tail;
   }
-  EXPECT_GE(with_tail, 12);  // the comparison above exercised the tail
-  // Other layouts: a generic (mixed-dynamics) game, 6-state agents, four agents.
-  for (const char* name : {"mixed_crossing.yaml", "quad_swap.yaml", "bottleneck4.yaml", "roundabout6.yaml"})
-    expectSameSolve(loadScenarioFile(test::scenarioPath(name)), SolverOptions{}, name);
-  expectSameSolve(loadScenarioFile(test::dataPath("t_junction3.yaml")), SolverOptions{}, "t_junction3");
+  EXPECT_GE(with_tail, 12);  // contact ends well before the horizon on most
+  // Other layouts: a bicycle, a unicycle and double integrators (the dense
+  // 4 x 4 block kernel), 6-state quadrotors, six agents (12 controls).
+  for (const char* name : {"mixed_crossing.yaml", "quad_swap.yaml", "roundabout6.yaml"})
+    EXPECT_GT(expectSameSolve(loadScenarioFile(test::scenarioPath(name)), SolverOptions{}, name), 0) << name;
+  EXPECT_GT(expectSameSolve(loadScenarioFile(test::dataPath("t_junction3.yaml")), SolverOptions{}, "t_junction3"), 0);
+  // Control bounds: the box QP is joint, and the tail stays off.
+  EXPECT_EQ(expectSameSolve(loadScenarioFile(test::scenarioPath("bottleneck4.yaml")), SolverOptions{}, "bottleneck4"),
+            0);
+}
+
+TEST(SeparableTail, AboveTwelveControlsAgreesWithTheJointPassToRounding) {
+  // Eight unicycles, 16 controls: the joint step uses Eigen's (or the AVX2)
+  // kernels there, the tail the per-agent loops.
+  // Both solved tightly: rounding moves the iterates, not the potential they reach.
+  const Game game = loadScenarioFile(test::dataPath("circle8.yaml"));
+  SolverOptions options;
+  options.tolerance = 1e-12;
+  options.max_iterations = 300;
+  SolverOptions joint_options = options;
+  joint_options.separable_tail = false;
+  PotentialIlqr separable(game, options), joint(game, joint_options);
+  const SolveResult& a = separable.solve();
+  const SolveResult& b = joint.solve();
+  ASSERT_TRUE(a.converged() && b.converged());
+  EXPECT_GT(a.separable_steps, 0);
+  // The circle is symmetric: rounding may pick a mirror image of the
+  // equilibrium (other controls, the same potential), so the potentials are compared.
+  EXPECT_LT(std::abs(a.cost - b.cost), 1e-10 * std::abs(b.cost));
 }
 
 TEST(SeparableTail, BestResponsesMatchTheJointPassBitForBit) {

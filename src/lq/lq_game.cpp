@@ -38,7 +38,11 @@ LqGameSolver::LqGameSolver(std::vector<int> state_dims, std::vector<int> control
     R_llt_.emplace_back(nu_[i]);
   }
   agent_lu_.reserve(N_);
-  for (int i = 0; i < N_; ++i) agent_lu_.emplace_back(nx_[i]);
+  control_lu_.reserve(N_);
+  for (int i = 0; i < N_; ++i) {
+    agent_lu_.emplace_back(nx_[i]);
+    control_lu_.emplace_back(nu_[i]);
+  }
   S_.setZero(m_, m_);
   Y_.setZero(m_, n_);
   RinvS_.setZero(m_, n_);
@@ -139,8 +143,16 @@ bool LqGameSolver::solveFeedbackNash(const std::vector<std::vector<Matrix>>& A,
                                      const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
                                      double mu, LqGamePolicy& policy) {
   loadTerminal(costs);
+  separable_steps_ = 0;
+  bool separable = separable_tail_ && N_ > 1;
   for (int k = K_ - 1; k >= 0; --k) {
     loadStage(k, costs, mu);
+    separable = separable && separableStep();
+    if (separable) {
+      ++separable_steps_;
+      if (!solveFeedbackSeparableStep(k, A, B, policy)) return false;
+      continue;
+    }
     // S and the right-hand sides, block by block (B_j lives in agent j's rows).
     for (int i = 0; i < N_; ++i) {
       const auto& Bi = B[k][i];
@@ -226,11 +238,13 @@ bool LqGameSolver::solveOpenLoopNash(const std::vector<std::vector<Matrix>>& A,
                                      const std::vector<std::vector<Matrix>>& B, const LqGameCosts& costs,
                                      double mu, LqGamePolicy& policy) {
   loadTerminal(costs);
+  separable_steps_ = 0;
   bool separable = separable_tail_ && N_ > 1;
   for (int k = K_ - 1; k >= 0; --k) {
     loadStage(k, costs, mu);
     separable = separable && separableStep();
     if (separable) {
+      ++separable_steps_;
       if (!solveOpenLoopSeparableStep(k, A, B, policy)) return false;
       continue;
     }

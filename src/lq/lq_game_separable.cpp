@@ -1,13 +1,37 @@
-// The open-loop Nash recursion on the separable tail of the horizon (the
-// steps after the players' last contact): where every player's stage model
-// and next costate live on the player's own block, so do Lambda, its
-// factors, the gains and the new costates, and the joint step
-// (solveOpenLoopNash) is each player's own small one side by side. The same
+// The LQ game recursions on the separable tail of the horizon (the steps
+// after the players' last contact): where every player's stage model and
+// next value (costate) live on the player's own block, so do the coupled
+// systems (S for feedback, Lambda for open loop), their factors, the gains
+// and the new values, and the joint step (solveFeedbackNash,
+// solveOpenLoopNash) is each player's own small one side by side. The same
 // structure as Potential iLQR's separable tail (solvers/separable_step.hpp),
 // so that the baseline runs at the same engineering standard.
 #include "pilqr/lq/lq_game.hpp"
 
+#include <algorithm>
+#include <limits>
+
 namespace pilqr {
+namespace {
+
+// The joint step's singularity test (lq_game.cpp: wellConditioned) on the
+// joint matrix the players' blocks make up: its LU's pivots are theirs, so
+// the smallest of all against the largest of all.
+struct PivotRange {
+  int count = 0;
+  double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
+  bool wellConditioned() const { return count == 0 || smallest > 1e-13 * largest; }
+};
+
+void notePivots(const Eigen::PartialPivLU<Matrix>& lu, PivotRange& range) {
+  const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
+  if (pivots.size() == 0) return;
+  range.count += static_cast<int>(pivots.size());
+  range.smallest = std::min(range.smallest, pivots.minCoeff());
+  range.largest = std::max(range.largest, pivots.maxCoeff());
+}
+
+}  // namespace
 
 bool LqGameSolver::separableStep() const {
   for (int i = 0; i < N_; ++i) {
@@ -39,6 +63,7 @@ bool LqGameSolver::solveOpenLoopSeparableStep(int k, const std::vector<std::vect
   Matrix& K = policy.K[k];
   Vector& kff = policy.k[k];
   K.setZero();
+  PivotRange pivots;
   for (int i = 0; i < N_; ++i) {
     const int o = xo_[i], p = uo_[i], n = nx_[i], m = nu_[i];
     const LqStage& st = stage_[i];
@@ -73,8 +98,7 @@ bool LqGameSolver::solveOpenLoopSeparableStep(int k, const std::vector<std::vect
       ML.noalias() -= Bi * RinvS;
     }
     agent_lu_[i].compute(Lambda);
-    const auto pivots = agent_lu_[i].matrixLU().diagonal().cwiseAbs();
-    if (!(pivots.minCoeff() > 1e-13 * pivots.maxCoeff())) return false;
+    notePivots(agent_lu_[i], pivots);
     auto LA = LA_.topLeftCorner(n, n);
     auto Lc = Lc_.head(n);
     LA = agent_lu_[i].solve(ML);
@@ -108,10 +132,92 @@ bool LqGameSolver::solveOpenLoopSeparableStep(int k, const std::vector<std::vect
     Zi.noalias() += Ai.transpose() * ZLA;
     zi.noalias() += Ai.transpose() * costate;
   }
+  if (!pivots.wellConditioned()) return false;
   for (int i = 0; i < N_; ++i) {
     Z_next_[i].swap(Z_[i]);
     z_next_[i].swap(z_[i]);
   }
+  return true;
+}
+
+// solveFeedbackNash's formulas on player i's blocks (the others' are zero):
+//   S_i = R_i + B_i' Z_i' B_i,  P_i = S_i^-1 (B_i' Z_i' A_i + S_i),  a_i = S_i^-1 (B_i' zeta_i' + r_i),
+//   F_i = A_i - B_i P_i,  beta_i = -B_i a_i,
+//   Z_i = Q_i + P_i' R_i P_i - P_i' S_i - S_i' P_i + F_i' Z_i' F_i (symmetrized),
+//   zeta_i = q_i + P_i'(R_i a_i - r_i) - S_i' a_i + F_i'(zeta_i' + Z_i' beta_i).
+bool LqGameSolver::solveFeedbackSeparableStep(int k, const std::vector<std::vector<Matrix>>& A,
+                                              const std::vector<std::vector<Matrix>>& B, LqGamePolicy& policy) {
+  Matrix& P = policy.K[k];  // holds P, negated below
+  Vector& a = policy.k[k];
+  P.setZero();
+  PivotRange pivots;
+  for (int i = 0; i < N_; ++i) {
+    const int o = xo_[i], p = uo_[i], n = nx_[i], m = nu_[i];
+    const LqStage& st = stage_[i];
+    const auto& Ai = A[k][i];
+    const auto& Bi = B[k][i];
+    const auto Zn = Z_next_[i].block(o, o, n, n);
+    const auto zn = z_next_[i].segment(o, n);
+    const auto Si = st.Qux.middleCols(o, n);
+
+    auto ZB = block_.topLeftCorner(n, m);
+    ZB.noalias() = Zn * Bi;
+    auto S = S_.topLeftCorner(m, m);
+    S.noalias() = Bi.transpose() * ZB;
+    S += st.Quu;
+    auto ZA = G_.topLeftCorner(n, n);
+    ZA.noalias() = Zn * Ai;
+    auto Pi = P.block(p, o, m, n);
+    auto Y = Y_.topLeftCorner(m, n);
+    Y.noalias() = Bi.transpose() * ZA;
+    if (cross_[i]) Y += Si;
+    auto ya = ya_.head(m);
+    ya = st.Qu;
+    ya.noalias() += Bi.transpose() * zn;
+    control_lu_[i].compute(S);
+    notePivots(control_lu_[i], pivots);
+    Pi = control_lu_[i].solve(Y);
+    auto ai = a.segment(p, m);
+    ai = control_lu_[i].solve(ya);
+    if (!Pi.allFinite() || !ai.allFinite()) return false;
+
+    auto F = F_.topLeftCorner(n, n);
+    F = Ai;
+    F.noalias() -= Bi * Pi;
+    auto beta = beta_.head(n);
+    beta.noalias() = -Bi * ai;
+    Z_[i] = st.Qxx;
+    auto Zi = Z_[i].block(o, o, n, n);
+    auto ZF = ZF_.topLeftCorner(n, n);
+    ZF.noalias() = Zn * F;
+    Zi.noalias() += F.transpose() * ZF;
+    auto RP = block_.topLeftCorner(m, n);
+    RP.noalias() = st.Quu * Pi;
+    if (cross_[i]) RP.noalias() -= 2.0 * Si;  // P_i' (R_i P_i - 2 S_i), symmetrized below
+    Zi.noalias() += Pi.transpose() * RP;
+    auto next = tmp_n_.head(n);  // zeta_i' + Z_i' beta_i
+    next = zn;
+    next.noalias() += Zn * beta;
+    z_[i] = st.Qx;
+    auto zi = z_[i].segment(o, n);
+    zi.noalias() += F.transpose() * next;
+    if (cross_[i]) zi.noalias() -= Si.transpose() * ai;
+    auto Ra = tmp_m_.head(m);
+    Ra.noalias() = st.Quu * ai;
+    Ra -= st.Qu;
+    zi.noalias() += Pi.transpose() * Ra;
+  }
+  if (!pivots.wellConditioned()) return false;
+  for (int i = 0; i < N_; ++i) {
+    const int o = xo_[i], n = nx_[i];
+    // As the joint step: symmetrize, against round-off drift, which also
+    // turns -2 P_i' S_i into -(P_i' S_i + S_i' P_i).
+    Z_next_[i] = Z_[i];
+    Z_next_[i].block(o, o, n, n) = 0.5 * (Z_[i].block(o, o, n, n) + Z_[i].block(o, o, n, n).transpose());
+    z_next_[i] = z_[i];
+  }
+  P = -P;
+  a = -a;
   return true;
 }
 

@@ -285,6 +285,7 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
     // below). Unbounded, it must be positive definite; bounded, only on the box
     // QP's free controls (a clamped direction may have negative curvature).
     const bool blocks = !layout_.block.empty();
+    if (separable) ++result_.separable_steps;
     const bool ok = bounded_     ? boundedPolicy(k, mu)
                     : blocks    ? block_policy_.solve(q_, mu, k_ff_[k], gains[k], Vx_, Vxx_, expected_linear_,
                                                       expected_quadratic_)
@@ -609,6 +610,7 @@ const SolveResult& IlqrSolver::run() {
   result_.iterations = 0;
   result_.backward_passes = 0;
   result_.forward_passes = 0;
+  result_.separable_steps = 0;
   mu_ = 0.0;
   mu_factor_ = 1.0;
   mu_gauss_newton_ = 0.0;

@@ -64,11 +64,13 @@ class LqGameSolver {
   // Games with n < kSparseMinStateDim always take the dense path.
   void setExploitSparsity(bool on) { sparse_ = on; }
   static constexpr int kSparseMinStateDim = 32;
-  // The open-loop recursion's separable tail (on by default): at the steps
-  // where every player's stage model and next costate live on the player's
-  // own block (after the players' last contact), the step runs player by
-  // player (lq_game_separable.cpp); only round-off differs from the joint step.
+  // The recursions' separable tail (on by default): at the steps where
+  // every player's stage model and next value live on the player's own
+  // block (after the players' last contact), the step runs player by player
+  // (lq_game_separable.cpp); only round-off differs from the joint step.
   void setSeparableTail(bool on) { separable_tail_ = on; }
+  // How many steps of the last solve took the separable step.
+  int separableSteps() const { return separable_steps_; }
   int stateDim() const { return n_; }
   int controlDim() const { return m_; }
 
@@ -85,9 +87,13 @@ class LqGameSolver {
   bool separableStep() const;
   bool solveOpenLoopSeparableStep(int k, const std::vector<std::vector<Matrix>>& A,
                                   const std::vector<std::vector<Matrix>>& B, LqGamePolicy& policy);
+  bool solveFeedbackSeparableStep(int k, const std::vector<std::vector<Matrix>>& A,
+                                  const std::vector<std::vector<Matrix>>& B, LqGamePolicy& policy);
   bool sparse_ = true;
   bool separable_tail_ = true;
-  std::vector<Eigen::PartialPivLU<Matrix>> agent_lu_;  // [player] its block of Lambda
+  int separable_steps_ = 0;
+  std::vector<Eigen::PartialPivLU<Matrix>> agent_lu_;    // [player] its block of Lambda (open loop)
+  std::vector<Eigen::PartialPivLU<Matrix>> control_lu_;  // [player] its block of S (feedback)
   std::vector<int> rows_, cols_;  // agent lists, reserved for N
   Matrix Fs_, Zs_, ZFs_, Os_;     // gathered blocks, n x n
   int N_, n_, m_, K_;

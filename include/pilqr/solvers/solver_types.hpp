@@ -138,6 +138,7 @@ struct SolveResult {
   double solve_time_ms = 0.0;
   int backward_passes = 0;  // including those rejected for an indefinite Q_uu
   int forward_passes = 0;   // line-search rollouts
+  int separable_steps = 0;  // backward-pass steps run agent by agent (the separable tail)
   Trajectory trajectory;                // the best iterate found
   std::vector<Matrix> gains;            // K_k (m x n): u = u_k + K_k (x - x_k)
   std::vector<IterationRecord> log;     // entry 0 is the initial rollout
