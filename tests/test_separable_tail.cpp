@@ -32,8 +32,17 @@ detail::BlockLayout layoutOf(const std::vector<std::pair<int, int>>& sizes) {
   return layout;
 }
 
-// A Q-function that is block diagonal by agent, with random blocks; agent
-// `indefinite` (if any) gets a control Hessian with a negative eigenvalue.
+// The layout with agent i in group group[i] (empty: every agent its own).
+detail::BlockLayout partitionOf(detail::BlockLayout layout, std::vector<int> group = {}) {
+  if (group.empty())
+    for (std::size_t i = 0; i < layout.nx.size(); ++i) group.push_back(static_cast<int>(i));
+  layout.block = group;
+  return layout;
+}
+
+// A Q-function that is block diagonal by the partition's groups, with random
+// blocks; agent `indefinite` (if any) gets a control Hessian with a negative
+// eigenvalue.
 LqStage blockDiagonalStage(const detail::BlockLayout& layout, std::mt19937& rng, int indefinite = -1) {
   std::normal_distribution<double> normal;
   const int n = layout.x_offset.back() + layout.nx.back(), m = layout.u_offset.back() + layout.nu.back();
@@ -41,14 +50,22 @@ LqStage blockDiagonalStage(const detail::BlockLayout& layout, std::mt19937& rng,
   q.resize(n, m);
   for (int e = 0; e < n; ++e) q.Qx[e] = normal(rng);
   for (int e = 0; e < m; ++e) q.Qu[e] = normal(rng);
+  // Random joint blocks, then the cross-group entries zeroed; the diagonal
+  // shift keeps each group's Q_uu positive definite.
+  Matrix S = Matrix::NullaryExpr(n, n, [&]() { return normal(rng); });
+  Matrix R = Matrix::NullaryExpr(m, m, [&]() { return normal(rng); });
+  q.Qxx = S * S.transpose();
+  q.Quu = R * R.transpose() + (0.5 + m) * Matrix::Identity(m, m);
+  q.Qux = Matrix::NullaryExpr(m, n, [&]() { return normal(rng); });
+  const auto group = [&](int agent) { return layout.block.empty() ? agent : layout.block[agent]; };
   for (std::size_t i = 0; i < layout.nx.size(); ++i) {
-    const int ox = layout.x_offset[i], ni = layout.nx[i], ou = layout.u_offset[i], mi = layout.nu[i];
-    Matrix S = Matrix::NullaryExpr(ni, ni, [&]() { return normal(rng); });
-    q.Qxx.block(ox, ox, ni, ni) = S * S.transpose();
-    Matrix R = Matrix::NullaryExpr(mi, mi, [&]() { return normal(rng); });
-    q.Quu.block(ou, ou, mi, mi) = R * R.transpose() + 0.5 * Matrix::Identity(mi, mi);
-    if (static_cast<int>(i) == indefinite) q.Quu(ou, ou) = -3.0;
-    q.Qux.block(ou, ox, mi, ni) = Matrix::NullaryExpr(mi, ni, [&]() { return normal(rng); });
+    for (std::size_t j = 0; j < layout.nx.size(); ++j) {
+      if (group(static_cast<int>(i)) == group(static_cast<int>(j))) continue;
+      q.Qxx.block(layout.x_offset[i], layout.x_offset[j], layout.nx[i], layout.nx[j]).setZero();
+      q.Quu.block(layout.u_offset[i], layout.u_offset[j], layout.nu[i], layout.nu[j]).setZero();
+      q.Qux.block(layout.u_offset[i], layout.x_offset[j], layout.nu[i], layout.nx[j]).setZero();
+    }
+    if (static_cast<int>(i) == indefinite) q.Quu(layout.u_offset[i], layout.u_offset[i]) = -50.0;
   }
   return q;
 }
@@ -90,14 +107,23 @@ void expectSameBits(const Matrix& a, const Matrix& b, const char* what) {
 
 TEST(SeparableStepPolicy, GivesTheJointStepsBitsOnBlockDiagonalStages) {
   // Mixed sizes, an agent without controls, a joint m of 12 (the largest
-  // the joint step's plain loops take).
-  const std::vector<std::vector<std::pair<int, int>>> layouts = {
-      {{4, 2}, {4, 2}, {4, 2}}, {{4, 2}, {6, 3}, {3, 1}, {2, 0}, {5, 6}}, {{12, 12}}, {{1, 1}, {7, 5}}};
+  // the joint step's plain loops take); every agent its own group, and
+  // groups of several agents, contiguous or not.
+  const std::vector<std::pair<std::vector<std::pair<int, int>>, std::vector<int>>> cases = {
+      {{{4, 2}, {4, 2}, {4, 2}}, {}},
+      {{{4, 2}, {4, 2}, {4, 2}}, {0, 1, 0}},
+      {{{4, 2}, {4, 2}, {4, 2}, {4, 2}}, {0, 0, 1, 1}},
+      {{{4, 2}, {6, 3}, {3, 1}, {2, 0}, {5, 6}}, {}},
+      {{{4, 2}, {6, 3}, {3, 1}, {2, 0}, {5, 6}}, {0, 1, 0, 2, 1}},
+      {{{4, 2}, {2, 0}, {3, 0}}, {0, 1, 1}},
+      {{{12, 12}}, {}},
+      {{{1, 1}, {7, 5}}, {}}};
   std::mt19937 rng(11);
-  for (const auto& sizes : layouts) {
-    const detail::BlockLayout layout = layoutOf(sizes);
+  for (const auto& [sizes, group] : cases) {
+    const detail::BlockLayout layout = partitionOf(layoutOf(sizes), group);
     detail::SeparableStepPolicy policy;
     ASSERT_TRUE(policy.setUp(layout));
+    ASSERT_TRUE(policy.fits(layout));
     for (double mu : {0.0, 0.37}) {
       for (int trial = 0; trial < 20; ++trial) {
         const LqStage q = blockDiagonalStage(layout, rng);
@@ -106,7 +132,7 @@ TEST(SeparableStepPolicy, GivesTheJointStepsBitsOnBlockDiagonalStages) {
         const Eigen::Index n = q.Qx.size(), m = q.Qu.size();
         Vector kff = Vector::Constant(m, 99.0), Vx = Vector::Constant(n, 99.0);
         Matrix K = Matrix::Zero(m, n), Vxx = Matrix::Zero(n, n);
-        ASSERT_TRUE(policy.solve(q, mu, kff, K, Vx, Vxx));
+        ASSERT_TRUE(policy.solve(q, mu, layout, kff, K, Vx, Vxx));
         expectSameBits(kff, joint.kff, "k");
         expectSameBits(K, joint.K, "K");
         expectSameBits(Vx, joint.Vx, "V_x");
@@ -116,25 +142,33 @@ TEST(SeparableStepPolicy, GivesTheJointStepsBitsOnBlockDiagonalStages) {
   }
 }
 
-TEST(SeparableStepPolicy, ReportsAnIndefiniteAgentAndItsJointControlHessian) {
-  const detail::BlockLayout layout = layoutOf({{4, 2}, {3, 3}, {4, 2}});
+TEST(SeparableStepPolicy, ReportsAnIndefiniteGroupAndItsJointControlHessian) {
+  for (const std::vector<int>& group : {std::vector<int>{}, std::vector<int>{0, 0, 1}}) {
+    const detail::BlockLayout layout = partitionOf(layoutOf({{4, 2}, {3, 3}, {4, 2}}), group);
+    detail::SeparableStepPolicy policy;
+    ASSERT_TRUE(policy.setUp(layout));
+    std::mt19937 rng(5);
+    LqStage q = blockDiagonalStage(layout, rng, /*indefinite=*/1);
+    // Stale cross blocks (group steps never write them) must not leak into the joint Q_uu + mu I.
+    const Matrix diagonal_blocks = q.Quu;
+    q.Quu(0, 5) = q.Quu(5, 0) = 42.0;
+    Vector kff = Vector::Zero(7), Vx = Vector::Zero(11);
+    Matrix K = Matrix::Zero(7, 11), Vxx = Matrix::Zero(11, 11);
+    EXPECT_FALSE(policy.solve(q, 0.5, layout, kff, K, Vx, Vxx));
+    Matrix Quu_reg = Matrix::Constant(7, 7, 1.0);
+    policy.regularizedControlHessian(q, 0.5, layout, Quu_reg);
+    Matrix expected = diagonal_blocks;
+    expected.diagonal().array() += 0.5;
+    expectSameBits(Quu_reg, expected, "Q_uu + mu I");
+  }
+  // Too many controls for one agent: the per-agent kernels decline; too many
+  // for a group: the partition does not fit them.
   detail::SeparableStepPolicy policy;
-  ASSERT_TRUE(policy.setUp(layout));
-  std::mt19937 rng(5);
-  LqStage q = blockDiagonalStage(layout, rng, /*indefinite=*/1);
-  // Stale cross blocks (the tail never writes them) must not leak into the joint Q_uu + mu I.
-  const Matrix diagonal_blocks = q.Quu;
-  q.Quu(0, 3) = q.Quu(3, 0) = 42.0;
-  Vector kff = Vector::Zero(7), Vx = Vector::Zero(11);
-  Matrix K = Matrix::Zero(7, 11), Vxx = Matrix::Zero(11, 11);
-  EXPECT_FALSE(policy.solve(q, 0.5, kff, K, Vx, Vxx));
-  Matrix Quu_reg = Matrix::Constant(7, 7, 1.0);
-  policy.regularizedControlHessian(q, 0.5, Quu_reg);
-  Matrix expected = diagonal_blocks;
-  expected.diagonal().array() += 0.5;
-  expectSameBits(Quu_reg, expected, "Q_uu + mu I");
-  // Too many controls for one agent: the per-agent kernels decline.
   EXPECT_FALSE(policy.setUp(layoutOf({{4, 2}, {13, 13}})));
+  const detail::BlockLayout seven = layoutOf({{4, 2}, {4, 2}, {4, 2}, {4, 2}, {4, 2}, {4, 2}, {4, 2}});
+  ASSERT_TRUE(policy.setUp(seven));
+  EXPECT_TRUE(policy.fits(partitionOf(seven, {0, 0, 0, 0, 0, 0, 1})));
+  EXPECT_FALSE(policy.fits(partitionOf(seven, {0, 0, 0, 0, 0, 0, 0})));
 }
 
 // The last knot with a pair in range, from the trajectory's positions.

@@ -59,9 +59,13 @@ IlqrSolver::IlqrSolver(const Game& game, Objective objective, SolverOptions opti
   }
   layout_.chain_position_dim = chainPositionDim(dynamics_);
   propagate_value_ = detail::selectPropagateValue(layout_);
-  agent_layout_ = layout_;
-  for (int i = 0; i < N; ++i) agent_layout_.block.push_back(i);
-  separable_tail_available_ = N > 1 && separable_policy_.setUp(layout_);
+  separable_available_ = N > 1 && separable_policy_.setUp(layout_);
+  partitions_.assign(N, layout_);
+  for (auto& partition : partitions_) partition.block.assign(N, 0);
+  partition_fits_.assign(N, 0);
+  step_partition_.assign(K_, -1);
+  group_parent_.assign(N, 0);
+  group_id_.assign(N, -1);
   derivatives_.resize(K_);
   for (auto& d : derivatives_) d.resize(game);
   k_ff_.assign(K_, Vector::Zero(m_));
@@ -204,15 +208,52 @@ void IlqrSolver::linearizeNominal(bool with_dynamics) {
     if (with_dynamics) dynamics_.linearize(x[k], u[k], A_[k], B_[k]);
     evaluator_.stageDerivatives(k, x[k], u[k], derivatives_[k], options_.curvature_floor);
   }
-  // The backward pass is separable after the last step with a pair in range.
-  last_contact_ = -1;
-  for (int k = K_ - 1; k >= 0 && last_contact_ < 0; --k)
-    for (const auto& pair : derivatives_[k].couplings)
-      if (pair.active) {
-        last_contact_ = k;
-        break;
-      }
+  updatePartitions();
   if (partitioner_) refreshBlocks();
+}
+
+void IlqrSolver::updatePartitions() {
+  // Walking back from the horizon's end, the pairs in range at step k or
+  // later link the agents into groups (union-find); a new partition is
+  // recorded where two groups merge, and the steps from where all agents
+  // form one group back to the start run joint (-1).
+  std::fill(step_partition_.begin(), step_partition_.end(), -1);
+  if (!separable_available_) return;
+  const int N = game_->agentCount();
+  for (int i = 0; i < N; ++i) group_parent_[i] = i;
+  const auto root = [&](int a) {
+    while (group_parent_[a] != a) a = group_parent_[a] = group_parent_[group_parent_[a]];
+    return a;
+  };
+  int groups = N, recorded = 0;
+  bool merged = true;
+  for (int k = K_ - 1; k >= 0; --k) {
+    const auto& d = derivatives_[k];
+    for (std::size_t s = 0; s < d.couplings.size(); ++s) {
+      if (!d.couplings[s].active) continue;
+      const auto& pair = game_->couplings[d.coupling_index[s]];
+      const int a = root(pair.first), b = root(pair.second);
+      if (a == b) continue;
+      group_parent_[a] = b;
+      --groups;
+      merged = true;
+    }
+    if (groups == 1) return;
+    if (merged) {
+      // Group ids in the order of the agents' first appearance.
+      std::fill(group_id_.begin(), group_id_.end(), -1);
+      auto& block = partitions_[recorded].block;
+      for (int i = 0, next = 0; i < N; ++i) {
+        const int r = root(i);
+        if (group_id_[r] < 0) group_id_[r] = next++;
+        block[i] = group_id_[r];
+      }
+      partition_fits_[recorded] = separable_policy_.fits(partitions_[recorded]);
+      ++recorded;
+      merged = false;
+    }
+    step_partition_[k] = partition_fits_[recorded - 1] ? recorded - 1 : -1;
+  }
 }
 
 void IlqrSolver::freezeUncontrolled(VectorRef Qu, MatrixRef Qux, MatrixRef Quu) const {
@@ -247,21 +288,23 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
   Vxx_next_.setZero();
   evaluator_.addTerminalHessian(Vxx_next_);
   evaluator_.addConstraintHessian(K_, result_.trajectory.x[K_], Vxx_next_, !exact_costs);  // AL terms, knot K
-  // The steps after the agents' last contact run agent by agent
-  // (separable_step.hpp); the value function's cross blocks stay zero there.
-  bool separable = options_.separable_tail && separable_tail_available_ && !bounded_ && !evaluator_.objective().constraints &&
-                   layout_.block.empty() && last_contact_ < K_ - 1;
-  if (separable) Vxx_.setZero();
+  // Steps whose rest of the horizon splits the agents into groups run group
+  // by group (separable_step.hpp); the value function's cross blocks stay
+  // zero there, and the groups only merge towards the start.
+  const bool may_separate = options_.separable_tail && separable_available_ && !bounded_ &&
+                            !evaluator_.objective().constraints && layout_.block.empty();
+  if (may_separate && step_partition_[K_ - 1] >= 0) Vxx_.setZero();
 
   for (int k = K_ - 1; k >= 0; --k) {
     const auto& A = A_[k];
     const auto& B = B_[k];
     const auto& d = derivatives_[k];
-    separable = separable && k > last_contact_;
+    const detail::BlockLayout* groups =
+        may_separate && step_partition_[k] >= 0 ? &partitions_[step_partition_[k]] : nullptr;
     // The Q-function of step k: stage terms plus the propagated value.
     q_.Qx = d.lx;
     q_.Qu = d.lu;
-    propagate_value_(separable ? agent_layout_ : layout_, A, B, Vx_next_, Vxx_next_, q_.Qx, q_.Qu, VA_, VB_, q_.Qxx,
+    propagate_value_(groups ? *groups : layout_, A, B, Vx_next_, Vxx_next_, q_.Qx, q_.Qu, VA_, VB_, q_.Qxx,
                      q_.Qux, q_.Quu);
     evaluator_.addStageTrackingHessian(q_.Qxx, q_.Quu);
     if (second_order && options_.dynamics_curvature) {
@@ -285,11 +328,11 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
     // below). Unbounded, it must be positive definite; bounded, only on the box
     // QP's free controls (a clamped direction may have negative curvature).
     const bool blocks = !layout_.block.empty();
-    if (separable) ++result_.separable_steps;
+    if (groups) ++result_.separable_steps;
     const bool ok = bounded_     ? boundedPolicy(k, mu)
                     : blocks    ? block_policy_.solve(q_, mu, k_ff_[k], gains[k], Vx_, Vxx_, expected_linear_,
                                                       expected_quadratic_)
-                    : separable ? separablePolicy(k, mu)
+                    : groups    ? separablePolicy(k, mu, *groups)
                                 : factorizeRegularized(mu) && unconstrainedPolicy(k, mu);
     if (!ok) {
       // The joint Q_uu + mu I, for the eigenvalue tests that follow a failure.
@@ -297,11 +340,11 @@ bool IlqrSolver::backwardPass(double mu, HessianModel model) {
         Quu_reg_ = q_.Quu;
         Quu_reg_.diagonal().array() += mu;
       }
-      if (separable) separable_policy_.regularizedControlHessian(q_, mu, Quu_reg_);
+      if (groups) separable_policy_.regularizedControlHessian(q_, mu, *groups, Quu_reg_);
       failed_step_ = k;
       return false;
     }
-    if (!blocks && !separable) {
+    if (!blocks && !groups) {
       Vxx_ = q_.Qxx;
       detail::subtractGrams(Vxx_, Gt_, mu, Kt_);
     }
@@ -332,11 +375,11 @@ bool IlqrSolver::unconstrainedPolicy(int k, double mu) {
   return true;
 }
 
-bool IlqrSolver::separablePolicy(int k, double mu) {
+bool IlqrSolver::separablePolicy(int k, double mu, const detail::BlockLayout& groups) {
   auto& K = result_.gains[k];
   auto& kff = k_ff_[k];
   K.setZero();  // its cross blocks
-  if (!separable_policy_.solve(q_, mu, kff, K, Vx_, Vxx_)) return false;
+  if (!separable_policy_.solve(q_, mu, groups, kff, K, Vx_, Vxx_)) return false;
   // unconstrainedPolicy's expected decrease, over the joint vectors.
   const double kq = kff.dot(q_.Qu);
   expected_linear_ += kq;

@@ -32,14 +32,66 @@ bool SeparableStepPolicy::setUp(const BlockLayout& layout) {
     m = std::max(m, nu_[i]);
   }
   if (m > kSmallControls) return false;
-  Gt_.assign(static_cast<std::size_t>((n + 1) * m), 0.0);
-  Kt_.assign(static_cast<std::size_t>((n + 1) * m), 0.0);
+  // Room for a group of every agent: its joint sizes.
+  const int n_all = nx_.empty() ? 0 : x_offset_.back() + nx_.back();
+  const int m_all = nu_.empty() ? 0 : u_offset_.back() + nu_.back();
+  Gt_.assign(static_cast<std::size_t>((n_all + 1) * m_all), 0.0);
+  Kt_.assign(static_cast<std::size_t>((n_all + 1) * m_all), 0.0);
+  members_.reserve(nx_.size());
+  x_index_.reserve(static_cast<std::size_t>(n_all));
+  u_index_.reserve(static_cast<std::size_t>(m_all));
   return true;
 }
 
-bool SeparableStepPolicy::solve(const LqStage& q, double mu, Vector& kff, Matrix& K, Vector& Vx, Matrix& Vxx) {
+int SeparableStepPolicy::groupCount(const BlockLayout& partition) const {
+  int count = 0;
+  for (int b : partition.block) count = std::max(count, b + 1);
+  return count;
+}
+
+bool SeparableStepPolicy::fits(const BlockLayout& partition) const {
+  const int groups = groupCount(partition);
+  for (int g = 0; g < groups; ++g) {
+    int controls = 0;
+    for (std::size_t i = 0; i < nu_.size(); ++i)
+      if (partition.block[i] == g) controls += nu_[i];
+    if (controls > kSmallControls) return false;
+  }
+  return true;
+}
+
+void SeparableStepPolicy::gather(const BlockLayout& partition, int group) {
+  members_.clear();
+  x_index_.clear();
+  u_index_.clear();
   for (std::size_t i = 0; i < nu_.size(); ++i) {
-    const int agent = static_cast<int>(i);
+    if (partition.block[i] != group) continue;
+    members_.push_back(static_cast<int>(i));
+    for (int r = 0; r < nx_[i]; ++r) x_index_.push_back(x_offset_[i] + r);
+    for (int r = 0; r < nu_[i]; ++r) u_index_.push_back(u_offset_[i] + r);
+  }
+}
+
+bool SeparableStepPolicy::solve(const LqStage& q, double mu, const BlockLayout& partition, Vector& kff, Matrix& K,
+                                Vector& Vx, Matrix& Vxx) {
+  const int groups = groupCount(partition);
+  for (int g = 0; g < groups; ++g) {
+    gather(partition, g);
+    if (members_.size() != 1) {
+      const int m = static_cast<int>(u_index_.size());
+      if (m == 0) {  // no controls: V is Q
+        for (std::size_t c = 0; c < x_index_.size(); ++c) {
+          Vx[x_index_[c]] = q.Qx[x_index_[c]];
+          for (std::size_t r = c; r < x_index_.size(); ++r)
+            Vxx(x_index_[r], x_index_[c]) = Vxx(x_index_[c], x_index_[r]) = q.Qxx(x_index_[r], x_index_[c]);
+        }
+        continue;
+      }
+      if (!small_cholesky::dispatch(m, [&]<int M>() { return solveGroup<M>(q, mu, kff, K, Vx, Vxx); })) return false;
+      continue;
+    }
+    const int i = members_.front();
+    const int agent = i;
     if (nu_[i] == 0) {
       // No controls: V is Q (the joint step's m-term sums are empty for it).
       const int o = x_offset_[i], n = nx_[i];
@@ -116,12 +168,64 @@ bool SeparableStepPolicy::solveAgent(const LqStage& q, double mu, int agent, Vec
   return true;
 }
 
-void SeparableStepPolicy::regularizedControlHessian(const LqStage& q, double mu, Matrix& Quu_reg) const {
-  Quu_reg.setZero();
-  for (std::size_t i = 0; i < nu_.size(); ++i) {
-    const int o = u_offset_[i], m = nu_[i];
-    Quu_reg.block(o, o, m, m) = q.Quu.block(o, o, m, m);
+// solveAgent on a group of agents, through the gathered indices (in
+// increasing joint order, so that every sum runs in the joint step's order).
+template <int M>
+bool SeparableStepPolicy::solveGroup(const LqStage& q, double mu, Vector& kff, Matrix& K, Vector& Vx, Matrix& Vxx) {
+  const int* xs = x_index_.data();
+  const int* us = u_index_.data();
+  const int n = static_cast<int>(x_index_.size());
+  const Eigen::Index ld = n + 1;
+  double Quu[M * M], L[M * M], inverse_diagonal[M];
+  double* Gt = Gt_.data();
+  double* Kt = Kt_.data();
+  for (int c = 0; c < M; ++c)
+    for (int r = c; r < M; ++r) Quu[r + c * M] = q.Quu(us[r], us[c]);
+  for (int c = 0; c < M; ++c) Quu[c + c * M] += mu;
+  if (!small_cholesky::factor<M>(Quu, M, L, inverse_diagonal)) return false;
+  for (int p = 0; p < M; ++p) {
+    for (int r = 0; r < n; ++r) Gt[r + p * ld] = q.Qux(us[p], xs[r]);
+    Gt[n + p * ld] = q.Qu[us[p]];
   }
+  small_cholesky::solveLowerOnRows<M>(L, inverse_diagonal, Gt, ld, ld);
+  double non_finite = 0.0;
+  for (Eigen::Index e = 0; e < ld * M; ++e) Kt[e] = -Gt[e];
+  small_cholesky::solveUpperOnRows<M>(L, inverse_diagonal, Kt, ld, ld);
+  for (Eigen::Index e = 0; e < ld * M; ++e) non_finite += Kt[e] - Kt[e];
+  if (!(non_finite == 0.0)) return false;
+  for (int p = 0; p < M; ++p) {
+    for (int r = 0; r < n; ++r) K(us[p], xs[r]) = Kt[r + p * ld];
+    kff[us[p]] = Kt[n + p * ld];
+  }
+  for (int c = 0; c < n; ++c) {
+    double qk = 0.0, kk = 0.0;  // value_update::dot's order, over the group's controls
+    for (int p = 0; p < M; ++p) qk += q.Qux(us[p], xs[c]) * kff[us[p]];
+    double value = q.Qx[xs[c]] + qk;
+    if (mu != 0.0) {
+      for (int p = 0; p < M; ++p) kk += K(us[p], xs[c]) * kff[us[p]];
+      value -= mu * kk;
+    }
+    Vx[xs[c]] = value;
+  }
+  for (int c = 0; c < n; ++c) {
+    for (int r = c; r < n; ++r) {
+      double value = q.Qxx(xs[r], xs[c]) - strided_dot<M>(Gt + r, Gt + c, ld);
+      if (mu != 0.0) value -= mu * strided_dot<M>(Kt + r, Kt + c, ld);
+      Vxx(xs[r], xs[c]) = value;
+      Vxx(xs[c], xs[r]) = value;
+    }
+  }
+  return true;
+}
+
+void SeparableStepPolicy::regularizedControlHessian(const LqStage& q, double mu, const BlockLayout& partition,
+                                                    Matrix& Quu_reg) const {
+  Quu_reg.setZero();
+  for (std::size_t i = 0; i < nu_.size(); ++i)
+    for (std::size_t j = 0; j < nu_.size(); ++j) {
+      if (partition.block[i] != partition.block[j]) continue;
+      Quu_reg.block(u_offset_[i], u_offset_[j], nu_[i], nu_[j]) = q.Quu.block(u_offset_[i], u_offset_[j], nu_[i], nu_[j]);
+    }
   Quu_reg.diagonal().array() += mu;
 }
 

@@ -80,8 +80,11 @@ class IlqrSolver {
   // The policy at step k from the factored Q_uu + mu I: unconstrained, or the
   // box QP's when the game has control bounds. False if not finite.
   bool unconstrainedPolicy(int k, double mu);
-  // unconstrainedPolicy agent by agent, on the separable tail (separable_step.hpp).
-  bool separablePolicy(int k, double mu);
+  // unconstrainedPolicy group by group, where the rest of the horizon
+  // splits the agents into groups (separable_step.hpp).
+  bool separablePolicy(int k, double mu, const detail::BlockLayout& groups);
+  // The groups of every step from the nominal's pairs in range (step_partition_).
+  void updatePartitions();
   bool boundedPolicy(int k, double mu);
   // The joint control box of the controlled agents (frozen ones unbounded).
   void setUpBounds();
@@ -155,12 +158,16 @@ class IlqrSolver {
   AgentPartitioner* partitioner_ = nullptr;
   std::vector<int> block_of_agent_;
   detail::BlockDiagonalPolicy block_policy_;
-  // The separable tail: layout_ with every agent its own block, the per-agent
-  // policy, and the last step with a pair in range at the nominal (-1: none).
-  detail::BlockLayout agent_layout_;
+  // Group by group steps (separable_step.hpp): the distinct partitions of
+  // the agents at the nominal (layout_ with block = the groups; at most N),
+  // whether each fits the per-group kernels, and step k's partition (-1:
+  // one group, the joint step); union-find scratch.
   detail::SeparableStepPolicy separable_policy_;
-  bool separable_tail_available_ = false;
-  int last_contact_ = -1;
+  bool separable_available_ = false;
+  std::vector<detail::BlockLayout> partitions_;
+  std::vector<char> partition_fits_;
+  std::vector<int> step_partition_;
+  std::vector<int> group_parent_, group_id_;
   int failed_step_ = -1;  // step where the last backward pass failed
   bool used_gauss_newton_ = false;  // the last successful backward pass used the Gauss-Newton model
   // Damped Gauss-Newton steps kept backtracking (noteStepModel): for the rest
