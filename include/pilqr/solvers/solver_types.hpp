@@ -72,10 +72,11 @@ struct SolverOptions {
   // for the second-order one for the rest of the solve: in its place at
   // mu >= gauss_newton_switch, behind it below (docs/algorithm.md); 0: never.
   int convex_costs_after = 3;
-  // Backward-pass steps after the agents' last contact (no pair in range at
-  // that step or later) run agent by agent (separable_step.hpp): the joint
-  // step's values bit for bit up to 12 joint controls, at a fraction of its
-  // work. false: every step joint (for comparisons).
+  // Backward-pass steps where the rest of the horizon's pairs in range split
+  // the agents into groups run group by group, and after the agents' last
+  // contact agent by agent (separable_step.hpp): the joint step's values bit
+  // for bit up to 12 joint controls, at a fraction of its work; iLQGames'
+  // LQ game recursions take the same tail. false: every step joint (for comparisons).
   bool separable_tail = true;
   // How many times one solve may step off a saddle point (see escapeSaddle).
   int max_saddle_escapes = 10;
