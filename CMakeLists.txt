@@ -35,6 +35,7 @@ find_package(Threads REQUIRED)
 add_library(pilqr
   src/dynamics/dynamics_model.cpp
   src/dynamics/discrete_dynamics.cpp
+  src/dynamics/heading_trig.cpp
   src/dynamics/registry.cpp
   src/costs/tracking_cost.cpp
   src/game.cpp
@@ -105,6 +106,14 @@ target_compile_features(pilqr INTERFACE $<INSTALL_INTERFACE:cxx_std_20>)
 target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(pilqr PRIVATE -Wall -Wextra -Wpedantic)
+# glibc's vector math library (part of libc6 on x86-64): four unicycle
+# headings' sines and cosines per call (src/dynamics/heading_trig.cpp).
+find_library(PILQR_LIBMVEC mvec)
+if(PILQR_LIBMVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_definitions(pilqr PRIVATE PILQR_HAVE_LIBMVEC)
+  target_link_libraries(pilqr PRIVATE mvec)
+  set(PILQR_USES_LIBMVEC ON)
+endif()
 set_target_properties(pilqr PROPERTIES POSITION_INDEPENDENT_CODE ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 if(PILQR_CHECK_NO_MALLOC)

@@ -31,8 +31,8 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pilqrConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pilqrConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/pilqrConfigVersion.cmake
   DESTINATION ${PILQR_CMAKE_DIR} COMPONENT dev)
 
-# pkg-config: a static libpilqr needs yaml-cpp and -pthread on every link line,
-# a shared one only its own.
+# pkg-config: a static libpilqr needs yaml-cpp, -pthread and libmvec on every
+# link line, a shared one only its own.
 if(PILQR_STATIC)
   set(PILQR_PC_REQUIRES "eigen3 yaml-cpp")
   set(PILQR_PC_REQUIRES_PRIVATE "")
@@ -43,6 +43,13 @@ else()
   set(PILQR_PC_REQUIRES_PRIVATE "yaml-cpp")
   set(PILQR_PC_LIBS "-lpilqr")
   set(PILQR_PC_LIBS_PRIVATE "-pthread")
+endif()
+if(PILQR_USES_LIBMVEC)  # libc6's, but not on the default link line
+  if(PILQR_STATIC)
+    string(APPEND PILQR_PC_LIBS " -lmvec")
+  else()
+    string(APPEND PILQR_PC_LIBS_PRIVATE " -lmvec")
+  endif()
 endif()
 # Relocatable: the prefix is found from the .pc file's own place, so that
 # `cmake --install --prefix P` (chosen after configuring) stays right.

@@ -75,10 +75,11 @@ TEST(Decentralized, PotentialNeverIncreasesOverSweeps) {
 TEST(Decentralized, PotentialNeverIncreasesWhenAgentsHearNoOne) {
   // A radius too small to hear anyone and no contact re-plans: best responses
   // run into agents they never heard, and the exact commit check is all that
-  // keeps the potential from rising. (Which best responses rise depends on
-  // how rounding breaks the circle's symmetry; 7 agents over 40 steps give
-  // dozens of rejections with either block kernel of the backward pass.)
-  const Game game = scalingGame(7, 40, ScalingVariant::kCircle);
+  // keeps the potential from rising. Headings off the circle's symmetry by
+  // up to 0.04 rad make that happen whatever the rounding (left symmetric,
+  // which best responses rise depends on it: on the heading kernels, say).
+  Game game = scalingGame(7, 40, ScalingVariant::kCircle);
+  for (std::size_t i = 0; i < game.agents.size(); ++i) game.agents[i].x0(2) += 0.01 * static_cast<double>(i * 7 % 5);
   DecentralizedOptions d;
   d.max_sweeps = 15;
   d.max_cluster_size = 1;

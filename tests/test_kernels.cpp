@@ -4,12 +4,15 @@
 // dense Eigen to rounding.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 
 #include <Eigen/Cholesky>
 
 #include "pilqr/dynamics/discrete_dynamics.hpp"
+#include "pilqr/dynamics/heading_trig.hpp"
 #include "pilqr/dynamics/registry.hpp"
 #include "pilqr/dynamics/unicycle.hpp"
 #include "pilqr/game.hpp"
@@ -382,6 +385,46 @@ TEST(ValueUpdate, GramsMatchDenseProducts) {
       }
     }
   }
+}
+
+// The four-lane heading cosines and sines: within 4 ulp of std::cos and
+// std::sin (libmvec's bound; exact on the scalar path), each lane on its own,
+// a non-finite heading non-finite in its lane only.
+TEST(HeadingTrig, FourLanesAgreeWithTheScalarFunctionsLaneByLane) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> near(-7.0, 7.0), far(-1e5, 1e5);
+  for (int sample = 0; sample < 2000; ++sample) {
+    double theta[4], c[4], s[4];
+    for (double& t : theta) t = sample % 4 == 3 ? far(rng) : near(rng);
+    if (sample == 0) theta[1] = 0.0;
+    detail::headingCosSin4(theta, c, s);
+    for (int lane = 0; lane < 4; ++lane) {
+      // 4 ulp of the exact value, or 1e-16 absolute near a zero crossing.
+      const auto tolerance = [](double exact) {
+        return std::max(4.0 * std::abs(std::nextafter(exact, 2.0) - exact), 1e-16);
+      };
+      const double tolerance_c = tolerance(std::cos(theta[lane])), tolerance_s = tolerance(std::sin(theta[lane]));
+      EXPECT_LE(std::abs(c[lane] - std::cos(theta[lane])), tolerance_c) << theta[lane];
+      EXPECT_LE(std::abs(s[lane] - std::sin(theta[lane])), tolerance_s) << theta[lane];
+      if (!detail::vectorTrigAvailable()) {
+        EXPECT_EQ(c[lane], std::cos(theta[lane]));
+        EXPECT_EQ(s[lane], std::sin(theta[lane]));
+      }
+      double one_c, one_s;  // the same heading in every lane
+      detail::headingCosSin(theta[lane], one_c, one_s);
+      EXPECT_EQ(one_c, c[lane]) << theta[lane];
+      EXPECT_EQ(one_s, s[lane]) << theta[lane];
+    }
+  }
+  const double theta[4] = {0.3, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(), -0.4};
+  double c[4], s[4];
+  detail::headingCosSin4(theta, c, s);
+  EXPECT_TRUE(std::isnan(c[1]) && std::isnan(s[1]) && std::isnan(c[2]) && std::isnan(s[2]));
+  double c0, s0, c3, s3;
+  detail::headingCosSin(0.3, c0, s0);
+  detail::headingCosSin(-0.4, c3, s3);
+  EXPECT_EQ(c[0], c0);
+  EXPECT_EQ(s[3], s3);
 }
 
 TEST(WideGram, MatchesEigensRankUpdateOnTheLowerTriangle) {

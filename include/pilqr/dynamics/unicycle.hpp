@@ -1,8 +1,8 @@
 #pragma once
-// Unicycle: x = (px, py, theta, v), u = (omega, a).
-#include <cmath>
-
+// Unicycle: x = (px, py, theta, v), u = (omega, a). Its headings' cosines
+// and sines come from heading_trig.hpp, as in its RK4 kernel (unicycle_rk4.hpp).
 #include "pilqr/dynamics/dynamics_model.hpp"
+#include "pilqr/dynamics/heading_trig.hpp"
 
 namespace pilqr {
 
@@ -16,24 +16,30 @@ class Unicycle final : public DynamicsModel {
   double yaw(const ConstVectorRef& x) const override { return x(2); }
 
   void evaluate(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot) const override {
-    xdot << x(3) * std::cos(x(2)), x(3) * std::sin(x(2)), u(0), u(1);
+    double c, s;
+    detail::headingCosSin(x(2), c, s);
+    xdot << x(3) * c, x(3) * s, u(0), u(1);
   }
 
   void jacobians(const ConstVectorRef& x, const ConstVectorRef&, MatrixRef fx,
                  MatrixRef fu) const override {
-    fillJacobians(x(3), std::cos(x(2)), std::sin(x(2)), fx, fu);
+    double c, s;
+    detail::headingCosSin(x(2), c, s);
+    fillJacobians(x(3), c, s, fx, fu);
   }
 
   void evaluateWithJacobians(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xdot,
                              MatrixRef fx, MatrixRef fu) const override {
-    const double c = std::cos(x(2)), s = std::sin(x(2));
+    double c, s;
+    detail::headingCosSin(x(2), c, s);
     xdot << x(3) * c, x(3) * s, u(0), u(1);
     fillJacobians(x(3), c, s, fx, fu);
   }
 
   void addCurvature(const ConstVectorRef& x, const ConstVectorRef&, const ConstVectorRef& lambda,
                     double scale, MatrixRef hxx, MatrixRef, MatrixRef) const override {
-    const double c = std::cos(x(2)), s = std::sin(x(2));
+    double c, s;
+    detail::headingCosSin(x(2), c, s);
     hxx(2, 2) -= scale * x(3) * (lambda(0) * c + lambda(1) * s);
     const double cross = scale * (lambda(1) * c - lambda(0) * s);
     hxx(2, 3) += cross;

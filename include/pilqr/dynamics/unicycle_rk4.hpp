@@ -4,15 +4,15 @@
 // generic chain rule:
 //   - theta and v integrate their controls exactly, so the stage states'
 //     heading and speed are theta + h_s omega and v + h_s a, and stages 2
-//     and 3 (both at h = dt/2) coincide: three sines and cosines, not four;
+//     and 3 (both at h = dt/2) coincide: three sines and cosines, not four,
+//     in one four-lane call (heading_trig.hpp);
 //   - df/dx is nonzero only in rows px, py, columns theta, v, so every
 //     stage's dk/dx equals its f_x and dk/du = h_s f_x[:, theta, v] (rows
 //     px, py) over the identity (rows theta, v).
 // Each entry is computed by the same floating-point operations, in the same
 // order, as the generic RK4 (DiscreteDynamics with Rk4Linearization) does on
 // those structural zeros, so both give the same bits (a test checks).
-#include <cmath>
-
+#include "pilqr/dynamics/heading_trig.hpp"
 #include "pilqr/types.hpp"
 
 namespace pilqr::detail {
@@ -20,15 +20,16 @@ namespace pilqr::detail {
 struct UnicycleRk4 {
   // Heading cos/sin and speed at the three distinct stages.
   struct Stages {
-    double c[3], s[3], v[3];
+    double c[4], s[4], v[3];  // the fourth lane: padding
     Stages(double dt, const ConstVectorRef& x, const ConstVectorRef& u) {
       const double h[3] = {0.0, 0.5 * dt, 1.0 * dt};
+      double theta[4];
       for (int s_ = 0; s_ < 3; ++s_) {
-        const double theta = s_ == 0 ? x(2) : x(2) + h[s_] * u(0);
+        theta[s_] = s_ == 0 ? x(2) : x(2) + h[s_] * u(0);
         v[s_] = s_ == 0 ? x(3) : x(3) + h[s_] * u(1);
-        c[s_] = std::cos(theta);
-        s[s_] = std::sin(theta);
       }
+      theta[3] = theta[0];
+      headingCosSin4(theta, c, s);
     }
   };
 

@@ -1,0 +1,61 @@
+#include "pilqr/dynamics/heading_trig.hpp"
+
+#include <cmath>
+
+#include "pilqr/solvers/wide_gram.hpp"
+
+#if defined(PILQR_HAVE_LIBMVEC) && defined(__x86_64__) && defined(__GNUC__)
+#define PILQR_VECTOR_TRIG 1
+#endif
+
+#ifdef PILQR_VECTOR_TRIG
+// AVX2 declarations and the one function that calls them: the rest of the
+// library is built for plain x86-64.
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+#include <immintrin.h>
+
+// glibc's x86-64 vector function ABI ('d': AVX2, four lanes).
+extern "C" __m256d _ZGVdN4v_cos(__m256d);
+extern "C" __m256d _ZGVdN4v_sin(__m256d);
+
+namespace pilqr::detail {
+namespace {
+
+void cosSin4Avx2(const double theta[4], double c[4], double s[4]) {
+  // Lane by lane: the headings were just stored one by one, and one wide
+  // load of narrow stores would wait for them to reach the cache.
+  const __m256d x = _mm256_set_pd(theta[3], theta[2], theta[1], theta[0]);
+  _mm256_storeu_pd(c, _ZGVdN4v_cos(x));
+  _mm256_storeu_pd(s, _ZGVdN4v_sin(x));
+}
+
+}  // namespace
+}  // namespace pilqr::detail
+#pragma GCC pop_options
+#endif
+
+namespace pilqr::detail {
+
+bool vectorTrigAvailable() {
+#ifdef PILQR_VECTOR_TRIG
+  // The same CPU test and PILQR_PORTABLE_KERNELS switch as the AVX2 rank updates.
+  static const bool available = wideGramAvailable();
+  return available;
+#else
+  return false;
+#endif
+}
+
+void headingCosSin4(const double theta[4], double c[4], double s[4]) {
+#ifdef PILQR_VECTOR_TRIG
+  if (vectorTrigAvailable()) return cosSin4Avx2(theta, c, s);
+#endif
+  for (int i = 0; i < 4; ++i) {
+    c[i] = std::cos(theta[i]);
+    s[i] = std::sin(theta[i]);
+  }
+}
+
+}  // namespace pilqr::detail
+#undef PILQR_VECTOR_TRIG  // unity builds: the next source of the batch starts clean
