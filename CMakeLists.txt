@@ -19,6 +19,38 @@ elseif(PILQR_SANITIZE)
   add_compile_options(-fsanitize=${PILQR_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${PILQR_SANITIZE})
 endif()
+# The instruction set everything is compiled for. auto (the default):
+# x86-64-v3 (AVX2, FMA, BMI2: x86 CPUs since about 2015) when the building
+# machine runs it, else the portable x86-64 baseline; portable: always the
+# baseline, for binaries meant for other machines (packages); x86-64-v3:
+# always. Eigen's products run four doubles wide instead of two (the
+# intersection's Monte Carlo mean: about 9 % faster). FMA contraction stays
+# off: the code paths that must agree bit for bit (tests/test_kernels.cpp,
+# test_separable_tail.cpp) then do on either level, and a v3 build gives
+# the portable build's iterates wherever it runs the same operations.
+set(PILQR_CPU_LEVEL auto CACHE STRING "Instruction set: auto, portable or x86-64-v3")
+set_property(CACHE PILQR_CPU_LEVEL PROPERTY STRINGS auto portable x86-64-v3)
+if(NOT PILQR_CPU_LEVEL MATCHES "^(auto|portable|x86-64-v3)$")
+  message(FATAL_ERROR "PILQR_CPU_LEVEL must be auto, portable or x86-64-v3, not '${PILQR_CPU_LEVEL}'")
+endif()
+set(PILQR_CPU_FLAGS "")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  if(PILQR_CPU_LEVEL STREQUAL "auto")
+    try_run(PILQR_HOST_V3_RUN PILQR_HOST_V3_COMPILE ${CMAKE_BINARY_DIR}/cpu_level
+      ${CMAKE_CURRENT_SOURCE_DIR}/cmake/host_is_x86_64_v3.cpp COMPILE_DEFINITIONS -march=x86-64-v3)
+    if(PILQR_HOST_V3_COMPILE AND PILQR_HOST_V3_RUN EQUAL 0)
+      set(PILQR_CPU_FLAGS -march=x86-64-v3)
+    endif()
+  elseif(PILQR_CPU_LEVEL STREQUAL "x86-64-v3")
+    set(PILQR_CPU_FLAGS -march=x86-64-v3)
+  endif()
+endif()
+if(PILQR_CPU_FLAGS)
+  add_compile_options(${PILQR_CPU_FLAGS} -ffp-contract=off)
+  message(STATUS "pilqr: compiling for x86-64-v3 (PILQR_CPU_LEVEL=${PILQR_CPU_LEVEL})")
+else()
+  message(STATUS "pilqr: compiling for the portable baseline (PILQR_CPU_LEVEL=${PILQR_CPU_LEVEL})")
+endif()
 # Defines EIGEN_RUNTIME_NO_MALLOC so that the solver's hot loop asserts on any
 # Eigen heap allocation; the no-allocation test also counts operator new.
 option(PILQR_CHECK_NO_MALLOC "Assert that solve() performs no Eigen heap allocation" OFF)
