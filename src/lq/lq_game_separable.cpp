@@ -33,6 +33,32 @@ void notePivots(const Eigen::PartialPivLU<Matrix>& lu, PivotRange& range) {
 
 }  // namespace
 
+// Player i's own blocks at step k: all that a separable step reads.
+struct LqGameSolver::OwnBlocks {
+  int o, p, n, m;  // state and control offsets and sizes
+  const LqStage& stage;
+  const Matrix& A;
+  const Matrix& B;
+  Eigen::Ref<const Matrix> Z_next;  // the next value's (or costate's) own block
+  Eigen::Ref<const Vector> z_next;
+  Eigen::Ref<const Matrix> Qux;  // the stage's Q_ux columns of the player's states
+};
+
+LqGameSolver::OwnBlocks LqGameSolver::ownBlocks(int k, int i, const std::vector<std::vector<Matrix>>& A,
+                                                const std::vector<std::vector<Matrix>>& B) const {
+  const int o = xo_[i], n = nx_[i];
+  return {o,
+          uo_[i],
+          n,
+          nu_[i],
+          stage_[i],
+          A[k][i],
+          B[k][i],
+          Z_next_[i].block(o, o, n, n),
+          z_next_[i].segment(o, n),
+          stage_[i].Qux.middleCols(o, n)};
+}
+
 bool LqGameSolver::separableStep() const {
   for (int i = 0; i < N_; ++i) {
     const int o = xo_[i], n = nx_[i];
@@ -65,37 +91,32 @@ bool LqGameSolver::solveOpenLoopSeparableStep(int k, const std::vector<std::vect
   K.setZero();
   PivotRange pivots;
   for (int i = 0; i < N_; ++i) {
-    const int o = xo_[i], p = uo_[i], n = nx_[i], m = nu_[i];
-    const LqStage& st = stage_[i];
-    const auto& Ai = A[k][i];
-    const auto& Bi = B[k][i];
-    const auto Zn = Z_next_[i].block(o, o, n, n);
-    const auto zn = z_next_[i].segment(o, n);
-    const auto S = st.Qux.middleCols(o, n);
-    R_llt_[i].compute(st.Quu);
+    const OwnBlocks own = ownBlocks(k, i, A, B);
+    const int o = own.o, p = own.p, n = own.n, m = own.m;
+    R_llt_[i].compute(own.stage.Quu);
     if (R_llt_[i].info() != Eigen::Success) return false;
 
     auto RinvBt = block_.topLeftCorner(m, n);
-    RinvBt = Bi.transpose();
+    RinvBt = own.B.transpose();
     R_llt_[i].solveInPlace(RinvBt);
     auto Lambda = Lambda_.topLeftCorner(n, n);
     auto G = G_.topLeftCorner(n, n);
-    G.noalias() = Bi * RinvBt;
+    G.noalias() = own.B * RinvBt;
     Lambda.setIdentity();
-    Lambda.noalias() += G * Zn;
+    Lambda.noalias() += G * own.Z_next;
     auto w = tmp_m_.head(m);
-    w = st.Qu;
-    w.noalias() += Bi.transpose() * zn;
+    w = own.stage.Qu;
+    w.noalias() += own.B.transpose() * own.z_next;
     R_llt_[i].solveInPlace(w);
     auto c = c_.head(n);
-    c.noalias() = -Bi * w;
+    c.noalias() = -own.B * w;
     auto ML = ML_.topLeftCorner(n, n);
-    ML = Ai;
+    ML = own.A;
     auto RinvS = RinvS_.topLeftCorner(m, n);
     if (cross_[i]) {
-      RinvS = S;
+      RinvS = own.Qux;
       R_llt_[i].solveInPlace(RinvS);
-      ML.noalias() -= Bi * RinvS;
+      ML.noalias() -= own.B * RinvS;
     }
     agent_lu_[i].compute(Lambda);
     notePivots(agent_lu_[i], pivots);
@@ -106,31 +127,31 @@ bool LqGameSolver::solveOpenLoopSeparableStep(int k, const std::vector<std::vect
     if (!LA.allFinite() || !Lc.allFinite()) return false;
 
     auto ZLA = ZF_.topLeftCorner(n, n);  // M_i' LA_i
-    ZLA.noalias() = Zn * LA;
+    ZLA.noalias() = own.Z_next * LA;
     auto Ki = K.block(p, o, m, n);
-    Ki.noalias() = -Bi.transpose() * ZLA;
+    Ki.noalias() = -own.B.transpose() * ZLA;
     R_llt_[i].solveInPlace(Ki);
     if (cross_[i]) Ki -= RinvS;
     auto costate = tmp_n_.head(n);  // M_i' Lc_i + m_i'
-    costate = zn;
-    costate.noalias() += Zn * Lc;
+    costate = own.z_next;
+    costate.noalias() += own.Z_next * Lc;
     auto ki = kff.segment(p, m);
-    ki = st.Qu;
-    ki.noalias() += Bi.transpose() * costate;
+    ki = own.stage.Qu;
+    ki.noalias() += own.B.transpose() * costate;
     R_llt_[i].solveInPlace(ki);
     ki = -ki;
     if (!Ki.allFinite() || !ki.allFinite()) return false;
 
-    Z_[i] = st.Qxx;
-    z_[i] = st.Qx;
+    Z_[i] = own.stage.Qxx;
+    z_[i] = own.stage.Qx;
     auto Zi = Z_[i].block(o, o, n, n);
     auto zi = z_[i].segment(o, n);
     if (cross_[i]) {
-      Zi.noalias() += S.transpose() * Ki;
-      zi.noalias() += S.transpose() * ki;
+      Zi.noalias() += own.Qux.transpose() * Ki;
+      zi.noalias() += own.Qux.transpose() * ki;
     }
-    Zi.noalias() += Ai.transpose() * ZLA;
-    zi.noalias() += Ai.transpose() * costate;
+    Zi.noalias() += own.A.transpose() * ZLA;
+    zi.noalias() += own.A.transpose() * costate;
   }
   if (!pivots.wellConditioned()) return false;
   for (int i = 0; i < N_; ++i) {
@@ -152,28 +173,23 @@ bool LqGameSolver::solveFeedbackSeparableStep(int k, const std::vector<std::vect
   P.setZero();
   PivotRange pivots;
   for (int i = 0; i < N_; ++i) {
-    const int o = xo_[i], p = uo_[i], n = nx_[i], m = nu_[i];
-    const LqStage& st = stage_[i];
-    const auto& Ai = A[k][i];
-    const auto& Bi = B[k][i];
-    const auto Zn = Z_next_[i].block(o, o, n, n);
-    const auto zn = z_next_[i].segment(o, n);
-    const auto Si = st.Qux.middleCols(o, n);
+    const OwnBlocks own = ownBlocks(k, i, A, B);
+    const int o = own.o, p = own.p, n = own.n, m = own.m;
 
     auto ZB = block_.topLeftCorner(n, m);
-    ZB.noalias() = Zn * Bi;
+    ZB.noalias() = own.Z_next * own.B;
     auto S = S_.topLeftCorner(m, m);
-    S.noalias() = Bi.transpose() * ZB;
-    S += st.Quu;
+    S.noalias() = own.B.transpose() * ZB;
+    S += own.stage.Quu;
     auto ZA = G_.topLeftCorner(n, n);
-    ZA.noalias() = Zn * Ai;
+    ZA.noalias() = own.Z_next * own.A;
     auto Pi = P.block(p, o, m, n);
     auto Y = Y_.topLeftCorner(m, n);
-    Y.noalias() = Bi.transpose() * ZA;
-    if (cross_[i]) Y += Si;
+    Y.noalias() = own.B.transpose() * ZA;
+    if (cross_[i]) Y += own.Qux;
     auto ya = ya_.head(m);
-    ya = st.Qu;
-    ya.noalias() += Bi.transpose() * zn;
+    ya = own.stage.Qu;
+    ya.noalias() += own.B.transpose() * own.z_next;
     control_lu_[i].compute(S);
     notePivots(control_lu_[i], pivots);
     Pi = control_lu_[i].solve(Y);
@@ -182,29 +198,29 @@ bool LqGameSolver::solveFeedbackSeparableStep(int k, const std::vector<std::vect
     if (!Pi.allFinite() || !ai.allFinite()) return false;
 
     auto F = F_.topLeftCorner(n, n);
-    F = Ai;
-    F.noalias() -= Bi * Pi;
+    F = own.A;
+    F.noalias() -= own.B * Pi;
     auto beta = beta_.head(n);
-    beta.noalias() = -Bi * ai;
-    Z_[i] = st.Qxx;
+    beta.noalias() = -own.B * ai;
+    Z_[i] = own.stage.Qxx;
     auto Zi = Z_[i].block(o, o, n, n);
     auto ZF = ZF_.topLeftCorner(n, n);
-    ZF.noalias() = Zn * F;
+    ZF.noalias() = own.Z_next * F;
     Zi.noalias() += F.transpose() * ZF;
     auto RP = block_.topLeftCorner(m, n);
-    RP.noalias() = st.Quu * Pi;
-    if (cross_[i]) RP.noalias() -= 2.0 * Si;  // P_i' (R_i P_i - 2 S_i), symmetrized below
+    RP.noalias() = own.stage.Quu * Pi;
+    if (cross_[i]) RP.noalias() -= 2.0 * own.Qux;  // P_i' (R_i P_i - 2 S_i), symmetrized below
     Zi.noalias() += Pi.transpose() * RP;
     auto next = tmp_n_.head(n);  // zeta_i' + Z_i' beta_i
-    next = zn;
-    next.noalias() += Zn * beta;
-    z_[i] = st.Qx;
+    next = own.z_next;
+    next.noalias() += own.Z_next * beta;
+    z_[i] = own.stage.Qx;
     auto zi = z_[i].segment(o, n);
     zi.noalias() += F.transpose() * next;
-    if (cross_[i]) zi.noalias() -= Si.transpose() * ai;
+    if (cross_[i]) zi.noalias() -= own.Qux.transpose() * ai;
     auto Ra = tmp_m_.head(m);
-    Ra.noalias() = st.Quu * ai;
-    Ra -= st.Qu;
+    Ra.noalias() = own.stage.Quu * ai;
+    Ra -= own.stage.Qu;
     zi.noalias() += Pi.transpose() * Ra;
   }
   if (!pivots.wellConditioned()) return false;

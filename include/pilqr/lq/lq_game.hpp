@@ -85,6 +85,9 @@ class LqGameSolver {
   // True when step k's (loaded) stage models and the next costates are
   // zero off every player's own block.
   bool separableStep() const;
+  struct OwnBlocks;  // lq_game_separable.cpp
+  OwnBlocks ownBlocks(int k, int i, const std::vector<std::vector<Matrix>>& A,
+                      const std::vector<std::vector<Matrix>>& B) const;
   bool solveOpenLoopSeparableStep(int k, const std::vector<std::vector<Matrix>>& A,
                                   const std::vector<std::vector<Matrix>>& B, LqGamePolicy& policy);
   bool solveFeedbackSeparableStep(int k, const std::vector<std::vector<Matrix>>& A,
