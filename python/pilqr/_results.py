@@ -173,7 +173,10 @@ class Result:
     JSON's constraints block as a dict, docs/constraints.md; None for an
     unconstrained game). ``game`` is the game solved (the
     symmetrized copy with ``symmetrize=True``; None for a result read from a
-    file)."""
+    file). Iteration counters of a solve (None for a result read from a
+    file): ``backward_passes``, ``forward_passes`` and ``separable_steps``
+    (Potential iLQR's backward-pass steps taken group by group, the
+    ``separable_tail`` option)."""
 
     def __init__(self, native: Optional["_pilqr.Solution"] = None, doc: Optional[dict] = None):
         self._native = native
@@ -194,6 +197,7 @@ class Result:
             self.warm_start_time_ms = native.warm_start_time_ms
             self.backward_passes = native.backward_passes
             self.forward_passes = native.forward_passes
+            self.separable_steps = native.separable_steps
             self.dt = self.game.dt
             self.horizon = self.game.horizon
             self.integrator = self.game.integrator
@@ -232,7 +236,7 @@ class Result:
             self.symmetrized = bool(doc.get("symmetrized", False))
             self.warm_start = doc.get("warm_start")
             self.warm_start_time_ms = None
-            self.backward_passes = self.forward_passes = None
+            self.backward_passes = self.forward_passes = self.separable_steps = None
             self.dt = doc.get("dt")
             self.horizon = doc.get("horizon")
             self.integrator = doc.get("integrator")

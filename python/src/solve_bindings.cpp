@@ -256,6 +256,7 @@ void registerSolve(py::module_& m) {
       .def_property_readonly("objective", [](const Solution& s) { return s.solution.result.cost; })
       .def_property_readonly("backward_passes", [](const Solution& s) { return s.solution.result.backward_passes; })
       .def_property_readonly("forward_passes", [](const Solution& s) { return s.solution.result.forward_passes; })
+      .def_property_readonly("separable_steps", [](const Solution& s) { return s.solution.result.separable_steps; })
       .def_property_readonly("solver", [](const Solution& s) { return s.solution.solver; })
       .def_property_readonly("equilibrium",
                              [](const Solution& s) -> py::object {

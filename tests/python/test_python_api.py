@@ -69,6 +69,20 @@ def test_gains_shape_and_meaning():
         assert np.all(np.isfinite(a.gains))
 
 
+def test_iteration_counters():
+    # The intersection's agents part before the horizon ends: some backward
+    # steps run agent by agent, never more than the passes have steps.
+    game = pilqr.load_scenario(scenario("intersection3"))
+    result = pilqr.solve(game)
+    assert result.backward_passes >= result.iterations
+    assert result.forward_passes >= result.iterations
+    assert 0 < result.separable_steps < result.backward_passes * game.horizon
+    joint = pilqr.solve(game, separable_tail=False)
+    assert joint.separable_steps == 0
+    assert joint.iterations == result.iterations
+    assert close(joint.potential, result.potential, 1e-12)
+
+
 @pytest.mark.parametrize(
     "flags,kwargs",
     [
