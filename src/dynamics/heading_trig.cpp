@@ -9,20 +9,18 @@
 #endif
 
 #ifdef PILQR_VECTOR_TRIG
-// AVX2 declarations and the one function that calls them: the rest of the
-// library is built for plain x86-64.
-#pragma GCC push_options
-#pragma GCC target("avx2,fma")
 #include <immintrin.h>
 
-// glibc's x86-64 vector function ABI ('d': AVX2, four lanes).
-extern "C" __m256d _ZGVdN4v_cos(__m256d);
-extern "C" __m256d _ZGVdN4v_sin(__m256d);
+// glibc's x86-64 vector function ABI ('d': AVX2, four lanes in a ymm
+// register). The target attributes, here and below, because the rest of the
+// library may be built for plain x86-64.
+extern "C" __attribute__((target("avx2,fma"))) __m256d _ZGVdN4v_cos(__m256d);
+extern "C" __attribute__((target("avx2,fma"))) __m256d _ZGVdN4v_sin(__m256d);
 
 namespace pilqr::detail {
 namespace {
 
-void cosSin4Avx2(const double theta[4], double c[4], double s[4]) {
+__attribute__((target("avx2,fma"))) void cosSin4Avx2(const double theta[4], double c[4], double s[4]) {
   // Lane by lane: the headings were just stored one by one, and one wide
   // load of narrow stores would wait for them to reach the cache.
   const __m256d x = _mm256_set_pd(theta[3], theta[2], theta[1], theta[0]);
@@ -32,7 +30,6 @@ void cosSin4Avx2(const double theta[4], double c[4], double s[4]) {
 
 }  // namespace
 }  // namespace pilqr::detail
-#pragma GCC pop_options
 #endif
 
 namespace pilqr::detail {

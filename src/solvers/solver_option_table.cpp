@@ -48,7 +48,8 @@ const std::vector<SolverOptionSpec>& solverOptionTable() {
        "costs' Gauss-Newton Hessians) stands in for the second-order one (0: never)",
        K::kInteger, 0, false, &O::convex_costs_after},
       {"separable_tail",
-       "Backward-pass steps after the agents' last contact run agent by agent (the same values; false: joint)",
+       "Backward-pass steps where the rest of the horizon splits the agents into groups run group by group "
+       "(after the last contact: agent by agent; the same values; false: joint)",
        K::kFlag, 0, false, &O::separable_tail},
       {"max_saddle_escapes", "How many times one solve may step off a saddle point", K::kInteger, 0, false,
        &O::max_saddle_escapes},
