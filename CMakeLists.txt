@@ -19,19 +19,21 @@ elseif(PILQR_SANITIZE)
   add_compile_options(-fsanitize=${PILQR_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${PILQR_SANITIZE})
 endif()
-# The instruction set everything is compiled for. auto (the default):
-# x86-64-v3 (AVX2, FMA, BMI2: x86 CPUs since about 2015) when the building
-# machine runs it, else the portable x86-64 baseline; portable: always the
-# baseline, for binaries meant for other machines (packages); x86-64-v3:
-# always. Eigen's products run four doubles wide instead of two (the
-# intersection's Monte Carlo mean: about 9 % faster). FMA contraction stays
-# off: the code paths that must agree bit for bit (tests/test_kernels.cpp,
-# test_separable_tail.cpp) then do on either level, and a v3 build gives
-# the portable build's iterates wherever it runs the same operations.
-set(PILQR_CPU_LEVEL auto CACHE STRING "Instruction set: auto, portable or x86-64-v3")
-set_property(CACHE PILQR_CPU_LEVEL PROPERTY STRINGS auto portable x86-64-v3)
+# The instruction set everything is compiled for. portable (the default):
+# the x86-64 baseline; x86-64-v3: AVX2, FMA, BMI2 (x86 CPUs since about
+# 2015), for binaries meant for machines like the one that builds them
+# (Eigen's products run four doubles wide: the intersection's Monte Carlo
+# mean about 9 % faster, docs/benchmarks.md); auto: x86-64-v3 when the
+# building machine runs it. FMA contraction stays off at v3, so the code
+# paths that must agree bit for bit (tests/test_kernels.cpp,
+# test_separable_tail.cpp) do. Eigen lays out its fixed-size types and
+# allocates its matrices differently with AVX, so the level is part of the
+# interface: users of a v3 library compile for v3 too (the exported target
+# and pkg-config carry the flag).
+set(PILQR_CPU_LEVEL portable CACHE STRING "Instruction set: portable, auto or x86-64-v3")
+set_property(CACHE PILQR_CPU_LEVEL PROPERTY STRINGS portable auto x86-64-v3)
 if(NOT PILQR_CPU_LEVEL MATCHES "^(auto|portable|x86-64-v3)$")
-  message(FATAL_ERROR "PILQR_CPU_LEVEL must be auto, portable or x86-64-v3, not '${PILQR_CPU_LEVEL}'")
+  message(FATAL_ERROR "PILQR_CPU_LEVEL must be portable, auto or x86-64-v3, not '${PILQR_CPU_LEVEL}'")
 endif()
 set(PILQR_CPU_FLAGS "")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -138,6 +140,11 @@ target_compile_features(pilqr INTERFACE $<INSTALL_INTERFACE:cxx_std_20>)
 target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(pilqr PRIVATE -Wall -Wextra -Wpedantic)
+# A v3 library's users compile for v3 too (see PILQR_CPU_LEVEL).
+if(PILQR_CPU_FLAGS)
+  target_compile_options(pilqr INTERFACE $<INSTALL_INTERFACE:${PILQR_CPU_FLAGS}>)
+  set(PILQR_PC_CFLAGS " ${PILQR_CPU_FLAGS}")
+endif()
 # glibc's vector math library (part of libc6 on x86-64): four unicycle
 # headings' sines and cosines per call (src/dynamics/heading_trig.cpp).
 find_library(PILQR_LIBMVEC mvec)
