@@ -140,10 +140,11 @@ target_compile_features(pilqr INTERFACE $<INSTALL_INTERFACE:cxx_std_20>)
 target_link_libraries(pilqr PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(pilqr PRIVATE -Wall -Wextra -Wpedantic)
-# A v3 library's users compile for v3 too (see PILQR_CPU_LEVEL).
+# A v3 library's users compile for v3 too, without contraction (see
+# PILQR_CPU_LEVEL): installed, through pkg-config, or by add_subdirectory.
 if(PILQR_CPU_FLAGS)
-  target_compile_options(pilqr INTERFACE $<INSTALL_INTERFACE:${PILQR_CPU_FLAGS}>)
-  set(PILQR_PC_CFLAGS " ${PILQR_CPU_FLAGS}")
+  target_compile_options(pilqr INTERFACE ${PILQR_CPU_FLAGS} -ffp-contract=off)
+  set(PILQR_PC_CFLAGS " ${PILQR_CPU_FLAGS} -ffp-contract=off")
 endif()
 # glibc's vector math library (part of libc6 on x86-64): four unicycle
 # headings' sines and cosines per call (src/dynamics/heading_trig.cpp).

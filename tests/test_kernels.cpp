@@ -420,6 +420,7 @@ TEST(HeadingTrig, FourLanesAgreeWithTheScalarFunctionsLaneByLane) {
   double c[4], s[4];
   detail::headingCosSin4(theta, c, s);
   EXPECT_TRUE(std::isnan(c[1]) && std::isnan(s[1]) && std::isnan(c[2]) && std::isnan(s[2]));
+  EXPECT_TRUE(std::isfinite(s[0]) && std::isfinite(c[3]));
   double c0, s0, c3, s3;
   detail::headingCosSin(0.3, c0, s0);
   detail::headingCosSin(-0.4, c3, s3);

@@ -1,6 +1,7 @@
 #include "pilqr/dynamics/heading_trig.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "pilqr/solvers/wide_gram.hpp"
 
@@ -48,7 +49,16 @@ void headingCosSin4(const double theta[4], double c[4], double s[4]) {
 #ifdef PILQR_VECTOR_TRIG
   if (vectorTrigAvailable()) return cosSin4Avx2(theta, c, s);
 #endif
+  // Scalar calls for the distinct headings only: headingCosSin repeats one
+  // heading in every lane, the RK4 kernel pads its three with the first.
   for (int i = 0; i < 4; ++i) {
+    int same = 0;
+    while (same < i && std::memcmp(&theta[same], &theta[i], sizeof(double)) != 0) ++same;
+    if (same < i) {
+      c[i] = c[same];
+      s[i] = s[same];
+      continue;
+    }
     c[i] = std::cos(theta[i]);
     s[i] = std::sin(theta[i]);
   }
