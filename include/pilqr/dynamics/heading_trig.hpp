@@ -2,8 +2,9 @@
 // Cosines and sines of the unicycle's headings, four at a time.
 //
 // A rollout of the paper's intersection spends about an eighth of its time
-// in glibc's scalar sincos (three per agent and RK4 step). Where the CPU has
-// AVX2 and FMA, and PILQR_PORTABLE_KERNELS is not set, glibc's vector math
+// in glibc's scalar sincos (three per agent and RK4 step). Where the build
+// found libmvec (x86-64), the CPU has AVX2 and FMA, and
+// PILQR_PORTABLE_KERNELS is not set, glibc's vector math
 // library (libmvec, part of libc6) computes four lanes in about the time of
 // one scalar call; its results are within 4 ulp (the scalar ones within 1),
 // so they round differently. Elsewhere, std::cos and std::sin.
