@@ -23,6 +23,7 @@
 #include "pilqr/solvers/ilqr.hpp"
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/value_update.hpp"
+#include "pilqr/solvers/wide_chain_propagation.hpp"
 #include "pilqr/solvers/wide_gram.hpp"
 #include "test_support.hpp"
 
@@ -449,6 +450,71 @@ TEST(WideGram, MatchesEigensRankUpdateOnTheLowerTriangle) {
         EXPECT_EQ(padded.bottomRows(extra_rows), before.bottomRows(extra_rows)) << "n " << n << " k " << k;
         EXPECT_EQ(padded.col(n), before.col(n)) << "n " << n << " k " << k;
       }
+    }
+  }
+}
+
+// The four-wide pair blocks give Eigen's portable products' bits, and leave
+// the pairs across blocks untouched.
+TEST(WideChainPropagation, GivesThePortableProductsBits) {
+  if (!detail::wideChainAvailable()) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937 rng(13);
+  std::normal_distribution<double> normal;
+  for (int agents : {1, 2, 3, 7}) {
+    for (bool split : {false, true}) {
+      const int n = 4 * agents, m = 2 * agents;
+      detail::BlockLayout layout;
+      std::vector<Matrix> A, B;
+      for (int i = 0; i < agents; ++i) {
+        layout.x_offset.push_back(4 * i);
+        layout.u_offset.push_back(2 * i);
+        layout.nx.push_back(4);
+        layout.nu.push_back(2);
+        if (split) layout.block.push_back(i % 2);
+        A.push_back(Matrix::Identity(4, 4));
+        for (int c = 2; c < 4; ++c)
+          for (int r = 0; r < 2; ++r) A.back()(r, c) = normal(rng);
+        B.push_back(Matrix(4, 2));
+        for (auto& e : B.back().reshaped()) e = normal(rng);
+      }
+      layout.chain_position_dim = 2;
+      Matrix W(n, n);
+      for (auto& e : W.reshaped()) e = normal(rng);
+      const Matrix V = W + W.transpose();
+      Matrix VA(n, n), VB(n, m);
+      // Both start from the same values, so the untouched blocks compare too.
+      Matrix Qxx = Matrix::Constant(n, n, 0.25), Qux = Matrix::Constant(m, n, 0.5), Quu = Matrix::Constant(m, m, 2.0);
+      Matrix wide_xx = Qxx, wide_ux = Qux, wide_uu = Quu;
+      detail::propagateChainPairs<4, 2, 2>(layout, A, B, V, VA, VB, Qxx, Qux, Quu);
+      detail::propagateChainPairsWide(layout, A, B, V, wide_xx, wide_ux, wide_uu);
+      EXPECT_EQ(wide_xx, Qxx) << agents << " agents, split " << split;
+      EXPECT_EQ(wide_ux, Qux) << agents << " agents, split " << split;
+      EXPECT_EQ(wide_uu, Quu) << agents << " agents, split " << split;
+      if (split && agents > 1) EXPECT_EQ(wide_xx(0, 4), 0.25);  // agents 0 and 1: across the blocks
+    }
+  }
+}
+
+// The four-column tiles give the four-row kernel's bits.
+TEST(WideGram, SmallTilesGiveTheFourRowKernelsBits) {
+  if (!detail::wideGramAvailable()) GTEST_SKIP() << "this CPU has no AVX2 and FMA";
+  std::mt19937 rng(17);
+  std::normal_distribution<double> normal;
+  for (int n : {3, 4, 7, 12, 13}) {
+    for (double mu : {0.0, 0.7}) {
+      constexpr int M = 6;
+      Matrix Gt(n + 1, M), Kt(n + 1, M), Q(n, n);
+      for (Matrix* X : {&Gt, &Kt, &Q})
+        for (auto& e : X->reshaped()) e = normal(rng);
+      Matrix expected = Q;
+      for (Eigen::Index c = 0; c < n; ++c) {  // the four-row kernel alone
+        Eigen::Index r = c - c % 4;
+        for (; r + 4 <= n; r += 4) detail::value_update::subtractGramRows<M, 4>(expected, Gt, mu, Kt, r, c);
+        for (; r < n; ++r) detail::value_update::subtractGramRows<M, 1>(expected, Gt, mu, Kt, r, c);
+      }
+      detail::value_update::subtractSmallGrams<M>(Q, Gt, mu, Kt);
+      const Matrix error = (Q - expected).triangularView<Eigen::Lower>();
+      EXPECT_EQ(error.norm(), 0.0) << "n " << n << " mu " << mu;
     }
   }
 }

@@ -39,6 +39,36 @@ __attribute__((target("avx2,fma"))) void gramTile(double* dst, std::ptrdiff_t ld
   }
 }
 
+// The small updates' tile: rows r0 .. r0 + 3 of columns c0 .. c0 + 3,
+//   dst - G'(r,:).G'(c,:) - mu K'(r,:).K'(c,:),
+// each dot product summed from p = 0 up without FMA, as
+// value_update::subtractGramRows sums it, so both give the same bits.
+__attribute__((target("avx2"))) void smallGramTile(double* dst, std::ptrdiff_t ld_dst, const double* g,
+                                                   const double* k, std::ptrdiff_t ld, std::ptrdiff_t m, double mu,
+                                                   std::ptrdiff_t r0, std::ptrdiff_t c0) {
+  __m256d gram[4], gain_gram[4];
+  for (int c = 0; c < 4; ++c) gram[c] = gain_gram[c] = _mm256_setzero_pd();
+  for (std::ptrdiff_t p = 0; p < m; ++p) {
+    const __m256d rows = _mm256_loadu_pd(g + r0 + p * ld);
+    for (int c = 0; c < 4; ++c)
+      gram[c] = _mm256_add_pd(gram[c], _mm256_mul_pd(rows, _mm256_broadcast_sd(g + c0 + c + p * ld)));
+  }
+  if (mu != 0.0) {
+    for (std::ptrdiff_t p = 0; p < m; ++p) {
+      const __m256d rows = _mm256_loadu_pd(k + r0 + p * ld);
+      for (int c = 0; c < 4; ++c)
+        gain_gram[c] = _mm256_add_pd(gain_gram[c], _mm256_mul_pd(rows, _mm256_broadcast_sd(k + c0 + c + p * ld)));
+    }
+  }
+  const __m256d scale = _mm256_set1_pd(mu);
+  for (int c = 0; c < 4; ++c) {
+    double* out = dst + (c0 + c) * ld_dst + r0;
+    __m256d value = _mm256_sub_pd(_mm256_loadu_pd(out), gram[c]);
+    if (mu != 0.0) value = _mm256_sub_pd(value, _mm256_mul_pd(scale, gain_gram[c]));
+    _mm256_storeu_pd(out, value);
+  }
+}
+
 double gramEntry(const double* u, std::ptrdiff_t ld_u, std::ptrdiff_t k, std::ptrdiff_t r, std::ptrdiff_t c) {
   double sum = 0.0;
   for (std::ptrdiff_t p = 0; p < k; ++p) sum += u[r + p * ld_u] * u[c + p * ld_u];
@@ -75,9 +105,22 @@ void subtractGramWide(double* dst, std::ptrdiff_t ld_dst, const double* u, std::
     for (std::ptrdiff_t r = c; r < n; ++r) dst[r + c * ld_dst] -= alpha * gramEntry(u, ld_u, k, r, c);
 }
 
+std::ptrdiff_t subtractSmallGramsWide(double* dst, std::ptrdiff_t ld_dst, const double* g, const double* k, std::ptrdiff_t ld,
+                            std::ptrdiff_t n, std::ptrdiff_t m, double mu) {
+  const std::ptrdiff_t n4 = n / 4 * 4;
+  for (std::ptrdiff_t c0 = 0; c0 < n4; c0 += 4)
+    for (std::ptrdiff_t r0 = c0; r0 + 4 <= n; r0 += 4) smallGramTile(dst, ld_dst, g, k, ld, m, mu, r0, c0);
+  return n4;
+}
+
 #else
 
 bool wideGramAvailable() { return false; }
+
+std::ptrdiff_t subtractSmallGramsWide(double*, std::ptrdiff_t, const double*, const double*, std::ptrdiff_t,
+                                      std::ptrdiff_t, std::ptrdiff_t, double) {
+  return 0;
+}
 
 void subtractGramWide(double*, std::ptrdiff_t, const double*, std::ptrdiff_t, std::ptrdiff_t, std::ptrdiff_t,
                       double) {}

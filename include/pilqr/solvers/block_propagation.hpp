@@ -11,6 +11,7 @@
 // dynamic-size products costs more than the arithmetic.
 #include <vector>
 
+#include "pilqr/solvers/wide_chain_propagation.hpp"
 #include "pilqr/trajectory.hpp"
 
 namespace pilqr::detail {
@@ -116,27 +117,18 @@ void propagateValueBlocks(const BlockLayout& layout, const std::vector<Matrix>& 
 }
 
 // Every agent of size (NI, MI) with A_i = [I E_i; 0 I] (E_i: P x R, R = NI - P):
-// the blocks of propagateValueBlocks with the identity applied implicitly,
+// the pair blocks of propagateValueBlocks with the identity applied implicitly,
 //   V_ij A_j = V_ij + V_ij[:, :P] E_j (into the last R columns),
 //   A_i' W = W + E_i' W[:P, :] (into the last R rows),
-// a quarter of the multiplications of the dense 4 x 4 products.
+// a quarter of the multiplications of the dense 4 x 4 products. VA and VB
+// are scratch.
 template <int NI, int MI, int P>
-void propagateValueChainBlocks(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,
-                               const Vector& Vx_next, const Matrix& Vxx_next, Vector& Qx, Vector& Qu, Matrix& VA,
-                               Matrix& VB, Matrix& Qxx, Matrix& Qux, Matrix& Quu) {
+void propagateChainPairs(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,
+                         const Matrix& Vxx_next, Matrix& VA, Matrix& VB, Matrix& Qxx, Matrix& Qux, Matrix& Quu) {
   constexpr int R = NI - P;
   using AgentB = Eigen::Map<const Eigen::Matrix<double, NI, MI>>;
   using ChainBlock = Eigen::Map<const Eigen::Matrix<double, P, R>, 0, Eigen::OuterStride<NI>>;
   const int N = static_cast<int>(A.size());
-  for (int i = 0; i < N; ++i) {
-    const int oi = layout.x_offset[i], pi = layout.u_offset[i];
-    const ChainBlock Ei(A[i].data() + P * NI);
-    const AgentB Bi(B[i].data());
-    const auto v = Vx_next.segment<NI>(oi);
-    Qx.segment<NI>(oi) += v;
-    Qx.segment<R>(oi + P).noalias() += Ei.transpose() * v.template head<P>();
-    Qu.segment<MI>(pi).noalias() += Bi.transpose() * v;
-  }
   for (int j = 0; j < N; ++j) {
     const int oj = layout.x_offset[j], pj = layout.u_offset[j];
     const ChainBlock Ej(A[j].data() + P * NI);
@@ -172,6 +164,32 @@ void propagateValueChainBlocks(const BlockLayout& layout, const std::vector<Matr
       Quu.block<MI, MI>(pj, pi) = Quu_ij.transpose();
     }
   }
+}
+
+// The position-chain game's propagation: the gradients, then the pair
+// blocks, four doubles wide for (4, 2, 2) where the CPU has AVX2
+// (wide_chain_propagation.hpp: the same bits).
+template <int NI, int MI, int P>
+void propagateValueChainBlocks(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,
+                               const Vector& Vx_next, const Matrix& Vxx_next, Vector& Qx, Vector& Qu, Matrix& VA,
+                               Matrix& VB, Matrix& Qxx, Matrix& Qux, Matrix& Quu) {
+  constexpr int R = NI - P;
+  using AgentB = Eigen::Map<const Eigen::Matrix<double, NI, MI>>;
+  using ChainBlock = Eigen::Map<const Eigen::Matrix<double, P, R>, 0, Eigen::OuterStride<NI>>;
+  const int N = static_cast<int>(A.size());
+  for (int i = 0; i < N; ++i) {
+    const int oi = layout.x_offset[i], pi = layout.u_offset[i];
+    const ChainBlock Ei(A[i].data() + P * NI);
+    const AgentB Bi(B[i].data());
+    const auto v = Vx_next.segment<NI>(oi);
+    Qx.segment<NI>(oi) += v;
+    Qx.segment<R>(oi + P).noalias() += Ei.transpose() * v.template head<P>();
+    Qu.segment<MI>(pi).noalias() += Bi.transpose() * v;
+  }
+  if constexpr (NI == 4 && MI == 2 && P == 2) {
+    if (wideChainAvailable()) return propagateChainPairsWide(layout, A, B, Vxx_next, Qxx, Qux, Quu);
+  }
+  propagateChainPairs<NI, MI, P>(layout, A, B, Vxx_next, VA, VB, Qxx, Qux, Quu);
 }
 
 using PropagateValueFn = decltype(&propagateValueColumns<Eigen::Dynamic, Eigen::Dynamic>);

@@ -6,11 +6,13 @@
 // SmallCholesky::solveLowerOnRows).
 //   m <= kSmallControls: each entry's dot products summed in a fixed order
 //     over p = 0..m-1, m a compile-time constant; a column's entries are
-//     computed four rows at a time, so the products vectorize over rows;
+//     computed four rows at a time, so the products vectorize over rows
+//     (with AVX2, four columns of four rows at a time: wide_gram.hpp);
 //   larger m: symmetric rank-m updates, which form the lower triangle
 //     alone (half the arithmetic of the two full Gram products): AVX2 tiles
 //     where the CPU has them (wide_gram.hpp), else Eigen's.
 #include <Eigen/Core>
+#include <algorithm>
 
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/wide_gram.hpp"
@@ -55,10 +57,16 @@ template <int M>
 void subtractSmallGrams(Matrix& dst, const Matrix& Gt, double mu, const Matrix& Kt) {
   constexpr int kWidth = 4;
   const Eigen::Index n = dst.rows();
+  // Four columns at a time, four doubles wide, where the CPU has AVX2 (the
+  // same bits); the rows below the last full tile stay here.
+  const Eigen::Index tiled =
+      wideGramAvailable()
+          ? subtractSmallGramsWide(dst.data(), dst.outerStride(), Gt.data(), Kt.data(), Gt.rows(), n, M, mu)
+          : 0;
   for (Eigen::Index c = 0; c < n; ++c) {
     // From the aligned row at or above the diagonal: the few entries above
     // it are overwritten by the mirror, and the blocks need no ragged start.
-    Eigen::Index r = c - c % kWidth;
+    Eigen::Index r = std::max(tiled, c - c % kWidth);
     for (; r + kWidth <= n; r += kWidth) subtractGramRows<M, kWidth>(dst, Gt, mu, Kt, r, c);
     for (; r < n; ++r) subtractGramRows<M, 1>(dst, Gt, mu, Kt, r, c);
   }

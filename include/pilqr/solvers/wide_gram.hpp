@@ -21,4 +21,14 @@ bool wideGramAvailable();
 void subtractGramWide(double* dst, std::ptrdiff_t ld_dst, const double* u, std::ptrdiff_t ld_u, std::ptrdiff_t n,
                       std::ptrdiff_t k, double alpha);
 
+// The small updates of value_update::subtractSmallGrams (m <= 12 controls,
+// any n), four rows by four columns, in the same order and rounding (no
+// FMA): for column-major Gt and Kt (n x m, leading dimension ld),
+//   dst(r, c) = dst(r, c) - Gt(r,:).Gt(c,:) - mu Kt(r,:).Kt(c,:)
+// on the tiles of the first n4 = n - n % 4 columns, from the tile at the
+// diagonal down to the last full four rows. Returns n4: the caller does the
+// rest (rows and columns past the tiles). Only where wideGramAvailable().
+std::ptrdiff_t subtractSmallGramsWide(double* dst, std::ptrdiff_t ld_dst, const double* Gt, const double* Kt,
+                                      std::ptrdiff_t ld, std::ptrdiff_t n, std::ptrdiff_t m, double mu);
+
 }  // namespace pilqr::detail
