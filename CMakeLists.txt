@@ -109,7 +109,6 @@ add_library(pilqr
   src/solvers/separable_step.cpp
   src/solvers/wide_chain_propagation.cpp
   src/solvers/wide_gram.cpp
-  src/solvers/wide_triangular.cpp
   src/solvers/agent_partitioner.cpp
   src/solvers/solver_status.cpp
   src/solvers/solver_option_table.cpp

@@ -25,7 +25,6 @@
 #include "pilqr/solvers/value_update.hpp"
 #include "pilqr/solvers/wide_chain_propagation.hpp"
 #include "pilqr/solvers/wide_gram.hpp"
-#include "pilqr/solvers/wide_triangular.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
@@ -518,41 +517,6 @@ TEST(WideGram, SmallTilesGiveTheFourRowKernelsBits) {
       EXPECT_EQ(error.norm(), 0.0) << "n " << n << " mu " << mu;
     }
   }
-}
-
-// The four-row triangular solves give the scalar loops' bits: solving all
-// rows at once (four-wide where the CPU has AVX2) against one row at a time
-// (always the scalar loops).
-template <int N>
-void checkWideTriangularSolves(std::mt19937& rng) {
-  std::normal_distribution<double> normal;
-  Matrix root(N, N);
-  for (auto& e : root.reshaped()) e = normal(rng);
-  const Matrix M = root * root.transpose() + Matrix::Identity(N, N);
-  double L[N * N], inverse_diagonal[N];
-  ASSERT_TRUE(detail::small_cholesky::factor<N>(M.data(), N, L, inverse_diagonal));
-  for (int rows : {4, 5, 13}) {
-    Matrix X(rows + 1, N);  // a leading dimension past the rows
-    for (auto& e : X.reshaped()) e = normal(rng);
-    for (const bool upper : {false, true}) {
-      Matrix all = X, one_by_one = X;
-      const auto solve =
-          upper ? &detail::small_cholesky::solveUpperOnRows<N> : &detail::small_cholesky::solveLowerOnRows<N>;
-      solve(L, inverse_diagonal, all.data(), rows, all.outerStride());
-      for (int r = 0; r < rows; ++r) solve(L, inverse_diagonal, one_by_one.data() + r, 1, one_by_one.outerStride());
-      EXPECT_EQ(all, one_by_one) << "N " << N << " rows " << rows << " upper " << upper;
-      EXPECT_EQ(all.row(rows), X.row(rows));  // past the rows: untouched
-    }
-  }
-}
-
-TEST(WideTriangular, GivesTheScalarLoopsBits) {
-  if (!detail::wideTriangularAvailable()) GTEST_SKIP() << "this CPU has no AVX2";
-  std::mt19937 rng(19);
-  checkWideTriangularSolves<1>(rng);
-  checkWideTriangularSolves<2>(rng);
-  checkWideTriangularSolves<6>(rng);
-  checkWideTriangularSolves<12>(rng);
 }
 
 }  // namespace

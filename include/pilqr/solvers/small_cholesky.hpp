@@ -12,7 +12,6 @@
 
 #include <Eigen/Cholesky>
 
-#include "pilqr/solvers/wide_triangular.hpp"
 #include "pilqr/types.hpp"
 
 namespace pilqr::detail {
@@ -50,38 +49,31 @@ bool factor(const double* M, Eigen::Index ld, double* L, double* inverse_diagona
 template <int N>
 void solveLowerOnRows(const double* L, const double* inverse_diagonal, double* X, Eigen::Index rows,
                       Eigen::Index ld) {
-  // Four rows at a time where the CPU has AVX2 (wide_triangular.hpp: the same bits).
-  const Eigen::Index first =
-      rows >= 4 && wideTriangularAvailable() ? solveLowerOnRowsWide<N>(L, inverse_diagonal, X, rows, ld) : 0;
-  if (first == rows) return;
   for (int i = 0; i < N; ++i) {
     double* xi = X + i * ld;
     for (int p = 0; p < i; ++p) {
       const double l = L[i + p * N];
       const double* xp = X + p * ld;
-      for (Eigen::Index r = first; r < rows; ++r) xi[r] -= l * xp[r];
+      for (Eigen::Index r = 0; r < rows; ++r) xi[r] -= l * xp[r];
     }
     const double inverse = inverse_diagonal[i];
-    for (Eigen::Index r = first; r < rows; ++r) xi[r] *= inverse;
+    for (Eigen::Index r = 0; r < rows; ++r) xi[r] *= inverse;
   }
 }
 
 template <int N>
 void solveUpperOnRows(const double* L, const double* inverse_diagonal, double* X, Eigen::Index rows,
                       Eigen::Index ld) {
-  const Eigen::Index first =
-      rows >= 4 && wideTriangularAvailable() ? solveUpperOnRowsWide<N>(L, inverse_diagonal, X, rows, ld) : 0;
-  if (first == rows) return;
   for (int i = N - 1; i >= 0; --i) {
     double* xi = X + i * ld;
     const double* column = L + i * N;  // L(i+1..n-1, i)
     for (int p = i + 1; p < N; ++p) {
       const double l = column[p];
       const double* xp = X + p * ld;
-      for (Eigen::Index r = first; r < rows; ++r) xi[r] -= l * xp[r];
+      for (Eigen::Index r = 0; r < rows; ++r) xi[r] -= l * xp[r];
     }
     const double inverse = inverse_diagonal[i];
-    for (Eigen::Index r = first; r < rows; ++r) xi[r] *= inverse;
+    for (Eigen::Index r = 0; r < rows; ++r) xi[r] *= inverse;
   }
 }
 
