@@ -107,6 +107,7 @@ add_library(pilqr
   src/solvers/box_qp.cpp
   src/solvers/block_diagonal_policy.cpp
   src/solvers/separable_step.cpp
+  src/solvers/wide_agent_step.cpp
   src/solvers/wide_chain_propagation.cpp
   src/solvers/wide_gram.cpp
   src/solvers/agent_partitioner.cpp

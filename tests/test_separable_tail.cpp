@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "pilqr/bench/monte_carlo.hpp"
@@ -169,6 +170,34 @@ TEST(SeparableStepPolicy, ReportsAnIndefiniteGroupAndItsJointControlHessian) {
   ASSERT_TRUE(policy.setUp(seven));
   EXPECT_TRUE(policy.fits(partitionOf(seven, {0, 0, 0, 0, 0, 0, 1})));
   EXPECT_FALSE(policy.fits(partitionOf(seven, {0, 0, 0, 0, 0, 0, 0})));
+}
+
+// The 4-state, 2-control agents' step (four-wide where the CPU has AVX2,
+// wide_agent_step.hpp) declines what the joint step declines: either pivot
+// of Q_uu + mu I not positive, or a gain not finite.
+TEST(SeparableStepPolicy, DeclinesTheStepsTheJointStepDeclines) {
+  const detail::BlockLayout layout = partitionOf(layoutOf({{4, 2}, {4, 2}}));
+  detail::SeparableStepPolicy policy;
+  ASSERT_TRUE(policy.setUp(layout));
+  std::mt19937 rng(23);
+  const auto first_pivot = [](LqStage& q) { q.Quu(2, 2) = -50.0; };
+  const auto second_pivot = [](LqStage& q) {  // [[1, 2], [2, 1]]: 1 - 4 < 0 after the first
+    q.Quu(2, 2) = q.Quu(3, 3) = 1.0;
+    q.Quu(3, 2) = q.Quu(2, 3) = 2.0;
+  };
+  const auto nan_gain = [](LqStage& q) { q.Qux(3, 5) = std::numeric_limits<double>::quiet_NaN(); };
+  const auto infinite_step = [](LqStage& q) { q.Qu(2) = std::numeric_limits<double>::infinity(); };
+  for (const auto& spoil : {+first_pivot, +second_pivot, +nan_gain, +infinite_step}) {
+    LqStage q = blockDiagonalStage(layout, rng);
+    spoil(q);
+    EXPECT_FALSE(jointStep(q, 0.0).ok);
+    Vector kff = Vector::Zero(4), Vx = Vector::Zero(8);
+    Matrix K = Matrix::Zero(4, 8), Vxx = Matrix::Zero(8, 8);
+    EXPECT_FALSE(policy.solve(q, 0.0, layout, kff, K, Vx, Vxx));
+    // Agent 1's step declined before writing anything of its own.
+    EXPECT_EQ(K.block(2, 4, 2, 4), Matrix::Zero(2, 4));
+    EXPECT_EQ(Vxx.block(4, 4, 4, 4), Matrix::Zero(4, 4));
+  }
 }
 
 // The last knot with a pair in range, from the trajectory's positions.

@@ -5,6 +5,7 @@
 
 #include "pilqr/solvers/small_cholesky.hpp"
 #include "pilqr/solvers/value_update.hpp"
+#include "pilqr/solvers/wide_agent_step.hpp"
 
 namespace pilqr::detail {
 
@@ -122,6 +123,15 @@ template <int NI, int M>
 bool SeparableStepPolicy::solveAgent(const LqStage& q, double mu, int agent, Vector& kff, Matrix& K, Vector& Vx,
                                      Matrix& Vxx) {
   const int ox = x_offset_[agent], ou = u_offset_[agent];
+  if constexpr (NI == 4 && M == 2) {
+    if (wideAgentStepAvailable()) {
+      const AgentStepBlocks blocks{&q.Quu(ou, ou),      &q.Qux(ou, ox),      &q.Qxx(ox, ox),      q.Qu.data() + ou,
+                                   q.Qx.data() + ox,     &K(ou, ox),          kff.data() + ou,     Vx.data() + ox,
+                                   &Vxx(ox, ox),         q.Quu.outerStride(), q.Qux.outerStride(), q.Qxx.outerStride(),
+                                   K.outerStride(),      Vxx.outerStride()};
+      return agentStepWide42(blocks, mu);
+    }
+  }
   const int n = NI > 0 ? NI : nx_[agent];
   const Eigen::Index ld = n + 1;
   // Fixed sizes keep the scratch on the stack, where the unrolled loops can
