@@ -76,8 +76,12 @@ struct UnicycleRk4 {
       fx[s_][1][1] = st.s[s_];
     }
     const double h_half = 0.5 * dt, h_full = 1.0 * dt;
-    A.setIdentity();
-    B.setZero();
+    // The identity and zeros first, entry by entry: the sizes are fixed here,
+    // where Ref's setIdentity() and setZero() loop over run-time ones.
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) A(r, c) = r == c ? 1.0 : 0.0;
+    for (int c = 0; c < 2; ++c)
+      for (int r = 0; r < 4; ++r) B(r, c) = 0.0;
     for (int r = 0; r < 2; ++r) {
       for (int c = 0; c < 2; ++c) {
         // sum_s w_s dk_s/dx: dk_s/dx = f_x at stage s (k_1 = k_2).

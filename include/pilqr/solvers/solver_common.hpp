@@ -1,6 +1,8 @@
 #pragma once
 // Small pieces both trajectory solvers share.
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <stdexcept>
 #include <vector>
@@ -27,7 +29,14 @@ inline void copyWarmStart(const std::vector<Vector>& initial, std::vector<Vector
 
 // A finite vector whose entries stay within the divergence limit.
 inline bool withinLimits(const Vector& v, const SolverOptions& options) {
-  return v.allFinite() && v.cwiseAbs().maxCoeff() <= options.divergence_limit;
+  // One pass: a NaN fails the comparison, an infinity the finiteness test
+  // (the limit may be infinite).
+  const double limit = options.divergence_limit;
+  for (const double e : v) {
+    const double magnitude = std::abs(e);
+    if (!(magnitude <= limit) || magnitude == std::numeric_limits<double>::infinity()) return false;
+  }
+  return true;
 }
 
 // How bad a status is, for the worst of several solves: converged first, diverged last.
