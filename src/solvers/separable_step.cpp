@@ -38,7 +38,8 @@ bool SeparableStepPolicy::setUp(const BlockLayout& layout) {
   const int m_all = nu_.empty() ? 0 : u_offset_.back() + nu_.back();
   Gt_.assign(static_cast<std::size_t>((n_all + 1) * m_all), 0.0);
   Kt_.assign(static_cast<std::size_t>((n_all + 1) * m_all), 0.0);
-  members_.reserve(nx_.size());
+  group_size_.reserve(nx_.size());
+  group_agent_.reserve(nx_.size());
   x_index_.reserve(static_cast<std::size_t>(n_all));
   u_index_.reserve(static_cast<std::size_t>(m_all));
   return true;
@@ -62,12 +63,10 @@ bool SeparableStepPolicy::fits(const BlockLayout& partition) const {
 }
 
 void SeparableStepPolicy::gather(const BlockLayout& partition, int group) {
-  members_.clear();
   x_index_.clear();
   u_index_.clear();
   for (std::size_t i = 0; i < nu_.size(); ++i) {
     if (partition.block[i] != group) continue;
-    members_.push_back(static_cast<int>(i));
     for (int r = 0; r < nx_[i]; ++r) x_index_.push_back(x_offset_[i] + r);
     for (int r = 0; r < nu_[i]; ++r) u_index_.push_back(u_offset_[i] + r);
   }
@@ -76,9 +75,17 @@ void SeparableStepPolicy::gather(const BlockLayout& partition, int group) {
 bool SeparableStepPolicy::solve(const LqStage& q, double mu, const BlockLayout& partition, Vector& kff, Matrix& K,
                                 Vector& Vx, Matrix& Vxx) {
   const int groups = groupCount(partition);
+  // Each group's size and last agent in one pass: a single agent's step
+  // needs no gathered indices (most separable steps are all single agents).
+  group_size_.assign(static_cast<std::size_t>(groups), 0);
+  group_agent_.assign(static_cast<std::size_t>(groups), -1);
+  for (std::size_t i = 0; i < nu_.size(); ++i) {
+    ++group_size_[partition.block[i]];
+    group_agent_[partition.block[i]] = static_cast<int>(i);
+  }
   for (int g = 0; g < groups; ++g) {
-    gather(partition, g);
-    if (members_.size() != 1) {
+    if (group_size_[g] != 1) {
+      gather(partition, g);
       const int m = static_cast<int>(u_index_.size());
       if (m == 0) {  // no controls: V is Q
         for (std::size_t c = 0; c < x_index_.size(); ++c) {
@@ -91,7 +98,7 @@ bool SeparableStepPolicy::solve(const LqStage& q, double mu, const BlockLayout& 
       if (!small_cholesky::dispatch(m, [&]<int M>() { return solveGroup<M>(q, mu, kff, K, Vx, Vxx); })) return false;
       continue;
     }
-    const int i = members_.front();
+    const int i = group_agent_[g];
     const int agent = i;
     if (nu_[i] == 0) {
       // No controls: V is Q (the joint step's m-term sums are empty for it).

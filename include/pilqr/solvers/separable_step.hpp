@@ -52,14 +52,16 @@ class SeparableStepPolicy {
   // One agent, its offsets contiguous (NI: its state size, 0 for "at run time").
   template <int NI, int M>
   bool solveAgent(const LqStage& q, double mu, int agent, Vector& kff, Matrix& K, Vector& Vx, Matrix& Vxx);
-  // The gathered group (members_, x_index_, u_index_) of M controls.
+  // The gathered group (x_index_, u_index_) of M controls.
   template <int M>
   bool solveGroup(const LqStage& q, double mu, Vector& kff, Matrix& K, Vector& Vx, Matrix& Vxx);
   void gather(const BlockLayout& partition, int group);
 
   std::vector<int> x_offset_, u_offset_, nx_, nu_;
-  // The group at hand: its agents and joint state and control indices, increasing.
-  std::vector<int> members_, x_index_, u_index_;
+  // The group at hand: its joint state and control indices, increasing.
+  std::vector<int> x_index_, u_index_;
+  // Per group of the partition at hand: its number of agents, and its last.
+  std::vector<int> group_size_, group_agent_;
   // G', K' over one more row ((n_g + 1) x m_g) for groups and for agents of
   // a state size without a fixed-size instance, sized for all agents.
   std::vector<double> Gt_, Kt_;
