@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every test: builds, runs the C++ suite (ctest), the allocation checks under
+# Every test: builds, runs the C++ suite (ctest; again with PILQR_PORTABLE_KERNELS=1), the allocation checks under
 # EIGEN_RUNTIME_NO_MALLOC, the suite under sanitizers, bounded fuzzing, then
 # the Python checks that recompute results independently of the C++ code and
 # the tests of the pilqr Python package (build/python), the installed package
@@ -42,6 +42,9 @@ python_tests() {
 
 stage build scripts/build.sh
 stage ctest ctest --test-dir build --output-on-failure -j2
+# Again with the run-time-chosen AVX2 kernels off, so that the portable
+# branches they replace stay tested on machines that have AVX2.
+stage ctest-portable env PILQR_PORTABLE_KERNELS=1 ctest --test-dir build --output-on-failure -j2
 stage no-malloc no_malloc
 stage sanitizers scripts/sanitizers.sh
 # Bounded fuzzing: 30 s per target here (scripts/fuzz.sh alone: 60 s, or FUZZ_SECONDS).

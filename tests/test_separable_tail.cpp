@@ -197,6 +197,8 @@ TEST(SeparableStepPolicy, DeclinesTheStepsTheJointStepDeclines) {
     // Agent 1's step declined before writing anything of its own.
     EXPECT_EQ(K.block(2, 4, 2, 4), Matrix::Zero(2, 4));
     EXPECT_EQ(Vxx.block(4, 4, 4, 4), Matrix::Zero(4, 4));
+    EXPECT_EQ(kff.tail(2), Vector::Zero(2));
+    EXPECT_EQ(Vx.tail(4), Vector::Zero(4));
   }
 }
 

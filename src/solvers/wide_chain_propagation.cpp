@@ -136,8 +136,14 @@ __attribute__((target("avx2"))) void propagatePairs(const BlockLayout& layout, c
 }  // namespace
 
 bool wideChainAvailable() {
+#ifdef __FMA__
+  // Built for x86-64-v3, Eigen's products fuse their multiply-adds, which
+  // this kernel does not: its bits would differ, and Eigen runs four wide there anyway.
+  return false;
+#else
   static const bool available = wideGramAvailable();
   return available;
+#endif
 }
 
 void propagateChainPairsWide(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,

@@ -18,7 +18,9 @@ namespace pilqr::detail {
 struct BlockLayout;
 
 // True when this CPU runs the kernel below (the CPU test and the
-// PILQR_PORTABLE_KERNELS switch of wideGramAvailable()).
+// PILQR_PORTABLE_KERNELS switch of wideGramAvailable()) and the library is
+// built for the portable level (at x86-64-v3 Eigen's products are four
+// wide and fuse their multiply-adds: docs/cpp.md, "CPU level").
 bool wideChainAvailable();
 
 // Every agent has n_i = 4, m_i = 2 and A_i = [I E_i; 0 I] with E_i 2 x 2.
