@@ -20,8 +20,7 @@ enum class Pair { kQuxOnly, kBelowDiagonal, kDiagonal };
 
 // Plain pointers (column-major, leading dimensions ld_*): A_i and B_i are
 // 4 x 4 and 4 x 2 with leading dimension 4; V_ij, Q_xx_ij, Q_ux_ij, Q_uu_ij
-// point at the blocks' first entries. No FMA: the lanes round as Eigen's
-// two-wide products do.
+// point at the blocks' first entries.
 struct PairPointers {
   const double *Ai, *Bi, *Aj, *Bj, *Vij;
   double *Qxx_ij, *Qxx_ji, *Qux_ij, *Quu_ij, *Quu_ji;
@@ -36,6 +35,16 @@ __attribute__((target("avx2"), always_inline)) inline __m128d controlRows(const 
   return _mm_add_pd(even, odd);
 }
 
+// a b + c as Eigen's products form it: fused where the library is built
+// with FMA (x86-64-v3, where Eigen's pmadd is an FMA), else rounded twice.
+__attribute__((target("avx2"), always_inline)) inline __m256d multiplyAdd(__m256d a, __m256d b, __m256d c) {
+#ifdef __FMA__
+  return _mm256_fmadd_pd(a, b, c);
+#else
+  return _mm256_add_pd(_mm256_mul_pd(a, b), c);
+#endif
+}
+
 template <Pair kPair>
 __attribute__((target("avx2"), always_inline)) inline void pairBlocks(const PairPointers& p) {
   // W = V_ij [A_j B_j], column by column: A_j's columns 2, 3 add V_ij's
@@ -45,14 +54,14 @@ __attribute__((target("avx2"), always_inline)) inline void pairBlocks(const Pair
   alignas(32) double w[6][4];
   __m256d wa[4] = {v[0], v[1], v[2], v[3]};
   for (int c = 0; c < 2; ++c)
-    wa[2 + c] = _mm256_add_pd(v[2 + c], _mm256_add_pd(_mm256_mul_pd(v[0], _mm256_broadcast_sd(p.Aj + 8 + 4 * c)),
-                                                      _mm256_mul_pd(v[1], _mm256_broadcast_sd(p.Aj + 9 + 4 * c))));
+    wa[2 + c] = _mm256_add_pd(v[2 + c], multiplyAdd(v[1], _mm256_broadcast_sd(p.Aj + 9 + 4 * c),
+                                                    _mm256_mul_pd(v[0], _mm256_broadcast_sd(p.Aj + 8 + 4 * c))));
   for (int c = 0; c < 4; ++c) _mm256_store_pd(w[c], wa[c]);
   if constexpr (kPair != Pair::kQuxOnly) {
     for (int q = 0; q < 2; ++q) {
       const double* b = p.Bj + 4 * q;
       __m256d sum = _mm256_mul_pd(v[0], _mm256_broadcast_sd(b));
-      for (int r = 1; r < 4; ++r) sum = _mm256_add_pd(sum, _mm256_mul_pd(v[r], _mm256_broadcast_sd(b + r)));
+      for (int r = 1; r < 4; ++r) sum = multiplyAdd(v[r], _mm256_broadcast_sd(b + r), sum);
       _mm256_store_pd(w[4 + q], sum);
     }
   }
@@ -136,14 +145,8 @@ __attribute__((target("avx2"))) void propagatePairs(const BlockLayout& layout, c
 }  // namespace
 
 bool wideChainAvailable() {
-#ifdef __FMA__
-  // Built for x86-64-v3, Eigen's products fuse their multiply-adds, which
-  // this kernel does not: its bits would differ, and Eigen runs four wide there anyway.
-  return false;
-#else
   static const bool available = wideGramAvailable();
   return available;
-#endif
 }
 
 void propagateChainPairsWide(const BlockLayout& layout, const std::vector<Matrix>& A, const std::vector<Matrix>& B,

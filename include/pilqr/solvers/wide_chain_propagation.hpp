@@ -6,9 +6,10 @@
 // pass's largest single cost: Eigen's two-wide fixed-size products spend
 // about 350 instructions on each 4 x 4 pair.
 //
-// The products are summed in the order Eigen's portable products sum them,
-// and AVX2 without FMA rounds each lane as SSE2 does, so both paths give the
-// same bits (a test compares them).
+// The products are summed in the order Eigen's products sum them, and each
+// lane rounds as Eigen's does (separate multiplies and adds in the portable
+// build, fused multiply-adds where Eigen fuses them, built for x86-64-v3),
+// so both paths give the same bits (a test compares them).
 #include <vector>
 
 #include "pilqr/trajectory.hpp"
@@ -18,9 +19,7 @@ namespace pilqr::detail {
 struct BlockLayout;
 
 // True when this CPU runs the kernel below (the CPU test and the
-// PILQR_PORTABLE_KERNELS switch of wideGramAvailable()) and the library is
-// built for the portable level (at x86-64-v3 Eigen's products are four
-// wide and fuse their multiply-adds: docs/cpp.md, "CPU level").
+// PILQR_PORTABLE_KERNELS switch of wideGramAvailable()).
 bool wideChainAvailable();
 
 // Every agent has n_i = 4, m_i = 2 and A_i = [I E_i; 0 I] with E_i 2 x 2.
