@@ -4,7 +4,8 @@
 // plain x86-64, where Eigen's products run two doubles wide. Above
 // kSmallControls controls these updates are a third of the backward pass
 // (the 16-agent circle: two rank-32 updates of a 64 x 64 V_xx per step).
-// Plain pointers, not Eigen types: Eigen's templates instantiated under
+// Up to kSmallControls, the small updates' tiles below (no FMA: the
+// portable loops' bits). Plain pointers, not Eigen types: Eigen's templates instantiated under
 // other target flags would share their names with the portable ones.
 #include <cstddef>
 
