@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <tuple>
 
 namespace pilqr::ros_adapter {
 namespace {
@@ -27,11 +28,22 @@ int wholeNumber(const std::string& name, const std::string& text) {
   return static_cast<int>(v);
 }
 
+bool truth(const std::string& name, const std::string& text) {
+  if (text == "true" || text == "True" || text == "TRUE" || text == "1") return true;
+  if (text == "false" || text == "False" || text == "FALSE" || text == "0") return false;
+  usage(name + " needs true or false, got '" + text + "'");
+}
+
 void check(const Settings& s, bool need_scenario) {
   if (need_scenario && s.scenario.empty()) usage("no scenario: give _scenario:=FILE or --scenario FILE");
   if (!(s.rate > 0.0) || !std::isfinite(s.rate)) usage("rate must be positive");
   if (!(s.odom_timeout > 0.0) || !std::isfinite(s.odom_timeout)) usage("odom_timeout must be positive");
   if (s.plan_horizon && *s.plan_horizon <= 0) usage("plan_horizon must be a positive number of steps");
+  if (!(s.initial_time_budget >= 0.0) || !std::isfinite(s.initial_time_budget))
+    usage("initial_time_budget must be a non-negative number of seconds");
+  if (s.window < 2) usage("window must be at least 2 measured states");
+  if (!s.estimate.empty() && s.observe.empty())
+    usage("estimate needs the agents it observes: give observe (the agents the node does not command)");
 }
 
 // One setting by its parameter name (flags use dashes or underscores).
@@ -45,7 +57,20 @@ void set(CommandLine& line, const std::string& name, const std::string& value, b
     put(line.plan_horizon, wholeNumber(from_flag ? "--plan-horizon" : "plan_horizon", value));
   else if (name == "odom_timeout") put(line.odom_timeout, number(from_flag ? "--odom-timeout" : "odom_timeout", value));
   else if (name == "frame_id") put(line.frame_id, value);
-  else if (from_flag) usage("unknown argument '--" + name + "'");
+  else if (name == "initial_plan") put(line.initial_plan, truth(from_flag ? "--initial-plan" : "initial_plan", value));
+  else if (name == "initial_time_budget")
+    put(line.initial_time_budget, number(from_flag ? "--initial-time-budget" : "initial_time_budget", value));
+  else if (name == "window") put(line.window, wholeNumber(from_flag ? "--window" : "window", value));
+  else if (name == "observe" || name == "estimate") {
+    auto& slot = name == "observe" ? line.observe : line.estimate;
+    // A flag is repeated, once per entry; a parameter holds the whole list.
+    if (from_flag) {
+      if (!slot) slot.emplace();
+      slot->push_back(value);
+    } else if (!slot) {
+      slot = splitList(value, name == "observe");
+    }
+  } else if (from_flag) usage("unknown argument '--" + name + "'");
 }
 
 // roscpp's typing of a `_name:=value` argument: int, else double, else bool, else string.
@@ -64,13 +89,31 @@ void writeParameter(const std::string& name, const std::string& value) {
 
 }  // namespace
 
+std::vector<std::string> splitList(const std::string& text, bool commas) {
+  std::vector<std::string> out;
+  std::string entry;
+  for (char c : text + ";") {
+    if (c == ';' || c == ' ' || c == '\t' || c == '\n' || (commas && c == ',')) {
+      if (!entry.empty()) out.push_back(entry);
+      entry.clear();
+    } else {
+      entry += c;
+    }
+  }
+  return out;
+}
+
 [[noreturn]] void usage(const std::string& message, int code) {
   (code == 0 ? std::cout : std::cerr)
       << "pilqr_ros: " << message << "\n"
       << "usage: pilqr_ros _scenario:=FILE [_rate:=20.0] [_plan_horizon:=N] [_odom_timeout:=0.5] "
          "[_frame_id:=world]\n"
+      << "                 [_initial_plan:=true] [_initial_time_budget:=0] [_observe:=AGENT,...] "
+         "[_estimate:='PATH;...'] [_window:=10]\n"
       << "   or: pilqr_ros --scenario FILE [--rate 20] [--plan-horizon N] [--odom-timeout 0.5] "
          "[--frame-id world]\n"
+      << "                 [--no-initial-plan] [--initial-time-budget S] [--observe AGENT ...] "
+         "[--estimate PATH ...] [--window N]\n"
       << "Waits for the ROS master (retrying); SIGINT or SIGTERM stops it at once with zero commands "
          "(exit code 0). docs/ros.md\n";
   std::exit(code);
@@ -90,6 +133,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
         line.ros_arguments.push_back(arg);
       continue;
     }
+    if (arg == "--no-initial-plan") {
+      line.initial_plan = false;
+      continue;
+    }
     if (arg.rfind("--", 0) != 0 || a + 1 >= argc) usage("unknown or incomplete argument '" + arg + "'");
     std::string name = arg.substr(2);
     for (char& c : name)
@@ -107,6 +154,11 @@ Settings settingsFromCommandLine(const CommandLine& line) {
   if (line.odom_timeout) s.odom_timeout = *line.odom_timeout;
   if (line.frame_id) s.frame_id = *line.frame_id;
   s.plan_horizon = line.plan_horizon;
+  if (line.initial_plan) s.initial_plan = *line.initial_plan;
+  if (line.initial_time_budget) s.initial_time_budget = *line.initial_time_budget;
+  if (line.window) s.window = *line.window;
+  if (line.observe) s.observe = *line.observe;
+  if (line.estimate) s.estimate = *line.estimate;
   check(s, false);  // the scenario may come from the server
   return s;
 }
@@ -126,6 +178,18 @@ Settings settingsWithServer(const CommandLine& line) {
   if (!line.odom_timeout && ros::param::get("~odom_timeout", d)) s.odom_timeout = d;
   if (!line.plan_horizon && ros::param::get("~plan_horizon", i)) s.plan_horizon = i;
   if (!line.frame_id && ros::param::get("~frame_id", text)) s.frame_id = text;
+  bool flag = false;
+  if (!line.initial_plan && ros::param::get("~initial_plan", flag)) s.initial_plan = flag;
+  if (!line.initial_time_budget && ros::param::get("~initial_time_budget", d)) s.initial_time_budget = d;
+  if (!line.window && ros::param::get("~window", i)) s.window = i;
+  // A list on the server (rosparam's YAML list) or one string of entries.
+  std::vector<std::string> list;
+  for (auto [name, slot, given] : {std::tuple{"~observe", &s.observe, line.observe.has_value()},
+                                   std::tuple{"~estimate", &s.estimate, line.estimate.has_value()}}) {
+    if (given) continue;
+    if (ros::param::get(name, list)) *slot = list;
+    else if (ros::param::get(name, text)) *slot = splitList(text, std::string(name) == "~observe");
+  }
   check(s, true);
   return s;
 }

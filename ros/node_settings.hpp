@@ -22,13 +22,24 @@ struct Settings {
   std::optional<int> plan_horizon;
   double odom_timeout = 0.5;
   std::string frame_id = "world";
+  // The first plan, solved at rest before any command (Planner::initialPlan),
+  // as pilqr mpc does: on by default; its budget in s (0: only the iteration caps).
+  bool initial_plan = true;
+  double initial_time_budget = 0.0;
+  // Agents the node observes (their odometry) and does not command; the
+  // estimated parameters (online estimation, docs/inverse.md) over a window
+  // of that many measured states.
+  std::vector<std::string> observe, estimate;
+  int window = 10;
 };
 
 struct CommandLine {
   // What the flags and the `_name:=value` arguments set (flags win).
   std::optional<std::string> scenario, frame_id;
-  std::optional<double> rate, odom_timeout;
-  std::optional<int> plan_horizon;
+  std::optional<double> rate, odom_timeout, initial_time_budget;
+  std::optional<int> plan_horizon, window;
+  std::optional<bool> initial_plan;
+  std::optional<std::vector<std::string>> observe, estimate;
   std::vector<std::pair<std::string, std::string>> private_parameters;  // name (no '_'), value
   // argv[0], remappings (a:=b) and special arguments (__ns:=, __name:=,
   // __master:=, ...): what ros::init gets.
@@ -49,6 +60,10 @@ Settings settingsWithServer(const CommandLine& line);
 // The command line's `_name:=value` arguments onto the parameter server
 // (again, after a master restart).
 void writePrivateParameters(const CommandLine& line);
+
+// A list setting's entries: separated by ';' or white space (and ',' with
+// `commas`: agent names; a parameter path has commas inside its brackets).
+std::vector<std::string> splitList(const std::string& text, bool commas);
 
 // Exit code 2 with the usage line and `message`.
 [[noreturn]] void usage(const std::string& message, int code = 2);

@@ -3,6 +3,7 @@
 // odometry in, plans, velocity commands and waypoints out at a fixed rate.
 //   pilqr_ros _scenario:=FILE [_rate:=20.0] [_plan_horizon:=N] [_odom_timeout:=0.5] [_frame_id:=world]
 //   pilqr_ros --scenario FILE [--rate 20] [--plan-horizon N] [--odom-timeout 0.5] [--frame-id world]
+//             [--no-initial-plan] [--initial-time-budget S] [--observe AGENT ...] [--estimate PATH ...] [--window N]
 // This file is the node's life: settings and the scenario checked before
 // anything waits; the master waited for, interruptibly; SIGINT and SIGTERM
 // honoured in every state with zero commands wherever they can be sent,
@@ -10,6 +11,7 @@
 #include <ros/master.h>
 #include <ros/ros.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -25,6 +27,7 @@
 #include "node_settings.hpp"
 #include "odometry_mapping.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/sensitivity/parameter_set.hpp"
 #include "planner_node.hpp"
 #include "stop_signals.hpp"
 
@@ -64,6 +67,27 @@ Game loadChecked(const std::string& path) {
   return game;
 }
 
+// The observed agents and estimated parameters against the scenario: exit code 2 naming the problem.
+void checkAgainst(const Game& game, const Settings& settings) {
+  auto fail = [&](const std::string& message) {
+    std::cerr << "pilqr_ros: " << settings.scenario << ": " << message << "\n";
+    std::exit(2);
+  };
+  for (const auto& name : settings.observe)
+    if (std::none_of(game.agents.begin(), game.agents.end(), [&](const Agent& a) { return a.name == name; }))
+      fail("observe: no agent named '" + name + "'");
+  if (std::all_of(game.agents.begin(), game.agents.end(), [&](const Agent& a) {
+        return std::find(settings.observe.begin(), settings.observe.end(), a.name) != settings.observe.end();
+      }))
+    fail("observe: every agent is observed, none is left to command");
+  if (settings.estimate.empty()) return;
+  try {
+    ParameterSet(game, settings.estimate);
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("estimate ") + e.what());
+  }
+}
+
 bool hasMasterUri(const CommandLine& line) {
   if (std::getenv("ROS_MASTER_URI")) return true;
   for (const auto& a : line.ros_arguments)
@@ -87,10 +111,14 @@ int run(int argc, char** argv) {
 
   // A scenario named on the command line is checked before the wait.
   std::optional<Game> game;
-  if (!early.scenario.empty()) game = loadChecked(early.scenario);
+  if (!early.scenario.empty()) {
+    game = loadChecked(early.scenario);
+    checkAgainst(*game, early);
+  }
   if (!waitForMaster()) return 0;
   const Settings settings = settingsWithServer(line);
   if (!game || settings.scenario != early.scenario) game = loadChecked(settings.scenario);
+  checkAgainst(*game, settings);
   if (stop_signals::requested()) return 0;
 
   {
@@ -99,8 +127,10 @@ int run(int argc, char** argv) {
     stop_signals::setOnStop([&node] { node.stopForGood(); });
     MasterWatch watch(node.topics(), [&line] { writePrivateParameters(line); });
     node.setMasterWatch(&watch);
-    ROS_INFO("pilqr_ros: %s, %d agents, %.1f Hz, plan %d steps, odometry timeout %.2f s", game->name.c_str(),
-             game->agentCount(), settings.rate, node.planHorizon(), settings.odom_timeout);
+    ROS_INFO("pilqr_ros: %s, %d agents (%zu observed), %.1f Hz, plan %d steps, odometry timeout %.2f s, "
+             "initial plan %s, %zu estimated parameters",
+             game->name.c_str(), game->agentCount(), settings.observe.size(), settings.rate, node.planHorizon(),
+             settings.odom_timeout, settings.initial_plan ? "on" : "off", settings.estimate.size());
     while (ros::ok() && !stop_signals::requested())
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.01));
     if (ros::ok()) {

@@ -82,6 +82,8 @@ PlannerNode::PlannerNode(const Game& game, const Settings& settings, ros::NodeHa
     auto& a = agents_[i];
     a.odom = odometry_nh.subscribe<nav_msgs::Odometry>(
         name + "/odom", 5, [this, i](const nav_msgs::Odometry::ConstPtr& m) { onOdometry(i, *m); });
+    a.commanded = std::find(settings_.observe.begin(), settings_.observe.end(), name) == settings_.observe.end();
+    if (!a.commanded) continue;
     a.goal = nh.subscribe<geometry_msgs::PoseStamped>(
         name + "/goal", 5, [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onGoal(i, *m); });
     a.plan = nh.advertise<nav_msgs::Path>(name + "/plan", 1);
@@ -118,6 +120,18 @@ PlannerOptions PlannerNode::plannerOptions(const Game& game, const Settings& s) 
   const auto budget = game.solver_defaults.settings.find("time_budget");
   o.solver.time_budget = budget != game.solver_defaults.settings.end() ? budget->second
                                                                        : 1.0 / s.rate;
+  o.initial_time_budget = s.initial_time_budget;
+  if (!s.estimate.empty()) {  // as pilqr mpc --estimate: the observed agents' parameters
+    OnlineEstimationOptions e;
+    e.parameters = s.estimate;
+    e.window = s.window;
+    e.min_window = std::min(3, s.window);
+    e.solver = o.solver;
+    for (const auto& name : s.observe)
+      for (int i = 0; i < game.agentCount(); ++i)
+        if (game.agents[i].name == name) e.observed_agents.push_back(i);
+    o.estimation = std::move(e);
+  }
   return o;
 }
 
@@ -128,6 +142,7 @@ std::vector<MasterWatch::Topic> PlannerNode::topics() const {
   };
   for (const auto& a : agents_) {
     add(a.odom.getTopic(), ros::message_traits::datatype<nav_msgs::Odometry>(), false);
+    if (!a.commanded) continue;
     add(a.goal.getTopic(), ros::message_traits::datatype<geometry_msgs::PoseStamped>(), false);
     add(a.plan.getTopic(), ros::message_traits::datatype<nav_msgs::Path>(), true);
     add(a.cmd_vel.getTopic(), ros::message_traits::datatype<geometry_msgs::Twist>(), true);
@@ -184,6 +199,7 @@ void PlannerNode::publishZero() {
   const ros::Time now = ros::Time::now();
   Vector x;
   for (std::size_t i = 0; i < agents_.size(); ++i) {
+    if (!agents_[i].commanded) continue;
     agents_[i].cmd_vel.publish(geometry_msgs::Twist());
     if (!measured_.latest(static_cast<int>(i), x)) continue;
     geometry_msgs::PoseStamped hold;  // position-controlled robots: stay where last measured
@@ -206,11 +222,36 @@ void PlannerNode::watch() {
              names(watched_.stale).c_str(), settings_.odom_timeout);
 }
 
+void PlannerNode::planInitially(double t) {
+  const Plan& initial = planner_.initialPlan(t, x_);
+  initial_plan_ = {{"status", std::string(statusName(initial.status))},
+                   {"iterations", initial.iterations},
+                   {"solve_time_ms", initial.solve_time_ms},
+                   {"fallback", std::string(fallbackName(initial.fallback))}};
+  ROS_INFO("pilqr_ros: initial plan %s after %d iterations in %.1f ms", std::string(statusName(initial.status)).c_str(),
+           initial.iterations, initial.solve_time_ms);
+}
+
+nlohmann::json PlannerNode::estimationStatus(const Plan& plan) const {
+  const OnlineEstimator& e = *planner_.estimator();
+  nlohmann::json values = nlohmann::json::object();
+  for (int j = 0; j < e.parameters().size(); ++j) values[e.parameters().label(j)] = e.theta()(j);
+  return {{"estimates", values},
+          {"refitted", plan.estimated},
+          {"changed", plan.estimate_changed},
+          {"rms", plan.estimation_rms},
+          {"time_ms", plan.estimation_time_ms},
+          {"window", e.windowSize()},
+          {"failed_predictions", e.failedPredictions()}};
+}
+
 void PlannerNode::publishStatus(nlohmann::json status) {
   status["time"] = secondsBetween(start_, Clock::now());
   status["rate_hz"] = measured_rate_;
   status["odom_timeout"] = settings_.odom_timeout;
   if (master_) status["master"] = master_->connected() ? "connected" : "lost";
+  if (!settings_.observe.empty()) status["observed"] = settings_.observe;
+  if (!initial_plan_.is_null()) status["initial_plan"] = initial_plan_;
   std_msgs::String m;
   m.data = status.dump();
   status_.publish(m);
@@ -253,6 +294,7 @@ void PlannerNode::tick() {
 
   measured_.copyInto(x_);
   try {
+    if (settings_.initial_plan && !planner_.started()) planInitially(t);
     const Plan& plan = planner_.update(t, x_);
     // Dropped if the watchdog halted the gate while this replan ran.
     const bool sent = gate_.send([&] { publishPlan(plan); });
@@ -266,6 +308,7 @@ void PlannerNode::tick() {
     // Over the broad phase's near pairs: the dense scan of every pair per
     // plan costs more than the replan itself at a few hundred agents.
     status["plan_min_distance"] = minPairDistanceCulled(planner_.game(), plan.states);
+    if (planner_.estimator()) status["estimation"] = estimationStatus(plan);
   } catch (const std::exception& e) {
     gate_.halt([this] { publishZero(); });  // reopened at the next period with fresh odometry
     status["status"] = "error";
@@ -287,6 +330,7 @@ void PlannerNode::publishPlan(const Plan& plan) {
   const int K = planner_.options().plan_horizon;
   const int k_next = std::min(K - 1, static_cast<int>(std::floor(planner_.period() / game_.dt + 1e-9)));
   for (std::size_t i = 0; i < agents_.size(); ++i) {
+    if (!agents_[i].commanded) continue;
     const Agent& agent = game_.agents[i];
     const int o = game_.stateOffset(static_cast<int>(i)), n = agent.dynamics->stateDim();
     const Twist command = commandFromPlan(agent, ahead_.segment(o, n), plan.control(game_, static_cast<int>(i), k_next));

@@ -11,6 +11,10 @@
 // true and a stale odometry stops the robots even while a long replan runs.
 // The stop signal's zero commands come from the signal thread. Every
 // command goes through one CommandGate.
+//
+// Observed agents (Settings::observe) are planned for, from their odometry,
+// but not commanded; with Settings::estimate the Planner re-estimates their
+// parameters from the window of their measured states every replan.
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
@@ -59,7 +63,9 @@ class PlannerNode {
   void setMasterWatch(const MasterWatch* watch) { master_ = watch; }
 
  private:
+  // An observed agent (Settings::observe) has only its odometry: no goal, plan or commands.
   struct AgentIo {
+    bool commanded = true;
     ros::Subscriber odom, goal;
     ros::Publisher plan, cmd_vel, waypoint;
   };
@@ -76,6 +82,10 @@ class PlannerNode {
   void tick();
   void publishPlan(const Plan& plan);
   void publishStatus(nlohmann::json status);
+  // Before the first command: the initial plan from the agents at rest (Settings::initial_plan).
+  void planInitially(double t);
+  // The online estimates (labels and values) and the last refit, for the status.
+  nlohmann::json estimationStatus(const Plan& plan) const;
   std::string names(const std::vector<int>& agents) const;
 
   Game game_;
@@ -95,6 +105,7 @@ class PlannerNode {
   std::optional<Clock::time_point> last_tick_;
   double measured_rate_ = 0.0;
   Percentile latency_;
+  nlohmann::json initial_plan_;  // the initial plan's outcome (null: none yet, or off)
 };
 
 }  // namespace pilqr::ros_adapter

@@ -32,9 +32,11 @@ def ros_env():
         master.stop()
 
 
-def run(ros_env, name, sim_args, duration, namespace=None, stop_node_after=None):
+def run(ros_env, name, sim_args, duration, namespace=None, stop_node_after=None, node_args=(), driver=None):
     """Node and plant for `duration` s of plant time; the plant's record. With
-    a namespace, the node is started the ROS way (__ns:=, _scenario:=, _rate:=)."""
+    a namespace, the node is started the ROS way (__ns:=, _scenario:=, _rate:=).
+    `node_args` go to the node; `driver`, a further command line, runs beside
+    them (another node commanding the agents this one only observes)."""
     env, home = ros_env
     scenario = ROOT / "scenarios" / f"{name}.yaml"
     record = pathlib.Path(home) / f"{name}-{time.monotonic_ns()}.json"
@@ -45,7 +47,10 @@ def run(ros_env, name, sim_args, duration, namespace=None, stop_node_after=None)
     else:
         node_cmd = [str(NODE), "--scenario", str(scenario), "--rate", str(RATE)]
         sim_env = env
-    node = subprocess.Popen(node_cmd, env=env, stdout=node_log, stderr=subprocess.STDOUT)
+    node = subprocess.Popen(node_cmd + [str(a) for a in node_args], env=env, stdout=node_log, stderr=subprocess.STDOUT)
+    driver_log = open(pathlib.Path(home) / f"{name}-driver.log", "w")
+    second = subprocess.Popen([str(a) for a in driver], env=env, stdout=driver_log,
+                              stderr=subprocess.STDOUT) if driver else None
     sim = None
     try:
         sim = start_plant(sim_env, scenario, duration, record, *sim_args)
@@ -64,8 +69,13 @@ def run(ros_env, name, sim_args, duration, namespace=None, stop_node_after=None)
         if sim is not None:
             stop(sim)
         stop(node)
+        if second is not None:
+            stop(second)
         node_log.close()
+        driver_log.close()
     assert node.returncode == 0, pathlib.Path(node_log.name).read_text()
+    if second is not None:
+        assert second.returncode == 0, pathlib.Path(driver_log.name).read_text()
     return yaml.safe_load(open(scenario)), json.load(open(record))
 
 
@@ -129,6 +139,66 @@ def test_closed_loop_reaches_goals_apart(ros_env, name):
     assert all(s["stale"] == [] and s["missing"] == [] for s in statuses)
     for key in ("solve_time_ms", "iterations", "solver_status", "min_distance"):
         assert key in statuses[-1], key
+
+
+def first_planning(record):
+    statuses = planning_statuses(record)
+    assert statuses, "no planning status"
+    return statuses[0]
+
+
+def test_the_first_command_comes_from_a_converged_initial_plan(ros_env):
+    # quad_swap's first replan from zero controls needs several iterations; the
+    # initial plan (at rest, no budget) makes them, and the first update reuses it.
+    spec, record = run(ros_env, "quad_swap", [], 2.0)
+    first = first_planning(record)
+    assert first["initial_plan"]["status"] == "converged", first
+    assert first["initial_plan"]["iterations"] > 0, first
+    assert first["iterations"] == 0 and first["solver_status"] == "converged", first
+    # No command before that status: the plant saw the first cmd_vel after it.
+    first_time = next(t for t, s in record["statuses"] if s is first)
+    assert min(times[0] for times in record["commands"].values()) >= first_time - 0.05
+
+
+def test_without_the_initial_plan_the_first_replan_starts_cold(ros_env):
+    spec, record = run(ros_env, "quad_swap", [], 2.0, node_args=["--no-initial-plan"])
+    first = first_planning(record)
+    assert "initial_plan" not in first, first
+    assert first["iterations"] > 0, first
+    statuses = [s for t, s in record["statuses"]]
+    assert all("initial_plan" not in s for s in statuses)
+
+
+def test_the_observed_agent_s_hidden_goal_is_estimated(ros_env, tmp_path):
+    # car2 is observed, not commanded: a second node, planning the same game
+    # with car2's true goal (hidden from the first), commands it and only
+    # observes car1 and car3. The first node estimates car2's goal from its
+    # odometry every replan and plans car1 and car3 against the estimate.
+    truth = [-7.0, 0.6]
+    spec = yaml.safe_load(open(ROOT / "scenarios" / "intersection3.yaml"))
+    start = spec["agents"][1]["goal"][:2]
+    spec["agents"][1]["goal"][:2] = truth
+    truth_scenario = tmp_path / "intersection3_truth.yaml"
+    truth_scenario.write_text(yaml.safe_dump(spec))
+    driver = [NODE, "__ns:=truth", "--scenario", truth_scenario, "--rate", RATE, "--observe", "car1",
+              "--observe", "car3"] + [f"{a}/odom:=/{a}/odom" for a in ("car1", "car2", "car3")] + \
+             ["car2/cmd_vel:=/car2/cmd_vel"]
+    spec, record = run(ros_env, "intersection3", [], 8.0, driver=driver,
+                       node_args=["--observe", "car2", "--estimate", "agents[car2].goal[0,1]"])
+    statuses = planning_statuses(record)
+    assert statuses and all(s["observed"] == ["car2"] for s in statuses)
+    assert len(record["commands"]["car2"]) > 20  # the driver's commands, not this node's
+    estimated = [s["estimation"] for s in statuses if s["estimation"]["refitted"]]
+    assert len(estimated) > 20, statuses[-1]
+
+    def error(e):
+        return math.dist([e["estimates"]["agents[car2].goal[0]"], e["estimates"]["agents[car2].goal[1]"]], truth)
+
+    assert error(estimated[0]) > 0.5 * math.dist(start, truth)  # it starts near the scenario's guess
+    assert error(estimated[-1]) < 0.2, estimated[-1]
+    assert max(error(e) for e in estimated[-10:]) < 0.25
+    errors = final_errors(spec, record, {"car2": truth})
+    assert max(errors.values()) < 0.3, errors
 
 
 def test_goal_change_is_followed(ros_env):
