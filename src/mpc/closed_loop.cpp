@@ -14,6 +14,9 @@
 namespace pilqr {
 namespace {
 
+// The default back-off per unit of noise (MpcOptions::constraint_backoff).
+constexpr double kBackoffPerNoise = 3.0;
+
 bool isEgo(const MpcOptions& options, int i) {
   return std::find(options.ego.begin(), options.ego.end(), i) != options.ego.end();
 }
@@ -47,6 +50,9 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
   planner_options.solver = options.solver;
   planner_options.initial_time_budget = options.initial_time_budget;
   planner_options.follow_kept_plan = options.follow_kept_plan;
+  // Three standard deviations of one plant step's noise along a constraint's normal.
+  planner_options.constraint_backoff = options.constraint_backoff.value_or(kBackoffPerNoise * options.noise);
+  run.constraint_backoff = planner_options.constraint_backoff;
   run.time_budget = options.solver.time_budget;
   planner_options.plant = options.plant;
   planner_options.decompose = options.decompose;

@@ -67,6 +67,8 @@ double checkedPeriod(const Game& game, const PlannerOptions& options) {
     throw std::invalid_argument("budget_reserve must be in [0, 1)");
   if (!(options.initial_time_budget >= 0.0) || !std::isfinite(options.initial_time_budget))
     throw std::invalid_argument("initial_time_budget must be a non-negative number of seconds");
+  if (!(options.constraint_backoff >= 0.0) || !std::isfinite(options.constraint_backoff))
+    throw std::invalid_argument("constraint_backoff must be a non-negative distance (m)");
   const double rate = options.rate.value_or(1.0 / game.dt);
   if (!(rate > 0.0) || !std::isfinite(rate)) throw std::invalid_argument("rate must be positive");
   return 1.0 / rate;
@@ -93,25 +95,44 @@ Game plannedGame(const Game& game, const PlannerOptions& options) {
 // relative way is at most s_a + s_b long: a min_distance is planned
 // (s_a + s_b)/2 larger. The margin stops at the agents' starts and goals (a
 // plan must begin and may end there). The plant report keeps checking the
-// scenario's values. Returns the largest margin.
-double addKnotClearance(Game& game) {
+// scenario's values.
+//
+// `backoff` (m, PlannerOptions::constraint_backoff) tightens them further
+// for a closed loop with noise: obstacles and walls by `backoff`, a pair's
+// distance by sqrt(2) backoff (the difference of two agents' independent
+// noises), again stopping at the starts and goals. Returns the largest margin.
+double addKnotClearance(Game& game, double backoff) {
   double largest = 0.0;
   const auto step = [&game](int i, int dims) { return positionSpeedBound(game.agents[i], dims) * game.dt; };
   const auto planar = [&game](int i) { return game.agents[i].dynamics->positionDim() == 3 ? 3 : 2; };
   for (auto& c : game.constraints) {
     const bool obstacle = c->type() == "obstacle", pair = c->type() == "min_distance";
-    if (!obstacle && !pair) continue;
+    const bool wall = c->type() == "halfplane";
+    if (!obstacle && !pair && !(wall && backoff > 0.0)) continue;
     TermArguments args = c->arguments();
     const std::vector<int>& agents = c->agents();
     double margin = 0.0, room = std::numeric_limits<double>::infinity();
-    if (obstacle) {
+    if (wall) {
+      // normal . p >= offset: the offset moves inwards by the back-off (the normal has unit length).
+      const Vector normal = args.vector("normal");
+      const double offset = args.number("offset");
+      margin = backoff;
+      for (int i : agents) {
+        const Agent& a = game.agents[i];
+        const int dims = std::min(static_cast<int>(normal.size()), planar(i));
+        for (const Vector* x : {&a.x0, &a.tracking.goal})
+          if (x->size() >= dims) room = std::min(room, normal.head(dims).dot(x->head(dims)) - offset);
+      }
+      margin = std::max(0.0, std::min(margin, room));
+      args.with("offset", offset + margin);
+    } else if (obstacle) {
       const Vector center = args.vector("center");
       const double radius = args.number("radius");
       for (int i : agents) {
         const Agent& a = game.agents[i];
         // The rows' dimension: xy for a 2-entry center or a planar agent.
         const int dims = std::min(static_cast<int>(center.size()), planar(i));
-        margin = std::max(margin, 0.5 * step(i, dims));
+        margin = std::max(margin, 0.5 * step(i, dims) + backoff);
         for (const Vector* x : {&a.x0, &a.tracking.goal})
           if (x->size() >= dims) room = std::min(room, (x->head(dims) - center.head(dims)).norm() - radius);
       }
@@ -123,7 +144,7 @@ double addKnotClearance(Game& game) {
         for (std::size_t q = p + 1; q < agents.size(); ++q) {
           const Agent &a = game.agents[agents[p]], &b = game.agents[agents[q]];
           const int dims = std::min(planar(agents[p]), planar(agents[q]));
-          margin = std::max(margin, 0.5 * (step(agents[p], dims) + step(agents[q], dims)));
+          margin = std::max(margin, 0.5 * (step(agents[p], dims) + step(agents[q], dims)) + std::sqrt(2.0) * backoff);
           const auto gap = [&](const Vector& xa, const Vector& xb) {
             return xa.size() >= dims && xb.size() >= dims ? (xa.head(dims) - xb.head(dims)).norm() - distance
                                                           : std::numeric_limits<double>::infinity();
@@ -156,7 +177,7 @@ Planner::Planner(const Game& game, const PlannerOptions& options)
   }
   // After monitor_ (and the estimator) took the scenario's constraints: the
   // solvers plan with the clearance. Once: buildSolver() runs again on new estimates.
-  if (game_.constrained()) addKnotClearance(game_);
+  if (game_.constrained()) addKnotClearance(game_, options_.constraint_backoff);
   buildSolver();
   if (options.consistency.alternatives > 0 && !potential_ && !constrained_)
     throw std::invalid_argument(
@@ -459,8 +480,32 @@ bool Planner::usable(const SolveResult& result) const {
   const SolverStatus s = result.status;
   const bool best_iterate = result.converged() || s == SolverStatus::kMaxIterations ||
                             s == SolverStatus::kTimeBudget || s == SolverStatus::kInterrupted;
-  const bool feasible = !constrained_ || result.constraints.max_violation <= options_.solver.constraint_tolerance;
-  return best_iterate && feasible && allFinite(result.trajectory.u) && allFinite(result.trajectory.x);
+  if (!best_iterate || !allFinite(result.trajectory.u) || !allFinite(result.trajectory.x)) return false;
+  if (!constrained_ || result.constraints.max_violation <= options_.solver.constraint_tolerance) return true;
+  return withinBackoff(result);
+}
+
+bool Planner::withinBackoff(const SolveResult& result) const {
+  // A replan stopped early (out of time, at its cap) from a measured state
+  // that noise pushed into the back-off: it cuts into the back-off by no
+  // more than the back-off itself (the knot clearance kept) and keeps every
+  // row of the scenario (its bounds too) at every knot. That plan starts
+  // where the robot is; the kept plan, flown from where the robot no longer
+  // is, drifts further in (docs/mpc.md, "Noise").
+  const double backoff = options_.constraint_backoff;
+  if (!(backoff > 0.0) || result.converged() || !(result.constraints.max_violation <= backoff)) return false;
+  const double tolerance = options_.plant.tolerance;
+  for (int k = 1; k <= options_.plan_horizon; ++k)
+    for (int r = 0; r < scenario_constraints_.rowCount(); ++r)
+      if (scenario_constraints_.value(r, k, result.trajectory.x[k]) > tolerance) return false;
+  for (const Vector& u : result.trajectory.u)
+    for (int i = 0; i < game_.agentCount(); ++i) {
+      const Agent& a = game_.agents[i];
+      const auto ui = u.segment(game_.controlOffset(i), a.dynamics->controlDim());
+      if (a.u_min.size() && (a.u_min - ui).maxCoeff() > tolerance) return false;
+      if (a.u_max.size() && (ui - a.u_max).maxCoeff() > tolerance) return false;
+    }
+  return true;
 }
 
 bool Planner::keptPlanHolds() const {

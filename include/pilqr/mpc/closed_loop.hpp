@@ -40,6 +40,8 @@ struct MpcOptions {
   bool initial_plan = true;
   double initial_time_budget = 0.0;
   bool follow_kept_plan = false;  // PlannerOptions::follow_kept_plan
+  // PlannerOptions::constraint_backoff (m); unset: 3 x noise (none without noise).
+  std::optional<double> constraint_backoff;
   // What the plant report counts as a collision and a violation.
   PlantReportOptions plant;
   // Large unconstrained potential games replan by decomposition (PlannerOptions).
@@ -93,6 +95,7 @@ struct MpcRun {
   std::vector<Vector> controls;  // steps joint controls
   std::vector<MpcPlan> plans;    // empty unless record_plans
   double time_budget = 0.0;      // s per replan (solver.time_budget; 0: none)
+  double constraint_backoff = 0.0;  // m: the hard constraints' tightening for noise (PlannerOptions)
   // The initial plan (MpcOptions::initial_plan), before the plant's first
   // step; not a replan (not in plans, solve_times_ms or the fallback counts).
   std::optional<MpcPlan> initial_plan;

@@ -61,6 +61,14 @@ struct PlannerOptions {
   // shallower cylinder penetrations) and hurts bottleneck4's constrained
   // unicycles (gains that ignore the active constraints; docs/mpc.md).
   bool follow_kept_plan = false;
+  // A closed loop with noise (m, 0: none): every obstacle, wall (halfplane)
+  // and pair distance (times sqrt 2) is planned this much tighter than the
+  // scenario's, on top of the clearance between knots, so that a plan on
+  // the boundary leaves room for the noise of one period. A replan stopped
+  // early (out of time) whose plan cuts into this back-off by no more than
+  // the back-off, and keeps every row of the scenario, is used. pilqr mpc:
+  // 3 x --noise by default (docs/mpc.md, "Noise").
+  double constraint_backoff = 0.0;
   // What plantReport() counts as a collision and a violation.
   PlantReportOptions plant;
   // An unconstrained potential game of at least decomposition.min_agents
@@ -234,6 +242,8 @@ class Planner {
   const Plan& replan(double t, const ConstVectorRef& measured_state, bool initial);
   // A replan's result usable as the plan: finite, a best iterate, and (constrained) feasible.
   bool usable(const SolveResult& result) const;
+  // An infeasible best iterate within the back-off that keeps the scenario's rows (constraint_backoff).
+  bool withinBackoff(const SolveResult& result) const;
   // After an unusable replan: the shifted previous plan while it lasts, else the braking plan.
   void fallBack();
 
