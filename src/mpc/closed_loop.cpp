@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -87,6 +88,18 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
   std::mt19937 rng(options.seed);
   std::normal_distribution<double> noise(0.0, options.noise > 0.0 ? options.noise : 1.0);
 
+  // The joint state bounds (infinite where an entry has none): noise moves no
+  // entry past a bound its noise-free step kept (a speed limit, a car that
+  // cannot reverse: physical limits a disturbance does not carry it past).
+  Vector x_lo = Vector::Constant(game.stateDim(), -std::numeric_limits<double>::infinity());
+  Vector x_hi = Vector::Constant(game.stateDim(), std::numeric_limits<double>::infinity());
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const Agent& a = game.agents[i];
+    const int o = game.stateOffset(i), n = a.dynamics->stateDim();
+    if (a.x_min.size() == n) x_lo.segment(o, n) = a.x_min;
+    if (a.x_max.size() == n) x_hi.segment(o, n) = a.x_max;
+  }
+
   Vector x = game.jointInitialState();
   run.states.push_back(x);
   PlantMonitor monitor(game, run.plant_dt, options.plant);
@@ -166,7 +179,10 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
     }
     plant.step(x, u, next);
     if (options.noise > 0.0)
-      for (int a = 0; a < next.size(); ++a) next(a) += noise(rng);
+      for (int a = 0; a < next.size(); ++a) {
+        const double clean = next(a);
+        next(a) = std::clamp(clean + noise(rng), std::min(x_lo(a), clean), std::max(x_hi(a), clean));
+      }
     x = next;
     monitor.observe(x, u);
     run.controls.push_back(u);
