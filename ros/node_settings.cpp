@@ -41,6 +41,8 @@ void check(const Settings& s, bool need_scenario) {
   if (s.plan_horizon && *s.plan_horizon <= 0) usage("plan_horizon must be a positive number of steps");
   if (!(s.initial_time_budget >= 0.0) || !std::isfinite(s.initial_time_budget))
     usage("initial_time_budget must be a non-negative number of seconds");
+  if (!(s.constraint_backoff >= 0.0) || !std::isfinite(s.constraint_backoff))
+    usage("constraint_backoff must be a non-negative distance (m)");
   if (s.window < 2) usage("window must be at least 2 measured states");
   if (!s.estimate.empty() && s.observe.empty())
     usage("estimate needs the agents it observes: give observe (the agents the node does not command)");
@@ -60,6 +62,8 @@ void set(CommandLine& line, const std::string& name, const std::string& value, b
   else if (name == "initial_plan") put(line.initial_plan, truth(from_flag ? "--initial-plan" : "initial_plan", value));
   else if (name == "initial_time_budget")
     put(line.initial_time_budget, number(from_flag ? "--initial-time-budget" : "initial_time_budget", value));
+  else if (name == "constraint_backoff")
+    put(line.constraint_backoff, number(from_flag ? "--constraint-backoff" : "constraint_backoff", value));
   else if (name == "window") put(line.window, wholeNumber(from_flag ? "--window" : "window", value));
   else if (name == "observe" || name == "estimate") {
     auto& slot = name == "observe" ? line.observe : line.estimate;
@@ -109,11 +113,11 @@ std::vector<std::string> splitList(const std::string& text, bool commas) {
       << "usage: pilqr_ros _scenario:=FILE [_rate:=20.0] [_plan_horizon:=N] [_odom_timeout:=0.5] "
          "[_frame_id:=world]\n"
       << "                 [_initial_plan:=true] [_initial_time_budget:=0] [_observe:=AGENT,...] "
-         "[_estimate:='PATH;...'] [_window:=10]\n"
+         "[_estimate:='PATH;...'] [_window:=10] [_constraint_backoff:=0]\n"
       << "   or: pilqr_ros --scenario FILE [--rate 20] [--plan-horizon N] [--odom-timeout 0.5] "
          "[--frame-id world]\n"
       << "                 [--no-initial-plan] [--initial-time-budget S] [--observe AGENT ...] "
-         "[--estimate PATH ...] [--window N]\n"
+         "[--estimate PATH ...] [--window N] [--constraint-backoff M]\n"
       << "Waits for the ROS master (retrying); SIGINT or SIGTERM stops it at once with zero commands "
          "(exit code 0). docs/ros.md\n";
   std::exit(code);
@@ -157,6 +161,7 @@ Settings settingsFromCommandLine(const CommandLine& line) {
   if (line.initial_plan) s.initial_plan = *line.initial_plan;
   if (line.initial_time_budget) s.initial_time_budget = *line.initial_time_budget;
   if (line.window) s.window = *line.window;
+  if (line.constraint_backoff) s.constraint_backoff = *line.constraint_backoff;
   if (line.observe) s.observe = *line.observe;
   if (line.estimate) s.estimate = *line.estimate;
   check(s, false);  // the scenario may come from the server
@@ -182,6 +187,7 @@ Settings settingsWithServer(const CommandLine& line) {
   if (!line.initial_plan && ros::param::get("~initial_plan", flag)) s.initial_plan = flag;
   if (!line.initial_time_budget && ros::param::get("~initial_time_budget", d)) s.initial_time_budget = d;
   if (!line.window && ros::param::get("~window", i)) s.window = i;
+  if (!line.constraint_backoff && ros::param::get("~constraint_backoff", d)) s.constraint_backoff = d;
   // A list on the server (rosparam's YAML list) or one string of entries.
   std::vector<std::string> list;
   for (auto [name, slot, given] : {std::tuple{"~observe", &s.observe, line.observe.has_value()},

@@ -31,12 +31,15 @@ struct Settings {
   // of that many measured states.
   std::vector<std::string> observe, estimate;
   int window = 10;
+  // PlannerOptions::constraint_backoff (m): hard constraints planned this
+  // much tighter, for a robot pushed off its plan by about a third of it per period.
+  double constraint_backoff = 0.0;
 };
 
 struct CommandLine {
   // What the flags and the `_name:=value` arguments set (flags win).
   std::optional<std::string> scenario, frame_id;
-  std::optional<double> rate, odom_timeout, initial_time_budget;
+  std::optional<double> rate, odom_timeout, initial_time_budget, constraint_backoff;
   std::optional<int> plan_horizon, window;
   std::optional<bool> initial_plan;
   std::optional<std::vector<std::string>> observe, estimate;

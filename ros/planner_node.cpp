@@ -121,6 +121,7 @@ PlannerOptions PlannerNode::plannerOptions(const Game& game, const Settings& s) 
   o.solver.time_budget = budget != game.solver_defaults.settings.end() ? budget->second
                                                                        : 1.0 / s.rate;
   o.initial_time_budget = s.initial_time_budget;
+  o.constraint_backoff = s.constraint_backoff;
   if (!s.estimate.empty()) {  // as pilqr mpc --estimate: the observed agents' parameters
     OnlineEstimationOptions e;
     e.parameters = s.estimate;

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import math
 import numbers
 import os
 
@@ -157,7 +158,8 @@ _SOLVE_KEYWORDS = ("game", "solver", "equilibrium", "warm_start", "verify", "sym
                    "select", "previous")
 _MPC_KEYWORDS = ("game", "horizon_steps", "duration", "noise", "seed", "rate", "goal_tolerance", "record_plans",
                  "warm_start", "plant_time_scale", "max_iterations", "tolerance", "options", "on_waypoint",
-                 "progress", "waypoints", "equilibria", "switch_margin")
+                 "progress", "waypoints", "equilibria", "switch_margin", "initial_plan", "initial_time_budget",
+                 "constraint_backoff")
 
 
 def _selection(game: Game, select: Any, previous: Any):
@@ -259,6 +261,13 @@ def verify(
 _WAYPOINT_HEADER = "t,agent,x,y,z,yaw"
 
 
+def _nonnegative(name: str, value: Any) -> float:
+    v = _optional_float(name, value)
+    if v is None or not (v >= 0.0 and math.isfinite(v)):
+        raise ValueError(f"{name} must be a non-negative number, got {value!r}")
+    return v
+
+
 def mpc(
     game: Union[Game, str, os.PathLike, Mapping],
     horizon_steps: Optional[int] = None,
@@ -278,6 +287,9 @@ def mpc(
     waypoints: Union[str, os.PathLike, None] = None,
     equilibria: Optional[int] = None,
     switch_margin: float = 0.05,
+    initial_plan: bool = True,
+    initial_time_budget: float = 0.0,
+    constraint_backoff: Optional[float] = None,
     **solver_options: Any,
 ) -> MpcResult:
     """Receding-horizon planning in closed loop, as ``pilqr mpc``.
@@ -299,7 +311,12 @@ def mpc(
     docs/equilibria.md): N other classes solved per replan, a switch only to
     one better by ``switch_margin`` (relative potential); the run's
     ``topology_switches`` counts the plans that flipped a pair either way.
-    Solver options: keywords or ``options``, as :func:`solve`.
+    ``initial_plan`` (default True, as the CLI; False is ``--no-initial-plan``)
+    solves once at rest before the first step, within ``initial_time_budget``
+    seconds (``--initial-time-budget``; 0: no limit but the iteration caps);
+    the run's ``initial_plan`` says how it ended. ``constraint_backoff`` (m)
+    plans hard constraints tighter for the noise (default: 3 x ``noise``;
+    docs/mpc.md, "Noise"). Solver options: keywords or ``options``, as :func:`solve`.
     """
     _check_keywords("mpc", solver_options, _MPC_KEYWORDS)
     check_outputs([("waypoints", waypoints)], [game])
@@ -329,6 +346,9 @@ def mpc(
     if scale is None or not scale > 0:
         raise ValueError("plant_time_scale must be positive")
 
+    if not isinstance(initial_plan, bool):
+        raise ValueError(f"initial_plan must be True or False, got {initial_plan!r}")
+
     rows: list = []
     callback = on_waypoint
     if waypoints is not None:
@@ -352,6 +372,10 @@ def mpc(
         tolerance=_optional_float("tolerance", tolerance),
         equilibria=_optional_int("equilibria", equilibria) or 0,
         switch_margin=float(switch_margin),
+        initial_plan=bool(initial_plan),
+        initial_time_budget=_nonnegative("initial_time_budget", initial_time_budget),
+        constraint_backoff=None if constraint_backoff is None else _nonnegative("constraint_backoff",
+                                                                                constraint_backoff),
         options=merged or None,
         on_waypoint=callback,
         progress=progress,

@@ -495,7 +495,9 @@ class MpcResult:
     :class:`MpcPlan`), ``solve_time_ms`` ({median, p99, max}),
     ``failed_steps``, ``infeasible_steps`` (constrained games, else None), ``min_distance``, ``reached_goal`` ({name: bool}),
     ``topology_switches`` (plans that flipped a close pair's passing order or side,
-    docs/equilibria.md; None when not tracked); from
+    docs/equilibria.md; None when not tracked), ``initial_plan`` (the plan solved
+    at rest before the first step: {status, iterations, solve_time_ms, fallback},
+    None without one), ``constraint_backoff`` (m); from
     a run in this process also ``solve_times_ms`` and ``iterations`` per replan."""
 
     def __init__(self, native: Optional["_pilqr.ClosedLoopRun"] = None, doc: Optional[dict] = None):
@@ -528,6 +530,8 @@ class MpcResult:
             self.min_distance = native.min_distance
             self.reached_goal = dict(zip(names, native.reached_goal))
             self.topology_switches = native.topology_switches if native.topology_switches >= 0 else None
+            self.initial_plan = native.initial_plan
+            self.constraint_backoff = native.constraint_backoff
         elif doc is not None:
             self.game = None
             self.scenario = doc.get("scenario")
@@ -554,6 +558,10 @@ class MpcResult:
             self.min_distance = _float(doc.get("min_distance"))
             self.reached_goal = dict(doc.get("reached_goal", {}))
             self.topology_switches = (doc.get("topology") or {}).get("switches")
+            initial = doc.get("initial_plan")
+            self.initial_plan = ({k: initial.get(k) for k in ("status", "iterations", "solve_time_ms", "fallback")}
+                                 if initial else None)
+            self.constraint_backoff = doc.get("constraint_backoff")
         else:
             raise TypeError("MpcResult needs a native run or a RUN.json document")
 

@@ -138,7 +138,8 @@ void registerPlanner(py::module_& m) {
       .def(py::init([](const Game& game, std::optional<int> plan_horizon, std::optional<double> rate,
                        bool warm_start, std::optional<int> max_iterations, std::optional<double> tolerance,
                        const py::object& options, const std::vector<std::string>& estimate,
-                       const std::vector<py::object>& observe, int window, double initial_time_budget) {
+                       const std::vector<py::object>& observe, int window, double initial_time_budget,
+                       double constraint_backoff) {
              if (plan_horizon && *plan_horizon <= 0) throw py::value_error("plan_horizon must be positive");
              if (rate && !(*rate > 0.0)) throw py::value_error("rate must be positive");
              PlannerOptions o;
@@ -149,6 +150,9 @@ void registerPlanner(py::module_& m) {
              if (!(initial_time_budget >= 0.0) || !std::isfinite(initial_time_budget))
                throw py::value_error("initial_time_budget must be a non-negative number of seconds");
              o.initial_time_budget = initial_time_budget;
+             if (!(constraint_backoff >= 0.0) || !std::isfinite(constraint_backoff))
+               throw py::value_error("constraint_backoff must be a non-negative distance (m)");
+             o.constraint_backoff = constraint_backoff;
              if (!estimate.empty()) {
                // Online estimation (docs/inverse.md, "Online").
                OnlineEstimationOptions e;
@@ -169,7 +173,7 @@ void registerPlanner(py::module_& m) {
            py::arg("warm_start") = true, py::arg("max_iterations") = py::none(), py::arg("tolerance") = py::none(),
            py::arg("options") = py::none(), py::arg("estimate") = std::vector<std::string>{},
            py::arg("observe") = std::vector<py::object>{}, py::arg("window") = 10,
-           py::arg("initial_time_budget") = 0.0)
+           py::arg("initial_time_budget") = 0.0, py::arg("constraint_backoff") = 0.0)
       .def_property_readonly(
           "estimates",
           [](PlannerHandle& h) {

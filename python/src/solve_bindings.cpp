@@ -500,6 +500,18 @@ void registerSolve(py::module_& m) {
                                }
                                return out;
                              })
+      .def_property_readonly("initial_plan",
+                             [](const ClosedLoopRun& r) -> py::object {
+                               if (!r.run.initial_plan) return py::none();
+                               const MpcPlan& p = *r.run.initial_plan;
+                               py::dict d;
+                               d["status"] = std::string(statusName(p.status));
+                               d["iterations"] = p.iterations;
+                               d["solve_time_ms"] = p.solve_time_ms;
+                               d["fallback"] = std::string(fallbackName(p.fallback));
+                               return d;
+                             })
+      .def_property_readonly("constraint_backoff", [](const ClosedLoopRun& r) { return r.run.constraint_backoff; })
       .def_property_readonly("solve_times_ms", [](const ClosedLoopRun& r) { return r.run.solve_times_ms; })
       .def_property_readonly("iterations", [](const ClosedLoopRun& r) { return r.run.iterations; })
       .def_property_readonly("failed_steps", [](const ClosedLoopRun& r) { return r.run.failed_steps; })
@@ -527,8 +539,16 @@ void registerSolve(py::module_& m) {
       [](const Game& game, int plan_horizon, double duration, std::optional<double> rate, double noise,
          unsigned seed, double goal_tolerance, bool record_plans, bool warm_start, double plant_time_scale,
          std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options,
-         const py::object& on_waypoint, const py::object& progress, int equilibria, double switch_margin) {
+         const py::object& on_waypoint, const py::object& progress, int equilibria, double switch_margin,
+         bool initial_plan, double initial_time_budget, std::optional<double> constraint_backoff) {
         MpcOptions o;
+        if (!(initial_time_budget >= 0.0) || !std::isfinite(initial_time_budget))
+          throw std::invalid_argument("initial_time_budget must be a non-negative number of seconds");
+        if (constraint_backoff && (!(*constraint_backoff >= 0.0) || !std::isfinite(*constraint_backoff)))
+          throw std::invalid_argument("constraint_backoff must be a non-negative distance (m)");
+        o.initial_plan = initial_plan;
+        o.initial_time_budget = initial_time_budget;
+        o.constraint_backoff = constraint_backoff;
         if (equilibria < 0) throw std::invalid_argument("equilibria must be a positive count, got " + std::to_string(equilibria));
         if (!(switch_margin >= 0.0)) throw std::invalid_argument("switch_margin must be non-negative");
         o.consistency.alternatives = equilibria;
@@ -576,7 +596,8 @@ void registerSolve(py::module_& m) {
       py::arg("seed"), py::arg("goal_tolerance"), py::arg("record_plans"), py::arg("warm_start"),
       py::arg("plant_time_scale"), py::arg("max_iterations"), py::arg("tolerance"), py::arg("options"),
       py::arg("on_waypoint"), py::arg("progress"), py::arg("equilibria") = 0,
-      py::arg("switch_margin") = TopologyConsistencyOptions{}.switch_margin);
+      py::arg("switch_margin") = TopologyConsistencyOptions{}.switch_margin, py::arg("initial_plan") = true,
+      py::arg("initial_time_budget") = 0.0, py::arg("constraint_backoff") = py::none());
 }
 
 }  // namespace pilqr::python

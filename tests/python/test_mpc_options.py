@@ -1,0 +1,52 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""pilqr.mpc's initial plan and constraint back-off, with the CLI's defaults:
+the plan solved at rest before the first step (initial_plan, initial_time_budget,
+as `pilqr mpc` and its --no-initial-plan / --initial-time-budget) and the
+hard constraints planned tighter for noise (constraint_backoff: 3 x noise)."""
+import json
+
+import pytest
+
+from pilqr_support import pilqr, run_cli, scenario
+
+SWAP = pilqr.load_scenario(scenario("quad_swap"))
+
+
+def test_the_initial_plan_is_on_by_default_and_the_first_replan_continues_it(tmp_path):
+    run = pilqr.mpc(SWAP, duration=1.0)
+    assert run.initial_plan["status"] == "converged" and run.initial_plan["iterations"] > 0
+    assert run.initial_plan["fallback"] == "none"
+    assert run.iterations[0] == 0  # the first update from the same state and time is that plan
+    # The CLI's default does the same: one initial plan of as many iterations.
+    out = tmp_path / "swap.run.json"
+    run_cli("mpc", scenario("quad_swap"), "--duration", "1", "-q", "-o", out)
+    doc = json.loads(out.read_text())
+    assert doc["initial_plan"]["iterations"] == run.initial_plan["iterations"]
+    assert pilqr.load_run(out).initial_plan["iterations"] == run.initial_plan["iterations"]
+
+
+def test_without_the_initial_plan_the_first_replan_starts_from_zero_controls():
+    run = pilqr.mpc(SWAP, duration=1.0, initial_plan=False)
+    assert run.initial_plan is None
+    assert run.iterations[0] > 0
+
+
+def test_the_initial_plan_has_its_own_budget():
+    run = pilqr.mpc(SWAP, duration=0.5, initial_time_budget=1e-12)  # gone by the first check
+    assert run.initial_plan["status"] == "time_budget"
+    for bad in (-1.0, float("nan"), "soon"):
+        with pytest.raises(ValueError, match="initial_time_budget"):
+            pilqr.mpc(SWAP, duration=0.5, initial_time_budget=bad)
+    with pytest.raises(ValueError, match="initial_plan"):
+        pilqr.mpc(SWAP, duration=0.5, initial_plan="yes")
+
+
+def test_the_constraint_backoff_follows_the_noise_unless_given():
+    game = pilqr.load_scenario(scenario("quad_swap_obstacle"))
+    assert pilqr.mpc(game, duration=0.5).constraint_backoff == 0.0
+    assert pilqr.mpc(game, duration=0.5, noise=0.02).constraint_backoff == pytest.approx(0.06)
+    assert pilqr.mpc(game, duration=0.5, noise=0.02, constraint_backoff=0.0).constraint_backoff == 0.0
+    with pytest.raises(ValueError, match="constraint_backoff"):
+        pilqr.mpc(game, duration=0.5, constraint_backoff=-0.1)
+    with pytest.raises(ValueError, match="constraint_backoff"):
+        pilqr.Planner(game, constraint_backoff=-0.1)
