@@ -10,7 +10,7 @@ descheduled on a loaded machine), fallbacks, iterations per replan (a
 load-independent measure of the work done), the plant verdict and the agents
 at their goals.
 
-  scripts/deadline_bench.py [--pilqr build/pilqr] [--budget S] [--noise S] [SCENARIO ...]
+  scripts/deadline_bench.py [--pilqr build/pilqr] [--budget S] [--noise S] [--seeds N ...] [SCENARIO ...]
 
 Without scenarios: every shipped scenario and tests/data/doorway6.yaml.
 Without --budget each replan's budget is the scenario's period (pilqr mpc's default).
@@ -34,8 +34,10 @@ def percentile(values, q):
     return ordered[rank - 1]
 
 
-def run(pilqr, scenario, budget, noise, out):
+def run(pilqr, scenario, budget, noise, out, seed=None):
     cmd = [pilqr, "mpc", str(scenario), "-o", str(out), "-q"]
+    if seed is not None:
+        cmd += ["--seed", str(seed)]
     if budget is not None:
         cmd += ["--time-budget", str(budget)]
     if noise is not None:
@@ -46,12 +48,20 @@ def run(pilqr, scenario, budget, noise, out):
     return json.loads(out.read_text()), proc.returncode
 
 
+def violated(plant):
+    """What the executed motion violated: intervals per constraint type, and the worst."""
+    counts = ", ".join(f"{kind} {n}x" for kind, n in plant["violations"].items() if n)
+    return f"({counts}; max {max(plant['max_violation'].values()):.3g})"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenarios", nargs="*", type=pathlib.Path)
     parser.add_argument("--pilqr", default=str(ROOT / "build" / "pilqr"))
     parser.add_argument("--budget", type=float, help="seconds per replan (default: the period)")
     parser.add_argument("--noise", type=float, help="process noise per plant step (pilqr mpc --noise)")
+    parser.add_argument("--seeds", type=int, nargs="+", metavar="N",
+                        help="one run per noise seed (pilqr mpc --seed), a row each (default: the scenario's seed)")
     args = parser.parse_args()
     scenarios = args.scenarios or sorted((ROOT / "scenarios").glob("*.yaml")) + [ROOT / "tests/data/doorway6.yaml"]
     header = f"{'scenario':24} {'budget ms':>9} {'p50 %':>7} {'p99 %':>7} {'max %':>7} {'>110%':>6} " \
@@ -59,8 +69,8 @@ def main():
     print(header)
     worst_p99 = 0.0
     with tempfile.TemporaryDirectory() as tmp:
-        for scenario in scenarios:
-            run_json, code = run(args.pilqr, scenario, args.budget, args.noise, pathlib.Path(tmp) / "RUN.json")
+        for scenario, seed in [(s, n) for s in scenarios for n in (args.seeds or [None])]:
+            run_json, code = run(args.pilqr, scenario, args.budget, args.noise, pathlib.Path(tmp) / "RUN.json", seed)
             plans = run_json["plans"]
             budget_ms = 1000.0 * (args.budget if args.budget is not None else run_json["plant_dt"])
             times = [100.0 * p["solve_time_ms"] / budget_ms for p in plans]
@@ -71,10 +81,12 @@ def main():
             plant = "violated" if run_json["plant"]["violated"] else "clean"
             goals = sum(1 for reached in run_json["reached_goal"].values() if reached)
             worst_p99 = max(worst_p99, percentile(times, 99))
-            print(f"{scenario.stem:24} {budget_ms:9.1f} {percentile(times, 50):7.1f} {percentile(times, 99):7.1f} "
+            name = scenario.stem if seed is None else f"{scenario.stem} (seed {seed})"
+            print(f"{name:24} {budget_ms:9.1f} {percentile(times, 50):7.1f} {percentile(times, 99):7.1f} "
                   f"{max(times):7.1f} {over:6d} {percentile(cpu, 99):7.1f} {max(cpu):7.1f} {fallbacks:8d} "
                   f"{percentile(iterations, 50):6d} "
-                  f"{percentile(iterations, 99):6d}  {plant:10} {goals}/{len(run_json['reached_goal'])}")
+                  f"{percentile(iterations, 99):6d}  {plant:10} {goals}/{len(run_json['reached_goal'])}"
+                  f"{'' if plant == 'clean' else '  ' + violated(run_json['plant'])}")
     print(f"worst p99: {worst_p99:.1f} % of the budget")
     return 0
 
