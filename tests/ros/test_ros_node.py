@@ -264,6 +264,14 @@ def test_every_odometry_stopped_gives_zero_commands(ros_env):
     (["--scenario", "BADNAME"], "'car-1' is not a valid ROS name"),
     (["--scenario", "ASYMMETRIC"], "constrained games need a potential game"),  # the Planner refuses it
     ([], "no scenario"),
+    (["--scenario", "SCENARIO", "--observe", "car9"], "observe: no agent named 'car9'"),
+    (["--scenario", "SCENARIO", "--observe", "car1", "--observe", "car2", "--observe", "car3"],
+     "every agent is observed"),
+    (["--scenario", "SCENARIO", "--observe", "car2", "--estimate", "agents[car9].goal"], "estimate agents[car9]"),
+    (["--scenario", "SCENARIO", "--estimate", "agents[car2].goal"], "estimate needs the agents it observes"),
+    (["--scenario", "SCENARIO", "--initial-time-budget", "-1"], "initial_time_budget must be"),
+    (["--scenario", "SCENARIO", "--initial-plan", "maybe"], "--initial-plan needs true or false"),
+    (["--scenario", "SCENARIO", "--constraint-backoff", "-0.1"], "constraint_backoff must be"),
 ])
 def test_bad_start_exits_2_naming_the_problem(ros_env, tmp_path, args, message):
     env, _ = ros_env
