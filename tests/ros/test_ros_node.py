@@ -201,6 +201,28 @@ def test_the_observed_agent_s_hidden_goal_is_estimated(ros_env, tmp_path):
     assert max(errors.values()) < 0.3, errors
 
 
+def test_an_observed_agent_gets_no_command_topics(ros_env):
+    import xmlrpc.client
+    env, home = ros_env
+    node = subprocess.Popen([str(NODE), "--scenario", ROOT / "scenarios" / "intersection3.yaml", "--observe", "car2"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    try:
+        master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+        deadline = time.monotonic() + 20
+        while True:
+            publishers, subscribers, _ = master.getSystemState("/test")[2]
+            published = {topic for topic, nodes in publishers if "/pilqr_ros" in nodes}
+            subscribed = {topic for topic, nodes in subscribers if "/pilqr_ros" in nodes}
+            if "/pilqr/status" in published or time.monotonic() > deadline:
+                break
+            time.sleep(0.1)
+        assert {"/car1/cmd_vel", "/car3/cmd_vel", "/car1/waypoint", "/car1/plan"} <= published, published
+        assert not {t for t in published if t.startswith("/car2/")}, published
+        assert "/car2/odom" in subscribed and "/car2/goal" not in subscribed, subscribed
+    finally:
+        stop(node)
+
+
 def test_goal_change_is_followed(ros_env):
     # car1 is sent 3 m west of its goal at 1 s.
     new_goal = [-3.0, 8.0]
