@@ -38,7 +38,7 @@ namespace {
 struct MpcFlags {
   std::string scenario, output, waypoints;
   std::optional<int> horizon_steps, seed;
-  std::optional<double> duration, noise, rate, goal_tolerance, collision_distance, plant_tolerance;
+  std::optional<double> duration, noise, constraint_backoff, rate, goal_tolerance, collision_distance, plant_tolerance;
   int threads = 0;
   int equilibria = 0;
   double switch_margin = TopologyConsistencyOptions{}.switch_margin;
@@ -100,6 +100,10 @@ Command addMpcCommand(CLI::App& app) {
   sub->add_option("--duration", f->duration, "Simulated seconds (default: mpc.duration, else 3 x horizon time)")
       ->check(flag_checks::positiveNumber());
   sub->add_option("--noise", f->noise, "Process noise std. dev. per plant step (default 0)")->check(flag_checks::nonNegativeNumber());
+  sub->add_option("--constraint-backoff", f->constraint_backoff,
+                  "Plan obstacles and walls this much tighter (pair distances sqrt(2) times), so that noise does not "
+                  "push the motion into them (m; default 3 x --noise)")
+      ->check(flag_checks::nonNegativeNumber());
   sub->add_option("--seed", f->seed, "Noise seed (default 1)")->check(flag_checks::integerAtLeast(0));
   sub->add_option("--rate", f->rate, "Replans per second; the plant advances 1/rate between them (default 1/dt)")
       ->check(flag_checks::positiveNumber());
@@ -164,6 +168,7 @@ Command addMpcCommand(CLI::App& app) {
     options.plan_horizon = f->horizon_steps.value_or(d.horizon_steps.value_or(game.horizon));
     options.duration = f->duration.value_or(d.duration.value_or(3.0 * game.horizon * game.dt));
     options.noise = f->noise.value_or(d.noise.value_or(0.0));
+    options.constraint_backoff = f->constraint_backoff;
     options.seed = static_cast<unsigned>(f->seed.value_or(d.seed.value_or(1)));
     if (f->rate || d.rate) options.rate = f->rate ? *f->rate : *d.rate;
     options.goal_tolerance = f->goal_tolerance.value_or(d.goal_tolerance.value_or(options.goal_tolerance));
