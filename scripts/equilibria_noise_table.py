@@ -1,0 +1,120 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Topology switches and closest approach with noise: today's planner against the consistent one.
+
+The table of docs/equilibria.md, "Measured with noise". For each scenario and
+seed it runs
+
+  pilqr mpc SCENARIO --noise 0.1 --seed S --goal-tolerance 0.5 --threads 1 -o RUN.json --no-plans
+  pilqr mpc SCENARIO ... --equilibria 3
+
+and prints one row per scenario: switches summed over the seeds (in brackets
+the plans after the first replan with a switch), the worst seed's closest
+approach and each seed's (plain -> consistent), and the seeds on which every
+agent reached its goal. Then each run whose consistent closest approach is
+below the plain one, whose goals were missed, or that switched after its
+first replan.
+
+  scripts/equilibria_noise_table.py [--pilqr build/pilqr] [--seeds 1,2,3,4] [--equilibria 3] [SCENARIO ...]
+
+Without scenarios: every shipped one. The "first replan" is the first update
+that solves from a measured state: the update at step 0 reuses a converged
+initial plan (made from the same state), so it is step 1 then, else step 0.
+Runs go one at a time (--threads 1); every figure but the seconds is
+load-independent.
+"""
+import argparse
+import json
+import pathlib
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def run(pilqr, scenario, seed, equilibria, noise, tolerance, out):
+    cmd = [pilqr, "mpc", str(scenario), "--noise", str(noise), "--seed", str(seed), "--goal-tolerance",
+           str(tolerance), "--threads", "1", "-o", str(out), "-q"]
+    if equilibria > 0:
+        cmd += ["--equilibria", str(equilibria)]
+    start = time.monotonic()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    seconds = time.monotonic() - start
+    if proc.returncode not in (0, 1):
+        raise SystemExit(f"{' '.join(cmd)}: exit {proc.returncode}\n{proc.stderr}")
+    doc = json.loads(out.read_text())
+    initial = doc.get("initial_plan")
+    # Step 0 reuses a converged initial plan (docs/mpc.md): the first replan is then step 1.
+    first_replan = 1 if initial and initial.get("status") == "converged" else 0
+    steps = doc["topology"]["switch_steps"]
+    return {
+        "switches": doc["topology"]["switches"],
+        "switch_steps": steps,
+        "late": sum(1 for s in steps if s > first_replan),
+        "closest": doc["min_distance"],
+        "goals": sum(1 for r in doc["reached_goal"].values() if r),
+        "agents": len(doc["reached_goal"]),
+        "failed": doc["failed_steps"],
+        "exit": proc.returncode,
+        "seconds": seconds,
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenarios", nargs="*", type=pathlib.Path)
+    parser.add_argument("--pilqr", default=str(ROOT / "build" / "pilqr"))
+    parser.add_argument("--seeds", default="1,2,3,4")
+    parser.add_argument("--equilibria", type=int, default=3)
+    parser.add_argument("--noise", type=float, default=0.1)
+    parser.add_argument("--goal-tolerance", type=float, default=0.5)
+    args = parser.parse_args()
+    seeds = [int(s) for s in args.seeds.split(",")]
+    scenarios = args.scenarios or sorted((ROOT / "scenarios").glob("*.yaml"))
+    rows, notes = [], []
+    slowest = 0.0
+    with tempfile.TemporaryDirectory() as tmp:
+        out = pathlib.Path(tmp) / "RUN.json"
+        for scenario in scenarios:
+            plain = [run(args.pilqr, scenario, s, 0, args.noise, args.goal_tolerance, out) for s in seeds]
+            kept = [run(args.pilqr, scenario, s, args.equilibria, args.noise, args.goal_tolerance, out)
+                    for s in seeds]
+            slowest = max([slowest] + [r["seconds"] for r in plain + kept])
+
+            def switches(runs):
+                return f"{sum(r['switches'] for r in runs)} ({sum(r['late'] for r in runs)})"
+
+            def goals(runs):
+                return f"{sum(1 for r in runs if r['goals'] == r['agents'])}/{len(runs)}"
+
+            per_seed = ", ".join(f"{p['closest']:.2f}→{k['closest']:.2f}" for p, k in zip(plain, kept))
+            worst = f"{min(r['closest'] for r in plain):.3f} → {min(r['closest'] for r in kept):.3f}"
+            rows.append(f"| {scenario.stem} | {switches(plain)} | {switches(kept)} | {worst} | {per_seed} | "
+                        f"{goals(plain)} → {goals(kept)} |")
+            for seed, p, k in zip(seeds, plain, kept):
+                name = f"{scenario.stem} seed {seed}"
+                if k["closest"] < p["closest"] - 5e-4:
+                    notes.append(f"{name}: closest approach {p['closest']:.3f} → {k['closest']:.3f} m")
+                if k["goals"] < k["agents"]:
+                    notes.append(f"{name}: consistent planner, {k['agents'] - k['goals']} of {k['agents']} agents "
+                                 f"short of their goals (plain: {p['agents'] - p['goals']})")
+                for label, r in (("plain", p), ("consistent", k)):
+                    if r["switch_steps"]:
+                        notes.append(f"{name}: {label} switches at steps {r['switch_steps']}"
+                                     f" ({r['failed']} failed solves)")
+    print("| scenario | plain switches | consistent switches | closest approach plain → consistent (m) "
+          "| per seed | seeds at the goals |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        print(row)
+    print()
+    for note in notes:
+        print(f"- {note}")
+    print(f"\nslowest run {slowest:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
