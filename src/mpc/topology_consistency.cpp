@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "pilqr/equilibria/guided_start.hpp"
 #include "pilqr/ilqr/constrained_ilqr.hpp"
@@ -13,6 +14,15 @@ namespace {
 
 bool usable(const SolveResult& r) {
   return (r.converged() || r.status == SolverStatus::kMaxIterations) && std::isfinite(r.cost);
+}
+
+// The plan's closest pass as a fraction of the pair's reach (its coupling's d_prox or hard distance), over its close
+// pairs: below 1 a pair comes closer than the game wants it to; +inf when no pair comes near.
+double clearanceOf(const Topology& topology) {
+  double clearance = std::numeric_limits<double>::infinity();
+  for (const PairTopology& p : topology.pairs)
+    if (p.reach > 0.0) clearance = std::min(clearance, p.closest_distance / p.reach);
+  return clearance;
 }
 
 }  // namespace
@@ -124,15 +134,17 @@ const SolveResult* TopologyConsistency::choose(double t, const Vector& x0, const
     double potential;
     int index;  // into solved_, -1: the warm replan
     bool kept;
+    double clearance;  // clearanceOf its topology
   };
   const bool committed = !memory_.empty();
   std::vector<Candidate> candidates;
-  auto keeps = [&](const SolveResult& r) {
-    return committed && memory_.differences(classifyTopology(index_, r.trajectory.x, options_.topology)) == 0;
+  auto candidate = [&](const SolveResult& r, double potential, int index) {
+    const Topology topology = classifyTopology(index_, r.trajectory.x, options_.topology);
+    return Candidate{&r, potential, index, committed && memory_.differences(topology) == 0, clearanceOf(topology)};
   };
-  if (warm) candidates.push_back({warm, warm_potential, -1, keeps(*warm)});
+  if (warm) candidates.push_back(candidate(*warm, warm_potential, -1));
   for (size_t s = 0; s < solved_.size(); ++s)
-    candidates.push_back({&solved_[s], potentialOf(solved_[s]), static_cast<int>(s), keeps(solved_[s])});
+    candidates.push_back(candidate(solved_[s], potentialOf(solved_[s]), static_cast<int>(s)));
   if (candidates.empty()) return warm;
   const Candidate* best = nullptr;
   const Candidate* best_kept = nullptr;
@@ -149,6 +161,15 @@ const SolveResult* TopologyConsistency::choose(double t, const Vector& x0, const
   if (best != baseline && best->potential < baseline->potential -
                                                 options_.switch_margin * std::max(1.0, std::abs(baseline->potential)))
     pick = best;
+  // Safety before consistency: a pick that brings a pair inside its reach yields to the best plan that keeps a
+  // berth wider by safety_margin (of the reach), whatever its class and potential. The first knot is the
+  // measured state, the same in every plan, so it never makes one plan safer than another.
+  if (pick->clearance < 1.0) {
+    const Candidate* safer = nullptr;
+    for (const Candidate& c : candidates)
+      if (c.clearance >= pick->clearance + options_.safety_margin && lower(c, safer)) safer = &c;
+    if (safer) pick = safer;
+  }
   chosen_ = pick->index;
   chose_alternative_ = pick->index >= 0;
   return pick->result;

@@ -8,7 +8,9 @@
 // class (when the warm replan slid out of it) and the nearest others. The
 // plan in use stays in the kept class unless another class's plan has a
 // potential lower by switch_margin * max(1, |P|): hysteresis, so that noise
-// never flips "I go first" to "you go first" and back. Every plan's switches
+// never flips "I go first" to "you go first" and back. Safety comes first:
+// a plan passing a pair inside its reach gives way to one that keeps a berth
+// wider by safety_margin of the reach. Every plan's switches
 // (pairs whose decided turn flips) are counted, with or without alternatives.
 //
 // Not allocation-free: classifying and the alternative solves allocate.
@@ -34,6 +36,9 @@ struct TopologyConsistencyOptions {
   int alternatives = 0;         // other classes solved per replan (0: only count switches)
   int first_alternatives = 16;  // ... while nothing is committed yet (the first replans)
   double switch_margin = 0.05;  // relative potential improvement that justifies a switch
+  // A plan that brings a pair closer than its reach (d_prox, hard distance) gives way to one whose closest pass,
+  // as a fraction of the reach, is larger by this much, whatever the classes and the potentials.
+  double safety_margin = 0.25;
   double forget_after = 2.0;    // s: a pair not decided for longer is forgotten
   // A plan is short: a pass is decided on a clear rotation.
   TopologyOptions topology = {1.25, 0.25, 0.5};
