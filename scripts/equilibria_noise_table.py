@@ -5,7 +5,7 @@
 The table of docs/equilibria.md, "Measured with noise". For each scenario and
 seed it runs
 
-  pilqr mpc SCENARIO --noise 0.1 --seed S --goal-tolerance 0.5 --threads 1 -o RUN.json --no-plans
+  pilqr mpc SCENARIO --noise 0.1 --seed S --goal-tolerance 0.5 --threads 1 --time-budget 0 -o RUN.json
   pilqr mpc SCENARIO ... --equilibria 3
 
 and prints one row per scenario: switches summed over the seeds (in brackets
@@ -15,13 +15,16 @@ agent reached its goal. Then each run whose consistent closest approach is
 below the plain one, whose goals were missed, or that switched after its
 first replan.
 
-  scripts/equilibria_noise_table.py [--pilqr build/pilqr] [--seeds 1,2,3,4] [--equilibria 3] [SCENARIO ...]
+  scripts/equilibria_noise_table.py [--pilqr build/pilqr] [--seeds 1,2,3,4] [--equilibria 3] [--budget] [SCENARIO ...]
 
 Without scenarios: every shipped one. The "first replan" is the first update
 that solves from a measured state: the update at step 0 reuses a converged
 initial plan (made from the same state), so it is step 1 then, else step 0.
-Runs go one at a time (--threads 1); every figure but the seconds is
-load-independent.
+Runs go one at a time (--threads 1) and without a replan budget
+(--time-budget 0), so that every figure but the seconds is load-independent:
+under the default budget (the period) a replan's solve, and the alternatives,
+stop at the wall clock, and on a loaded machine the runs of the constrained
+scenarios differ from one try to the next. --budget keeps the default.
 """
 import argparse
 import json
@@ -34,9 +37,11 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def run(pilqr, scenario, seed, equilibria, noise, tolerance, out):
+def run(pilqr, scenario, seed, equilibria, noise, tolerance, budget, out):
     cmd = [pilqr, "mpc", str(scenario), "--noise", str(noise), "--seed", str(seed), "--goal-tolerance",
            str(tolerance), "--threads", "1", "-o", str(out), "-q"]
+    if not budget:
+        cmd += ["--time-budget", "0"]
     if equilibria > 0:
         cmd += ["--equilibria", str(equilibria)]
     start = time.monotonic()
@@ -70,6 +75,7 @@ def main():
     parser.add_argument("--equilibria", type=int, default=3)
     parser.add_argument("--noise", type=float, default=0.1)
     parser.add_argument("--goal-tolerance", type=float, default=0.5)
+    parser.add_argument("--budget", action="store_true", help="keep pilqr mpc's replan budget (the period)")
     args = parser.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
     scenarios = args.scenarios or sorted((ROOT / "scenarios").glob("*.yaml"))
@@ -78,8 +84,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         out = pathlib.Path(tmp) / "RUN.json"
         for scenario in scenarios:
-            plain = [run(args.pilqr, scenario, s, 0, args.noise, args.goal_tolerance, out) for s in seeds]
-            kept = [run(args.pilqr, scenario, s, args.equilibria, args.noise, args.goal_tolerance, out)
+            plain = [run(args.pilqr, scenario, s, 0, args.noise, args.goal_tolerance, args.budget, out) for s in seeds]
+            kept = [run(args.pilqr, scenario, s, args.equilibria, args.noise, args.goal_tolerance, args.budget, out)
                     for s in seeds]
             slowest = max([slowest] + [r["seconds"] for r in plain + kept])
 
