@@ -50,3 +50,18 @@ def test_the_constraint_backoff_follows_the_noise_unless_given():
         pilqr.mpc(game, duration=0.5, constraint_backoff=-0.1)
     with pytest.raises(ValueError, match="constraint_backoff"):
         pilqr.Planner(game, constraint_backoff=-0.1)
+
+
+def test_the_cli_writes_the_backoff_it_used(tmp_path):
+    """pilqr mpc: RUN.json says the back-off (3 x --noise unless --constraint-backoff), read back by pilqr.MpcRun."""
+    runs = {}
+    for name, flags in {"default": ["--noise", "0.02"], "given": ["--noise", "0.02", "--constraint-backoff", "0.01"],
+                        "none": []}.items():
+        out = tmp_path / f"{name}.json"
+        done = run_cli("mpc", scenario("quad_swap"), "--duration", "0.4", "-q", "-o", str(out), *flags)
+        assert done.returncode in (0, 1), done.stderr  # 1: a run this short ends short of the goals
+        runs[name] = json.loads(out.read_text())["constraint_backoff"]
+    assert pilqr.load_run(tmp_path / "given.json").constraint_backoff == 0.01
+    assert runs == {"default": pytest.approx(0.06), "given": 0.01, "none": 0.0}
+    bad = run_cli("mpc", scenario("quad_swap"), "--constraint-backoff", "-1")
+    assert bad.returncode == 2 and "--constraint-backoff" in bad.stderr
