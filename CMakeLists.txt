@@ -166,6 +166,8 @@ add_library(pilqr
   src/io/commonroad_scenario.cpp
   src/io/commonroad_planned_scene.cpp
   src/io/commonroad_evaluation.cpp
+  src/io/commonroad_solution.cpp
+  src/io/scene_origin_fields.cpp
   src/core/version.cpp
   src/core/closest_name.cpp
   src/core/term_arguments.cpp
@@ -231,6 +233,7 @@ add_executable(pilqr_cli apps/pilqr/main.cpp apps/pilqr/mpc_command.cpp apps/pil
 target_sources(pilqr_cli PRIVATE apps/pilqr/result_gains.cpp apps/pilqr/output_paths.cpp apps/pilqr/evaluate_command.cpp
   apps/pilqr/fit_command.cpp
   apps/pilqr/import_command.cpp
+  apps/pilqr/export_command.cpp
   apps/pilqr/selection_flag.cpp apps/pilqr/bench_equilibria.cpp)
 set_target_properties(pilqr_cli PROPERTIES OUTPUT_NAME pilqr RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(pilqr_cli PRIVATE pilqr nlohmann_json::nlohmann_json)

@@ -24,6 +24,10 @@ foreach(source ${PILQR_TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# The solution export's test reads the written XML back with the reader the library writes it with.
+if(TARGET test_commonroad_solution)
+  target_link_libraries(test_commonroad_solution PRIVATE pugixml::pugixml)
+endif()
 # scripts/ build a few tests of a build as one target, pilqr_test_group
 # (cmake --build with several --target options builds them one at a time).
 set(PILQR_TEST_GROUP "" CACHE STRING "Test targets that the target pilqr_test_group builds, in parallel")

@@ -28,5 +28,6 @@ Command addViewCommand(CLI::App& app);
 Command addEvaluateCommand(CLI::App& app);
 Command addFitCommand(CLI::App& app);
 Command addImportCommand(CLI::App& app);
+Command addExportCommand(CLI::App& app);
 
 }  // namespace pilqr::cli

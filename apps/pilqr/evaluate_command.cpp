@@ -187,7 +187,8 @@ Command addEvaluateCommand(CLI::App& app) {
   sub->add_option("result", flags->result, "Result JSON of pilqr solve (docs/result-format.md)")->required();
   sub->add_option("-o,--output", flags->output, "Write the evaluation as JSON to this file");
   sub->add_option("--t0", flags->t0,
-                  "Recording step of the result's knot 0 (default: the result's commonroad.t0, else 0)")
+                  "Recording step of the result's knot 0 (default: the result's commonroad.t0, else 0; an error when "
+                  "the two disagree)")
       ->check(flag_checks::integerAtLeast(0));
   sub->add_option("--horizons", flags->horizons, "Horizons of ADE and FDE in s, comma-separated (default 1,2,3)")
       ->delimiter(',')

@@ -114,6 +114,8 @@ int main(int argc, char** argv) {
     commands[app.get_subcommand("fit")] = fit;
     const Command import = addImportCommand(app);
     commands[app.get_subcommand("import")] = import;
+    const Command exporter = addExportCommand(app);
+    commands[app.get_subcommand("export")] = exporter;
 
     if (rejectUnknownCommand(app, argc, argv)) return kExitBadInput;
     try {

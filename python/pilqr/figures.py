@@ -35,7 +35,8 @@ import numpy as np  # noqa: E402
 from matplotlib import animation  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-from ._constraint_drawing import draw_constraints, shapes  # noqa: E402
+from ._constraint_drawing import constraint_points, draw_constraints, shapes, view_box  # noqa: E402
+from . import _road_drawing as road  # noqa: E402
 from ._results import MpcResult, Result, _input_error, load_result, load_run  # noqa: E402
 
 __all__ = [
@@ -130,6 +131,11 @@ class Scene:
     # constraints entries), each with "members" and each shape of its
     # geometry with "members": the scene's indices of its agents.
     constraints: list = dataclasses.field(default_factory=list)
+    # The scenario's map lanes (_road_drawing.map_lanes), the agents with a
+    # rectangle (name -> (length, width)) and (name, states, dynamics) per agent.
+    lanes: list = dataclasses.field(default_factory=list)
+    footprints: dict = dataclasses.field(default_factory=dict)
+    vehicles: list = dataclasses.field(default_factory=list)
 
     def closest_approach(self, last: Optional[int] = None):
         """(distance, i, j, k) of the closest pair over steps < last (all by default)."""
@@ -193,7 +199,27 @@ def _scene(source, scenario=None, title: Optional[str] = None) -> Scene:
         doc = getattr(res, "_doc", None) or {}
         constraints = _with_members((doc.get("constraints") or {}).get("entries") or [], {n: k for k, n in enumerate(names)})
         from_scenario = False
-    return Scene(names, positions, goals, times, pairs, from_scenario, title or (res.scenario or ""), constraints)
+    doc = road.scenario_document(scenario)
+    vehicles = [(a.name, np.asarray(a.states, dtype=float), a.dynamics) for a in res.agents]
+    sizes = road.footprint_sizes(names, doc, getattr(res, "_doc", None), constraints)
+    return Scene(names, positions, goals, times, pairs, from_scenario, title or (res.scenario or ""), constraints,
+                 road.map_lanes(doc), sizes, vehicles)
+
+
+def _draw_road(ax, scene: Scene, colors, knots: Optional[Sequence[int]] = None) -> list:
+    """The scenario's lanes and the agents' footprints (at `knots`, default a few from start to end)."""
+    return road.draw_lanes(ax, scene.lanes) + road.draw_footprints(ax, scene.vehicles, scene.footprints, colors,
+                                                                    knots=knots)
+
+
+def _road_view(ax, scene: Scene, panel: Size, extra=()) -> Optional[float]:
+    """A scene on lanes: the view takes in the paths, the lanes and the constraints, with a readable aspect
+    (_road_drawing.readable_aspect); returns the stretch of y against x, None without lanes (the caller's view)."""
+    if not scene.lanes:
+        return None
+    points = list(extra) + road.lane_points(scene.lanes) + constraint_points(scene.constraints)
+    box = view_box([p[:, :2] for p in scene.positions], points, margin=0.04)
+    return road.readable_aspect(ax, box, float(panel[0]), float(panel[1]))
 
 
 def _with_members(constraints, index: dict) -> list:
@@ -287,11 +313,14 @@ def trajectories(source, scenario=None, size: Size = (1000, 800), dpi: int = DPI
     colors = _colors(len(scene.names))
     fig = _figure(size, dpi, layout="constrained")
     ax = fig.add_subplot(1, 1, 1)
+    _draw_road(ax, scene, colors)
     _draw_paths(ax, scene, colors)
     _draw_endpoints(ax, scene, colors)
     _mark_closest(ax, scene, _last_for_min(res), colors)
     draw_constraints(ax, scene.constraints, scene.positions, colors, extra=scene.goals)
-    ax.set_aspect("equal", adjustable="datalim")
+    stretch = _road_view(ax, scene, (0.85 * size[0], 0.8 * size[1]), extra=scene.goals)
+    if stretch is None:
+        ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
@@ -311,6 +340,8 @@ def trajectories(source, scenario=None, size: Size = (1000, 800), dpi: int = DPI
     projected = _warn_if_3d(scene, "plot trajectories")
     if projected:
         lines.append(projected)
+    if stretch is not None and road.stretch_note(stretch):
+        lines.append(road.stretch_note(stretch))
     ax.set_title("\n".join(lines), fontsize=11)
     ax.legend(handles=_legend_handles(ax, scene.goals_from_scenario), loc="best", fontsize=9)
     return fig
@@ -483,7 +514,9 @@ def mpc_snapshots(source, scenario=None, snapshots: int = 4, size: Size = (1600,
     everything = list(scene.positions) + [np.array(scene.goals)]
     for p in run.plans:
         everything += [np.asarray(s)[:, :2] for s in p.states.values()]
+    stretch = None
     for ax, k in zip(axes, at):
+        _draw_road(ax, scene, colors, knots=[k])
         for i, p in enumerate(scene.positions):
             ax.plot(p[:, 0], p[:, 1], "-", color=colors[i], lw=1, alpha=0.18)
         _draw_paths(ax, scene, colors, upto=k, label=ax is axes[0])
@@ -502,7 +535,10 @@ def mpc_snapshots(source, scenario=None, snapshots: int = 4, size: Size = (1600,
         if scene.constraints:  # the rings (a min_distance's) around the agents as they are at this snapshot
             draw_constraints(ax, scene.constraints, scene.positions, colors,
                              extra=np.vstack([e[:, :2] for e in everything if len(e)]), knots=[k])
-        ax.set_aspect("equal", adjustable="box")
+        panel = (0.9 * size[0] / len(at), 0.75 * size[1])
+        stretch = _road_view(ax, scene, panel, extra=[q for e in everything for q in np.asarray(e)[:, :2]])
+        if stretch is None:
+            ax.set_aspect("equal", adjustable="box")
         ax.set_title(f"t = {scene.times[k]:.1f} s", fontsize=10)
         ax.set_xlabel("x [m]")
         ax.grid(True, alpha=0.3)
@@ -520,7 +556,8 @@ def mpc_snapshots(source, scenario=None, snapshots: int = 4, size: Size = (1600,
     info.append(f"{reached}/{len(run.agents)} reached their goals")
     if run.solve_time_ms:
         info.append(f"solve median {run.solve_time_ms['median']:.2f} ms")
-    notes = [n for n in (projected, None if scene.goals_from_scenario else "(no scenario given: goals not shown)") if n]
+    notes = [n for n in (projected, None if scene.goals_from_scenario else "(no scenario given: goals not shown)",
+                         road.stretch_note(stretch) if stretch is not None else None) if n]
     fig.suptitle(f"{scene.title} (receding horizon): " + ", ".join(info) + "".join("\n" + n for n in notes),
                  fontsize=11)
     return fig

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <set>
 
+#include "pilqr/io/input_error.hpp"
 #include "pilqr/shapes/oriented_box.hpp"
 #include "pilqr/shapes/polygon.hpp"
 
@@ -200,6 +201,10 @@ CommonRoadEvaluation evaluateAgainstRecording(const CommonRoadScenario& scenario
                                               const EvaluationOptions& options) {
   CommonRoadEvaluation ev;
   ev.horizons = options.horizons;
+  if (options.t0 && result.t0 && *options.t0 != *result.t0)
+    throw InputError(result.source, 0, "--t0",
+                     "step " + std::to_string(*options.t0) + " disagrees with the result's commonroad.t0 = " +
+                         std::to_string(*result.t0) + " (the step its scene was imported at)");
   if (options.t0) {
     ev.t0 = *options.t0, ev.t0_from = "flag";
   } else if (result.t0) {
@@ -207,6 +212,9 @@ CommonRoadEvaluation evaluateAgainstRecording(const CommonRoadScenario& scenario
   } else {
     ev.t0 = 0, ev.t0_from = "default";
   }
+  if (!result.benchmark_id.empty() && !scenario.benchmark_id.empty() && result.benchmark_id != scenario.benchmark_id)
+    ev.warnings.push_back("the result was planned on scene " + result.benchmark_id + ", not on " +
+                          scenario.benchmark_id);
   const double dt = result.dt, dt_rec = scenario.dt;
   const Road road(scenario);
 

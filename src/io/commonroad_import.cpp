@@ -186,9 +186,13 @@ class Importer {
     std::vector<int> route;  // lane indices
     bool on_lane = false;
     std::vector<Eigen::Vector3d> recorded;  // poses at the knots (others recorded)
+    int obstacle_id = -1;                   // the CommonRoad obstacle it stands for; -1: the ego
+    std::string type;
   };
 
   void writeMap(std::ostringstream& y) const;
+  void writeOrigin(std::ostringstream& y, const CommonRoadPlanningProblem* problem,
+                   const std::vector<const Vehicle*>& agents) const;
   std::string roadConstraints(const std::string& scenario, const std::vector<const Vehicle*>& agents);
   std::pair<std::vector<Eigen::Vector2d>, std::vector<Eigen::Vector2d>> drivableEdges(const std::vector<int>& route) const;
   void writeAgent(std::ostringstream& y, const Vehicle& v, const std::vector<const Vehicle*>& obstacles) const;
@@ -242,6 +246,38 @@ void Importer::writeMap(std::ostringstream& y) const {
       y << "      right_neighbour: " << l.lanelet->adjacent_right->id << "\n";
     if (l.lanelet->speed_limit && *l.lanelet->speed_limit > 0.0)
       y << "      speed_limit: " << num(*l.lanelet->speed_limit) << "\n";
+  }
+}
+
+// YAML's double-quoted scalar: a file name may hold anything.
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// Where the scenario came from (docs/commonroad.md, "The scene's origin"): results carry it to the evaluation
+// and the export.
+void Importer::writeOrigin(std::ostringstream& y, const CommonRoadPlanningProblem* problem,
+                           const std::vector<const Vehicle*>& agents) const {
+  y << "commonroad:\n";
+  if (!s_.benchmark_id.empty()) y << "  benchmark_id: " << quoted(s_.benchmark_id) << "\n";
+  y << "  file: " << quoted(s_.source) << "\n";
+  if (!s_.version.empty()) y << "  version: " << quoted(s_.version) << "\n";
+  if (problem) y << "  planning_problem: " << problem->id << "\n";
+  y << "  t0: " << o_.t0 << "\n  t0_s: " << num(o_.t0 * s_.dt) << "\n  dt: " << num(s_.dt) << "\n";
+  y << "  others: " << (o_.others_recorded ? "recorded" : "interactive") << "\n";
+  y << "  agents:\n";
+  for (const Vehicle* v : agents) {
+    y << "    " << v->name << ": {";
+    if (v->obstacle_id >= 0)
+      y << "obstacle_id: " << v->obstacle_id << ", type: " << quoted(v->type) << ", ";
+    else if (problem)
+      y << "planning_problem: " << problem->id << ", ";
+    y << "length: " << num(v->length) << ", width: " << num(v->width) << "}\n";
   }
 }
 
@@ -427,6 +463,8 @@ CommonRoadImport Importer::run() {
     rectangleOf(o, length, width);
     const double speed = recordedSpeed(o, *st, s_.dt);
     Vehicle v = vehicleFrom(o.type + "_" + std::to_string(o.id), *st, speed, length, width, speed * horizon_s + 30.0);
+    v.obstacle_id = o.id;
+    v.type = o.type;
     if (o_.others_recorded) {
       const CommonRoadState* last = st;
       for (int k = 0; k <= horizon_; ++k) {
@@ -449,11 +487,12 @@ CommonRoadImport Importer::run() {
   y << "name: " << (s_.benchmark_id.empty() ? std::string("commonroad") : s_.benchmark_id) << "\n";
   y << "dt: " << num(s_.dt) << "\nhorizon: " << horizon_ << "\n";
   y << "solver:\n  max_iterations: 300\n";
-  writeMap(y);
-  y << "agents:\n";
   std::vector<const Vehicle*> agents, obstacles;
   for (const auto& v : vehicles) agents.push_back(&v);
   for (const auto& v : recorded) (o_.others_recorded ? obstacles : agents).push_back(&v);
+  writeOrigin(y, problem, agents);
+  writeMap(y);
+  y << "agents:\n";
   // Static obstacles (a parked car) near an agent's reach in the horizon: moving_obstacle terms that stand still.
   std::vector<Vehicle> statics;
   for (const auto& o : s_.static_obstacles) {

@@ -53,7 +53,9 @@ class SceneReader {
     PlannedScene scene;
     scene.source = source_;
     if (!doc.is_object()) fail("", "a result must be a JSON object, got " + kindOf(doc));
+    if (const auto it = doc.find("scenario"); it != doc.end() && it->is_string()) scene.scenario = it->get<std::string>();
     scene.dt = positive(member(doc, "dt", ""), "dt");
+    if (const auto it = doc.find("solve_time_ms"); it != doc.end() && it->is_number()) scene.solve_time_ms = it->get<double>();
     const json& agents = member(doc, "agents", "");
     if (!agents.is_array()) fail("agents", "must be an array, got " + kindOf(agents));
     for (std::size_t i = 0; i < agents.size(); ++i) scene.agents.push_back(readAgent(agents[i], i));
@@ -85,12 +87,24 @@ class SceneReader {
       std::vector<double> x;
       for (std::size_t e = 0; e < row.size(); ++e) x.push_back(number(row[e], row_path + "[" + std::to_string(e) + "]"));
       agent.position.emplace_back(x[0], x[1]);
+      agent.states.push_back(x);
       double h = NAN;
       if (heading_entry) h = x[2];
       if (velocity_entries && std::hypot(x[2], x[3]) > 1e-9) h = std::atan2(x[3], x[2]);
       given.push_back(h);
     }
     agent.heading = headings(agent.position, given);
+    if (const auto it = a.find("controls"); it != a.end()) {
+      if (!it->is_array()) fail(path + ".controls", "must be an array of control rows, got " + kindOf(*it));
+      for (std::size_t k = 0; k < it->size(); ++k) {
+        const std::string row_path = path + ".controls[" + std::to_string(k) + "]";
+        const json& row = (*it)[k];
+        if (!row.is_array()) fail(row_path, "must be a row of numbers, got " + kindOf(row));
+        std::vector<double> u;
+        for (std::size_t e = 0; e < row.size(); ++e) u.push_back(number(row[e], row_path + "[" + std::to_string(e) + "]"));
+        agent.controls.push_back(std::move(u));
+      }
+    }
     return agent;
   }
 
@@ -128,6 +142,17 @@ class SceneReader {
         fail("commonroad.t0", "must be a time step (an integer >= 0)");
       scene.t0 = static_cast<int>(it->get<long long>());
     }
+    if (const auto it = block.find("planning_problem"); it != block.end()) {
+      if (!it->is_number_integer() || it->get<long long>() < 0)
+        fail("commonroad.planning_problem", "must be a planning problem's id (an integer >= 0)");
+      scene.planning_problem = static_cast<int>(it->get<long long>());
+    }
+    for (const auto& [key, out] : {std::pair{"benchmark_id", &scene.benchmark_id}, std::pair{"version", &scene.version}})
+      if (const auto it = block.find(key); it != block.end()) {
+        if (!it->is_string()) fail(std::string("commonroad.") + key, "must be a string, got " + kindOf(*it));
+        *out = it->get<std::string>();
+      }
+    if (const auto it = block.find("dt"); it != block.end()) scene.recording_dt = positive(*it, "commonroad.dt");
     if (const auto it = block.find("agents"); it != block.end()) {
       if (!it->is_object()) fail("commonroad.agents", "must be an object of agent names");
       for (const auto& [name, size] : it->items()) {

@@ -9,6 +9,7 @@
 #include "constraint_json.hpp"
 #include "equilibria_json.hpp"
 #include "json_rows.hpp"
+#include "scene_origin_fields.hpp"
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -85,6 +86,7 @@ json resultDocument(const Game& game, const SolveResult& result, const ResultJso
   doc["dt"] = game.dt;
   doc["horizon"] = game.horizon;
   doc["integrator"] = std::string(integratorName(game.integrator));
+  if (game.origin) doc["commonroad"] = scene_origin_fields::toJson(*game.origin);
   // A non-potential game has no potential: null.
   doc["potential"] = checkPotential(game).is_potential ? finiteOrNull(potentialCostCulled(game, result.trajectory))
                                                        : json(nullptr);

@@ -16,6 +16,7 @@
 #include "pilqr/costs/cost_registry.hpp"
 #include "scenario_map.hpp"
 #include "scenario_constraints.hpp"
+#include "scene_origin_fields.hpp"
 #include "term_fields.hpp"
 #include "yaml_fields.hpp"
 
@@ -261,7 +262,7 @@ Game parseGame(const YAML::Node& root, const std::string& source) {
   const Field top{root, "", &source};
   if (!root.IsMap()) top.fail("a scenario must be a YAML mapping with dt, horizon and agents");
   top.rejectUnknownKeys(
-      {"name", "dt", "horizon", "integrator", "agents", "couplings", "constraints", "solver", "mpc", "map"});
+      {"name", "dt", "horizon", "integrator", "agents", "couplings", "constraints", "solver", "mpc", "map", "commonroad"});
   Game game;
   game.name = top.has("name") ? top.child("name").asString() : "scenario";
   const Field dt = top.child("dt");
@@ -290,6 +291,7 @@ Game parseGame(const YAML::Node& root, const std::string& source) {
     if (index.count(name)) f.child("name").fail("duplicate agent name '" + name + "'");
     index[name] = static_cast<int>(i);
   }
+  if (top.has("commonroad")) game.origin = scene_origin_fields::parse(top.child("commonroad"), index);
   if (top.has("couplings")) {
     const Field couplings = top.child("couplings");
     if (!couplings.node.IsNull()) {

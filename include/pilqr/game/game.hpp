@@ -16,6 +16,7 @@
 #include "pilqr/dynamics/discrete_dynamics.hpp"
 #include "pilqr/dynamics/dynamics_model.hpp"
 #include "pilqr/dynamics/registry.hpp"
+#include "pilqr/game/scene_origin.hpp"
 
 namespace pilqr {
 
@@ -90,6 +91,8 @@ struct Game {
   std::vector<ConstraintPtr> constraints;
   SolverDefaults solver_defaults;
   MpcDefaults mpc_defaults;
+  // The recorded scene the scenario was imported from (`commonroad:` block); results carry it.
+  std::optional<SceneOrigin> origin;
 
   int agentCount() const { return static_cast<int>(agents.size()); }
   int stateDim() const;    // joint n

@@ -31,16 +31,24 @@ struct PlannedAgent {
   std::string dynamics;                   // "" when the result does not say
   std::vector<Eigen::Vector2d> position;  // knots 0..K
   std::vector<double> heading;            // knots 0..K, rad
+  std::vector<std::vector<double>> states, controls;  // as the result has them (controls: K rows, or none)
 };
 
-// The parts of a result JSON (docs/result-format.md) the evaluation reads,
-// and its optional "commonroad" block: {"t0": STEP, "agents": {NAME:
-// {"length": L, "width": W}}} (sizes for agents that are no recorded obstacle).
+// The parts of a result JSON (docs/result-format.md) the evaluation and the
+// export read, and its optional "commonroad" block (docs/commonroad.md, "The
+// scene's origin"): {"t0": STEP, "planning_problem": ID, "benchmark_id": ...,
+// "agents": {NAME: {"length": L, "width": W, ...}}} (sizes for agents that are
+// no recorded obstacle).
 struct PlannedScene {
   std::string source;
+  std::string scenario;  // the result's "scenario" name, "" when it has none
   double dt = 0.0;
   std::vector<PlannedAgent> agents;
   std::optional<int> t0;
+  std::optional<int> planning_problem;
+  std::string benchmark_id, version;  // of the scene it was imported from ("" when not said)
+  std::optional<double> recording_dt;  // the scene's time step, s
+  std::optional<double> solve_time_ms;
   std::map<std::string, Eigen::Vector2d> sizes;  // name -> (length, width)
 };
 
@@ -71,7 +79,7 @@ struct Overlap {
 };
 
 struct EvaluationOptions {
-  std::optional<int> t0;                 // overrides the result's commonroad.t0 (default 0)
+  std::optional<int> t0;                 // when the result has no commonroad.t0 (default 0); must agree with it
   std::vector<double> horizons{1, 2, 3};  // s
 };
 
@@ -90,6 +98,7 @@ struct CommonRoadEvaluation {
   std::vector<std::string> warnings;
 };
 
+// InputError when options.t0 and the result's commonroad.t0 disagree (naming both).
 CommonRoadEvaluation evaluateAgainstRecording(const CommonRoadScenario& scenario, const PlannedScene& result,
                                               const EvaluationOptions& options = {});
 
