@@ -218,8 +218,10 @@ def _road_view(ax, scene: Scene, panel: Size, extra=()) -> Optional[float]:
     if not scene.lanes:
         return None
     points = list(extra) + road.lane_points(scene.lanes) + constraint_points(scene.constraints)
-    box = view_box([p[:, :2] for p in scene.positions], points, margin=0.04)
-    return road.readable_aspect(ax, box, float(panel[0]), float(panel[1]))
+    # Each axis padded by its own extent: a long road's short side is not all padding.
+    x0, x1, y0, y1 = view_box([p[:, :2] for p in scene.positions], points, margin=0.0)
+    px, py = 0.04 * (x1 - x0) + 0.5, 0.04 * (y1 - y0) + 0.5
+    return road.readable_aspect(ax, (x0 - px, x1 + px, y0 - py, y1 + py), float(panel[0]), float(panel[1]))
 
 
 def _with_members(constraints, index: dict) -> list:

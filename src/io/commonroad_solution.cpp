@@ -21,17 +21,17 @@ constexpr double kSteeringSpeed = 0.1;
 const std::vector<std::string> kCostFunctions{"JB1", "SA1", "WX1", "SM1", "SM2", "SM3", "MW1", "TR1"};
 const std::vector<std::string> kPointMassCostFunctions{"JB1", "WX1", "MW1"};  // what CommonRoad scores a PM by
 
-std::string joined(const std::vector<std::string>& names) {
+std::string commaList(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
   return out;
 }
 
-bool contains(const std::vector<std::string>& names, const std::string& name) {
+bool isOneOf(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-std::string number(double v) {
+std::string xmlNumber(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.17g", v == 0.0 ? 0.0 : v);  // no "-0"
   return text;
@@ -94,7 +94,7 @@ CommonRoadSolution commonRoadSolution(const PlannedScene& result, const CommonRo
     names.push_back(a.name);
     if (a.name == options.agent) agent = &a;
   }
-  if (!agent) fail("--agent", "the result has no agent '" + options.agent + "' (its agents: " + joined(names) + ")");
+  if (!agent) fail("--agent", "the result has no agent '" + options.agent + "' (its agents: " + commaList(names) + ")");
   if (agent->states.empty()) fail("--agent", "agent '" + agent->name + "' has no states");
 
   CommonRoadSolution out;
@@ -113,10 +113,10 @@ CommonRoadSolution commonRoadSolution(const PlannedScene& result, const CommonRo
   out.vehicle_type = options.vehicle_type;
   const double wheelbase = commonRoadWheelbase(out.vehicle_type);
   out.cost_function = options.cost_function.empty() ? (out.vehicle_model == "KS" ? "SM1" : "JB1") : options.cost_function;
-  if (!contains(kCostFunctions, out.cost_function))
-    fail("--cost-function", "unknown cost function '" + out.cost_function + "' (known: " + joined(kCostFunctions) + ")");
-  if (out.vehicle_model == "PM" && !contains(kPointMassCostFunctions, out.cost_function))
-    fail("--cost-function", "CommonRoad scores a point-mass solution by " + joined(kPointMassCostFunctions) +
+  if (!isOneOf(kCostFunctions, out.cost_function))
+    fail("--cost-function", "unknown cost function '" + out.cost_function + "' (known: " + commaList(kCostFunctions) + ")");
+  if (out.vehicle_model == "PM" && !isOneOf(kPointMassCostFunctions, out.cost_function))
+    fail("--cost-function", "CommonRoad scores a point-mass solution by " + commaList(kPointMassCostFunctions) +
                                 " only, not by " + out.cost_function);
 
   if (options.planning_problem) {
@@ -127,8 +127,8 @@ CommonRoadSolution commonRoadSolution(const PlannedScene& result, const CommonRo
     fail("--planning-problem", "the result names no planning problem (no commonroad.planning_problem): give its id");
   }
   if (result.recording_dt && std::abs(result.dt - *result.recording_dt) > 1e-9 * *result.recording_dt)
-    fail("dt", "the result's time step " + number(result.dt) + " s is not the scene's " +
-                   number(*result.recording_dt) + " s (commonroad.dt): a solution has one state per time step");
+    fail("dt", "the result's time step " + xmlNumber(result.dt) + " s is not the scene's " +
+                   xmlNumber(*result.recording_dt) + " s (commonroad.dt): a solution has one state per time step");
   std::string scene = result.benchmark_id.empty() ? result.scenario : result.benchmark_id;
   if (scene.empty()) fail("scenario", "the result names no scene (no commonroad.benchmark_id, no scenario)");
   std::string version = result.version;
@@ -167,7 +167,7 @@ std::string commonRoadSolutionXml(const CommonRoadSolution& solution) {
   declaration.append_attribute("encoding") = "UTF-8";
   auto root = doc.append_child("CommonRoadSolution");
   root.append_attribute("benchmark_id") = solution.benchmark_id.c_str();
-  if (solution.computation_time) root.append_attribute("computation_time") = number(*solution.computation_time).c_str();
+  if (solution.computation_time) root.append_attribute("computation_time") = xmlNumber(*solution.computation_time).c_str();
   const bool ks = solution.vehicle_model == "KS";
   auto trajectory = root.append_child(ks ? "ksTrajectory" : "pmTrajectory");
   trajectory.append_attribute("planningProblem") = solution.planning_problem;
@@ -176,15 +176,15 @@ std::string commonRoadSolutionXml(const CommonRoadSolution& solution) {
   };
   for (const CommonRoadSolutionState& s : solution.states) {
     auto state = trajectory.append_child(ks ? "ksState" : "pmState");
-    field(state, "x", number(s.x));
-    field(state, "y", number(s.y));
+    field(state, "x", xmlNumber(s.x));
+    field(state, "y", xmlNumber(s.y));
     if (ks) {
-      field(state, "steeringAngle", number(s.steering_angle));
-      field(state, "velocity", number(s.velocity));
-      field(state, "orientation", number(s.orientation));
+      field(state, "steeringAngle", xmlNumber(s.steering_angle));
+      field(state, "velocity", xmlNumber(s.velocity));
+      field(state, "orientation", xmlNumber(s.orientation));
     } else {
-      field(state, "xVelocity", number(s.x_velocity));
-      field(state, "yVelocity", number(s.y_velocity));
+      field(state, "xVelocity", xmlNumber(s.x_velocity));
+      field(state, "yVelocity", xmlNumber(s.y_velocity));
     }
     field(state, "time", std::to_string(s.time));
   }

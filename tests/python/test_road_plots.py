@@ -58,7 +58,7 @@ def states(x0, speed, turn, n=5, dt=0.5):
 
 
 def result_file(tmp_path):
-    doc = {"scenario": "lanes", "dt": 0.5, "horizon": 4, "status": "converged",
+    doc = {"scenario": "lanes", "dt": 0.5, "horizon": 4, "status": "converged", "iterations": 3,
            "agents": [{"name": "car", "dynamics": "unicycle", "states": states([2, 1.75, 0, 8], 8, 0.05),
                        "controls": [[0.05, 0]] * 4},
                       {"name": "bike", "dynamics": "unicycle", "states": states([2, -5, 0, 3], 3, 0.0),
@@ -143,8 +143,7 @@ def road_height_pixels(fig, ax, lane_y):
 def test_a_long_road_stays_readable(tmp_path):
     doc = yaml.safe_load(SCENARIO)
     doc["map"]["lanes"] = [{"id": "long", "left": [[0, 7], [400, 7]], "right": [[0, 0], [400, 0]]}]
-    for a in doc["agents"]:
-        a.pop("route", None)
+    doc["agents"][0]["route"] = ["long"]
     doc["agents"][1]["x0"][1] = doc["agents"][1]["goal"][1] = 5.0
     doc.pop("constraints")
     scenario = tmp_path / "long.yaml"
