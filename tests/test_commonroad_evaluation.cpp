@@ -137,9 +137,20 @@ TEST(CommonRoadEvaluation, KnotsMeetTheRecordingByTime) {
   ev = evaluateAgainstRecording(s, sceneOf(result));
   EXPECT_EQ(ev.t0_from, "result");
   EXPECT_EQ(*ev.agents[0].plan.ade_all, 0.0);
-  // From step 0 the same plan is off.
+  // A flag that disagrees with the result's t0 is an error naming both.
   from_step_4.t0 = 0;
+  try {
+    evaluateAgainstRecording(s, sceneOf(result), from_step_4);
+    ADD_FAILURE() << "--t0 0 against the result's commonroad.t0 4 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--t0: step 0 disagrees with the result's commonroad.t0 = 4"),
+              std::string::npos)
+        << e.what();
+  }
+  // From step 0 (a result without the block) the same plan is off.
+  result.erase("commonroad");
   EXPECT_GT(*evaluateAgainstRecording(s, sceneOf(result), from_step_4).agents[0].plan.ade_all, 1.0);
+  result["commonroad"] = {{"t0", 4}};
   // Knots between the steps (dt 0.15 s): the recording is read linearly between them.
   json between = {{"dt", 0.15}, {"agents", json::array()}};
   json states = json::array();
