@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "flag_checks.hpp"
 #include "output_paths.hpp"
 #include "pilqr/io/commonroad_evaluation.hpp"
 #include "pilqr/io/commonroad_solution.hpp"
@@ -21,7 +22,7 @@ Command addExportCommand(CLI::App& app) {
   struct Flags {
     std::string result, output, agent = "ego", vehicle_model, cost_function;
     long long planning_problem = -1;
-    int vehicle_type = 2;
+    long long vehicle_type = 2;
     bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -30,7 +31,7 @@ Command addExportCommand(CLI::App& app) {
   sub->add_option("--agent", flags->agent, "The agent whose trajectory is the solution (default: ego)");
   sub->add_option("--planning-problem", flags->planning_problem,
                   "The planning problem's id (default: the result's commonroad.planning_problem)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(flag_checks::integerAtLeast(0));
   sub->add_option("--vehicle-model", flags->vehicle_model,
                   "KS (kinematic single-track: x, y, steering angle, velocity, orientation) or PM (point mass: x, y, "
                   "velocities); default KS for agents with a heading, PM otherwise")
@@ -40,7 +41,12 @@ Command addExportCommand(CLI::App& app) {
                   "for PM)");
   sub->add_option("--vehicle-type", flags->vehicle_type,
                   "CommonRoad's vehicle type: 1 Ford Escort, 2 BMW 320i (default), 3 VW Vanagon")
-      ->check(CLI::IsMember({1, 2, 3}));
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const auto v = flag_checks::wholeNumber(text);
+            return v && *v >= 1 && *v <= 3 ? "" : "expected 1, 2 or 3, " + flag_checks::got(text);
+          },
+          "1|2|3"));
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors and warnings");
   return [flags]() {
     OutputPaths().input(flags->result).file("-o", flags->output, OutputPaths::Stdout::kAllowed, "the solution").check();
@@ -50,7 +56,7 @@ Command addExportCommand(CLI::App& app) {
     if (flags->planning_problem >= 0) options.planning_problem = static_cast<int>(flags->planning_problem);
     options.vehicle_model = flags->vehicle_model;
     options.cost_function = flags->cost_function;
-    options.vehicle_type = flags->vehicle_type;
+    options.vehicle_type = static_cast<int>(flags->vehicle_type);
     const CommonRoadSolution solution = commonRoadSolution(result, options);
     for (const std::string& w : solution.warnings) std::cerr << "warning: " << w << "\n";
     const std::string xml = commonRoadSolutionXml(solution);
