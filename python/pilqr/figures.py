@@ -384,11 +384,13 @@ def equilibria(source, scenario=None, size: Optional[Size] = None, dpi: int = DP
         one.game = res.game
         scene = _scene(one, scenario)
         colors = _colors(len(scene.names))
+        _draw_road(ax, scene, colors)
         _draw_paths(ax, scene, colors)
         _draw_endpoints(ax, scene, colors)
         _mark_closest(ax, scene, -1, colors)
         draw_constraints(ax, scene.constraints, scene.positions, colors, extra=scene.goals)
-        ax.set_aspect("equal", adjustable="datalim")
+        if _road_view(ax, scene, (0.9 * size[0] / columns, 0.8 * (size[1] - 60) / rows), extra=scene.goals) is None:
+            ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.3)
         ax.tick_params(labelsize=8)
         mark = " (selected)" if eq.index == res.selected else ""
