@@ -9,7 +9,7 @@ import math
 import numpy as np
 import yaml
 
-from pilqr_support import run_plot
+from pilqr_support import run_cli, run_plot
 
 from pilqr import figures
 from pilqr import _road_drawing as road
@@ -169,20 +169,21 @@ def test_a_long_road_stays_readable(tmp_path):
     assert "drawn" not in fig.axes[0].get_title()
 
 
-def test_mpc_panels_draw_the_footprint_at_their_time():
-    lanes = road.map_lanes(yaml.safe_load(SCENARIO))
-    assert [lane["id"] for lane in lanes] == ["a", "b"]
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots()
-    st = np.array(states([0, 0, 0.3, 5], 5, 0.0))
-    patches = road.draw_footprints(ax, [("car", st, "unicycle")], {"car": (4.0, 2.0)}, ["C0"], knots=[2])
-    assert len(patches) == 1
-    np.testing.assert_allclose(patches[0].get_xy()[:4].mean(axis=0), st[2, :2], atol=1e-12)
-    plt.close(fig)
+def test_mpc_panels_draw_the_lanes_and_each_footprint_at_the_panels_time(tmp_path):
+    (tmp_path / "s.yaml").write_text(SCENARIO)
+    p = run_cli("mpc", str(tmp_path / "s.yaml"), "-o", str(tmp_path / "run.json"), "--duration", "1", "-q")
+    assert p.returncode in (0, 1), p.stderr  # 1: a goal not reached within the second, the run is written
+    fig = figures.mpc_snapshots(str(tmp_path / "run.json"), str(tmp_path / "s.yaml"), snapshots=2)
+    run = json.loads((tmp_path / "run.json").read_text())
+    car = np.array(next(a for a in run["agents"] if a["name"] == "car")["states"])
+    steps = len(car) - 1
+    at = sorted(set(np.linspace(0, max(steps - 1, 0), 2).round().astype(int).tolist()))
+    panels = [ax for ax in fig.axes if with_gid(ax, road.LANE_BOUND_GID)]
+    assert len(panels) == len(at) == 2
+    for ax, k in zip(panels, at):
+        assert len(with_gid(ax, road.LANE_BOUND_GID)) == 4
+        (patch,) = with_gid(ax, road.FOOTPRINT_GID)  # the car alone has a footprint, at the panel's step
+        np.testing.assert_allclose(patch.get_xy()[:4].mean(axis=0), car[k, :2], atol=1e-12)
 
 
 def test_plot_command_writes_a_road_picture(tmp_path):
