@@ -51,6 +51,29 @@ struct MpcFlags {
   std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
 };
 
+
+// The executed motion's peak accelerations along and across each agent's heading (the plant report's), on one
+// line; a large game gets the largest of each and whose it is.
+void printPeakAccelerations(std::ostream& log, const Game& game, const PlantReport& p) {
+  const int N = game.agentCount();
+  if (N == 0 || p.peak_lateral_acceleration.size() != static_cast<std::size_t>(N)) return;
+  const std::streamsize precision = log.precision();
+  log << std::fixed << std::setprecision(2) << "peak acceleration longitudinal / lateral (m/s^2):";
+  if (N <= 12) {
+    for (int i = 0; i < N; ++i)
+      log << (i ? ", " : " ") << game.agents[i].name << " " << p.peak_longitudinal_acceleration[i] << " / "
+          << p.peak_lateral_acceleration[i];
+  } else {
+    const auto largest = [&](const std::vector<double>& v) {
+      return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin());
+    };
+    const int lon = largest(p.peak_longitudinal_acceleration), lat = largest(p.peak_lateral_acceleration);
+    log << " largest " << p.peak_longitudinal_acceleration[lon] << " (" << game.agents[lon].name << ") / "
+        << p.peak_lateral_acceleration[lat] << " (" << game.agents[lat].name << ")";
+  }
+  log << "\n" << std::defaultfloat << std::setprecision(static_cast<int>(precision));
+}
+
 }  // namespace
 
 // --true-param PATH=V1,V2,...: the values of the entries the path selects.
@@ -336,6 +359,7 @@ Command addMpcCommand(CLI::App& app) {
       for (int i = 0; i < game.agentCount(); ++i)
         log << "  " << std::left << std::setw(12) << game.agents[i].name
             << (run.reached_goal[i] ? " reached its goal\n" : " did not reach its goal\n");
+      printPeakAccelerations(log, game, p);
       if (!run.estimate_labels.empty()) {
         std::vector<double> times;
         for (std::size_t k = 0; k < run.estimation_times_ms.size(); ++k)

@@ -19,12 +19,16 @@ using json_rows::rows;
 
 using json_rows::finiteOrNull;
 
-json plantBlock(const Game& game, const PlantReport& r) {
-  json peak = json::object();
-  // A report that observed nothing (a run built by hand) has no peaks: null, not a read past the end.
+// Each agent's entry of a per-agent list, by name. A report that observed nothing (a run built by hand) has no
+// peaks: null, not a read past the end.
+json perAgent(const Game& game, const std::vector<double>& values) {
+  json out = json::object();
   for (int i = 0; i < game.agentCount(); ++i)
-    peak[game.agents[i].name] =
-        static_cast<std::size_t>(i) < r.peak_acceleration.size() ? json(r.peak_acceleration[i]) : json(nullptr);
+    out[game.agents[i].name] = static_cast<std::size_t>(i) < values.size() ? json(values[i]) : json(nullptr);
+  return out;
+}
+
+json plantBlock(const Game& game, const PlantReport& r) {
   json worst = nullptr;
   if (!r.worst.type.empty()) {
     json agents = json::array();
@@ -40,7 +44,9 @@ json plantBlock(const Game& game, const PlantReport& r) {
           {"violations", r.violations},
           {"tolerance", r.tolerance},
           {"worst", worst},
-          {"peak_acceleration", peak}};
+          {"peak_acceleration", perAgent(game, r.peak_acceleration)},
+          {"peak_longitudinal_acceleration", perAgent(game, r.peak_longitudinal_acceleration)},
+          {"peak_lateral_acceleration", perAgent(game, r.peak_lateral_acceleration)}};
 }
 
 }  // namespace

@@ -18,10 +18,16 @@ bool isEgo(const MpcOptions& options, int i) {
   return std::find(options.ego.begin(), options.ego.end(), i) != options.ego.end();
 }
 
+// The distance to the goal over the position entries the goal weighs (Q or Qf): a zero weight is "don't care",
+// so a goal can be a region (a line across a lane's end, a lane's centre line); an agent that weighs no position
+// entry is always there.
 double positionError(const Game& game, int i, const Vector& x) {
   const auto& a = game.agents[i];
   const int o = game.stateOffset(i), dim = a.dynamics->positionDim();
-  return (x.segment(o, dim) - a.tracking.goal.head(dim)).norm();
+  double squared = 0.0;
+  for (int d = 0; d < dim; ++d)
+    if (a.tracking.Q(d, d) > 0.0 || a.tracking.Qf(d, d) > 0.0) squared += std::pow(x(o + d) - a.tracking.goal(d), 2);
+  return std::sqrt(squared);
 }
 
 }  // namespace

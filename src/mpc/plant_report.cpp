@@ -43,6 +43,14 @@ PlantMonitor::PlantMonitor(const Game& game, double dt, const PlantReportOptions
   scratch_.setZero(game.stateDim());
   report_.tolerance = options.tolerance;
   report_.peak_acceleration.assign(N, 0.0);
+  report_.peak_longitudinal_acceleration.assign(N, 0.0);
+  report_.peak_lateral_acceleration.assign(N, 0.0);
+  for (const Agent& agent : game.agents) {
+    const int nx = agent.dynamics->stateDim(), nu = agent.dynamics->controlDim();
+    rate_.push_back(Vector::Zero(nx));
+    rate_fx_.push_back(Matrix::Zero(nx, nx));
+    rate_fu_.push_back(Matrix::Zero(nx, nu));
+  }
   reset();
 }
 
@@ -63,6 +71,20 @@ void PlantMonitor::reset() {
   report_.worst = PlantViolation{};
   report_.worst.agents.reserve(2);  // observe() then allocates nothing
   std::fill(report_.peak_acceleration.begin(), report_.peak_acceleration.end(), 0.0);
+  std::fill(report_.peak_longitudinal_acceleration.begin(), report_.peak_longitudinal_acceleration.end(), 0.0);
+  std::fill(report_.peak_lateral_acceleration.begin(), report_.peak_lateral_acceleration.end(), 0.0);
+}
+
+void PlantMonitor::noteHeadingAccelerations(int i, const ConstVectorRef& x, const ConstVectorRef& u) {
+  const DynamicsModel& model = *game_->agents[i].dynamics;
+  model.evaluateWithJacobians(x, u, rate_[i], rate_fx_[i], rate_fu_[i]);
+  // The position rate depends on the state (and on u, held over the interval): its time derivative.
+  const double ax = rate_fx_[i].row(0).dot(rate_[i]), ay = rate_fx_[i].row(1).dot(rate_[i]);
+  const double heading = model.yaw(x), c = std::cos(heading), s = std::sin(heading);
+  double& lon = report_.peak_longitudinal_acceleration[i];
+  double& lat = report_.peak_lateral_acceleration[i];
+  lon = std::max(lon, std::abs(c * ax + s * ay));
+  lat = std::max(lat, std::abs(-s * ax + c * ay));
 }
 
 void PlantMonitor::note(const std::string& type, int agent_a, int agent_b, double violation) {
@@ -140,6 +162,14 @@ void PlantMonitor::measureInterval(const ConstVectorRef& next, const ConstVector
         if (agent.u_max.size()) worst = std::max(worst, u(c) - agent.u_max(c));
       }
       note(control_bounds_key_, i, -1, worst);
+    }
+    // Along and across the heading, at both ends of the interval (a unicycle's v omega is linear in time within
+    // it, so its largest value is at an end).
+    for (int i = 0; i < N; ++i) {
+      const int o = game.stateOffset(i), n = game.agents[i].dynamics->stateDim();
+      const auto u = applied.segment(game.controlOffset(i), game.agents[i].dynamics->controlDim());
+      noteHeadingAccelerations(i, previous_.segment(o, n), u);
+      noteHeadingAccelerations(i, next.segment(o, n), u);
     }
   }
   // Every pair of agents: the closest approach of the straight line between the knots.

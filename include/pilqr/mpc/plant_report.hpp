@@ -4,7 +4,7 @@
 // collisions, penetrations of obstacles and half-planes, every hard
 // constraint and bound, distances swept between knots (the closest approach
 // of the straight line between two consecutive states, not only the knots),
-// peak accelerations. `pilqr mpc` and the Planner (over the states it is
+// peak accelerations (the whole, and along and across the heading). `pilqr mpc` and the Planner (over the states it is
 // given) both keep one; an outside reader of the run's states finds the same.
 //
 // Streaming: observe() takes one executed state (and the control applied
@@ -46,6 +46,13 @@ struct PlantReport {
   std::map<std::string, int> violations;
   PlantViolation worst;                  // the largest violation (type empty: none)
   std::vector<double> peak_acceleration;  // per agent, m/s^2, from the positions' second differences
+  // Per agent, m/s^2: the largest |acceleration| along the heading (longitudinal) and across it (lateral), of the
+  // model's own motion under the applied control at both ends of each interval: a unicycle's a and v omega, a
+  // bicycle's a and v^2 tan(delta) / L, a double integrator's control split along and across its velocity.
+  // Process noise moves the states but is not an acceleration the vehicle made, so unlike peak_acceleration these
+  // do not grow with it. 0 before the first applied control.
+  std::vector<double> peak_longitudinal_acceleration;
+  std::vector<double> peak_lateral_acceleration;
   double tolerance = 1e-3;
   // A hard constraint or bound was violated by more than the tolerance, or a pair collided.
   bool violated() const;
@@ -70,6 +77,9 @@ class PlantMonitor {
   void measureInterval(const ConstVectorRef& next, const ConstVectorRef& applied);
   // Largest value of row r on the segment from previous_ to next.
   double sweptRow(int r, const ConstVectorRef& next);
+  // Agent i's planar acceleration along and across its heading at state x under control u: d/dt of the
+  // position rate f_p(x, u) with u held, (df_p/dx) f(x, u).
+  void noteHeadingAccelerations(int i, const ConstVectorRef& x, const ConstVectorRef& u);
 
   const Game* game_;
   double dt_;
@@ -80,6 +90,8 @@ class PlantMonitor {
   std::vector<double> pair_collision_;  // i * N + j: the pair's collision distance (0: unchecked)
   int observed_ = 0;
   Vector previous_, before_previous_, scratch_;
+  std::vector<Vector> rate_;        // per agent: f(x, u), nx
+  std::vector<Matrix> rate_fx_, rate_fu_;  // per agent: df/dx (nx x nx), df/du (nx x nu)
   PlantReport report_;
 };
 
