@@ -1,0 +1,78 @@
+# A highway on-ramp merge: `lead` and `follower` drive east in the highway's
+# right lane (3.5 m wide, centre y = 0), 27 m apart at 20 m/s; `merger`
+# comes up the on-ramp beside `follower` and must fit into the gap before
+# the ramp ends: its route runs from the ramp over an 80 m merge lane into
+# the highway lane, and the hard road constraint keeps each car's
+# footprint (4.5 x 1.8 m) between its route's edges. Kinematic bicycles,
+# |a|, |a_lat| <= 3 m/s^2 (soft), a in [-4, 3] m/s^2 (hard), no reversing.
+# Goals are regions: every car is where it should be when it is in the
+# highway lane (only y is weighed: a marker, too light to pull), so the run
+# ends when `merger` is in.
+name: onramp_merge
+dt: 0.2
+horizon: 30
+integrator: rk4
+map:
+  lanes:
+    - {id: 1, centre: [[-200, 0], [80, 0]], width: 3.5, successors: [2], speed_limit: 22.2}    # the highway's right lane
+    - {id: 2, centre: [[80, 0], [400, 0]], width: 3.5, speed_limit: 22.2}                      # ... past the merge
+    - {id: 3, centre: [[-200, -3.5], [0, -3.5]], width: 3.5, successors: [4], left_neighbour: 1, speed_limit: 22.2}  # the on-ramp
+    - id: 4                                              # the merge: a smooth step of 3.5 m over 80 m, where the ramp ends
+      centre: [[0, -3.5], [10, -3.35], [20, -2.953], [30, -2.393], [40, -1.75], [50, -1.107], [60, -0.547], [70, -0.15], [80, 0]]
+      width: 3.5
+      successors: [2]
+agents:
+  - name: lead
+    dynamics: bicycle
+    params: {wheelbase: 2.7}
+    x0:   [-45.0, 0.0, 0.0, 20.0]
+    goal: [0.0, 0.0, 0.0, 0.0]           # the highway lane: only y is weighed
+    Q:  [0.0, 0.1, 0.0, 0.0]
+    R:  [10.0, 1.0]
+    u_min: [-0.3, -4.0]                  # steering rad, acceleration m/s^2
+    u_max: [ 0.3,  3.0]
+    x_min: [-.inf, -.inf, -.inf, 0.0]
+    route: [1, 2]
+    costs:
+      - {type: lane, nominal_speed: 20.0, weight_lateral: 2, weight_heading: 10, weight_speed: 1}
+      - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
+      - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
+  - name: follower
+    dynamics: bicycle
+    params: {wheelbase: 2.7}
+    x0:   [-72.0, 0.0, 0.0, 20.0]
+    goal: [0.0, 0.0, 0.0, 0.0]
+    Q:  [0.0, 0.1, 0.0, 0.0]
+    R:  [10.0, 1.0]
+    u_min: [-0.3, -4.0]
+    u_max: [ 0.3,  3.0]
+    x_min: [-.inf, -.inf, -.inf, 0.0]
+    route: [1, 2]
+    costs:
+      - {type: lane, nominal_speed: 20.0, weight_lateral: 2, weight_heading: 10, weight_speed: 1}
+      - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
+      - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
+  - name: merger
+    dynamics: bicycle
+    params: {wheelbase: 2.7}
+    x0:   [-70.0, -3.5, 0.0, 20.0]
+    goal: [0.0, 0.0, 0.0, 0.0]           # in the highway lane
+    Q:  [0.0, 0.0, 0.0, 0.0]
+    R:  [10.0, 1.0]
+    Qf: [0.0, 0.001, 0.0, 0.0]
+    u_min: [-0.3, -4.0]
+    u_max: [ 0.3,  3.0]
+    x_min: [-.inf, -.inf, -.inf, 0.0]
+    route: [3, 4, 2]
+    costs:
+      - {type: lane, nominal_speed: 20.0, weight_lateral: 2, weight_heading: 10, weight_speed: 1}
+      - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
+      - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
+couplings:
+  - {type: footprint_proximity, agents: all, length: 12.0, width: 1.8, d_prox: 1.0, weight: 100}
+constraints:
+  - {type: road, agents: all, length: 4.5, width: 1.8}
+solver:
+  max_iterations: 200
+mpc:
+  horizon_steps: 15
