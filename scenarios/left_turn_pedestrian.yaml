@@ -5,6 +5,9 @@
 # crosswalk across the west leg, the road `ego` turns into. The cars are
 # kinematic bicycles (4.5 x 1.8 m); each keeps its route's lane, the road's
 # edges (hard, and softly 0.3 m inside them) and |a|, |a_lat| <= 3 m/s^2.
+# `oncoming` has the right of way: slowing down costs it eight times what it
+# costs `ego` (the lanes' weight_speed), so at the equilibrium `ego` waits
+# for it in the box, then turns behind the pedestrian.
 # Goals are regions: `ego` is done when it is in the westbound lane (only its
 # goal's y is weighed), `oncoming` only keeps its lane (x), `pedestrian`
 # stops on the far kerb (y = 5).
@@ -39,13 +42,13 @@ agents:
     goal: [0.0, 1.75, 0.0, 0.0]          # the westbound lane: only y is weighed
     Q:  [0.0, 0.0, 0.0, 0.0]
     R:  [4.0, 1.0]
-    Qf: [0.0, 0.5, 0.0, 0.0]
+    Qf: [0.0, 0.001, 0.0, 0.0]
     u_min: [-0.6, -4.0]                  # steering rad, acceleration m/s^2
     u_max: [ 0.6,  3.0]
     x_min: [-.inf, -.inf, -.inf, 0.0]    # no reversing
     route: [1, 2, 3]
     costs:
-      - {type: lane, nominal_speed: 4.5, weight_lateral: 2, weight_heading: 4, weight_speed: 1}
+      - {type: lane, nominal_speed: 4.5, weight_lateral: 2, weight_heading: 4, weight_speed: 0.5}
       - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
       - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 20}
   - name: oncoming
@@ -60,7 +63,7 @@ agents:
     x_min: [-.inf, -.inf, -.inf, 0.0]
     route: [4, 5, 6]
     costs:
-      - {type: lane, nominal_speed: 6.0, weight_lateral: 2, weight_heading: 4, weight_speed: 1}
+      - {type: lane, nominal_speed: 6.0, weight_lateral: 2, weight_heading: 4, weight_speed: 4}
       - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
       - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 20}
   - name: pedestrian
