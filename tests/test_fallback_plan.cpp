@@ -193,6 +193,41 @@ TEST(PlantReport, ControlBoundsAndPeakAcceleration) {
   EXPECT_NEAR(r.peak_acceleration[1], 0.0, 1e-12);
 }
 
+// A unicycle turning at omega and speeding up at a, a bicycle at a steering angle, a double integrator pushed
+// at an angle to its velocity: their accelerations along and across the heading are a and v omega, a and
+// v^2 tan(delta) / L, and the control's components along and across the velocity; each peak is the largest over
+// both ends of every interval.
+TEST(PlantReport, PeakAccelerationsAlongAndAcrossTheHeading) {
+  const Game game = loadScenarioString(R"(
+dt: 0.1
+horizon: 10
+agents:
+  - {name: uni, dynamics: unicycle, x0: [0, 0, 0.3, 2], goal: [0, 0, 0, 0], Q: [1, 1, 0, 0], R: [1, 1]}
+  - {name: bike, dynamics: bicycle, params: {wheelbase: 2.0}, x0: [0, 9, 1.0, 3], goal: [0, 9, 0, 0],
+     Q: [1, 1, 0, 0], R: [1, 1]}
+  - {name: point, dynamics: double_integrator, x0: [9, 0, 0, 1], goal: [9, 0, 0, 0], Q: [1, 1, 0, 0], R: [1, 1]}
+)");
+  PlantMonitor monitor(game, 0.1);
+  Vector x = game.jointInitialState();
+  monitor.observe(x);
+  Vector u(6);
+  u << 0.5, -1.5, 0.2, 1.0, 3.0, 4.0;  // uni: omega, a; bike: delta, a; point: ax, ay
+  Vector next = x;
+  next(3) += 0.1 * u(1);  // the unicycle's speed at the interval's end: 1.85 m/s
+  next(7) += 0.1 * u(3);  // the bicycle's: 3.1 m/s
+  monitor.observe(next, u);
+  const PlantReport& r = monitor.report();
+  EXPECT_NEAR(r.peak_longitudinal_acceleration[0], 1.5, 1e-12);
+  EXPECT_NEAR(r.peak_lateral_acceleration[0], 2.0 * 0.5, 1e-12);  // the larger speed, at the start
+  EXPECT_NEAR(r.peak_longitudinal_acceleration[1], 1.0, 1e-12);
+  EXPECT_NEAR(r.peak_lateral_acceleration[1], 3.1 * 3.1 * std::tan(0.2) / 2.0, 1e-12);
+  // The double integrator's velocity (0, 1) points along +y: (3, 4) is 4 along it and 3 across.
+  EXPECT_NEAR(r.peak_longitudinal_acceleration[2], 4.0, 1e-12);
+  EXPECT_NEAR(r.peak_lateral_acceleration[2], 3.0, 1e-12);
+  monitor.reset();
+  EXPECT_EQ(monitor.report().peak_lateral_acceleration[1], 0.0);
+}
+
 TEST(ScenarioWarnings, TunnellingWhenAKnotStepExceedsDProx) {
   Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
   auto mentions = [](const std::vector<std::string>& w) {

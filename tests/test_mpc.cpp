@@ -37,6 +37,39 @@ TEST(Mpc, IntersectionReachesGoalsKeepingApartAndReplaysExactly) {
   EXPECT_EQ(static_cast<int>(run.plans.front().states.size()), options.plan_horizon + 1);
 }
 
+// A goal weighs only some position entries: the others are "don't care". Two cars drive east at 2 m/s, one
+// with a goal that weighs only y (its lane, y = 1, which it reaches by turning in), the other weighing nothing
+// (always there): the run stops once the first is within the tolerance of y = 1, wherever x is, and a
+// goal weighing x as well would not be reached then.
+TEST(Mpc, GoalTestUsesOnlyTheWeighedPositionEntries) {
+  const std::string scenario = R"(
+dt: 0.1
+horizon: 30
+agents:
+  - {name: turning, dynamics: unicycle, x0: [0, 0, 0, 2], goal: [50, 1, 0, 2], Q: [0, 2, 0, 1], R: [1, 1],
+     Qf: [0, 20, 0, 1]}
+  - {name: cruising, dynamics: unicycle, x0: [0, 5, 0, 2], goal: [50, 5, 0, 2], Q: [0, 0, 0, 1], R: [1, 1]}
+mpc: {horizon_steps: 20}
+)";
+  const Game game = loadScenarioString(scenario);
+  MpcOptions options = scenarioOptions(game);
+  options.duration = 6.0;
+  const MpcRun run = runClosedLoop(game, options);
+  ASSERT_TRUE(allReached(run));
+  const Vector& last = run.states.back();
+  EXPECT_LE(std::abs(last(1) - 1.0), 0.1);
+  EXPECT_LT(last(0), 40.0);              // far from the goal's x, which it does not weigh
+  EXPECT_LT(run.steps * run.plant_dt, 5.9);  // stopped before the duration
+  // Weighing x as well (lightly: it hardly pulls), x = 50 is not reached within the 6 s.
+  std::string with_x = scenario;
+  with_x.replace(with_x.find("Q: [0, 2, 0, 1]"), 15, "Q: [1e-3, 2, 0, 1]");
+  const Game weighs_x = loadScenarioString(with_x);
+  const MpcRun full = runClosedLoop(weighs_x, options);
+  EXPECT_FALSE(full.reached_goal[0]);
+  EXPECT_TRUE(full.reached_goal[1]);  // cruising weighs nothing: always there
+  EXPECT_NEAR(full.steps * full.plant_dt, 6.0, 1e-9);
+}
+
 class QuadExperiment : public ::testing::TestWithParam<std::string> {};
 
 // Both quadcopters reach their goals, never closer than 0.4 m (d_prox 0.6 m),
