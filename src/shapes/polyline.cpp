@@ -262,15 +262,26 @@ PolylineProjection Polyline::finish(int index, double u, const Eigen::Vector2d& 
 }
 
 PolylineProjection Polyline::project(const Eigen::Vector2d& p) const {
-  int best = 0;
-  double best_u = 0.0, best_d2 = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < pieceCount(); ++i) {
-    // A lower bound of the distance to piece i (the end pieces extend without end: never skipped).
-    const double bound = (p - pieces_[i].middle).norm() - pieces_[i].length / 2;
-    if (i > 0 && i + 1 < pieceCount() && bound > 0.0 && bound * bound > best_d2) continue;
+  const int n = pieceCount();
+  // A lower bound of the distance to piece i (the end pieces extend without end: never skipped).
+  const auto bound = [&](int i) { return (p - pieces_[i].middle).norm() - pieces_[i].length / 2; };
+  // The piece with the smallest bound first: it is usually the closest, and then the bound skips nearly every
+  // other piece (in index order the first pieces of a long route, far away, skipped none).
+  int seed = 0;
+  double seed_bound = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i)
+    if (const double b = bound(i); b < seed_bound) seed_bound = b, seed = i;
+  const Foot seed_foot = footOn(seed, p);
+  int best = seed;
+  double best_u = seed_foot.u, best_d2 = (p - pointOn(seed, seed_foot.u)).squaredNorm();
+  for (int i = 0; i < n; ++i) {
+    if (i == seed) continue;
+    const double b = bound(i);
+    if (i > 0 && i + 1 < n && b > 0.0 && b * b > best_d2) continue;
     const Foot foot = footOn(i, p);
     const double d2 = (p - pointOn(i, foot.u)).squaredNorm();
-    if (d2 < best_d2) best_d2 = d2, best = i, best_u = foot.u;
+    // Ties go to the lower index, as a scan in index order gives them.
+    if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best = i, best_u = foot.u;
   }
   return finish(best, best_u, p);
 }
