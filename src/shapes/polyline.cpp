@@ -263,25 +263,24 @@ PolylineProjection Polyline::finish(int index, double u, const Eigen::Vector2d& 
 
 PolylineProjection Polyline::project(const Eigen::Vector2d& p) const {
   const int n = pieceCount();
-  // A lower bound of the distance to piece i (the end pieces extend without end: never skipped).
-  const auto bound = [&](int i) { return (p - pieces_[i].middle).norm() - pieces_[i].length / 2; };
-  // The piece with the smallest bound first: it is usually the closest, and then the bound skips nearly every
-  // other piece (in index order the first pieces of a long route, far away, skipped none).
+  // The piece whose middle is nearest first: it is usually the closest, and then the bound below skips nearly
+  // every other piece (in index order the first pieces of a long route, far away, skipped none).
   int seed = 0;
-  double seed_bound = std::numeric_limits<double>::infinity();
+  double seed_d2 = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i)
-    if (const double b = bound(i); b < seed_bound) seed_bound = b, seed = i;
+    if (const double d2 = (p - pieces_[i].middle).squaredNorm(); d2 < seed_d2) seed_d2 = d2, seed = i;
   const Foot seed_foot = footOn(seed, p);
   int best = seed;
-  double best_u = seed_foot.u, best_d2 = (p - pointOn(seed, seed_foot.u)).squaredNorm();
+  double best_u = seed_foot.u, best_d2 = (p - pointOn(seed, seed_foot.u)).squaredNorm(), best_d = std::sqrt(best_d2);
   for (int i = 0; i < n; ++i) {
     if (i == seed) continue;
-    const double b = bound(i);
-    if (i > 0 && i + 1 < n && b > 0.0 && b * b > best_d2) continue;
+    // Piece i is no closer than |p - middle| - length / 2 (the end pieces extend without end: never skipped).
+    const double reach = pieces_[i].length / 2 + best_d;
+    if (i > 0 && i + 1 < n && (p - pieces_[i].middle).squaredNorm() > reach * reach) continue;
     const Foot foot = footOn(i, p);
     const double d2 = (p - pointOn(i, foot.u)).squaredNorm();
     // Ties go to the lower index, as a scan in index order gives them.
-    if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best = i, best_u = foot.u;
+    if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best_d = std::sqrt(d2), best = i, best_u = foot.u;
   }
   return finish(best, best_u, p);
 }
