@@ -92,9 +92,12 @@ TEST_P(ShippedScenario, DerivativesMatchFiniteDifferencesOfResolves) {
                                        "agents[0].R", last + ".Qf[0]"});
 }
 
-const std::vector<std::string> kShipped = {"bottleneck4.yaml",   "intersection3.yaml", "intersection3_limits.yaml",
-                                           "mixed_crossing.yaml", "quad_diagonal.yaml", "quad_swap.yaml",
-                                           "quad_swap_obstacle.yaml", "roundabout6.yaml"};
+const std::vector<std::string> kShipped = {"bottleneck4.yaml",          "intersection3.yaml",
+                                           "intersection3_limits.yaml", "left_turn_pedestrian.yaml",
+                                           "mixed_crossing.yaml",       "onramp_merge.yaml",
+                                           "quad_diagonal.yaml",        "quad_swap.yaml",
+                                           "quad_swap_obstacle.yaml",   "roundabout6.yaml",
+                                           "roundabout_entry.yaml"};
 INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(kShipped));
 
 TEST(Sensitivity, EveryShippedScenarioIsChecked) {

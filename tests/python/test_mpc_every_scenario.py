@@ -3,9 +3,10 @@
 
 The folder is globbed, so a new scenario is covered without editing this
 file. The reach criterion is the one `pilqr mpc` documents (docs/mpc.md):
-the final executed position within the run's goal tolerance of the goal.
-It is recomputed here from RUN.json and the scenario, not read from the
-run's own `reached_goal` alone."""
+the final executed position within the run's goal tolerance of the goal,
+over the position entries the goal weighs (Q or Qf nonzero; a goal that
+weighs none is always reached). It is recomputed here from RUN.json and the
+scenario, not read from the run's own `reached_goal` alone."""
 import json
 
 import numpy as np
@@ -26,8 +27,9 @@ def test_closed_loop_reaches_every_goal(name, tmp_path):
     tolerance = game.mpc_defaults["goal_tolerance"] or 0.1  # pilqr mpc's default (docs/mpc.md)
     for i, agent in enumerate(run["agents"]):
         spec = game.agent(i)
-        dims = spec["position_dim"]
-        final = np.asarray(agent["states"][-1][:dims])
-        goal = spec["goal"][:dims]
+        weighed = [d for d in range(spec["position_dim"])
+                   if np.diag(np.asarray(spec["Q"]))[d] > 0 or np.diag(np.asarray(spec["Qf"]))[d] > 0]
+        final = np.asarray(agent["states"][-1])[weighed]
+        goal = np.asarray(spec["goal"])[weighed]
         assert np.linalg.norm(final - goal) <= tolerance, f"{agent['name']} ends {np.linalg.norm(final - goal):.3f} m from its goal"
         assert run["reached_goal"][agent["name"]] is True
