@@ -42,6 +42,24 @@ MODELS = {"unicycle": (unicycle, 4, 2, 2), "bicycle": (bicycle, 4, 2, 2),
           "double_integrator": (double_integrator, 4, 2, 2), "quadrotor6d": (quadrotor6d, 6, 6, 3)}
 
 
+# What this model writes again: the tracking cost, `proximity` couplings, and (independent_constraints.py) bounds,
+# min_distance, obstacle and halfplane constraints.
+KNOWN_CONSTRAINTS = {"min_distance", "obstacle", "halfplane"}
+
+
+def covers(path):
+    """True when the scenario uses only what this model (and independent_constraints.py) writes again; a road
+    scene (a map, routes, agent cost terms, footprint couplings, road or polygon constraints) is re-checked by
+    tests/python/test_driving_scenarios.py instead (its certificate, and its closed loop by driving_checks.py)."""
+    with open(path) as f:
+        doc = yaml.safe_load(f)
+    if "map" in doc or any(a.get("costs") or a.get("route") for a in doc["agents"]):
+        return False
+    if any(c.get("type", "proximity") != "proximity" for c in doc.get("couplings") or []):
+        return False
+    return all(c["type"] in KNOWN_CONSTRAINTS for c in doc.get("constraints") or [])
+
+
 def weight(entry, n):
     m = np.array(entry, dtype=float)
     return np.diag(m) if m.ndim == 1 else m

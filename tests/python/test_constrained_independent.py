@@ -25,6 +25,7 @@ import pytest
 import yaml
 
 from conftest import ROOT, run
+from independent_model import covers
 from pilqr_support import pilqr
 from independent_constraints import (ConstrainedScenario, agent_objective, best_response_gap, has_constraints,
                                      load_controls, potential_objective, reference_solve, restore_feasibility,
@@ -49,7 +50,8 @@ def constrained_scenarios():
     found = {}
     for folder in (ROOT / "scenarios", DATA, EXTERNAL):
         for path in sorted(folder.glob("*.yaml")) if folder.is_dir() else []:
-            if path.stem not in found and has_constraints(path):
+            # Road scenes (road constraints, lanes) are test_driving_scenarios.py's (independent_model.covers).
+            if path.stem not in found and has_constraints(path) and covers(path):
                 found[path.stem] = path
     return found
 

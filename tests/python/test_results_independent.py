@@ -13,9 +13,18 @@ from scipy.optimize import minimize
 
 from conftest import ROOT, run
 from independent_constraints import has_constraints
-from independent_model import Scenario
+from independent_model import Scenario, covers
 
-SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted((ROOT / "tests" / "data").glob("*.yaml"))
+# The road scenes (lanes, footprints, road constraints) are outside the NumPy model: test_driving_scenarios.py
+# checks them (test_every_scenario_is_checked_somewhere below makes sure none falls between the two).
+ALL_FILES = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted((ROOT / "tests" / "data").glob("*.yaml"))
+SHIPPED = [p for p in ALL_FILES if covers(p)]
+
+
+def test_every_scenario_is_checked_somewhere():
+    from test_driving_scenarios import DRIVING
+    left_out = {p.stem for p in ALL_FILES if not covers(p)}
+    assert left_out <= set(DRIVING), left_out
 
 
 def random_scenario(seed):
