@@ -34,7 +34,7 @@ agents:
     x_min: [-.inf, -.inf, -.inf, 0.0]
     route: [1, 2]
     costs:
-      - {type: lane, nominal_speed: 20.0, weight_lateral: 2, weight_heading: 10, weight_speed: 1}
+      - {type: lane, nominal_speed: 20.0, weight_lateral: 10, weight_heading: 10, weight_speed: 1}
       - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
       - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
   - name: follower
@@ -49,7 +49,7 @@ agents:
     x_min: [-.inf, -.inf, -.inf, 0.0]
     route: [1, 2]
     costs:
-      - {type: lane, nominal_speed: 20.0, weight_lateral: 2, weight_heading: 10, weight_speed: 1}
+      - {type: lane, nominal_speed: 20.0, weight_lateral: 10, weight_heading: 10, weight_speed: 1}
       - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
       - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
   - name: merger
@@ -57,7 +57,7 @@ agents:
     params: {wheelbase: 2.7}
     x0:   [-70.0, -3.5, 0.0, 20.0]
     goal: [0.0, 0.0, 0.0, 0.0]           # in the highway lane
-    Q:  [0.0, 0.0, 0.0, 0.0]
+    Q:  [0.0, 0.001, 0.0, 0.0]
     R:  [10.0, 1.0]
     Qf: [0.0, 0.001, 0.0, 0.0]
     u_min: [-0.3, -4.0]
@@ -65,11 +65,11 @@ agents:
     x_min: [-.inf, -.inf, -.inf, 0.0]
     route: [3, 4, 2]
     costs:
-      - {type: lane, nominal_speed: 20.0, weight_lateral: 2, weight_heading: 10, weight_speed: 1}
+      - {type: lane, nominal_speed: 20.0, weight_lateral: 10, weight_heading: 10, weight_speed: 1}
       - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
       - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
 couplings:
-  - {type: footprint_proximity, agents: all, length: 12.0, width: 1.8, d_prox: 1.0, weight: 100}
+  - {type: footprint_proximity, agents: all, length: 12.0, width: 1.8, d_prox: 1.0, weight: 50}
 constraints:
   - {type: road, agents: all, length: 4.5, width: 1.8}
 solver:

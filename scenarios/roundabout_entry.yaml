@@ -39,27 +39,11 @@ agents:
     goal: [0.0, -2.0, 0.0, 0.0]          # the east exit lane: only y is weighed
     Q:  [0.0, 0.0, 0.0, 0.0]
     R:  [4.0, 1.0]
-    Qf: [0.0, 0.001, 0.0, 0.0]
+    Qf: [0.0, 0.01, 0.0, 0.0]
     u_min: [-0.6, -4.0]                  # steering rad, acceleration m/s^2
     u_max: [ 0.6,  3.0]
     x_min: [-.inf, -.inf, -.inf, 0.0]    # no reversing
     route: [20, 12, 23]
-    costs:
-      - {type: lane, nominal_speed: 4.5, weight_lateral: 2, weight_heading: 4, weight_speed: 1}
-      - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
-      - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
-  - name: circ_a
-    dynamics: bicycle
-    params: {wheelbase: 2.7}
-    x0:   [-10.963, -4.881, -1.1519, 4.5]   # on the ring at 204 degrees
-    goal: [0.0, -2.0, 0.0, 0.0]          # the east exit lane
-    Q:  [0.0, 0.0, 0.0, 0.0]
-    R:  [4.0, 1.0]
-    Qf: [0.0, 0.001, 0.0, 0.0]
-    u_min: [-0.6, -4.0]
-    u_max: [ 0.6,  3.0]
-    x_min: [-.inf, -.inf, -.inf, 0.0]
-    route: [17, 10, 11, 12, 23]
     costs:
       - {type: lane, nominal_speed: 4.5, weight_lateral: 2, weight_heading: 4, weight_speed: 1}
       - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
@@ -75,6 +59,22 @@ agents:
     u_max: [ 0.6,  3.0]
     x_min: [-.inf, -.inf, -.inf, 0.0]
     route: [16, 17, 10, 11, 12, 13, 14, 25]
+    costs:
+      - {type: lane, nominal_speed: 4.5, weight_lateral: 2, weight_heading: 4, weight_speed: 1}
+      - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
+      - {type: acceleration_limits, longitudinal_max: 3, lateral_max: 3, speed_min: 0, weight: 100}
+  - name: circ_a
+    dynamics: bicycle
+    params: {wheelbase: 2.7}
+    x0:   [-10.963, -4.881, -1.1519, 4.5]   # on the ring at 204 degrees
+    goal: [0.0, -2.0, 0.0, 0.0]          # the east exit lane
+    Q:  [0.0, 0.001, 0.0, 0.0]
+    R:  [4.0, 1.0]
+    Qf: [0.0, 0.001, 0.0, 0.0]
+    u_min: [-0.6, -4.0]
+    u_max: [ 0.6,  3.0]
+    x_min: [-.inf, -.inf, -.inf, 0.0]
+    route: [17, 10, 11, 12, 23]
     costs:
       - {type: lane, nominal_speed: 4.5, weight_lateral: 2, weight_heading: 4, weight_speed: 1}
       - {type: road, length: 4.5, width: 1.8, margin: 0.3, weight: 100}
