@@ -26,6 +26,10 @@ NOISE = 0.01
 # A noisy run's speed is the measured one: the noise itself moves it below 0 by about its size.
 NOISE_FLOOR = 5 * NOISE
 LIMIT_SLACK = 1e-6  # the model's accelerations at a bound, to rounding
+# A noisy run's accelerations are the model's at the measured states: a vehicle planned at its bounds
+# (intersection3_limits: v <= 4 m/s, |omega| <= 1 rad/s, so v omega <= 4 exactly) is over by what the noise adds
+# to its speed, up to about 5 sigma times |omega|.
+NOISY_SLACK = 5 * NOISE * 1.0
 
 
 def load(name):
@@ -60,10 +64,11 @@ def test_closed_loop_is_drivable(name, noise, tmp_path):
     assert plant["collisions"] == 0 and figures["overlaps"] == 0, (plant["collisions"], figures["overlaps"])
     assert figures["off_road_knots"] == 0, {n: f.get("off_road_knots") for n, f in figures["agents"].items()}
     floor = -NOISE_FLOOR if noise else -1e-9
+    slack = NOISY_SLACK if noise else LIMIT_SLACK
     for agent in doc["agents"]:
         name_i, f = agent["name"], figures["agents"][agent["name"]]
-        assert f["longitudinal"] <= LIMIT_LONGITUDINAL + LIMIT_SLACK, (name_i, f)
-        assert f["lateral"] <= LIMIT_LATERAL + LIMIT_SLACK, (name_i, f)
+        assert f["longitudinal"] <= LIMIT_LONGITUDINAL + slack, (name_i, f)
+        assert f["lateral"] <= LIMIT_LATERAL + slack, (name_i, f)
         assert f["min_speed"] >= floor, (name_i, f)
         # The run's own report says the same.
         assert plant["peak_longitudinal_acceleration"][name_i] == pytest.approx(f["longitudinal"], abs=1e-9)
