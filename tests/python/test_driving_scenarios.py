@@ -7,8 +7,10 @@ variant of the paper's intersection; intersection3.yaml stays as the paper
 has it): `pilqr solve --verify` converges with the Nash certificate holding;
 `pilqr mpc`, with the scenario's settings and with small process noise,
 keeps every vehicle's |longitudinal a| and |lateral a| within 4 m/s^2, its
-speed at or above 0, every footprint corner on the map's lanes, no two
-footprints overlapping, and reaches every goal (over the position entries
+speed at or above 0, every footprint corner on the map's lanes and no two
+footprints overlapping (for the scenarios with a map and footprints;
+intersection3_limits has neither, and its hard 2 m separation is the plant
+report's collision test), and reaches every goal (over the position entries
 each goal weighs). The figures are recomputed from RUN.json and the scenario
 file by driving_checks.py (not pilqr), and must match the run's own plant
 report."""
