@@ -17,23 +17,23 @@ horizon: 80
 integrator: rk4
 map:
   lanes:
-    - {id: 1, centre: [[1.75, -80], [1.75, -3.5]], width: 3.5, successors: [2, 8], speed_limit: 8.3}   # south leg, northbound
+    - {id: 1, centre: [[1.75, -40], [1.75, -3.5]], width: 3.5, successors: [2, 8], speed_limit: 8.3}   # south leg, northbound
     - id: 2                                                  # left turn: a quarter circle about the box's corner (-3.5, -3.5)
       centre: [[1.75, -3.5], [1.571, -2.141], [1.047, -0.875], [0.212, 0.212], [-0.875, 1.047], [-2.141, 1.571], [-3.5, 1.75]]
       width: 3.5
       successors: [3]
-    - {id: 3, centre: [[-3.5, 1.75], [-120, 1.75]], width: 3.5, speed_limit: 8.3}    # west leg, westbound
-    - {id: 4, centre: [[-1.75, 80], [-1.75, 3.5]], width: 3.5, successors: [5], speed_limit: 8.3}    # north leg, southbound
+    - {id: 3, centre: [[-3.5, 1.75], [-50, 1.75]], width: 3.5, speed_limit: 8.3}    # west leg, westbound
+    - {id: 4, centre: [[-1.75, 40], [-1.75, 3.5]], width: 3.5, successors: [5], speed_limit: 8.3}    # north leg, southbound
     - {id: 5, centre: [[-1.75, 3.5], [-1.75, -3.5]], width: 3.5, successors: [6]}    # straight through, southbound
-    - {id: 6, centre: [[-1.75, -3.5], [-1.75, -120]], width: 3.5, speed_limit: 8.3}  # south leg, southbound
+    - {id: 6, centre: [[-1.75, -3.5], [-1.75, -50]], width: 3.5, speed_limit: 8.3}  # south leg, southbound
     - {id: 7, centre: [[-6.0, -6.0], [-6.0, 6.0]], width: 3.0}                        # the crosswalk on the west leg
     - {id: 8, centre: [[1.75, -3.5], [1.75, 3.5]], width: 3.5, successors: [9]}      # straight through, northbound
-    - {id: 9, centre: [[1.75, 3.5], [1.75, 80]], width: 3.5, speed_limit: 8.3}       # north leg, northbound
-    - {id: 10, centre: [[80, 1.75], [3.5, 1.75]], width: 3.5, successors: [11], speed_limit: 8.3}   # east leg, westbound
+    - {id: 9, centre: [[1.75, 3.5], [1.75, 40]], width: 3.5, speed_limit: 8.3}       # north leg, northbound
+    - {id: 10, centre: [[40, 1.75], [3.5, 1.75]], width: 3.5, successors: [11], speed_limit: 8.3}   # east leg, westbound
     - {id: 11, centre: [[3.5, 1.75], [-3.5, 1.75]], width: 3.5, successors: [3]}     # straight through, westbound
-    - {id: 12, centre: [[-80, -1.75], [-3.5, -1.75]], width: 3.5, successors: [13], speed_limit: 8.3}  # west leg, eastbound
+    - {id: 12, centre: [[-40, -1.75], [-3.5, -1.75]], width: 3.5, successors: [13], speed_limit: 8.3}  # west leg, eastbound
     - {id: 13, centre: [[-3.5, -1.75], [3.5, -1.75]], width: 3.5, successors: [14]}  # straight through, eastbound
-    - {id: 14, centre: [[3.5, -1.75], [80, -1.75]], width: 3.5, speed_limit: 8.3}    # east leg, eastbound
+    - {id: 14, centre: [[3.5, -1.75], [40, -1.75]], width: 3.5, speed_limit: 8.3}    # east leg, eastbound
 agents:
   - name: ego
     dynamics: bicycle

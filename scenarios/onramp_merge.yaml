@@ -14,9 +14,9 @@ horizon: 30
 integrator: rk4
 map:
   lanes:
-    - {id: 1, centre: [[-200, 0], [80, 0]], width: 3.5, successors: [2], speed_limit: 22.2}    # the highway's right lane
-    - {id: 2, centre: [[80, 0], [400, 0]], width: 3.5, speed_limit: 22.2}                      # ... past the merge
-    - {id: 3, centre: [[-200, -3.5], [0, -3.5]], width: 3.5, successors: [4], left_neighbour: 1, speed_limit: 22.2}  # the on-ramp
+    - {id: 1, centre: [[-100, 0], [80, 0]], width: 3.5, successors: [2], speed_limit: 22.2}    # the highway's right lane
+    - {id: 2, centre: [[80, 0], [250, 0]], width: 3.5, speed_limit: 22.2}                      # ... past the merge
+    - {id: 3, centre: [[-100, -3.5], [0, -3.5]], width: 3.5, successors: [4], left_neighbour: 1, speed_limit: 22.2}  # the on-ramp
     - id: 4                                              # the merge: a smooth step of 3.5 m over 80 m, where the ramp ends
       centre: [[0, -3.5], [10, -3.35], [20, -2.953], [30, -2.393], [40, -1.75], [50, -1.107], [60, -0.547], [70, -0.15], [80, 0]]
       width: 3.5
