@@ -262,15 +262,25 @@ PolylineProjection Polyline::finish(int index, double u, const Eigen::Vector2d& 
 }
 
 PolylineProjection Polyline::project(const Eigen::Vector2d& p) const {
-  int best = 0;
-  double best_u = 0.0, best_d2 = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < pieceCount(); ++i) {
-    // A lower bound of the distance to piece i (the end pieces extend without end: never skipped).
-    const double bound = (p - pieces_[i].middle).norm() - pieces_[i].length / 2;
-    if (i > 0 && i + 1 < pieceCount() && bound > 0.0 && bound * bound > best_d2) continue;
+  const int n = pieceCount();
+  // The piece whose middle is nearest first: it is usually the closest, and then the bound below skips nearly
+  // every other piece (in index order the first pieces of a long route, far away, skipped none).
+  int seed = 0;
+  double seed_d2 = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i)
+    if (const double d2 = (p - pieces_[i].middle).squaredNorm(); d2 < seed_d2) seed_d2 = d2, seed = i;
+  const Foot seed_foot = footOn(seed, p);
+  int best = seed;
+  double best_u = seed_foot.u, best_d2 = (p - pointOn(seed, seed_foot.u)).squaredNorm(), best_d = std::sqrt(best_d2);
+  for (int i = 0; i < n; ++i) {
+    if (i == seed) continue;
+    // Piece i is no closer than |p - middle| - length / 2 (the end pieces extend without end: never skipped).
+    const double reach = pieces_[i].length / 2 + best_d;
+    if (i > 0 && i + 1 < n && (p - pieces_[i].middle).squaredNorm() > reach * reach) continue;
     const Foot foot = footOn(i, p);
     const double d2 = (p - pointOn(i, foot.u)).squaredNorm();
-    if (d2 < best_d2) best_d2 = d2, best = i, best_u = foot.u;
+    // Ties go to the lower index, as a scan in index order gives them.
+    if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best_d = std::sqrt(d2), best = i, best_u = foot.u;
   }
   return finish(best, best_u, p);
 }
