@@ -173,21 +173,37 @@ std::vector<int> contactSet(const Context& ctx, const Trajectory& plans, const s
   return members;
 }
 
+struct ExactCosts {
+  double before = 0.0, after = 0.0;
+  // min over the cluster's agents of max(1, |J_i|) before: a change of the
+  // cluster's cost is at most that agent's gain, and relative to the
+  // cluster's summed cost it would read up to cluster-size times smaller
+  // (the joint solver's gapScale, for the same reason).
+  double scale = 1.0;
+};
+
 // The decision maker's exact cost before and after replacing its plans.
-std::pair<double, double> exactCosts(const Context& ctx, const Trajectory& plans, const Plan& plan) {
+ExactCosts exactCosts(const Context& ctx, const Trajectory& plans, const Plan& plan) {
   const std::vector<int> members = contactSet(ctx, plans, plan.cluster, &plan.x);
   const Game sub = interactionSubGame(ctx.index, members);
   const std::vector<int> local = localIndices(members, plan.cluster);
   const ObjectiveEvaluator evaluator(sub, decisionCost(sub, local));
   std::vector<Vector> x = ctx.blocks.restrictedStates(members, plans.x);
   std::vector<Vector> u = ctx.blocks.restrictedControls(members, plans.u);
-  const double before = evaluator.total(x, u);
+  ExactCosts costs;
+  costs.before = evaluator.total(x, u);
+  costs.scale = std::numeric_limits<double>::infinity();
+  for (int l : local)
+    costs.scale = std::min(costs.scale,
+                           std::max(1.0, std::abs(ObjectiveEvaluator(sub, Objective::agentCost(sub, l)).total(x, u))));
+  if (!std::isfinite(costs.scale)) costs.scale = std::max(1.0, std::abs(costs.before));
   for (std::size_t s = 0; s < local.size(); ++s) {
     const int ox = sub.stateOffset(local[s]), ou = sub.controlOffset(local[s]);
     for (std::size_t k = 0; k < x.size(); ++k) x[k].segment(ox, plan.x[s][k].size()) = plan.x[s][k];
     for (std::size_t k = 0; k < u.size(); ++k) u[k].segment(ou, plan.u[s][k].size()) = plan.u[s][k];
   }
-  return {before, evaluator.total(x, u)};
+  costs.after = evaluator.total(x, u);
+  return costs;
 }
 
 // Writes agent i's plan into the joint one; whether its controls changed.
@@ -395,8 +411,7 @@ DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& op
         // Convergence needs every response converged: one at its iteration cap
         // is no best response, only a better plan.
         all_converged = all_converged && plan.status == SolverStatus::kConverged;
-        const auto [before, after] = exactCosts(ctx, plans, plan);
-        const double scale = std::max(1.0, std::abs(before));
+        const auto [before, after, scale] = exactCosts(ctx, plans, plan);
         double change = 0.0;
         if (after <= before) {
           for (std::size_t s = 0; s < plan.cluster.size(); ++s) {

@@ -345,6 +345,13 @@ double IlqGamesSolver::stationarityOf(const Linearization& l, const std::vector<
   return largest;
 }
 
+bool IlqGamesSolver::settledExactly(int i, const std::vector<Vector>& controls, double scale) {
+  best_response_.setObjective(agent_objectives_[i]);
+  best_response_.setControlledAgents(only_agent_[i]);
+  best_response_.setInitialState(x0_);
+  return best_response_.predictedDecrease(controls) < scale;
+}
+
 bool IlqGamesSolver::improveByBestResponse() {
   for (int i = 0; i < N_; ++i) {
     best_response_.setObjective(agent_objectives_[i]);
@@ -481,20 +488,27 @@ const SolveResult& IlqGamesSolver::run() {
     // Open loop: no agent's predicted unilateral improvement, ||g_i||^2 / (2 h_i)
     // with h_i = 2 dt lambda_min(R_i) bounding its control curvature from
     // below, exceeds the tolerance (relative): a first-order Nash certificate.
-    bool settled = true;
-    for (int i = 0; i < N_; ++i) {
-      const double scale = options_.tolerance * std::max(1.0, std::abs(candidate_costs_[i]));
-      settled = settled && (open_loop ? trial_.gradient_squared[i] / (2.0 * control_curvature_[i]) < scale
-                                  : std::abs(candidate_costs_[i] - agent_costs_[i]) < alpha * scale);
-    }
-    // ... and, as for every solver, the first-order measure within stationarity_tolerance.
+    // That bound can overstate the gain many times over (the state costs and
+    // the dynamics add curvature), so an agent failing it near a stationary
+    // point is asked for its own second-order model's predicted gain, which
+    // is exact to second order (settledExactly). With state_change_tolerance
+    // > 0 a step that moves no state entry by more than it also settles (the
+    // original iLQGames rule), the stationarity test still applying.
+    // As for every solver, the first-order measure must be within stationarity_tolerance.
     const double stationarity = stationarityOf(trial_, candidate_costs_, alpha);
-    settled = settled && (open_loop || reg_.mu == 0.0) && stationarity <= options_.stationarity_tolerance;
-    if (options_.state_change_tolerance > 0.0) {
+    bool settled = (open_loop || reg_.mu == 0.0) && stationarity <= options_.stationarity_tolerance;
+    if (settled && options_.state_change_tolerance > 0.0) {
       double largest = 0.0;
       for (int k = 0; k <= K_; ++k)
         largest = std::max(largest, (candidate_.x[k] - result_.trajectory.x[k]).cwiseAbs().maxCoeff());
       settled = largest <= options_.state_change_tolerance;
+    } else {
+      for (int i = 0; i < N_ && settled; ++i) {
+        const double scale = options_.tolerance * std::max(1.0, std::abs(candidate_costs_[i]));
+        settled = open_loop ? trial_.gradient_squared[i] / (2.0 * control_curvature_[i]) < scale
+                            : std::abs(candidate_costs_[i] - agent_costs_[i]) < alpha * scale;
+        if (!settled && open_loop) settled = settledExactly(i, candidate_.u, scale);
+      }
     }
     std::swap(result_.trajectory.x, candidate_.x);
     std::swap(result_.trajectory.u, candidate_.u);

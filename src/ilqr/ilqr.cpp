@@ -182,6 +182,17 @@ const SolveResult& IlqrSolver::solve(const std::vector<Vector>& initial_controls
   return run();
 }
 
+double IlqrSolver::predictedDecrease(const std::vector<Vector>& controls) {
+  detail::copyWarmStart(controls, result_.trajectory.u);
+  projectControls(result_.trajectory.u);
+  result_.cost = rolloutNominal();
+  if (!std::isfinite(result_.cost)) return kInf;
+  linearizeNominal();
+  if (!backwardPass(0.0, HessianModel::kSecondOrder)) return kInf;
+  const double predicted = -(ws_.expected_linear + ws_.expected_quadratic);
+  return std::isfinite(predicted) ? predicted : kInf;
+}
+
 bool IlqrSolver::withinLimits(const Vector& v) const { return detail::withinLimits(v, p_.options); }
 
 double IlqrSolver::rolloutNominal() {

@@ -113,6 +113,9 @@ class IlqGamesSolver {
   // Open loop: first-order conditions also hold at saddles, so a converged
   // iterate is checked agent by agent with a best response (second order).
   bool improveByBestResponse();
+  // Open loop: agent i's own second-order model at `controls` (the others
+  // fixed, mu = 0) is positive definite and predicts a gain below `scale`.
+  bool settledExactly(int i, const std::vector<Vector>& controls, double scale);
   IlqrSolver best_response_;
   std::vector<Objective> agent_objectives_;
   std::vector<std::vector<bool>> only_agent_;

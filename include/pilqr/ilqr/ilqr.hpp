@@ -51,6 +51,13 @@ class IlqrSolver {
   void solveInto(const std::vector<Vector>& initial_controls, SolveResult& out) { out = solve(initial_controls); }
 
   void setInitialState(const ConstVectorRef& x0) { p_.x0 = x0; }
+  // The decrease of the objective that the second-order model at `controls`
+  // (mu = 0, the controlled agents' controls only) predicts for its minimizing
+  // step: with one agent controlled, its best gain to that model's accuracy
+  // (what a best response's first iteration would expect). +inf where that
+  // model is not positive definite (no minimum: a saddle) or the rollout not
+  // finite. Leaves the result's trajectory at `controls` and runs no iteration.
+  double predictedDecrease(const std::vector<Vector>& controls);
   // Restricts the optimization to some agents' controls; the others keep the
   // controls they are given (a best response). All agents are free by default.
   void setControlledAgents(const std::vector<bool>& controlled);
