@@ -257,5 +257,27 @@ TEST(VerifyFeedbackCli, FeedbackResultIsCertifiedOnlyWithItsGains) {
   fs::remove_all(dir);
 }
 
+// `pilqr solve --verify` on a feedback solve runs the feedback certificate,
+// as `pilqr verify --feedback` does (the open-loop one fails a feedback
+// equilibrium: it once made every such solve exit 1).
+TEST(VerifyFeedbackCli, SolveVerifyCertifiesAFeedbackSolveAsFeedback) {
+  const std::string scenario = test::scenarioPath("intersection3.yaml");
+  const fs::path dir = fs::temp_directory_path() / ("pilqr_solve_verify_feedback_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string out = (dir / "fb.json").string();
+  const CliRun run = runCli("solve " + scenario + " --solver ilqgames --equilibrium feedback --gains --verify -o " + out);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(contains(run.output, "verify: feedback Nash equilibrium")) << run.output;
+  const json doc = test::readJson(out);
+  ASSERT_TRUE(doc.contains("nash")) << doc.dump();
+  EXPECT_TRUE(doc["nash"]["holds"].get<bool>());
+  EXPECT_TRUE(doc["nash"]["feedback"].get<bool>());
+  // The block agrees with pilqr verify --feedback on the written result, and the
+  // open-loop certificate of the same controls does not hold.
+  EXPECT_EQ(runCli("verify " + scenario + " " + out + " --feedback -q").exit_code, 0);
+  EXPECT_EQ(runCli("verify " + scenario + " " + out + " -q").exit_code, 1);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace pilqr

@@ -20,6 +20,7 @@
 #include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/game/objective.hpp"
 #include "pilqr/games/nash_certificate.hpp"
+#include "pilqr/games/feedback_certificate.hpp"
 #include "pilqr/games/local_certificate.hpp"
 #include "pilqr/solve/solve_game.hpp"
 #include "view_option.hpp"
@@ -234,9 +235,13 @@ Command addSolveCommand(CLI::App& app) {
     }();
     const SolveResult& result = solution.result;
     std::optional<NashCertificate> nash;
+    // A feedback solve is certified as `pilqr verify --feedback` does: best
+    // responses against the others' feedback policies (the result's gains).
+    const bool feedback = solution.equilibrium == Equilibrium::kFeedback;
     if (flags->verify) {
       ProgressLine progress("certifying " + game.name, !flags->quiet);
-      nash = certifyNashAtScale(solution.game, result.trajectory, defaultCertificateOptions());
+      nash = feedback ? certifyFeedbackNash(solution.game, result.trajectory, result.gains, defaultCertificateOptions())
+                      : certifyNashAtScale(solution.game, result.trajectory, defaultCertificateOptions());
     }
     if (!flags->output.empty()) {
       ResultJsonOptions json_options;
@@ -246,6 +251,7 @@ Command addSolveCommand(CLI::App& app) {
       if (solution.warm_start == WarmStart::kPotential) json_options.warm_start = "potential";
       json_options.include_gains = flags->gains;
       json_options.nash = nash ? &*nash : nullptr;
+      json_options.nash_feedback = feedback;
       json_options.decomposition = solution.decomposition ? &*solution.decomposition : nullptr;
       setEquilibriaJson(solution, json_options);
       const std::string json = resultToJson(solution.game, result, json_options);
@@ -261,6 +267,7 @@ Command addSolveCommand(CLI::App& app) {
       ResultJsonOptions view_options;
       view_options.solver = solution.solver;
       view_options.nash = nash ? &*nash : nullptr;
+      view_options.nash_feedback = feedback;
       setEquilibriaJson(solution, view_options);
       writeViewIfAsked(*view, resultToJson(solution.game, result, view_options), flags->scenario);
     }
@@ -273,7 +280,7 @@ Command addSolveCommand(CLI::App& app) {
     }
     // --verify: the certificate's verdict is part of the exit code (pilqr verify's).
     std::optional<NashVerdict> verdict;
-    if (nash) verdict = nashVerdict(solution.game, *nash);
+    if (nash) verdict = nashVerdict(solution.game, *nash, kDefaultNashTolerance, feedback);
     if (!flags->quiet && verdict) log << "verify: " << verdict->text << " (pilqr verify for the table)\n";
     return result.converged() && (!verdict || verdict->holds) ? kExitOk : kExitNotConverged;
   };

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "pilqr/core/no_malloc_guard.hpp"
+#include "pilqr/games/nash_certificate.hpp"
 #include "pilqr/solver/solver_option_table.hpp"
 #include "pilqr/solver/solver_common.hpp"
 
@@ -84,6 +85,17 @@ class IlqGamesSolver::Costs final : public LqGameCosts {
 };
 
 namespace {
+// The best-response check's solver runs to the certificate's tight tolerance
+// (defaultCertificateOptions): stopped at the solve's own tolerance, its
+// stop test (as any iLQR's) can end one step short of a gain just above
+// that tolerance, which the certificate then finds (gap 2.2e-6 against 1e-6
+// on a near-symmetric asymmetric game). Its gain is judged at the solve's
+// tolerance, as `pilqr verify` judges the certificate's.
+SolverOptions bestResponseOptions(SolverOptions options) {
+  options.tolerance = std::min(options.tolerance, defaultCertificateOptions().tolerance);
+  return options;
+}
+
 std::vector<int> stateDims(const Game& g) {
   std::vector<int> d;
   for (const auto& a : g.agents) d.push_back(a.dynamics->stateDim());
@@ -118,7 +130,7 @@ IlqGamesSolver::IlqGamesSolver(const Game& game, Equilibrium equilibrium, Solver
       linearize_in_rollouts_(dynamics_.sharesStepWork()),
       culler_(game),
       lq_(stateDims(game), controlDims(game), game.horizon),
-      best_response_(game, Objective::agentCost(game, 0), options) {
+      best_response_(game, Objective::agentCost(game, 0), bestResponseOptions(options)) {
   validateSolverOptions(options_);
   if (K_ <= 0) throw std::invalid_argument("horizon must be positive");
   for (int i = 0; i < N_; ++i) {
@@ -492,8 +504,8 @@ const SolveResult& IlqGamesSolver::run() {
     // the dynamics add curvature), so an agent failing it near a stationary
     // point is asked for its own second-order model's predicted gain, which
     // is exact to second order (settledExactly). With state_change_tolerance
-    // > 0 a step that moves no state entry by more than it also settles (the
-    // original iLQGames rule), the stationarity test still applying.
+    // > 0 a step that moves no state entry by more than it settles instead
+    // (the original iLQGames rule), the stationarity test still applying.
     // As for every solver, the first-order measure must be within stationarity_tolerance.
     const double stationarity = stationarityOf(trial_, candidate_costs_, alpha);
     bool settled = (open_loop || reg_.mu == 0.0) && stationarity <= options_.stationarity_tolerance;

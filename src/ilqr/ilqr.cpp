@@ -523,6 +523,23 @@ void IlqrSolver::noteStepModel(double step_size) {
     ws_.convex_costs = true;
 }
 
+void IlqrSolver::noteModelMismatch(double achieved, double predicted, double step_size, double threshold) {
+  // Along a direction where the model's curvature h_m exceeds the true h
+  // (RK4's dynamics curvature is taken with its Euler part), a step of size
+  // a achieves (1 - a c / 2) / (1 - a / 2) times its prediction, c = h / h_m,
+  // and every later prediction understates the gain left by 1 / c: linear
+  // convergence, which a prediction just below the tolerance must not end
+  // (three unicycles in exact symmetry stopped at gaps 1.2e-6). Exact for one
+  // quadratic direction, which dominates once the others have converged. A
+  // prediction far below the tolerance is too close to rounding to tell.
+  ws_.mismatch = 1.0;
+  if (!(predicted > 1e-3 * threshold) || !(step_size > 0.0)) return;
+  const double ratio = achieved / predicted;
+  if (!(ratio > 1.0)) return;
+  const double c = (2.0 / step_size) * (1.0 - ratio * (1.0 - 0.5 * step_size));
+  ws_.mismatch = c > 0.0 ? 1.0 / c : kInf;
+}
+
 void IlqrSolver::skipHopelessRegularization() {
   // The failed pass stopped at one step with Q_uu + mu I indefinite there;
   // its most negative eigenvalue lambda says that every mu up to
@@ -575,7 +592,7 @@ IlqrSolver::Stall IlqrSolver::examineStall(int& escapes, double mu_used) {
   // lower): converged when that is within the tolerance of the certificate's
   // gap, relative to each agent's own cost, and the gradient is small.
   if (!stationaryEnough(mu_used)) return Stall::kNotYet;
-  const double predicted = -(ws_.expected_linear + ws_.expected_quadratic);
+  const double predicted = -(ws_.expected_linear + ws_.expected_quadratic) * ws_.mismatch;
   return predicted <= p_.options.tolerance * gapScale() ? Stall::kConverged : Stall::kNotYet;
 }
 
@@ -598,14 +615,37 @@ IlqrSolver::Stall IlqrSolver::unilateralStall(int& escapes) {
       outcome = may_step && unilateralStep(required) ? Stall::kEscaped : Stall::kSaddle;
     } else if (ws_.failed_step < 0 || (may_step && escapeSaddle(required))) {
       outcome = ws_.failed_step < 0 ? Stall::kSaddle : Stall::kEscaped;
+    } else if (regularizedUnilateralGain(required, may_step)) {
+      outcome = may_step ? Stall::kEscaped : Stall::kSaddle;
     }
-    // Otherwise no step along agent i's negative curvature gains more than
-    // the tolerance: stable to the tolerance.
+    // Otherwise neither a step along agent i's most negative curvature nor
+    // its own regularized descent step gains more than the tolerance: stable
+    // to the tolerance.
   }
   if (outcome == Stall::kEscaped) ++escapes;
   std::copy(p_.saved_controlled.begin(), p_.saved_controlled.end(), p_.controlled.begin());
   setUpBounds();
   return outcome;
+}
+
+bool IlqrSolver::regularizedUnilateralGain(double required, bool may_step) {
+  // One probe along one knot's most negative eigenvector can miss a descent
+  // direction that the whole horizon's gradient and curvature find. The
+  // controlled agent's own descent step, regularized until its model is
+  // positive definite, is tried too: a decrease beyond `required` shows the
+  // agent is not stable. Without escapes left it is only measured (the
+  // candidate is not taken).
+  Regularization reg;
+  bool ok = false;
+  while (!ok && !reg.exhausted(p_.options) && !ws_.deadline.expired()) {
+    reg.increase(p_.options);
+    ok = backwardPass(reg.mu, HessianModel::kSecondOrder);
+  }
+  if (!ok) return false;
+  if (may_step) return unilateralStep(required);
+  for (double alpha = 1.0; alpha > 1e-4; alpha *= 0.5)
+    if (forwardPass(alpha) < result_.cost - required) return true;
+  return false;
 }
 
 bool IlqrSolver::unilateralStep(double required) {
@@ -767,6 +807,7 @@ const SolveResult& IlqrSolver::run() {
   ws_.used_gauss_newton = false;
   ws_.convex_costs = false;
   ws_.backtracked_gauss_newton_steps = 0;
+  ws_.mismatch = 1.0;
 
   result_.cost = rolloutNominal();
   result_.stationarity = std::numeric_limits<double>::quiet_NaN();
@@ -860,6 +901,11 @@ const SolveResult& IlqrSolver::run() {
 
     const double decrease = result_.cost - new_cost;
     const double mu_used = usedRegularization();
+    // (Of the second-order model at mu = 0 only, the one the stall test uses.)
+    if (mu_used == 0.0 && !ws_.used_gauss_newton)
+      noteModelMismatch(decrease, expected, alpha, p_.options.tolerance * std::max(1.0, std::abs(new_cost)));
+    else
+      ws_.mismatch = 1.0;
     acceptCandidate(new_cost);
     record(iter, alpha, expected);
     noteStepModel(alpha);

@@ -118,7 +118,7 @@ json resultDocument(const Game& game, const SolveResult& result, const ResultJso
   doc["agents"] = std::move(agents);
   if (game.constrained()) doc["constraints"] = constraintBlock(game, result.constraints);
   if (options.nash) {
-    const NashVerdict verdict = nashVerdict(game, *options.nash, options.nash_tolerance);
+    const NashVerdict verdict = nashVerdict(game, *options.nash, options.nash_tolerance, options.nash_feedback);
     json gap = json::array(), grad = json::array(), ok = json::array();
     for (const auto& a : options.nash->agents) {
       gap.push_back(finiteOrNull(a.gap));  // null: no evidence (an abnormal best response)
@@ -134,6 +134,7 @@ json resultDocument(const Game& game, const SolveResult& result, const ResultJso
                    {"verdict", verdict.text}};
     // Under bounds or shared constraints the certificate is of a generalized Nash equilibrium.
     if (game.constrained()) doc["nash"]["generalized"] = true;
+    if (options.nash_feedback) doc["nash"]["feedback"] = true;
   }
   if (options.decomposition) {
     const DecompositionStats& d = *options.decomposition;

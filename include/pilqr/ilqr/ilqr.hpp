@@ -124,6 +124,9 @@ class IlqrSolver {
   // Backtracks along the last backward pass's step; true (and taken) if the
   // cost fell by more than `required`.
   bool unilateralStep(double required);
+  // Agent alone (the one controlled): whether its own regularized descent
+  // step lowers the cost by more than `required`; taken if `may_step`.
+  bool regularizedUnilateralGain(double required, bool may_step);
   // The scale of the convergence test's predicted decrease: min over the
   // controlled agents of max(1, |J_i|).
   double gapScale();
@@ -131,6 +134,9 @@ class IlqrSolver {
   // backtracking in a row (rejected iterations in between do not break the
   // run), and at options_.convex_costs_after sets convex_costs_.
   void noteStepModel(double step_size);
+  // From the last accepted step's achieved and predicted decreases: the
+  // factor by which the model understates what remains (ws_.mismatch).
+  void noteModelMismatch(double achieved, double predicted, double step_size, double threshold);
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
   double rolloutNominal();
@@ -223,6 +229,9 @@ class IlqrSolver {
     // to shorten steps the line search rejects (factor 0: it follows reg).
     Regularization reg, reg_gn;
     double expected_linear = 0.0, expected_quadratic = 0.0;
+    // How far the last accepted step's model understated its decrease, as a
+    // factor on the next prediction (1: it did not; see noteModelMismatch).
+    double mismatch = 1.0;
     double start_time = 0.0;
     Deadline deadline;  // this solve's (deadline.hpp)
   };

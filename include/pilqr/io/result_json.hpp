@@ -23,6 +23,9 @@ struct ResultJsonOptions {
   // the max gap, and the verdict at nash_tolerance (nashVerdict).
   const NashCertificate* nash = nullptr;
   double nash_tolerance = kDefaultNashTolerance;
+  // The certificate is of a feedback equilibrium (certifyFeedbackNash): the
+  // block says "feedback": true and its verdict names it.
+  bool nash_feedback = false;
   // When set, a "decomposition" block (docs/scaling.md).
   const DecompositionStats* decomposition = nullptr;
   // When set (`pilqr solve --equilibria`): the "equilibria", "selection" and
