@@ -51,6 +51,13 @@ class IlqrSolver {
   void solveInto(const std::vector<Vector>& initial_controls, SolveResult& out) { out = solve(initial_controls); }
 
   void setInitialState(const ConstVectorRef& x0) { p_.x0 = x0; }
+  // The decrease of the objective that the second-order model at `controls`
+  // (mu = 0, the controlled agents' controls only) predicts for its minimizing
+  // step: with one agent controlled, its best gain to that model's accuracy
+  // (what a best response's first iteration would expect). +inf where that
+  // model is not positive definite (no minimum: a saddle) or the rollout not
+  // finite. Leaves the result's trajectory at `controls` and runs no iteration.
+  double predictedDecrease(const std::vector<Vector>& controls);
   // Restricts the optimization to some agents' controls; the others keep the
   // controls they are given (a best response). All agents are free by default.
   void setControlledAgents(const std::vector<bool>& controlled);
@@ -117,6 +124,9 @@ class IlqrSolver {
   // Backtracks along the last backward pass's step; true (and taken) if the
   // cost fell by more than `required`.
   bool unilateralStep(double required);
+  // Agent alone (the one controlled): whether its own regularized descent
+  // step lowers the cost by more than `required`; taken if `may_step`.
+  bool regularizedUnilateralGain(double required, bool may_step);
   // The scale of the convergence test's predicted decrease: min over the
   // controlled agents of max(1, |J_i|).
   double gapScale();
@@ -124,6 +134,9 @@ class IlqrSolver {
   // backtracking in a row (rejected iterations in between do not break the
   // run), and at options_.convex_costs_after sets convex_costs_.
   void noteStepModel(double step_size);
+  // From the last accepted step's achieved and predicted decreases: the
+  // factor by which the model understates what remains (ws_.mismatch).
+  void noteModelMismatch(double achieved, double predicted, double step_size, double threshold);
   // Rolls out u_k + alpha k_k + K_k (x - x_k) into the candidate; returns its cost (inf if not finite).
   double forwardPass(double alpha);
   double rolloutNominal();
@@ -216,6 +229,9 @@ class IlqrSolver {
     // to shorten steps the line search rejects (factor 0: it follows reg).
     Regularization reg, reg_gn;
     double expected_linear = 0.0, expected_quadratic = 0.0;
+    // How far the last accepted step's model understated its decrease, as a
+    // factor on the next prediction (1: it did not; see noteModelMismatch).
+    double mismatch = 1.0;
     double start_time = 0.0;
     Deadline deadline;  // this solve's (deadline.hpp)
   };
