@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pilqr/io/commonroad_import.hpp"
 
+#include "commonroad_lane_choice.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -18,7 +20,6 @@ namespace pilqr {
 namespace {
 
 // The weights of the imported game (docs/commonroad.md "Importing a scene" says why).
-constexpr double kLaneLateral = 1.0, kLaneHeading = 4.0, kLaneSpeed = 1.0;
 constexpr double kEffortOmega = 2.0, kEffortAccel = 0.5;
 constexpr double kRoadWeight = 50.0, kRoadMargin = 0.1;
 constexpr double kLimitWeight = 10.0, kLongitudinalMax = 4.0, kLateralMax = 4.0;
@@ -258,10 +259,19 @@ void Importer::writeAgent(std::ostringstream& y, const Vehicle& v, const std::ve
   }
   y << "    costs:\n";
   if (v.on_lane) {
-    y << "      - {type: lane, nominal_speed: " << num(speed) << ", weight_lateral: " << num(kLaneLateral)
-      << ", weight_heading: " << num(kLaneHeading) << ", weight_speed: " << num(kLaneSpeed) << "}\n";
+    std::vector<const std::vector<Eigen::Vector2d>*> centres;
+    for (int lane : v.route) centres.push_back(&lanes_[lane].centre);
+    const commonroad_import::LaneChoice lane =
+        commonroad_import::laneChoiceFor(commonroad_import::routeCentre(centres), v.x0);
+    y << "      - {type: lane, nominal_speed: " << num(lane.nominal_speed) << ", offset: " << num(lane.offset)
+      << ", weight_lateral: " << num(lane.weight_lateral) << ", weight_heading: " << num(lane.weight_heading)
+      << ", weight_speed: " << num(lane.weight_speed) << "}\n";
     y << "      - {type: road, length: " << num(v.length) << ", width: " << num(v.width) << ", margin: "
-      << num(kRoadMargin) << ", weight: " << num(kRoadWeight) << "}\n";
+      << num(kRoadMargin) << ", weight: " << num(kRoadWeight);
+    // The drivable area's edges, as the hard constraint's: on its own lane's edges the term pushed a car that
+    // straddles two lanes (in a lane change, a wide truck) into its lane, which the recordings do not do.
+    const auto [left, right] = drivableEdges(v.route);
+    y << ",\n         left: " << points(left) << ",\n         right: " << points(right) << "}\n";
   } else {
     // Off the map (a pedestrian on a pavement, a car in a car park): constant velocity as its reference.
     std::vector<std::vector<double>> states;
