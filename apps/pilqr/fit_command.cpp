@@ -26,7 +26,8 @@ namespace {
 
 struct FitFlags {
   std::string scenario, observed, output, report;
-  std::vector<std::string> params;
+  std::vector<std::string> params, prior_widths;
+  bool prior = false;
   bool positions_only = false, no_kkt_start = false, open_loop = false, quiet = false;
   std::optional<double> noise;
   int iterations = 30;
@@ -41,6 +42,42 @@ std::string readText(const std::string& path) {
   return text.str();
 }
 
+// --prior-width PATH=W[,W...]: the widths of one --param's entries (one value for all of them, or one each;
+// 'inf': no prior on the entry).
+Vector priorWidths(const Game& game, const ParameterSet& params, const std::vector<std::string>& flags) {
+  Vector width = defaultPriorWidths(game, params);
+  for (const std::string& flag : flags) {
+    const auto fail = [&flag](const std::string& why) {
+      throw std::invalid_argument("--prior-width '" + flag + "': " + why);
+    };
+    const std::size_t eq = flag.rfind('=');
+    if (eq == std::string::npos || eq == 0) fail("expected PATH=WIDTH (PATH one of the --param paths)");
+    const std::string path = flag.substr(0, eq);
+    int q = -1;
+    for (std::size_t i = 0; i < params.parameters().size(); ++i)
+      if (params.parameters()[i].path == path) q = static_cast<int>(i);
+    if (q < 0) fail("'" + path + "' is not one of the --param paths");
+    std::vector<double> values;
+    std::stringstream list(flag.substr(eq + 1));
+    for (std::string item; std::getline(list, item, ',');) {
+      std::size_t used = 0;
+      double v = NAN;
+      try {
+        v = item == "inf" ? INFINITY : std::stod(item, &used);
+      } catch (const std::exception&) {
+      }
+      if (item != "inf" && used != item.size()) fail("not a number: '" + item + "'");
+      if (!(v > 0.0)) fail("a width must be positive ('inf': no prior on the entry)");
+      values.push_back(v);
+    }
+    const int n = params.parameters()[q].size();
+    if (values.size() != 1 && static_cast<int>(values.size()) != n)
+      fail("give one width or " + std::to_string(n) + " (one per entry of " + path + ")");
+    for (int e = 0; e < n; ++e) width(params.offset(q) + e) = values.size() == 1 ? values[0] : values[e];
+  }
+  return width;
+}
+
 void printSummary(const Game& game, const ParameterSet& params, const FitResult& fit, std::ostream& out) {
   out << game.name << ": fit " << fitStatusName(fit.status) << " after " << fit.iterations << " iterations ("
       << fit.solves << " solves, " << fit.continuations << " by continuation; " << std::fixed << std::setprecision(1)
@@ -49,14 +86,22 @@ void printSummary(const Game& game, const ParameterSet& params, const FitResult&
   if (!fit.message.empty()) out << "  " << fit.message << "\n";
   out << std::setprecision(4) << "observation rms " << fit.rms_initial << " -> " << fit.rms << " (" << fit.observations
       << " observed entries)\n";
+  if (fit.has_prior) {
+    const double total = fit.observation_cost + fit.prior_cost;
+    out << "prior (noise " << fit.prior_noise << "): " << fit.prior_cost << " of the objective " << total << " ("
+        << std::setprecision(3) << (total > 0.0 ? 100.0 * fit.prior_cost / total : 0.0) << " %)\n";
+  }
   for (int j = 0; j < params.size(); ++j) {
     out << "  " << std::left << std::setw(28) << fit.labels[j] << std::right << std::setprecision(6) << std::setw(12)
         << fit.theta(j);
-    if (!fit.identifiable[j])
+    if (!fit.identifiable[j] && !(fit.has_prior && std::isfinite(fit.prior_width(j))))
       out << "   not determined by the observations (kept)";
     else
       out << " +- " << std::setprecision(2) << fit.standard_deviation(j) << "   (was " << std::setprecision(6)
           << fit.theta_initial(j) << ")";
+    if (fit.has_prior && std::isfinite(fit.prior_width(j)))
+      out << "   prior " << std::setprecision(6) << fit.prior_mean(j) << " +- " << std::setprecision(3)
+          << fit.prior_width(j) << (fit.identifiable[j] ? "" : ", not seen by the observations");
     out << "\n";
   }
   if (fit.sensitivity.status != SensitivityStatus::kOk && !fit.sensitivity.message.empty())
@@ -86,6 +131,13 @@ Command addFitCommand(CLI::App& app) {
   sub->add_option("--noise", f->noise,
                   "Standard deviation of the observation noise, for the uncertainty (default: from the residual)")
       ->check(flag_checks::positiveNumber());
+  sub->add_flag("--prior", f->prior,
+                "A Gaussian prior on every fitted entry, centred on the scenario's value (the maximum a posteriori "
+                "fit): width half the entry's scale max(1, |value|), no more than its distance to its lower bound; "
+                "weighed against --noise (default 0.1)");
+  sub->add_option("--prior-width", f->prior_widths,
+                  "PATH=W[,W...]: the prior's width for one --param's entries (one for all or one each; 'inf': no "
+                  "prior on it); implies --prior (repeat the flag)");
   sub->add_option("--fit-iterations", f->iterations, "Most Levenberg-Marquardt iterations (default 30)")
       ->check(flag_checks::integerAtLeast(0));
   sub->add_flag("--no-kkt-start", f->no_kkt_start, "Start from the scenario's values, not the inverse-KKT solution");
@@ -118,6 +170,12 @@ Command addFitCommand(CLI::App& app) {
     options.inverse_kkt_start = !f->no_kkt_start;
     options.open_loop_game = f->open_loop;
     options.noise = f->noise.value_or(0.0);
+    if (f->prior || !f->prior_widths.empty()) {
+      FitPrior prior;
+      prior.width = priorWidths(game, params, f->prior_widths);
+      if (f->noise) prior.noise = *f->noise;
+      options.prior = prior;
+    }
     const bool to_stdout = toStdout(f->output);
     std::ostream& log = to_stdout || toStdout(f->report) ? std::cerr : std::cout;
     const FitResult fit = [&] {

@@ -36,6 +36,16 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
   doc["rms_start"] = finite(fit.rms_start);
   doc["rms"] = finite(fit.rms);
   doc["sigma"] = finite(fit.sigma);
+  if (fit.has_prior) {
+    // The fitted objective's two parts: how much of it the prior holds.
+    ordered_json prior;
+    prior["noise"] = fit.prior_noise;
+    prior["observation_cost"] = fit.observation_cost;
+    prior["prior_cost"] = fit.prior_cost;
+    const double total = fit.observation_cost + fit.prior_cost;
+    prior["prior_fraction"] = total > 0.0 ? ordered_json(fit.prior_cost / total) : ordered_json(0.0);
+    doc["prior"] = prior;
+  }
   doc["iterations"] = fit.iterations;
   doc["solves"] = fit.solves;
   doc["continuations"] = fit.continuations;
@@ -61,6 +71,18 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
     entry["initial"] = initial;
     entry["std"] = deviation;
     entry["identifiable"] = identifiable;
+    if (fit.has_prior) {
+      ordered_json mean = ordered_json::array(), width = ordered_json::array(), z = ordered_json::array();
+      for (int e = 0; e < p.size(); ++e) {
+        const int j = params.offset(static_cast<int>(q)) + e;
+        mean.push_back(fit.prior_mean(j));
+        width.push_back(finite(fit.prior_width(j)));
+        z.push_back(finite((fit.theta(j) - fit.prior_mean(j)) / fit.prior_width(j)));
+      }
+      entry["prior_mean"] = mean;
+      entry["prior_width"] = width;  // null: no prior on that entry
+      entry["prior_z"] = z;          // (value - mean) / width
+    }
     list.push_back(entry);
   }
   doc["parameters"] = list;

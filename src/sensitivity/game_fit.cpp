@@ -47,6 +47,39 @@ class Fitter {
     scale_.resize(params.size());
     const Vector theta = params.values(game);
     for (int j = 0; j < params.size(); ++j) scale_(j) = std::max(1.0, std::abs(theta(j)));
+    if (options.prior) setPrior(*options.prior, theta);
+  }
+
+  // The prior's rows, appended to the observations' residual: sigma (theta_j - mean_j) / width_j for every entry
+  // with a finite width (their squares' half sum is the prior's part of the objective).
+  void setPrior(const FitPrior& prior, const Vector& theta) {
+    const int p = params_.size();
+    if (!(prior.noise > 0.0) || !std::isfinite(prior.noise))
+      throw std::invalid_argument("the prior's noise must be a positive number");
+    prior_mean_ = prior.mean.size() == 0 ? theta : prior.mean;
+    prior_width_ = prior.width.size() == 0 ? defaultPriorWidths(game_, params_) : prior.width;
+    if (prior_mean_.size() != p || prior_width_.size() != p)
+      throw std::invalid_argument("the prior needs one mean and one width per parameter entry (" + std::to_string(p) +
+                                  ")");
+    for (int j = 0; j < p; ++j) {
+      if (!std::isfinite(prior_mean_(j))) throw std::invalid_argument("prior mean of " + params_.label(j) + " is not finite");
+      if (!(prior_width_(j) > 0.0))
+        throw std::invalid_argument("prior width of " + params_.label(j) + " must be positive (infinity: no prior)");
+      if (std::isfinite(prior_width_(j))) prior_entries_.push_back(j);
+    }
+    prior_noise_ = prior.noise;
+    has_prior_ = true;
+  }
+
+  int priorRows() const { return static_cast<int>(prior_entries_.size()); }
+
+  Vector priorResidual(const Vector& theta) const {
+    Vector r(priorRows());
+    for (int i = 0; i < priorRows(); ++i) {
+      const int j = prior_entries_[i];
+      r(i) = prior_noise_ * (theta(j) - prior_mean_(j)) / prior_width_(j);
+    }
+    return r;
   }
 
   // The equilibrium at theta: from `warm` controls by Newton's method on the
@@ -104,7 +137,8 @@ class Fitter {
     ++result_.solves;
     if (!allFinite(s.result.trajectory)) return point;
     if (std::isfinite(polish_below)) {
-      const double raw = 0.5 * observationResidual(*point.game, obs_, s.result.trajectory).squaredNorm();
+      const double raw = 0.5 * observationResidual(*point.game, obs_, s.result.trajectory).squaredNorm() +
+                         0.5 * priorResidual(theta).squaredNorm();
       // The same equilibrium as the one it is compared with (up to the
       // solver's error) is not worth its polish: only a clearly lower error.
       if (!(raw < polish_below * (1.0 - 1e-3))) return point;
@@ -119,7 +153,9 @@ class Fitter {
 
   FitPoint finishPoint(FitPoint point, const Trajectory& t) {
     point.controls = t.u;
-    point.residual = observationResidual(*point.game, obs_, t);
+    const Vector observed = observationResidual(*point.game, obs_, t);
+    point.residual.resize(observed.size() + priorRows());
+    point.residual << observed, priorResidual(point.theta);
     point.cost = 0.5 * point.residual.squaredNorm();
     point.ok = std::isfinite(point.cost);
     return point;
@@ -132,15 +168,19 @@ class Fitter {
     if (point.sensitivity && point.sensitivity->report().usable()) {
       result_.sensitivity_solves += params_.size();
       point.dtau = point.sensitivity->jacobian(params_);
-      return observationJacobian(*point.game, obs_, point.dtau);
+      Matrix J = Matrix::Zero(obs_.rows() + priorRows(), params_.size());
+      J.topRows(obs_.rows()) = observationJacobian(*point.game, obs_, point.dtau);
+      for (int i = 0; i < priorRows(); ++i)
+        J(obs_.rows() + i, prior_entries_[i]) = prior_noise_ / prior_width_(prior_entries_[i]);
+      return J;
     }
-    Matrix J(obs_.rows(), params_.size());
+    Matrix J(obs_.rows() + priorRows(), params_.size());
     for (int j = 0; j < params_.size(); ++j) {
       const double h = 1e-6 * scale_(j);
       Vector theta = point.theta;
       theta(j) += h;
       const FitPoint moved = evaluate(theta, point.controls);
-      J.col(j) = moved.ok ? Vector((moved.residual - point.residual) / h) : Vector::Zero(obs_.rows());
+      J.col(j) = moved.ok ? Vector((moved.residual - point.residual) / h) : Vector::Zero(J.rows());
     }
     return J;
   }
@@ -202,7 +242,7 @@ class Fitter {
         // computed without them); the rest of the step is shortened to go at
         // most 90 % of the way to a bound (clipping entries instead would
         // keep the same point however far the damping grows).
-        std::vector<bool> moving = identifiable;
+        std::vector<bool> moving = movable(identifiable);
         Vector step = dampedStep(H, g, moving, damping);
         for (bool again = true; again;) {
           again = false;
@@ -278,20 +318,26 @@ class Fitter {
   }
 
   double rms(const FitPoint& p) const {
-    return p.ok ? std::sqrt(p.residual.squaredNorm() / std::max(1, obs_.rows())) : NAN;
+    return p.ok ? std::sqrt(p.residual.head(obs_.rows()).squaredNorm() / std::max(1, obs_.rows())) : NAN;
   }
 
-  // Columns the observations see: scaled norm above 1e-8 of the largest.
+  // Columns the observations see (the prior's rows aside): scaled norm above 1e-8 of the largest.
   std::vector<bool> identifiableColumns(const Matrix& J) const {
     std::vector<bool> out(J.cols(), false);
     double top = 0.0;
     Vector norm(J.cols());
     for (int j = 0; j < J.cols(); ++j) {
-      norm(j) = J.col(j).norm() * scale_(j);
+      norm(j) = J.col(j).head(obs_.rows()).norm() * scale_(j);
       top = std::max(top, norm(j));
     }
     for (int j = 0; j < J.cols(); ++j) out[j] = top > 0.0 && norm(j) > 1e-8 * top;
     return out;
+  }
+
+  // The entries a step may move: those the observations see, and those a prior determines.
+  std::vector<bool> movable(std::vector<bool> identifiable) const {
+    for (int j : prior_entries_) identifiable[j] = true;
+    return identifiable;
   }
 
   Vector dampedStep(const Matrix& H, const Vector& g, const std::vector<bool>& identifiable, double damping) const {
@@ -320,14 +366,25 @@ class Fitter {
     result_.trajectory = current.sensitivity ? current.sensitivity->trajectory() : Trajectory{};
     if (current.sensitivity) result_.sensitivity = current.sensitivity->report();
     result_.game = *current.game;
+    result_.has_prior = has_prior_;
+    result_.observation_cost = 0.5 * current.residual.head(obs_.rows()).squaredNorm();
+    result_.prior_cost = current.cost - result_.observation_cost;
+    if (has_prior_) {
+      result_.prior_mean = prior_mean_;
+      result_.prior_width = prior_width_;
+      result_.prior_noise = prior_noise_;
+    }
     std::vector<int> free;
+    const std::vector<bool> determined = movable(identifiable);
     for (int j = 0; j < p; ++j)
-      if (identifiable[j]) free.push_back(j);
+      if (determined[j]) free.push_back(j);
     const int f = static_cast<int>(free.size());
     const int dof = obs_.rows() - f;
-    result_.sigma = options_.noise > 0.0 ? options_.noise
-                    : dof > 0          ? std::sqrt(2.0 * current.cost / dof)
-                                       : NAN;
+    // With a prior the covariance is the posterior's, for the noise the prior is weighed against.
+    result_.sigma = has_prior_            ? prior_noise_
+                    : options_.noise > 0.0 ? options_.noise
+                    : dof > 0              ? std::sqrt(2.0 * result_.observation_cost / dof)
+                                           : NAN;
     result_.covariance = Matrix::Constant(p, p, kInf);
     result_.standard_deviation = Vector::Constant(p, kInf);
     if (f == 0) return;
@@ -350,10 +407,24 @@ class Fitter {
   bool open_loop_ = false;
   EquilibriumKind kind_ = EquilibriumKind::kPotential;
   Vector lower_, scale_;
+  bool has_prior_ = false;
+  Vector prior_mean_, prior_width_;
+  std::vector<int> prior_entries_;  // entries with a finite prior width
+  double prior_noise_ = 0.0;
   FitResult result_;
 };
 
 }  // namespace
+
+Vector defaultPriorWidths(const Game& game, const ParameterSet& params) {
+  const Vector theta = params.values(game), lower = params.lowerBounds();
+  Vector width(params.size());
+  for (int j = 0; j < params.size(); ++j) {
+    width(j) = 0.5 * std::max(1.0, std::abs(theta(j)));
+    if (std::isfinite(lower(j)) && theta(j) > lower(j)) width(j) = std::min(width(j), theta(j) - lower(j));
+  }
+  return width;
+}
 
 std::string_view fitStatusName(FitStatus status) {
   switch (status) {

@@ -11,6 +11,14 @@
 // the inverse-KKT solution where every state is observed (inverse_kkt.hpp),
 // else the game's own values. The uncertainty is the Gauss-Newton covariance
 // sigma^2 (J'J)^-1, sigma^2 from the residual (or the noise given).
+//
+// With a prior (FitPrior: a Gaussian on each entry of theta), the fit is the
+// maximum a posteriori estimate instead,
+//   min_theta 1/2 || S tau*(theta) - y ||^2 + 1/2 sigma^2 sum_j ((theta_j - mean_j) / width_j)^2,
+// sigma the observation noise the prior is weighed against: observations too
+// short to determine an entry leave it near its prior instead of letting it
+// absorb the model's error, and the covariance is the posterior's.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +36,17 @@ inline SolverOptions fitSolverOptions() {
   o.stationarity_tolerance = 1e-6;
   return o;
 }
+
+// A Gaussian prior on the fitted entries (docs/inverse.md, "A prior").
+struct FitPrior {
+  Vector mean;   // per entry of theta; empty: the game's own values
+  Vector width;  // per entry: the standard deviation (> 0; infinity: no prior on it); empty: defaultPriorWidths
+  double noise = 0.1;  // > 0: the observations' standard deviation (their units: m for positions)
+};
+
+// The default width of each entry: half its scale, max(1, |theta_j|) (10 m/s -> 5 m/s, an offset of 0 -> 0.5 m),
+// and for an entry with a lower bound above it no more than its distance to the bound (a weight of 1 -> 0.5).
+Vector defaultPriorWidths(const Game& game, const ParameterSet& params);
 
 struct FitOptions {
   SolverOptions solver = fitSolverOptions();
@@ -49,6 +68,7 @@ struct FitOptions {
   double initial_damping = 1e-4;  // lambda of (J'J + lambda diag(J'J)) at the start
   // The observation noise's standard deviation, for the covariance; <= 0: from the residual.
   double noise = 0.0;
+  std::optional<FitPrior> prior;  // none: the maximum likelihood fit
 };
 
 enum class FitStatus { kConverged, kMaxIterations, kStalled, kFailed };
@@ -79,6 +99,13 @@ struct FitResult {
   int sensitivity_solves = 0;    // LQ / KKT solves for derivatives (one per parameter entry per iteration)
   double time_ms = 0.0;
   SensitivityReport sensitivity;  // at the fitted equilibrium
+  // With a prior: its mean and width per entry (width infinity: none on that entry), the noise it is weighed
+  // against, and the two parts of the fitted objective: 1/2 |S tau* - y|^2 and the prior's
+  // 1/2 sigma^2 sum ((theta - mean) / width)^2.
+  bool has_prior = false;
+  Vector prior_mean, prior_width;
+  double prior_noise = 0.0;
+  double observation_cost = 0.0, prior_cost = 0.0;
 };
 
 // Throws std::invalid_argument for observations outside the game or an empty parameter set.
