@@ -5,6 +5,7 @@
 // scenario read back; the report; errors and their exit codes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -120,6 +121,45 @@ TEST_F(FitCli, RecoversFromANoisyCsvOfHalfTheKnots) {
   const double goals[3][2] = {{0.8, 7.0}, {-7.0, 0.6}, {6.0, 5.2}};
   for (int i = 0; i < 3; ++i)
     for (int e = 0; e < 2; ++e) EXPECT_NEAR(fitted.agents[i].tracking.goal(e), goals[i][e], 0.3) << i << " " << e;
+}
+
+TEST_F(FitCli, PriorReportsItsShareAndKeepsTheUnseenAtItsMean) {
+  // Complete observations at a small noise: the data decide what they see (car1's goal without a prior, the
+  // others' within the default widths), the unseen headings stay at the prior's mean.
+  const CliRun run = runCli("fit " + scenario_ + " " + path("obs.json") + " " + params() +
+                            " --prior-width 'agents[car1].goal=inf' --noise 0.001 -o " + path("fitted.yaml") +
+                            " --report " + path("fit.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(contains(run.output, "prior (noise 0.001): ")) << run.output;
+  EXPECT_TRUE(contains(run.output, "not seen by the observations")) << run.output;
+  expectTruth(loadScenarioFile(path("fitted.yaml")), 1e-3, 1e-3);
+  const auto report = test::readJson(path("fit.json"));
+  ASSERT_TRUE(report.contains("prior"));
+  const double share = report["prior"]["prior_fraction"].get<double>();
+  EXPECT_GE(share, 0.0);
+  EXPECT_LT(share, 1.0);
+  EXPECT_NEAR(report["prior"]["observation_cost"].get<double>(),
+              0.5 * std::pow(report["rms"].get<double>(), 2) * report["observations"].get<int>(), 1e-9);
+  EXPECT_TRUE(report["parameters"][0]["prior_width"][0].is_null());  // car1's goal: no prior ('inf')
+  EXPECT_DOUBLE_EQ(report["parameters"][1]["prior_width"][0].get<double>(), 4.0);  // car2's goal x, -8: half of 8
+  EXPECT_DOUBLE_EQ(report["parameters"][1]["prior_z"][2].get<double>(), 0.0);  // its heading: unseen, at the mean
+  EXPECT_DOUBLE_EQ(report["parameters"][3]["prior_width"][0].get<double>(), 50.0);  // the weight, 100
+  EXPECT_FALSE(report["parameters"][1]["std"][2].is_null());  // the prior determines the unseen entry
+}
+
+TEST_F(FitCli, BadPriorWidthsExitTwoNamingTheFlag) {
+  const std::string base = "fit " + scenario_ + " " + path("obs.json") + " --param 'couplings[0].weight' ";
+  for (const auto& [flag, message] : std::vector<std::pair<std::string, std::string>>{
+           {"'agents[car1].goal=1'", "'agents[car1].goal' is not one of the --param paths"},
+           {"'couplings[0].weight=0'", "a width must be positive"},
+           {"'couplings[0].weight=wide'", "not a number: 'wide'"},
+           {"'couplings[0].weight=1,2'", "give one width or 1"},
+           {"'couplings[0].weight'", "expected PATH=WIDTH"}}) {
+    const CliRun run = runCli(base + "--prior-width " + flag);
+    EXPECT_EQ(run.exit_code, 2) << flag << "\n" << run.output;
+    EXPECT_TRUE(contains(run.output, "--prior-width")) << run.output;
+    EXPECT_TRUE(contains(run.output, message)) << message << "\n" << run.output;
+  }
 }
 
 TEST_F(FitCli, WritesTheFittedScenarioToStandardOutput) {
