@@ -19,7 +19,7 @@
 namespace pilqr {
 namespace {
 
-// The weights of the imported game (docs/commonroad.md "Importing a scene" says why).
+// The weights of the imported game (docs/commonroad.md, "pilqr import commonroad" and "The lane term's values").
 constexpr double kEffortOmega = 2.0, kEffortAccel = 0.5;
 constexpr double kRoadWeight = 50.0, kRoadMargin = 0.1;
 constexpr double kLimitWeight = 10.0, kLongitudinalMax = 4.0, kLateralMax = 4.0;
