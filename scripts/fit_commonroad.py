@@ -4,14 +4,16 @@
 
 For each CommonRoad scene: observe the first OBSERVE_S seconds of every
 recorded vehicle, fit each one's lane term (its nominal speed and lateral
-offset from the lane's centre) with `pilqr fit`, then predict the next
+offset from the lane's centre) with `pilqr fit --prior` (and without the
+prior, `--variants plain`), then predict the next
 PREDICT_S seconds from the fitted game, started at the recorded state at the
 end of the observation. The prediction is compared with the recording by
 `pilqr evaluate commonroad`, beside the same game un-fitted (the importer's
-defaults: the speed at the start of the prediction, the lane's centre) and
+defaults: the speed and lateral offset at the start of the prediction) and
 beside constant velocity.
 
-  scripts/fit_commonroad.py [--pilqr build/pilqr] [--json OUT.json] [--keep DIR] [SCENE.xml ...]
+  scripts/fit_commonroad.py [--pilqr build/pilqr] [--t0 0,5] [--variants prior,plain] [--json OUT.json]
+                            [--keep DIR] [SCENE.xml ...]
 
 Without scenes: the recorded ones of tests/data/commonroad/. Exit 1 when a
 step fails (a fit or solve that does not converge is reported, not fatal).
@@ -96,17 +98,25 @@ def ade_fde(evaluation, horizon_index, names, which):
     return (sum(ade) / len(ade), sum(fde) / len(fde), len(ade)) if ade else (None, None, 0)
 
 
-def study(pilqr, xml, observe_s, predict_s, fitted, work):
+def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work):
+    """One window: observe [t0, t0 + observe_s], predict the next predict_s; one fitted game per variant."""
     scene = commonroad.read(xml)
     observe_steps = round(observe_s / scene.dt)
-    stem = work / pathlib.Path(xml).stem
+    base = work / f"{pathlib.Path(xml).stem}_t{t0}"
+
+    class Stem:  # base.with_suffix(".x.yaml") -> "<scene>_t<t0>.x.yaml"
+        @staticmethod
+        def with_suffix(suffix):
+            return base.parent / (base.name + suffix)
+
+    stem = Stem
     start, later = stem.with_suffix(".observe.yaml"), stem.with_suffix(".predict.yaml")
-    run([pilqr, "import", "commonroad", xml, "-o", start, "--horizon-s", observe_s + predict_s, "-q"])
-    run([pilqr, "import", "commonroad", xml, "-o", later, "--horizon-s", predict_s, "--t0", observe_steps, "-q"])
+    run([pilqr, "import", "commonroad", xml, "-o", start, "--horizon-s", observe_s + predict_s, "--t0", t0, "-q"])
+    run([pilqr, "import", "commonroad", xml, "-o", later, "--horizon-s", predict_s, "--t0", t0 + observe_steps, "-q"])
     observe_game = yaml.safe_load(start.read_text())
     predict_game = yaml.safe_load(later.read_text())
     csv = stem.with_suffix(".observed.csv")
-    names = observations(scene, observe_game, 0, observe_steps, csv)
+    names = observations(scene, observe_game, t0, observe_steps, csv)
     names = [n for n in names if any(a["name"] == n for a in predict_game["agents"])]
     params = []
     for agent in observe_game["agents"]:
@@ -114,26 +124,37 @@ def study(pilqr, xml, observe_s, predict_s, fitted, work):
             i = lane_term_index(agent)
             for name in fitted:
                 params += ["--param", f"agents[{agent['name']}].costs[{i}].{name}"]
-    fitted_path, report_path = stem.with_suffix(".fitted.yaml"), stem.with_suffix(".fit.json")
-    run([pilqr, "fit", start, csv, *params, "-o", fitted_path, "--report", report_path, "-q"], allowed=(0, 1))
-    report = json.loads(report_path.read_text())
-    apply_fit(predict_game, yaml.safe_load(fitted_path.read_text()), names, fitted)
-    fitted_game = stem.with_suffix(".predict-fitted.yaml")
-    fitted_game.write_text(yaml.safe_dump(predict_game, sort_keys=False))
-
-    row = {"scene": pathlib.Path(xml).name, "vehicles": len(names), "observed_s": observe_s, "predicted_s": predict_s,
-           "fit_status": report.get("status"), "fit_solves": report.get("solves"),
-           "fit_residual_rms": report.get("residual_rms")}
-    horizon_index = 1  # the evaluation's horizons 1, 2, 3 s: the 2 s entry
-    for label, game in (("unfitted", later), ("fitted", fitted_game)):
+    row = {"scene": pathlib.Path(xml).name, "t0": t0, "vehicles": len(names), "observed_s": observe_s,
+           "predicted_s": predict_s, "fitted_parameters": fitted, "fits": {}}
+    games = [("unfitted", later)]
+    for variant in variants:
+        fitted_path, report_path = stem.with_suffix(f".{variant}.fitted.yaml"), stem.with_suffix(f".{variant}.fit.json")
+        extra = ["--prior"] if variant == "prior" else []
+        if noise:
+            extra += ["--noise", noise]
+        run([pilqr, "fit", start, csv, *params, *extra, "-o", fitted_path, "--report", report_path, "-q"],
+            allowed=(0, 1))
+        report = json.loads(report_path.read_text())
+        game = json.loads(json.dumps(predict_game))
+        apply_fit(game, yaml.safe_load(fitted_path.read_text()), names, fitted)
+        game_path = stem.with_suffix(f".{variant}.predict-fitted.yaml")
+        game_path.write_text(yaml.safe_dump(game, sort_keys=False))
+        games.append((variant, game_path))
+        offsets = [abs(v - m) for p in report["parameters"] if p["path"].endswith(".offset")
+                   for v, m in zip(p["value"], p["initial"])]
+        row["fits"][variant] = {"status": report.get("status"), "solves": report.get("solves"),
+                                "time_ms": report.get("time_ms"), "rms": report.get("rms"),
+                                "prior_fraction": (report.get("prior") or {}).get("prior_fraction"),
+                                "largest_offset_change": max(offsets) if offsets else None}
+    for label, game in games:
         result, evaluation = stem.with_suffix(f".{label}.json"), stem.with_suffix(f".{label}.eval.json")
         solved = run([pilqr, "solve", game, "-o", result, "-q"], allowed=(0, 1))
-        run([pilqr, "evaluate", "commonroad", xml, result, "-o", evaluation, "-q", "--horizons", "1,2,3",
-             "--t0", observe_steps])
+        run([pilqr, "evaluate", "commonroad", xml, result, "-o", evaluation, "-q", "--horizons", f"{predict_s:g}",
+             "--t0", t0 + observe_steps])
         evaluated = json.loads(evaluation.read_text())
         row[f"{label}_converged"] = solved.returncode == 0
-        row[f"{label}_ade"], row[f"{label}_fde"], _ = ade_fde(evaluated, horizon_index, names, "plan")
-        row["cv_ade"], row["cv_fde"], row["compared"] = ade_fde(evaluated, horizon_index, names, "constant_velocity")
+        row[f"{label}_ade"], row[f"{label}_fde"], _ = ade_fde(evaluated, 0, names, "plan")
+        row["cv_ade"], row["cv_fde"], row["compared"] = ade_fde(evaluated, 0, names, "constant_velocity")
     return row
 
 
@@ -143,26 +164,46 @@ def main(argv=None):
     parser.add_argument("--pilqr", default=str(ROOT / "build" / "pilqr"))
     parser.add_argument("--observe-s", type=float, default=1.0)
     parser.add_argument("--predict-s", type=float, default=2.0)
+    parser.add_argument("--t0", type=lambda text: [int(v) for v in text.split(",")], default=[0],
+                        help="recording steps where observation windows start, comma-separated (default 0)")
     parser.add_argument("--fit", type=lambda text: text.split(","), default=["nominal_speed", "offset"],
                         help="the lane term's parameters to fit, comma-separated (default nominal_speed,offset)")
+    parser.add_argument("--variants", type=lambda text: text.split(","), default=["prior"],
+                        help="fits to compare, comma-separated: prior (pilqr fit --prior, the default), plain (no prior)")
+    parser.add_argument("--noise", help="pilqr fit --noise (the prior's default: 0.1 m)")
     parser.add_argument("--json", help="write the table as JSON here")
     parser.add_argument("--keep", help="keep the scenarios, observations, fits and results in this folder")
     args = parser.parse_args(argv)
+    for variant in args.variants:
+        if variant not in ("prior", "plain"):
+            parser.error(f"--variants: unknown fit '{variant}' (prior, plain)")
     scenes = args.scenes or [str(ROOT / "tests" / "data" / "commonroad" / name) for name in RECORDED]
     rows = []
     with tempfile.TemporaryDirectory() as scratch:
         work = pathlib.Path(args.keep or scratch)
         work.mkdir(parents=True, exist_ok=True)
         for xml in scenes:
-            rows.append(study(args.pilqr, xml, args.observe_s, args.predict_s, args.fit, work))
-    print(f"observe {args.observe_s:g} s, predict {args.predict_s:g} s; ADE / FDE over the prediction in m")
-    print(f"{'scene':28} {'veh':>3} {'fit':>14} {'fitted':>13} {'unfitted':>13} {'const. vel.':>13} {'fitted/CV':>9}")
+            for t0 in args.t0:
+                rows.append(study(args.pilqr, xml, t0, args.observe_s, args.predict_s, args.fit, args.variants,
+                                  args.noise, work))
+    print(f"observe {args.observe_s:g} s from step t0, predict the next {args.predict_s:g} s; fitted "
+          f"{','.join(args.fit)}; ADE / FDE over the prediction in m (mean over the vehicles), ratio = ADE / CV's")
+    labels = ["unfitted", *args.variants]
+    print(f"{'scene':28} {'t0':>3} {'veh':>3} " + " ".join(f"{label:>20}" for label in labels) + f" {'const. vel.':>13}")
     for r in rows:
-        def pair(a, f):
-            return "    n/a      " if a is None else f"{a:6.3f}/{f:6.3f}"
-        ratio = "n/a" if not r["fitted_ade"] or not r["cv_ade"] else f"{r['fitted_ade'] / r['cv_ade']:.2f}"
-        print(f"{r['scene']:28} {r['compared']:3d} {str(r['fit_status']):>14} {pair(r['fitted_ade'], r['fitted_fde'])} "
-              f"{pair(r['unfitted_ade'], r['unfitted_fde'])} {pair(r['cv_ade'], r['cv_fde'])} {ratio:>9}")
+        def cell(label):
+            a, f = r[f"{label}_ade"], r[f"{label}_fde"]
+            if a is None:
+                return f"{'n/a':>20}"
+            return f"{a:6.3f}/{f:6.3f} ({a / r['cv_ade']:.2f})" if r["cv_ade"] else f"{a:6.3f}/{f:6.3f}       "
+        cv = "    n/a      " if r["cv_ade"] is None else f"{r['cv_ade']:6.3f}/{r['cv_fde']:6.3f}"
+        print(f"{r['scene']:28} {r['t0']:3d} {r['compared']:3d} " + " ".join(cell(label) for label in labels) + f" {cv}")
+    for r in rows:
+        for variant, fit in r["fits"].items():
+            print(f"  {r['scene']} t0 {r['t0']} {variant}: {fit['status']}, {fit['solves']} solves, "
+                  f"{fit['time_ms'] / 1000:.1f} s, rms {fit['rms']:.3f} m, largest offset change "
+                  f"{fit['largest_offset_change']:.2f} m" +
+                  ("" if fit["prior_fraction"] is None else f", prior {100 * fit['prior_fraction']:.1f} % of the objective"))
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
     return 0
