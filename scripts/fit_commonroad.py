@@ -7,7 +7,8 @@ recorded vehicle, fit each one's lane term (its nominal speed and lateral
 offset from the lane's centre) with `pilqr fit --prior` (and without the
 prior, `--variants plain`), then predict the next
 PREDICT_S seconds from the fitted game, started at the recorded state at the
-end of the observation. The prediction is compared with the recording by
+end of the observation (the recorded vehicles only: the planning problem's
+ego is left out, as nobody in the recording saw it). The prediction is compared with the recording by
 `pilqr evaluate commonroad`, beside the same game un-fitted (the importer's
 defaults: the speed and lateral offset at the start of the prediction) and
 beside constant velocity.
@@ -71,6 +72,20 @@ def observations(scene, scenario, first_step, steps, path):
     return observed
 
 
+def recorded_only(scenario):
+    """The scenario without the agents that are no recorded vehicle (the planning problem's ego): the recorded
+    drivers did not see it, and imported at a t0 after the problem's start it stands where the problem began."""
+    keep = {a["name"] for a in scenario["agents"] if commonroad._recorded_id(a["name"]) is not None}
+    scenario["agents"] = [a for a in scenario["agents"] if a["name"] in keep]
+    for key in ("couplings", "constraints"):
+        entries = [e for e in scenario.get(key) or [] if all(n in keep for n in e.get("agents", []))]
+        if entries:
+            scenario[key] = entries
+        else:
+            scenario.pop(key, None)
+    return scenario
+
+
 def apply_fit(scenario, fitted, names, keys):
     """Copies the fitted lane terms' parameters (keys) into scenario, by agent name."""
     by_name = {a["name"]: a for a in fitted["agents"]}
@@ -113,8 +128,10 @@ def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work):
     start, later = stem.with_suffix(".observe.yaml"), stem.with_suffix(".predict.yaml")
     run([pilqr, "import", "commonroad", xml, "-o", start, "--horizon-s", observe_s + predict_s, "--t0", t0, "-q"])
     run([pilqr, "import", "commonroad", xml, "-o", later, "--horizon-s", predict_s, "--t0", t0 + observe_steps, "-q"])
-    observe_game = yaml.safe_load(start.read_text())
-    predict_game = yaml.safe_load(later.read_text())
+    observe_game = recorded_only(yaml.safe_load(start.read_text()))
+    predict_game = recorded_only(yaml.safe_load(later.read_text()))
+    start.write_text(yaml.safe_dump(observe_game, sort_keys=False))
+    later.write_text(yaml.safe_dump(predict_game, sort_keys=False))
     csv = stem.with_suffix(".observed.csv")
     names = observations(scene, observe_game, t0, observe_steps, csv)
     names = [n for n in names if any(a["name"] == n for a in predict_game["agents"])]
