@@ -1,0 +1,44 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""scripts/fit_commonroad.py's game editing: the recorded vehicles only, the
+fitted lane values copied by agent name (the study itself is a benchmark:
+docs/inverse.md, "Real data")."""
+import importlib.util
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location("fit_commonroad", ROOT / "scripts" / "fit_commonroad.py")
+fit_commonroad = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(fit_commonroad)
+
+
+def lane(**values):
+    return {"type": "lane", "nominal_speed": 10.0, "offset": 0.0, **values}
+
+
+def scene():
+    return {
+        "agents": [
+            {"name": "ego", "costs": [lane()]},
+            {"name": "car_363", "costs": [{"type": "road"}, lane()]},
+            {"name": "truck_30", "costs": [lane()]},
+        ],
+        "couplings": [{"type": "footprint_proximity", "agents": ["ego", "car_363"]},
+                      {"type": "footprint_proximity", "agents": ["car_363", "truck_30"]}],
+        "constraints": [{"type": "road", "agents": ["ego"]}],
+    }
+
+
+def test_recorded_only_drops_the_ego_and_every_entry_naming_it():
+    game = fit_commonroad.recorded_only(scene())
+    assert [a["name"] for a in game["agents"]] == ["car_363", "truck_30"]
+    assert game["couplings"] == [{"type": "footprint_proximity", "agents": ["car_363", "truck_30"]}]
+    assert "constraints" not in game  # its only entry was the ego's
+
+
+def test_apply_fit_copies_the_named_values_into_each_agents_own_lane_term():
+    game = fit_commonroad.recorded_only(scene())
+    fitted = {"agents": [{"name": "car_363", "costs": [lane(nominal_speed=8.5, offset=-0.4)]},
+                         {"name": "truck_30", "costs": [lane(nominal_speed=3.0, offset=0.2)]}]}
+    fit_commonroad.apply_fit(game, fitted, ["car_363"], ["nominal_speed", "offset"])
+    assert game["agents"][0]["costs"][1] == lane(nominal_speed=8.5, offset=-0.4)  # its lane term is its second
+    assert game["agents"][1]["costs"][0] == lane()  # not among the fitted names: unchanged
