@@ -25,8 +25,8 @@ dt: 0.1
 horizon: 25
 agents:
   - {name: a, dynamics: unicycle, x0: [0, 0, 0, 3], goal: [0, 0, 0, 0], Q: [0, 0, 0, 0], R: [1, 1], Qf: [0, 0, 0, 0],
-     costs: [{type: lane, centre: [[-10, 0], [80, 0]], nominal_speed: )" + n(nominal_speed) + ", offset: " + n(offset1) +
-                                R"(, weight_speed: 1, weight_lateral: 1},
+     costs: [{type: lane, centre: [[-10, 0], [80, 0]], nominal_speed: )" + n(nominal_speed) +
+                                ", offset: " + n(offset1) + R"(, weight_speed: 1, weight_lateral: 1},
              {type: lane, centre: [[-10, 0], [80, 0]], nominal_speed: 3, offset: )" + n(offset2) +
                                 R"(, weight_speed: 0, weight_lateral: 1, weight_heading: 0}]}
 )",

@@ -62,7 +62,8 @@ class Fitter {
       throw std::invalid_argument("the prior needs one mean and one width per parameter entry (" + std::to_string(p) +
                                   ")");
     for (int j = 0; j < p; ++j) {
-      if (!std::isfinite(prior_mean_(j))) throw std::invalid_argument("prior mean of " + params_.label(j) + " is not finite");
+      if (!std::isfinite(prior_mean_(j)))
+        throw std::invalid_argument("prior mean of " + params_.label(j) + " is not finite");
       if (!(prior_width_(j) > 0.0))
         throw std::invalid_argument("prior width of " + params_.label(j) + " must be positive (infinity: no prior)");
       if (std::isfinite(prior_width_(j))) prior_entries_.push_back(j);
