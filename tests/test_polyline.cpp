@@ -151,6 +151,39 @@ TEST(Polyline, GlobalProjectionIsTheClosestPointOfDenseSamples) {
   }
 }
 
+// Long winding lanes (about 160 pieces, so the search's circles nest several
+// levels deep, and the lane comes back near itself): the closest point, from
+// near the lane and from far off it, where most circles are passed over.
+TEST(Polyline, GlobalProjectionOnALongWindingLaneIsTheClosestPointOfDenseSamples) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Polyline line(randomLane(rng, 80));
+    ASSERT_GT(line.pieceCount(), 100);
+    std::vector<Vector2d> samples;
+    for (double s = 0; s <= line.length(); s += 0.01) samples.push_back(line.pointAt(s));
+    // The end segments extend without end, and a winding lane passes near those lines: the rays exactly.
+    auto rayDistance = [&](double s_end, double sign, const Vector2d& p) {
+      const Vector2d o = line.pointAt(s_end), d = sign * Vector2d(std::cos(line.headingAt(s_end)),
+                                                                  std::sin(line.headingAt(s_end)));
+      return (p - o - std::max(0.0, (p - o).dot(d)) * d).norm();
+    };
+    for (const double spread : {3.0, 40.0}) {
+      std::uniform_real_distribution<double> jitter(-spread, spread);
+      for (int q = 0; q < 25; ++q) {
+        const Vector2d p = line.pointAt(std::uniform_real_distribution<double>(0, line.length())(rng)) +
+                           Vector2d(jitter(rng), jitter(rng));
+        double brute = std::numeric_limits<double>::infinity();
+        for (const Vector2d& x : samples) brute = std::min(brute, (p - x).norm());
+        brute = std::min({brute, rayDistance(0.0, -1.0, p), rayDistance(line.length(), 1.0, p)});
+        if (brute < 0.1) continue;  // the samples' spacing would dominate
+        const PolylineProjection r = line.project(p);
+        ASSERT_NEAR((p - r.point).norm(), brute, 1e-4) << "trial " << trial << " query " << q;
+        ASSERT_LE((p - r.point).norm(), brute + 1e-12);
+      }
+    }
+  }
+}
+
 // Central differences of f(p) at p.
 template <class F>
 Vector2d numericGradient(F f, const Vector2d& p, double h = 1e-6) {
