@@ -221,17 +221,19 @@ TEST(BaselineOptions, NoPolishAndTheOriginalStoppingRule) {
   const SolveResult& a = with.solve();
   const SolveResult& b = without.solve();
   EXPECT_TRUE(a.iterations != b.iterations || a.cost != b.cost) << a.iterations << " " << a.cost;
-  // Original rule: a state-change bound no step can exceed stops at the first accepted step.
+  // Original rule: a state-change bound no step can exceed stands in for the gain test, but
+  // converged still needs the stationarity test (docs/algorithm.md): not the first accepted step.
   SolverOptions loose;
   loose.state_change_tolerance = 1e9;
   IlqGamesSolver feedback(game, Equilibrium::kFeedback, loose);
   const SolveResult& r = feedback.solve();
   EXPECT_EQ(r.status, SolverStatus::kConverged);
-  EXPECT_EQ(r.iterations, 1);
-  // A tight bound does not stop there.
+  EXPECT_GT(r.iterations, 1);
+  EXPECT_LE(r.stationarity, loose.stationarity_tolerance);
+  // A tight bound stops no sooner.
   loose.state_change_tolerance = 1e-9;
   IlqGamesSolver tight(game, Equilibrium::kFeedback, loose);
-  EXPECT_GT(tight.solve().iterations, 1);
+  EXPECT_GE(tight.solve().iterations, r.iterations);
 }
 
 TEST(Scaling, RepeatReportsMediansWithoutTheFinalGainsSolve) {

@@ -615,37 +615,16 @@ IlqrSolver::Stall IlqrSolver::unilateralStall(int& escapes) {
       outcome = may_step && unilateralStep(required) ? Stall::kEscaped : Stall::kSaddle;
     } else if (ws_.failed_step < 0 || (may_step && escapeSaddle(required))) {
       outcome = ws_.failed_step < 0 ? Stall::kSaddle : Stall::kEscaped;
-    } else if (regularizedUnilateralGain(required, may_step)) {
-      outcome = may_step ? Stall::kEscaped : Stall::kSaddle;
     }
-    // Otherwise neither a step along agent i's most negative curvature nor
-    // its own regularized descent step gains more than the tolerance: stable
-    // to the tolerance.
+    // Otherwise no step along agent i's negative curvature gains more than
+    // the tolerance: stable to the tolerance (docs/algorithm.md, "Saddle
+    // points": a gain along a curvature that only a whole best response
+    // follows is not seen here).
   }
   if (outcome == Stall::kEscaped) ++escapes;
   std::copy(p_.saved_controlled.begin(), p_.saved_controlled.end(), p_.controlled.begin());
   setUpBounds();
   return outcome;
-}
-
-bool IlqrSolver::regularizedUnilateralGain(double required, bool may_step) {
-  // One probe along one knot's most negative eigenvector can miss a descent
-  // direction that the whole horizon's gradient and curvature find. The
-  // controlled agent's own descent step, regularized until its model is
-  // positive definite, is tried too: a decrease beyond `required` shows the
-  // agent is not stable. Without escapes left it is only measured (the
-  // candidate is not taken).
-  Regularization reg;
-  bool ok = false;
-  while (!ok && !reg.exhausted(p_.options) && !ws_.deadline.expired()) {
-    reg.increase(p_.options);
-    ok = backwardPass(reg.mu, HessianModel::kSecondOrder);
-  }
-  if (!ok) return false;
-  if (may_step) return unilateralStep(required);
-  for (double alpha = 1.0; alpha > 1e-4; alpha *= 0.5)
-    if (forwardPass(alpha) < result_.cost - required) return true;
-  return false;
 }
 
 bool IlqrSolver::unilateralStep(double required) {

@@ -124,9 +124,6 @@ class IlqrSolver {
   // Backtracks along the last backward pass's step; true (and taken) if the
   // cost fell by more than `required`.
   bool unilateralStep(double required);
-  // Agent alone (the one controlled): whether its own regularized descent
-  // step lowers the cost by more than `required`; taken if `may_step`.
-  bool regularizedUnilateralGain(double required, bool may_step);
   // The scale of the convergence test's predicted decrease: min over the
   // controlled agents of max(1, |J_i|).
   double gapScale();
