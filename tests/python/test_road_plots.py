@@ -170,7 +170,9 @@ def test_a_long_road_stays_readable(tmp_path):
 
 
 def test_mpc_panels_draw_the_lanes_and_each_footprint_at_the_panels_time(tmp_path):
-    (tmp_path / "s.yaml").write_text(SCENARIO)
+    # mpc's goal test reads the weighed position entries only: weigh x too, or the car (at its goal's y)
+    # has arrived at the start and the run has one step.
+    (tmp_path / "s.yaml").write_text(SCENARIO.replace("Q: [0, 1, 0, 1]", "Q: [0.1, 1, 0, 1]"))
     p = run_cli("mpc", str(tmp_path / "s.yaml"), "-o", str(tmp_path / "run.json"), "--duration", "1", "-q")
     assert p.returncode in (0, 1), p.stderr  # 1: a goal not reached within the second, the run is written
     fig = figures.mpc_snapshots(str(tmp_path / "run.json"), str(tmp_path / "s.yaml"), snapshots=2)
