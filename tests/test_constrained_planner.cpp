@@ -12,6 +12,7 @@
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/mpc/planner.hpp"
+#include "quad_past_cylinder.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
@@ -88,32 +89,11 @@ TEST(ConstrainedPlanner, UnmeetableReplanKeepsTheShiftedPlan) {
   EXPECT_TRUE(second.controls[0].isApprox(kept_control));
 }
 
-// A velocity-controlled quadrotor (1 m/s per axis) past a vertical cylinder
-// of radius 0.25 m standing on its straight path, planned at dt 0.2 s and
-// replanned at 20 Hz: between two knots it moves up to 0.28 m in the plane,
-// and a plan whose knots just clear the radius cuts into it between them.
-Game quadPastCylinder() {
-  Game game;
-  game.dt = 0.2;
-  game.horizon = 15;
-  Agent a;
-  a.name = "cf";
-  a.dynamics_name = "quadrotor6d";
-  a.dynamics = makeDynamics("quadrotor6d");
-  a.x0 = (Vector(6) << -1.5, 0.05, 1.0, 0.0, 0.0, 0.0).finished();
-  a.tracking.goal = (Vector(6) << 1.5, 0.05, 1.0, 0.0, 0.0, 0.0).finished();
-  a.tracking.u_ref = Vector::Zero(6);
-  a.tracking.Q = Vector::Constant(6, 1.0).asDiagonal();
-  a.tracking.R = Vector::Constant(6, 1.0).asDiagonal();
-  a.tracking.Qf = Vector::Constant(6, 10.0).asDiagonal();
-  const double inf = std::numeric_limits<double>::infinity();
-  a.u_min = (Vector(6) << -1.0, -1.0, -1.0, -inf, -inf, -inf).finished();
-  a.u_max = (Vector(6) << 1.0, 1.0, 1.0, inf, inf, inf).finished();
-  game.agents.push_back(a);
-  game.constraints.push_back(makeConstraint(
-      game, "obstacle", TermArguments().with("center", Eigen::Vector2d(0.0, 0.0)).with("radius", 0.25), {0}));
-  return game;
-}
+// The quadrotor past a cylinder of radius 0.25 m standing on its straight
+// path, planned at dt 0.2 s and replanned at 20 Hz: between two knots it
+// moves up to 0.28 m in the plane, and a plan whose knots just clear the
+// radius cuts into it between them.
+Game quadPastCylinder() { return test::quadPastCylinder(0.2, 0.25); }
 
 TEST(ConstrainedPlanner, ObstaclesArePlannedWiderByHalfAStepSoTheMotionBetweenKnotsClearsThem) {
   const Game game = quadPastCylinder();

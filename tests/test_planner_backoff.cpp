@@ -12,6 +12,7 @@
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/mpc/planner.hpp"
+#include "quad_past_cylinder.hpp"
 #include "test_support.hpp"
 
 namespace pilqr {
@@ -24,28 +25,10 @@ double argument(const Planner& planner, const std::string& type, const std::stri
   return NAN;
 }
 
-// A velocity-controlled quadrotor (1 m/s per axis) flying past a vertical
-// cylinder of radius 0.3 m just off its straight path, dt 0.1 s.
+// The quadrotor past a cylinder of radius 0.3 m just off its straight path,
+// dt 0.1 s, with a wall below the path.
 Game quadPastCylinder(double wall_offset = -10.0) {
-  Game game;
-  game.dt = 0.1;
-  game.horizon = 15;
-  Agent a;
-  a.name = "cf";
-  a.dynamics_name = "quadrotor6d";
-  a.dynamics = makeDynamics("quadrotor6d");
-  a.x0 = (Vector(6) << -1.5, 0.05, 1.0, 0.0, 0.0, 0.0).finished();
-  a.tracking.goal = (Vector(6) << 1.5, 0.05, 1.0, 0.0, 0.0, 0.0).finished();
-  a.tracking.u_ref = Vector::Zero(6);
-  a.tracking.Q = Vector::Constant(6, 1.0).asDiagonal();
-  a.tracking.R = Vector::Constant(6, 1.0).asDiagonal();
-  a.tracking.Qf = Vector::Constant(6, 10.0).asDiagonal();
-  const double inf = std::numeric_limits<double>::infinity();
-  a.u_min = (Vector(6) << -1.0, -1.0, -1.0, -inf, -inf, -inf).finished();
-  a.u_max = (Vector(6) << 1.0, 1.0, 1.0, inf, inf, inf).finished();
-  game.agents.push_back(a);
-  game.constraints.push_back(makeConstraint(
-      game, "obstacle", TermArguments().with("center", Eigen::Vector2d(0.0, 0.0)).with("radius", 0.3), {0}));
+  Game game = test::quadPastCylinder(0.1, 0.3);
   // y >= wall_offset: a wall below the path.
   game.constraints.push_back(makeConstraint(
       game, "halfplane", TermArguments().with("normal", Eigen::Vector2d(0.0, 1.0)).with("offset", wall_offset), {0}));
