@@ -15,7 +15,7 @@ from ._results import Result
 __all__ = ["sensitivity", "fit"]
 
 _SENSITIVITY_KEYWORDS = ("controls", "open_loop_game", "options")
-_FIT_KEYWORDS = ("noise", "open_loop_game", "inverse_kkt_start", "max_iterations", "options")
+_FIT_KEYWORDS = ("noise", "open_loop_game", "inverse_kkt_start", "max_iterations", "options", "prior", "prior_width")
 
 
 def _paths(params: Union[str, Sequence[str]]) -> list:
@@ -64,6 +64,8 @@ def fit(
     inverse_kkt_start: bool = True,
     max_iterations: int = 30,
     options: Optional[Mapping[str, Any]] = None,
+    prior: bool = False,
+    prior_width: Optional[Sequence[float]] = None,
     **solver_options: Any,
 ):
     """Fit the parameters ``params`` so that the game's equilibrium matches
@@ -79,6 +81,15 @@ def fit(
     observation residual at the game's values, the start, the fit),
     ``solves``, ``time_ms``, ``game`` (a Game with the fitted values) and
     ``joint_states`` (its equilibrium). The GIL is released during the fit.
+
+    ``prior=True`` (``pilqr fit --prior``) adds a Gaussian prior on every
+    fitted entry, centred on the game's value, weighed against ``noise``
+    (0.1 when ``noise`` is 0): the maximum a posteriori fit, which keeps
+    entries the observations cannot determine near the game's values.
+    ``prior_width`` (one per entry of theta, ``inf``: no prior on it; implies
+    ``prior``) replaces the default widths (docs/inverse.md, "A prior"); the
+    result's ``has_prior``, ``prior_mean``, ``prior_width``, ``prior_cost``
+    and ``observation_cost`` report it.
     """
     _check_keywords("fit", solver_options, _FIT_KEYWORDS)
     merged = dict(options) if options is not None else {}
@@ -88,4 +99,5 @@ def fit(
     y = np.asarray(observed, dtype=float)
     return _pilqr.fit(as_game(game), y, _paths(params), noise=float(noise), open_loop_game=bool(open_loop_game),
                       inverse_kkt_start=bool(inverse_kkt_start), max_iterations=int(max_iterations),
-                      options=merged or None)
+                      options=merged or None, prior=bool(prior),
+                      prior_width=None if prior_width is None else np.asarray(prior_width, dtype=float).ravel())

@@ -173,6 +173,11 @@ void registerInverse(py::module_& m) {
       .def_readonly("solves", &FitResult::solves)
       .def_readonly("sensitivity_solves", &FitResult::sensitivity_solves)
       .def_readonly("time_ms", &FitResult::time_ms)
+      .def_readonly("has_prior", &FitResult::has_prior)
+      .def_readonly("prior_mean", &FitResult::prior_mean)
+      .def_readonly("prior_width", &FitResult::prior_width)
+      .def_readonly("prior_cost", &FitResult::prior_cost)
+      .def_readonly("observation_cost", &FitResult::observation_cost)
       .def_property_readonly("joint_states", [](const FitResult& r) { return jointArray(r.trajectory.x); })
       .def_property_readonly("values",
                              [](const FitResult& r) {
@@ -189,7 +194,8 @@ void registerInverse(py::module_& m) {
   m.def(
       "fit",
       [](const Game& game, const py::array_t<double>& observed, const std::vector<std::string>& params,
-         double noise, bool open_loop_game, bool inverse_kkt_start, int max_iterations, const py::object& options) {
+         double noise, bool open_loop_game, bool inverse_kkt_start, int max_iterations, const py::object& options,
+         bool prior, const std::optional<Vector>& prior_width) {
         if (max_iterations < 1) throw std::invalid_argument("max_iterations must be at least 1");
         const SolverOptions solver = solverOptions(game, std::nullopt, std::nullopt, options);
         const ParameterSet set(game, params);
@@ -200,11 +206,29 @@ void registerInverse(py::module_& m) {
         o.open_loop_game = open_loop_game;
         o.inverse_kkt_start = inverse_kkt_start;
         o.max_iterations = max_iterations;
+        if (prior || prior_width) {
+          // As pilqr fit --prior: centred on the game's values, weighed against the observations' noise.
+          FitPrior p;
+          p.noise = noise > 0.0 ? noise : p.noise;
+          if (prior_width) {
+            if (prior_width->size() != set.size())
+              throw std::invalid_argument("prior_width: expected " + std::to_string(set.size()) +
+                                          " widths (one per fitted entry), got " +
+                                          std::to_string(prior_width->size()));
+            for (Eigen::Index j = 0; j < prior_width->size(); ++j)
+              if (!((*prior_width)(j) > 0.0))
+                throw std::invalid_argument("prior_width[" + std::to_string(j) +
+                                            "]: a width must be positive (inf: no prior on the entry)");
+            p.width = *prior_width;
+          }
+          o.prior = p;
+        }
         py::gil_scoped_release release;
         return fitGame(game, obs, set, o);
       },
       py::arg("game"), py::arg("observed"), py::arg("params"), py::arg("noise"), py::arg("open_loop_game"),
-      py::arg("inverse_kkt_start"), py::arg("max_iterations"), py::arg("options"));
+      py::arg("inverse_kkt_start"), py::arg("max_iterations"), py::arg("options"), py::arg("prior") = false,
+      py::arg("prior_width") = py::none());
 }
 
 }  // namespace pilqr::python

@@ -153,3 +153,29 @@ def test_the_example_fits_a_batch_dataset(tmp_path):
                               str(scenario("intersection3")), "--param", "couplings[0].weight"],
                              capture_output=True, text=True, env=env)
     assert missing.returncode != 0 and "no shards" in missing.stderr
+
+
+def test_a_prior_pulls_a_fitted_entry_to_the_games_value():
+    """pilqr.fit(prior=..., prior_width=...), as pilqr fit --prior: the truth's car2 goal x and coupling weight
+    differ from the game's; the first knots alone determine both without a prior, and a narrow prior on the
+    weight holds it at the game's value instead (the goal then takes up the difference)."""
+    game = pilqr.load_scenario(scenario("intersection3"))
+    truth = pilqr.solve(changed(game, goal_x=0.5, weight=20.0))
+    observed = joint_states(truth)
+    observed[4:] = np.nan  # the first knots only
+    params = ["agents[car2].goal[0]", "couplings[0].weight"]
+    doc = pilqr.game_to_dict(game)
+    goal_x, weight = doc["agents"][1]["goal"][0], doc["couplings"][0]["weight"]
+    plain = pilqr.fit(game, observed, params)
+    assert not plain.has_prior
+    np.testing.assert_allclose(plain.theta, [goal_x + 0.5, weight + 20.0], rtol=1e-3)
+    held = pilqr.fit(game, observed, params, prior_width=[float("inf"), 0.1])
+    assert held.has_prior and held.prior_mean[1] == pytest.approx(weight)
+    assert held.theta[1] == pytest.approx(weight, abs=0.5)
+    assert held.prior_cost > 0.0 and held.rms > plain.rms  # the prior costs fit to the observations
+    defaults = pilqr.fit(game, observed, params, prior=True)
+    assert defaults.has_prior and np.all(defaults.prior_width > 0)
+    with pytest.raises(ValueError, match="prior_width: expected 2"):
+        pilqr.fit(game, observed, params, prior_width=[1.0])
+    with pytest.raises(ValueError, match=r"prior_width\[0\]"):
+        pilqr.fit(game, observed, params, prior_width=[0.0, 1.0])
