@@ -83,7 +83,8 @@ TEST(FitPrior, KeepsTheUnseenAtItsPriorSplitsTheConfoundedAndRecoversTheRest) {
 
 TEST(FitPrior, WithoutThePriorTheSplitIsLeftToTheStart) {
   // The same observations without a prior: the sum is met too, but the
-  // covariance says the split is not determined (a near-singular J'J).
+  // covariance says the split is not determined (J'J is singular up to
+  // rounding, whose sign differs between machines).
   const Game scenario = twoLaneTerms(3.0, 0.0, 0.0), truth = twoLaneTerms(4.0, -0.3, -0.5);
   const ParameterSet params(scenario, {kPaths[0], kPaths[1], kPaths[2]});
   FitOptions options;
@@ -94,6 +95,8 @@ TEST(FitPrior, WithoutThePriorTheSplitIsLeftToTheStart) {
   EXPECT_NEAR(fit.theta(0), 4.0, 1e-5);
   EXPECT_NEAR(fit.theta(1) + fit.theta(2), -0.8, 1e-4);
   EXPECT_GT(fit.standard_deviation(1), 100.0 * 0.5);  // far wider than the prior above
+  EXPECT_GT(fit.standard_deviation(2), 100.0 * 1.0);
+  EXPECT_TRUE(std::isfinite(fit.standard_deviation(0)));  // the speed is seen on its own
 }
 
 TEST(FitPrior, AShortNoisyObservationCannotDriveAnOffsetAway) {

@@ -2,6 +2,7 @@
 #include "pilqr/sensitivity/game_fit.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -24,6 +25,37 @@ struct FitPoint {
   double cost = kInf;
   bool ok = false;
 };
+
+// The inverse of a Gauss-Newton matrix J'J on the entries it determines.
+// Two entries the observations see only in sum give J'J a null direction that
+// rounding turns into a tiny eigenvalue of either sign, so a plain inverse
+// would report them as exactly known, or as variance 0: an entry with weight in
+// a direction of relative curvature below 1e-12 is undetermined (seen[j]
+// false) and the inverse is taken on the rest of the spectrum.
+Matrix inverseOnTheDeterminedEntries(const Matrix& H, std::vector<bool>& seen) {
+  const int f = static_cast<int>(H.rows());
+  // Unit diagonal first, so the test compares curvatures of entries in their own units.
+  Vector scale(f);
+  for (int a = 0; a < f; ++a) scale(a) = H(a, a) > 0.0 ? 1.0 / std::sqrt(H(a, a)) : 0.0;
+  const Matrix unit = scale.asDiagonal() * H * scale.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Matrix> eig(unit);
+  const Vector& lambda = eig.eigenvalues();
+  const double floor = 1e-12 * std::max(lambda.maxCoeff(), 0.0);
+  seen.assign(f, true);
+  Matrix inverse = Matrix::Zero(f, f);
+  for (int k = 0; k < f; ++k) {
+    const Vector v = eig.eigenvectors().col(k);
+    if (lambda(k) > floor) {
+      inverse += v * v.transpose() / lambda(k);
+      continue;
+    }
+    for (int a = 0; a < f; ++a)
+      if (std::abs(v(a)) > 1e-6) seen[a] = false;
+  }
+  for (int a = 0; a < f; ++a)
+    if (scale(a) == 0.0) seen[a] = false;
+  return scale.asDiagonal() * inverse * scale.asDiagonal();
+}
 
 class Fitter {
  public:
@@ -392,11 +424,14 @@ class Fitter {
     Matrix H(f, f);
     for (int a = 0; a < f; ++a)
       for (int c = 0; c < f; ++c) H(a, c) = J.col(free[a]).dot(J.col(free[c]));
-    const Matrix inverse = H.ldlt().solve(Matrix::Identity(f, f));
+    std::vector<bool> seen;
+    const Matrix inverse = inverseOnTheDeterminedEntries(H, seen);
     const double s2 = result_.sigma * result_.sigma;
     for (int a = 0; a < f; ++a) {
-      for (int c = 0; c < f; ++c) result_.covariance(free[a], free[c]) = s2 * inverse(a, c);
-      result_.standard_deviation(free[a]) = std::sqrt(std::max(0.0, s2 * inverse(a, a)));
+      if (!seen[a]) continue;
+      for (int c = 0; c < f; ++c)
+        if (seen[c]) result_.covariance(free[a], free[c]) = s2 * inverse(a, c);
+      result_.standard_deviation(free[a]) = std::sqrt(s2 * inverse(a, a));
     }
   }
 
