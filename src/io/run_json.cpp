@@ -9,6 +9,7 @@
 
 #include "constraint_json.hpp"
 #include "json_rows.hpp"
+#include "scene_origin_fields.hpp"
 
 namespace pilqr {
 namespace {
@@ -76,6 +77,8 @@ std::string runToJson(const Game& game, const MpcRun& run) {
   doc["plant_dt"] = run.plant_dt;
   doc["plan_horizon"] = run.plan_horizon;
   doc["steps"] = run.steps;
+  // Where an imported scene came from, as a solve's result has it (docs/commonroad.md, "The scene's origin").
+  if (game.origin) doc["commonroad"] = scene_origin_fields::toJson(*game.origin);
   json agents = json::array();
   for (int i = 0; i < game.agentCount(); ++i) {
     const auto& a = game.agents[i];

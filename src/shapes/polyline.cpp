@@ -310,6 +310,11 @@ PolylineProjection Polyline::project(const Eigen::Vector2d& p, double s_hint) co
   int best = i;
   double best_u = foot.u;
   auto consider = [&](int j) {
+    // As in the whole-curve search: a piece whose every point is further than the best so far is skipped (a road
+    // edge 15 m across a highway has a window of 60 m, dozens of pieces, nearly all of them this far; the end
+    // pieces extend without end and are never skipped).
+    const double reach = pieces_[j].length / 2 + std::sqrt(best_d2);
+    if (j > 0 && j < last && (p - pieces_[j].middle).squaredNorm() > reach * reach * (1.0 + 1e-12)) return;
     const Foot f = footOn(j, p);
     const double d2 = (p - pointOn(j, f.u)).squaredNorm();
     if (d2 < best_d2) best_d2 = d2, best = j, best_u = f.u;
