@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pilqr/io/commonroad_import.hpp"
 
+#include "commonroad_edge_window.hpp"
 #include "commonroad_lane_choice.hpp"
 
 #include <algorithm>
@@ -27,6 +28,7 @@ constexpr double kProximityWeight = 20.0, kClearance = 0.3;
 constexpr double kObstacleWeight = 1000.0;  // a road user that does not yield: touching it costs more than braking
 constexpr double kEgoLength = 4.508, kEgoWidth = 1.61;  // CommonRoad's vehicle type 2 (BMW 320i)
 constexpr double kSamePoint = 1e-3;
+constexpr double kEdgeSlack = 10.0;  // m of road edge kept beyond a vehicle's reach, behind and ahead
 
 std::string num(double v) {
   std::ostringstream o;
@@ -185,6 +187,7 @@ class Importer {
     Eigen::Vector4d x0;
     double length = 4.5, width = 1.8;
     std::vector<int> route;  // lane indices
+    double reach = 0.0;      // m along the route it may drive within the horizon (with room to spare)
     bool on_lane = false;
     std::vector<Eigen::Vector3d> recorded;  // poses at the knots (others recorded)
     int obstacle_id = -1;                   // the CommonRoad obstacle it stands for; -1: the ego
@@ -195,7 +198,7 @@ class Importer {
   void writeOrigin(std::ostringstream& y, const CommonRoadPlanningProblem* problem,
                    const std::vector<const Vehicle*>& agents) const;
   std::string roadConstraints(const std::string& scenario, const std::vector<const Vehicle*>& agents);
-  std::pair<std::vector<Eigen::Vector2d>, std::vector<Eigen::Vector2d>> drivableEdges(const std::vector<int>& route) const;
+  std::pair<std::vector<Eigen::Vector2d>, std::vector<Eigen::Vector2d>> drivableEdges(const Vehicle& v) const;
   void writeAgent(std::ostringstream& y, const Vehicle& v, const std::vector<const Vehicle*>& obstacles) const;
   Vehicle vehicleFrom(const std::string& name, const CommonRoadState& state, double velocity, double length,
                       double width, double route_distance) const;
@@ -215,6 +218,7 @@ Importer::Vehicle Importer::vehicleFrom(const std::string& name, const CommonRoa
   v.x0 << state.position.x(), state.position.y(), state.orientation, velocity;
   v.length = length;
   v.width = width;
+  v.reach = route_distance;
   const int lane = laneOf(state.position, state.orientation);
   if (lane >= 0) {
     double s0 = 0.0;
@@ -306,7 +310,7 @@ void Importer::writeAgent(std::ostringstream& y, const Vehicle& v, const std::ve
       << num(kRoadMargin) << ", weight: " << num(kRoadWeight);
     // The drivable area's edges, as the hard constraint's: on its own lane's edges the term pushed a car that
     // straddles two lanes (in a lane change, a wide truck) into its lane, which the recordings do not do.
-    const auto [left, right] = drivableEdges(v.route);
+    const auto [left, right] = drivableEdges(v);
     y << ",\n         left: " << points(left) << ",\n         right: " << points(right) << "}\n";
   } else {
     // Off the map (a pedestrian on a pavement, a car in a car park): constant velocity as its reference.
@@ -355,9 +359,9 @@ void rectangleOf(const CommonRoadDynamicObstacle& o, double& length, double& wid
 
 // The edges of the drivable area along a route: at each of its lanes, the left bound of its leftmost neighbour
 // of the same direction and the right bound of its rightmost (a lane change stays on the road, the lane term
-// keeps the lane).
-std::pair<std::vector<Eigen::Vector2d>, std::vector<Eigen::Vector2d>> Importer::drivableEdges(
-    const std::vector<int>& route) const {
+// keeps the lane), cut to the vertices around the part the vehicle can reach (commonroad_edge_window.hpp).
+std::pair<std::vector<Eigen::Vector2d>, std::vector<Eigen::Vector2d>> Importer::drivableEdges(const Vehicle& v) const {
+  const std::vector<int>& route = v.route;
   std::vector<Eigen::Vector2d> left, right;
   const auto outermost = [this](int lane, bool to_left) {
     std::set<int> seen{lane};
@@ -375,7 +379,10 @@ std::pair<std::vector<Eigen::Vector2d>, std::vector<Eigen::Vector2d>> Importer::
     left.insert(left.end(), l.begin(), l.end());
     right.insert(right.end(), r.begin(), r.end());
   }
-  return {cleanPolyline(left), cleanPolyline(right)};
+  const Eigen::Vector2d start = v.x0.head<2>();
+  const double behind = v.length + kEdgeSlack, ahead = v.reach + v.length + kEdgeSlack;
+  return {commonroad_import::edgeWindow(cleanPolyline(left), start, behind, ahead),
+          commonroad_import::edgeWindow(cleanPolyline(right), start, behind, ahead)};
 }
 
 // The hard road constraint of every agent on a lane, with the margin its recorded start allows (up to
@@ -387,7 +394,7 @@ std::string Importer::roadConstraints(const std::string& scenario, const std::ve
     if (v->on_lane) on_lane.push_back(v);
   if (on_lane.empty()) return "";
   const auto entry = [this](const Vehicle& v, double margin) {
-    const auto [left, right] = drivableEdges(v.route);
+    const auto [left, right] = drivableEdges(v);
     return "  - {type: road, agents: [" + v.name + "], length: " + num(v.length) + ", width: " + num(v.width) +
            ", margin: " + num(margin) + ",\n     left: " + points(left) + ",\n     right: " + points(right) + "}\n";
   };
