@@ -152,6 +152,20 @@ Polyline::Polyline(std::vector<Eigen::Vector2d> points, PolylineOptions options)
     pointAndTangent(i, 0.0, piece.first, tangent);
     pointAndTangent(i, piece.length, piece.last, tangent);
   }
+  for (int first = 0; first < pieceCount(); first += kChunkPieces) {
+    Chunk chunk;
+    chunk.first = first;
+    chunk.end = std::min(first + kChunkPieces, pieceCount());
+    Eigen::Vector2d lo = pieces_[first].middle, hi = lo;
+    for (int i = first; i < chunk.end; ++i) lo = lo.cwiseMin(pieces_[i].middle), hi = hi.cwiseMax(pieces_[i].middle);
+    chunk.centre = 0.5 * (lo + hi);
+    for (int i = first; i < chunk.end; ++i)
+      chunk.radius = std::max(chunk.radius, (pieces_[i].middle - chunk.centre).norm() + pieces_[i].length / 2);
+    chunk.radius *= 1.0 + 1e-12;
+    chunk.radius += 1e-12;
+    chunk.skippable = first > 0 && chunk.end < pieceCount();
+    chunks_.push_back(chunk);
+  }
 }
 
 int Polyline::pieceAt(double s) const {
@@ -263,24 +277,33 @@ PolylineProjection Polyline::finish(int index, double u, const Eigen::Vector2d& 
 
 PolylineProjection Polyline::project(const Eigen::Vector2d& p) const {
   const int n = pieceCount();
-  // The piece whose middle is nearest first: it is usually the closest, and then the bound below skips nearly
-  // every other piece (in index order the first pieces of a long route, far away, skipped none).
-  int seed = 0;
+  // A near piece first, so that the bounds below skip nearly everything else (in index order the first pieces of
+  // a long route, far away, skipped none): the piece whose middle is nearest, in the chunk nearest by its bound.
+  // Which piece seeds the search changes only how much is skipped: every piece that could be the closest is
+  // still compared, in index order, so the result is that of a scan over all pieces.
+  const Chunk* near = &chunks_.front();
+  double near_bound = std::numeric_limits<double>::infinity();
+  for (const Chunk& c : chunks_)
+    if (const double b = (p - c.centre).norm() - c.radius; b < near_bound) near_bound = b, near = &c;
+  int seed = near->first;
   double seed_d2 = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < n; ++i)
+  for (int i = near->first; i < near->end; ++i)
     if (const double d2 = (p - pieces_[i].middle).squaredNorm(); d2 < seed_d2) seed_d2 = d2, seed = i;
   const Foot seed_foot = footOn(seed, p);
   int best = seed;
   double best_u = seed_foot.u, best_d2 = (p - pointOn(seed, seed_foot.u)).squaredNorm(), best_d = std::sqrt(best_d2);
-  for (int i = 0; i < n; ++i) {
-    if (i == seed) continue;
-    // Piece i is no closer than |p - middle| - length / 2 (the end pieces extend without end: never skipped).
-    const double reach = pieces_[i].length / 2 + best_d;
-    if (i > 0 && i + 1 < n && (p - pieces_[i].middle).squaredNorm() > reach * reach) continue;
-    const Foot foot = footOn(i, p);
-    const double d2 = (p - pointOn(i, foot.u)).squaredNorm();
-    // Ties go to the lower index, as a scan in index order gives them.
-    if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best_d = std::sqrt(d2), best = i, best_u = foot.u;
+  for (const Chunk& c : chunks_) {
+    if (chunkBeyond(c, p, best_d)) continue;
+    for (int i = c.first; i < c.end; ++i) {
+      if (i == seed) continue;
+      // Piece i is no closer than |p - middle| - length / 2 (the end pieces extend without end: never skipped).
+      const double reach = pieces_[i].length / 2 + best_d;
+      if (i > 0 && i + 1 < n && (p - pieces_[i].middle).squaredNorm() > reach * reach) continue;
+      const Foot foot = footOn(i, p);
+      const double d2 = (p - pointOn(i, foot.u)).squaredNorm();
+      // Ties go to the lower index, as a scan in index order gives them.
+      if (d2 < best_d2 || (d2 == best_d2 && i < best)) best_d2 = d2, best_d = std::sqrt(d2), best = i, best_u = foot.u;
+    }
   }
   return finish(best, best_u, p);
 }
@@ -319,8 +342,23 @@ PolylineProjection Polyline::project(const Eigen::Vector2d& p, double s_hint) co
     const double d2 = (p - pointOn(j, f.u)).squaredNorm();
     if (d2 < best_d2) best_d2 = d2, best = j, best_u = f.u;
   };
-  for (int j = i - 1; j >= 0 && pieces_[j].s0 + pieces_[j].length >= s_found - window; --j) consider(j);
-  for (int j = i + 1; j <= last && pieces_[j].s0 <= s_found + window; ++j) consider(j);
+  // Whole chunks beyond the best so far are stepped over (their pieces would each be skipped).
+  for (int j = i - 1; j >= 0 && pieces_[j].s0 + pieces_[j].length >= s_found - window; --j) {
+    const Chunk& c = chunks_[j / kChunkPieces];
+    if (j == c.end - 1 && chunkBeyond(c, p, std::sqrt(best_d2))) {
+      j = c.first;
+      continue;
+    }
+    consider(j);
+  }
+  for (int j = i + 1; j <= last && pieces_[j].s0 <= s_found + window; ++j) {
+    const Chunk& c = chunks_[j / kChunkPieces];
+    if (j == c.first && chunkBeyond(c, p, std::sqrt(best_d2))) {
+      j = c.end - 1;
+      continue;
+    }
+    consider(j);
+  }
   return finish(best, best_u, p);
 }
 

@@ -109,6 +109,15 @@ class Polyline {
     Eigen::Vector2d direction = Eigen::Vector2d::Zero();
     Eigen::Vector2d first = Eigen::Vector2d::Zero(), last = Eigen::Vector2d::Zero();
   };
+  // Consecutive pieces with a circle around all of them: a search skips the whole run when even the circle is
+  // further than the best so far (a road edge of a few hundred pieces is then a few dozen checks).
+  struct Chunk {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    double radius = 0.0;  // every point of its pieces is within this of the centre
+    int first = 0, end = 0;
+    bool skippable = true;  // false when it holds an end piece (they extend without end)
+  };
+  static constexpr int kChunkPieces = 8;
   enum class Clamp { kInside, kBelow, kAbove };
   struct Foot {
     double u = 0.0;  // local arc length on the piece
@@ -116,6 +125,11 @@ class Polyline {
   };
 
   Foot footOn(int piece, const Eigen::Vector2d& p) const;
+  // Whether every point of the chunk is further from p than `distance`.
+  bool chunkBeyond(const Chunk& chunk, const Eigen::Vector2d& p, double distance) const {
+    const double reach = chunk.radius + distance;
+    return chunk.skippable && (p - chunk.centre).squaredNorm() > reach * reach * (1.0 + 1e-12);
+  }
   PolylineProjection finish(int piece, double u, const Eigen::Vector2d& p) const;
   int pieceAt(double s) const;
   void pointAndTangent(int piece, double u, Eigen::Vector2d& point, Eigen::Vector2d& tangent) const;
@@ -124,6 +138,7 @@ class Polyline {
 
   std::vector<Eigen::Vector2d> vertices_;
   std::vector<Piece> pieces_;
+  std::vector<Chunk> chunks_;
   double length_ = 0.0;
   double min_radius_ = 0.0;
 };
