@@ -154,6 +154,7 @@ add_library(pilqr
   src/io/scenario_map.cpp
   src/io/commonroad_import.cpp
   src/io/commonroad_edge_window.cpp
+  src/io/commonroad_ego_start.cpp
   src/io/commonroad_lane_choice.cpp
   src/io/result_json.cpp
   src/io/equilibria_json.cpp

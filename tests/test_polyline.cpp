@@ -184,6 +184,32 @@ TEST(Polyline, GlobalProjectionOnALongWindingLaneIsTheClosestPointOfDenseSamples
   }
 }
 
+// A road edge (a long gentle curve of ~130 vertices, radius of curvature 200 m
+// and more) seen from a car up to 15 m beside it, the hint a few metres off
+// the closest point, as the road term's previous knot gives it: the closest
+// point of dense samples, and exactly the whole-curve search's answer (the
+// window's pieces passed over by their bounds are never the closest).
+TEST(Polyline, HintedProjectionBesideARoadEdgeIsTheClosestPoint) {
+  std::vector<Vector2d> points;
+  for (double x = 0; x <= 400.0; x += 3.0) points.emplace_back(x, 8.0 * std::sin(x / 40.0));
+  const Polyline line(points);
+  std::vector<Vector2d> samples;
+  for (double s = 0; s <= line.length(); s += 0.01) samples.push_back(line.pointAt(s));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> along(20.0, line.length() - 20.0), side(-15.0, 15.0), miss(-4.0, 4.0);
+  for (int q = 0; q < 200; ++q) {
+    const double s = along(rng), h = line.headingAt(s);
+    const Vector2d p = line.pointAt(s) + side(rng) * Vector2d(-std::sin(h), std::cos(h));
+    const PolylineProjection hinted = line.project(p, s + miss(rng)), whole = line.project(p);
+    double brute = std::numeric_limits<double>::infinity();
+    for (const Vector2d& x : samples) brute = std::min(brute, (p - x).norm());
+    if (brute >= 0.1) ASSERT_NEAR((p - hinted.point).norm(), brute, 1e-4) << "query " << q;  // else the spacing
+    ASSERT_EQ(hinted.piece, whole.piece) << "query " << q;
+    ASSERT_EQ(hinted.s, whole.s) << "query " << q;
+    ASSERT_EQ(hinted.lateral, whole.lateral) << "query " << q;
+  }
+}
+
 // Central differences of f(p) at p.
 template <class F>
 Vector2d numericGradient(F f, const Vector2d& p, double h = 1e-6) {

@@ -2,6 +2,7 @@
 #include "pilqr/io/commonroad_import.hpp"
 
 #include "commonroad_edge_window.hpp"
+#include "commonroad_ego_start.hpp"
 #include "commonroad_lane_choice.hpp"
 
 #include <algorithm>
@@ -434,12 +435,31 @@ CommonRoadImport Importer::run() {
   std::vector<Vehicle> vehicles;
   std::optional<Eigen::Vector2d> ego_position;
   if (problem) {
-    const CommonRoadState& st = problem->initial_state;
+    CommonRoadState st = problem->initial_state;
     double speed = std::max(0.0, st.velocity.value_or(0.0));
-    if (st.time_step != o_.t0)
-      warnings_.push_back("the planning problem starts at step " + std::to_string(st.time_step) + ", not at t0 = " +
-                          std::to_string(o_.t0) + ": the ego starts from its initial state");
     Vehicle ego = vehicleFrom("ego", st, speed, kEgoLength, kEgoWidth, speed * horizon_s + 40.0);
+    if (st.time_step < o_.t0) {
+      // Moved on to t0 at its initial speed along its lane (commonroad_ego_start.hpp).
+      const double distance = speed * (o_.t0 - st.time_step) * s_.dt;
+      Eigen::Vector3d pose(st.position.x(), st.position.y(), st.orientation);
+      if (ego.on_lane) {
+        std::vector<const std::vector<Eigen::Vector2d>*> centres;
+        for (int lane : ego.route) centres.push_back(&lanes_[lane].centre);
+        pose = commonroad_import::alongCentre(commonroad_import::routeCentre(centres), pose, distance);
+      } else {
+        pose.head<2>() += distance * Eigen::Vector2d(std::cos(pose.z()), std::sin(pose.z()));
+      }
+      warnings_.push_back("the planning problem starts at step " + std::to_string(st.time_step) + ", before t0 = " +
+                          std::to_string(o_.t0) + ": the ego starts " + num(std::round(distance * 100.0) / 100.0) +
+                          " m further along its lane, where its initial speed takes it by t0");
+      st.position = pose.head<2>();
+      st.orientation = pose.z();
+      st.time_step = o_.t0;
+      ego = vehicleFrom("ego", st, speed, kEgoLength, kEgoWidth, speed * horizon_s + 40.0);
+    } else if (st.time_step > o_.t0) {
+      warnings_.push_back("the planning problem starts at step " + std::to_string(st.time_step) + ", after t0 = " +
+                          std::to_string(o_.t0) + ": the ego starts from its initial state");
+    }
     // A route to the goal's lanelets where the successors reach one.
     std::set<int> goals;
     for (const auto& g : problem->goals) {
