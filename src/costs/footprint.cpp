@@ -77,7 +77,10 @@ CircleHinge squaredHingeBelow(const Eigen::Vector2d& delta, double D) {
 }
 
 CircleCentre circleCentre(double px, double py, double theta, double offset) {
-  const double c = std::cos(theta), s = std::sin(theta);
+  return circleCentre(px, py, std::cos(theta), std::sin(theta), offset);
+}
+
+CircleCentre circleCentre(double px, double py, double c, double s, double offset) {
   return {Eigen::Vector2d(px + offset * c, py + offset * s), Eigen::Vector2d(-offset * s, offset * c),
           Eigen::Vector2d(-offset * c, -offset * s)};
 }

@@ -24,8 +24,10 @@ void RoadTerm::forEachHinge(const TermKnot& knot, const ConstVectorRef& x, TermD
                             Visit&& visit) const {
   const double clearance = footprint_.radius + margin_;
   const bool heading = x.size() > 2;
+  // footprintCircle's circles, with one sine and cosine of the heading for all of them.
+  const double theta = heading ? x(2) : 0.0, cos_theta = std::cos(theta), sin_theta = std::sin(theta);
   for (std::size_t j = 0; j < footprint_.offsets.size(); ++j) {
-    const CircleCentre c = footprintCircle(footprint_, static_cast<int>(j), x, heading);
+    const CircleCentre c = circleCentre(x(0), x(1), cos_theta, sin_theta, heading ? footprint_.offsets[j] : 0.0);
     for (const RoadSide side : {RoadSide::kLeft, RoadSide::kRight}) {
       const int slot = static_cast<int>(2 * j + static_cast<int>(side));
       const PolylineProjection pr = projectWithHint(edges_.edge(side), c.c, knot, slot, data);

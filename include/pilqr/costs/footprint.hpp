@@ -52,6 +52,8 @@ struct CircleCentre {
   Eigen::Vector2d c, dtheta, d2theta;
 };
 CircleCentre circleCentre(double px, double py, double theta, double offset);
+// The same from cos(theta) and sin(theta), for the circles of one footprint at one pose (one sine and cosine).
+CircleCentre circleCentre(double px, double py, double cos_theta, double sin_theta, double offset);
 
 // A function f(c) of a circle centre seen on the pose z = (px, py, theta):
 // given f's gradient g and Hessian H in c, its gradient J' g and Hessian
