@@ -13,7 +13,20 @@ scene: `pilqr import commonroad` (wall time of the command), `pilqr solve`
 `--repeat` times (the result's solve_time_ms: median and fastest), the
 iterations, and with `--callgrind` the instructions inside the solve
 (valgrind's callgrind, a count that does not vary with the machine's load).
-Prints a Markdown table and the load average; the figures are the
+
+The second table is what the decomposition into interacting groups
+(docs/scaling.md) gives on the same scenes. `pilqr solve` decomposes only
+games without hard constraints, and the import's hard road rows keep these
+joint; so the scenario is solved once more with its `constraints:` block left
+out (soft road terms only, one thread), and that result is checked against
+the full scenario: `pilqr solve S.yaml --init SOFT.json --max-iterations 0`
+reports whether it converged (a stationary point) and the hard rows' largest
+violation there. Where it is converged with violation 0, the decomposed
+solution is a solution of the imported game (its road rows inactive, their
+multipliers 0), and `same` is the largest difference of the two solves'
+states.
+
+Prints Markdown tables and the load average; the figures are the
 machine's, so run it on a quiet one."""
 from __future__ import annotations
 
@@ -45,10 +58,25 @@ def run(command) -> subprocess.CompletedProcess:
     return done
 
 
-def instructions(cli: str, scenario: pathlib.Path, out: pathlib.Path) -> int:
+def without_constraints(yaml: str) -> str:
+    """The scenario text without its top-level `constraints:` block."""
+    lines, out, skipping = yaml.split("\n"), [], False
+    for line in lines:
+        if line.startswith("constraints:"):
+            skipping = True
+            continue
+        if skipping and line and not line.startswith((" ", "#")):
+            skipping = False
+        if not skipping:
+            out.append(line)
+    return "\n".join(out)
+
+
+def instructions(cli: str, scenario: pathlib.Path, out: pathlib.Path, threads: int = 1) -> int:
+    # One thread: callgrind counts a thread's instructions only below solveGame, which pool threads are not.
     log = out / "callgrind.out"
     run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={log}", "--toggle-collect=pilqr::solveGame(*",
-         cli, "solve", scenario, "-o", out / "callgrind.json", "-q"])
+         cli, "solve", scenario, "-o", out / "callgrind.json", "-q", "--threads", str(threads)])
     text = run(["callgrind_annotate", log]).stdout
     return int(re.search(r"([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text).group(1).replace(",", ""))
 
@@ -76,6 +104,7 @@ def main(argv=None) -> int:
         print("| scene | agents | couplings | import | solve: median / fastest | target | iterations |"
               + (" instructions |" if a.callgrind else ""))
         print("|---|---|---|---|---|---|---|" + ("---|" if a.callgrind else ""))
+        rows = []
         for label, xml, target in scenes:
             yaml = out / f"{xml.stem}.yaml"
             began = time.perf_counter()
@@ -94,6 +123,34 @@ def main(argv=None) -> int:
                     f"| {result['iterations']} ({result['status']}) |")
             if a.callgrind:
                 line += f" {instructions(a.cli, yaml, out) / 1e6:.0f} M |"
+            print(line, flush=True)
+            rows.append((label, yaml, result))
+        print("\nDecomposed (the hard road rows left out, then checked at its solution):\n")
+        print("| scene | groups (largest) | solve: median / fastest | target | iterations "
+              "| imported game at it | road violation | same |" + (" instructions |" if a.callgrind else ""))
+        print("|---|---|---|---|---|---|---|---|" + ("---|" if a.callgrind else ""))
+        for (label, yaml, joint), (_, _, target) in zip(rows, scenes):
+            soft = out / f"{yaml.stem}.soft.yaml"
+            soft.write_text(without_constraints(yaml.read_text()))
+            times, result = [], None
+            for i in range(a.repeat):
+                soft_json = out / f"{yaml.stem}.soft.{i}.json"
+                run([a.cli, "solve", soft, "-o", soft_json, "-q", "--threads", "1"])
+                result = json.loads(soft_json.read_text())
+                times.append(result["solve_time_ms"])
+            check = out / f"{yaml.stem}.check.json"
+            run([a.cli, "solve", yaml, "--init", soft_json, "--max-iterations", "0", "-o", check, "-q"])
+            checked = json.loads(check.read_text())
+            d = result.get("decomposition") or {}
+            same = max(abs(x - y) for p, q in zip(joint["agents"], result["agents"])
+                       for r1, r2 in zip(p["states"], q["states"]) for x, y in zip(r1, r2))
+            median = statistics.median(times)
+            line = (f"| {label} | {d.get('components', 1)} ({d.get('largest_component', len(result['agents']))}) "
+                    f"| {median:.1f} / {min(times):.1f} ms | {'<=' if median <= target else '>'} {target:g} ms "
+                    f"| {result['iterations']} ({result['status']}) | {checked['status']} "
+                    f"| {checked['constraints']['max_violation']:.1e} | {same:.0e} m |")
+            if a.callgrind:
+                line += f" {instructions(a.cli, soft, out, threads=1) / 1e6:.0f} M |"
             print(line, flush=True)
     print(f"\n(load average {os.getloadavg()[0]:.1f}, {os.cpu_count()} cores; solve: {a.repeat} solves each)")
     return 0
