@@ -103,12 +103,20 @@ def test_the_same_scene_written_otherwise_gives_the_same_plans(xml, tmp_path):
     derive.write(derive.renumber(root), str(renumbered))
     assert ET.parse(converted).getroot().get("commonRoadVersion") == other
     original = solved(tmp_path, xml, "original")
+    # The converted file imports to the same scenario, speed limits included (2018b's <speedLimit>, 2020a's signs),
+    # but for where it came from.
+    def scenario_text(name):
+        return [line for line in (tmp_path / f"{name}.yaml").read_text().splitlines()
+                if not line.startswith("#") and not line.strip().startswith(("file:", "version:"))]
     for name, path, rename in (("converted", converted, lambda n: n),
                                ("renumbered", renumbered,
                                 lambda n: n if n == "ego" else
                                 f"{n.rsplit('_', 1)[0]}_{int(n.rsplit('_', 1)[1]) - derive.OBSTACLE_OFFSET}")):
         r = solved(tmp_path, path, name)
         assert r["status"] == "converged"
+        if name == "converted":
+            assert scenario_text(name) == scenario_text("original")
+            assert ("speed_limit:" in "\n".join(scenario_text(name))) == (xml == FRA)
         by_name = {rename(a["name"]): a["states"] for a in r["agents"]}
         assert sorted(by_name) == sorted(a["name"] for a in original["agents"])
         for a in original["agents"]:
