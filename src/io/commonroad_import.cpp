@@ -195,6 +195,10 @@ class Importer {
     std::string type;
   };
 
+  // The YAML anchor of an agent's road edge ("left" or "right"), unique per agent.
+  static std::string edgeAnchor(const Vehicle& v, const char* side) {
+    return std::string("road_") + side + "_" + (v.obstacle_id < 0 ? std::string("ego") : std::to_string(v.obstacle_id));
+  }
   void writeMap(std::ostringstream& y) const;
   void writeOrigin(std::ostringstream& y, const CommonRoadPlanningProblem* problem,
                    const std::vector<const Vehicle*>& agents) const;
@@ -312,7 +316,8 @@ void Importer::writeAgent(std::ostringstream& y, const Vehicle& v, const std::ve
     // The drivable area's edges, as the hard constraint's: on its own lane's edges the term pushed a car that
     // straddles two lanes (in a lane change, a wide truck) into its lane, which the recordings do not do.
     const auto [left, right] = drivableEdges(v);
-    y << ",\n         left: " << points(left) << ",\n         right: " << points(right) << "}\n";
+    y << ",\n         left: &" << edgeAnchor(v, "left") << " " << points(left) << ",\n         right: &"
+      << edgeAnchor(v, "right") << " " << points(right) << "}\n";
   } else {
     // Off the map (a pedestrian on a pavement, a car in a car park): constant velocity as its reference.
     std::vector<std::vector<double>> states;
@@ -394,10 +399,12 @@ std::string Importer::roadConstraints(const std::string& scenario, const std::ve
   for (const Vehicle* v : agents)
     if (v->on_lane) on_lane.push_back(v);
   if (on_lane.empty()) return "";
-  const auto entry = [this](const Vehicle& v, double margin) {
-    const auto [left, right] = drivableEdges(v);
+  // The edges are the soft road term's (YAML aliases of its anchors: the points once in the file, which the
+  // loader then reads once; US-101's scenario is a quarter shorter).
+  const auto entry = [](const Vehicle& v, double margin) {
     return "  - {type: road, agents: [" + v.name + "], length: " + num(v.length) + ", width: " + num(v.width) +
-           ", margin: " + num(margin) + ",\n     left: " + points(left) + ",\n     right: " + points(right) + "}\n";
+           ", margin: " + num(margin) + ", left: *" + edgeAnchor(v, "left") + ", right: *" + edgeAnchor(v, "right") +
+           "}\n";
   };
   std::string trial = scenario + "constraints:\n";
   for (const Vehicle* v : on_lane) trial += entry(*v, 0.0);
