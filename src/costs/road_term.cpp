@@ -31,7 +31,10 @@ void RoadTerm::forEachHinge(const TermKnot& knot, const ConstVectorRef& x, TermD
     for (const RoadSide side : {RoadSide::kLeft, RoadSide::kRight}) {
       const int slot = static_cast<int>(2 * j + static_cast<int>(side));
       const PolylineProjection pr = projectWithHint(edges_.edge(side), c.c, knot, slot, data);
-      visit(edgeClearance(pr, c, side, clearance, derivatives));
+      // The derivatives only of a hinge that is on (the others add nothing).
+      EdgeClearance e = edgeClearance(pr, c, side, clearance, false);
+      if (derivatives && e.excess > 0.0) e = edgeClearance(pr, c, side, clearance, true);
+      visit(e);
     }
   }
 }
