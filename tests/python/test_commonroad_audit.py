@@ -5,8 +5,8 @@ what it must (a result driven off the road, two rectangles on each other,
 the recording's own errors), a scene written in the other format version or
 with every id renumbered and its lanelets reordered imports and solves to
 the same plans, a scene imported at a step after its planning problem's
-start plans without collisions, and `pilqr mpc` keeps the scene's origin in
-RUN.json."""
+start plans without collisions, an exported solution keeps CommonRoad's
+conventions, and `pilqr mpc` keeps the scene's origin in RUN.json."""
 import json
 import math
 import pathlib
@@ -149,3 +149,29 @@ def test_mpc_keeps_the_scenes_origin(tmp_path):
     origin = json.loads(run.read_text())["commonroad"]
     assert origin["t0"] == 5 and origin["benchmark_id"] == "ZAM_Tutorial-1_1_T-1" and origin["version"] == "2020a"
     assert origin["others"] == "recorded" and origin["agents"]["ego"]["planning_problem"] == 100
+
+
+@pytest.mark.parametrize("xml", [ZAM, US101], ids=["ZAM", "US101"])
+def test_an_exported_solution_passes_commonroads_own_conventions(xml, tmp_path):
+    # CommonRoad's solution checker (commonroad_dc) centres the vehicle type's rectangle on each state's x, y, checks
+    # it against the recorded obstacles at the state's time step, and wants the first state within 0.1 (position,
+    # orientation) of the planning problem's initial state; the KS model's rear axle it derives itself.
+    solved(tmp_path, xml, "ego", "--others", "recorded")
+    solution = tmp_path / "solution.xml"
+    p = run_cli("export", "commonroad", tmp_path / "ego.json", "--agent", "ego", "-o", solution)
+    assert p.returncode == 0, p.stderr
+    states = ET.parse(solution).getroot().find("ksTrajectory").findall("ksState")
+    start = ET.parse(xml).getroot().find("planningProblem/initialState")
+    assert abs(float(states[0].findtext("x")) - float(start.findtext("position/point/x"))) <= 0.1
+    assert abs(float(states[0].findtext("y")) - float(start.findtext("position/point/y"))) <= 0.1
+    assert abs(float(states[0].findtext("orientation")) - float(start.findtext("orientation/exact"))) <= 0.1
+    scene = audit.Scene(xml)
+    for s in states:
+        step = int(s.findtext("time"))
+        ego = audit.rectangle(float(s.findtext("x")), float(s.findtext("y")), float(s.findtext("orientation")),
+                              audit.EGO_LENGTH, audit.EGO_WIDTH)
+        assert scene.on_road((float(s.findtext("x")), float(s.findtext("y")))), step
+        for oid, o in scene.obstacles.items():
+            pose = scene.pose(oid, step)
+            if pose is not None:
+                assert not audit.overlap(ego, audit.rectangle(*pose[:3], o["length"], o["width"])), (oid, step)
