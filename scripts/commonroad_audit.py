@@ -54,6 +54,18 @@ def _point(e):
     return float(e.findtext("x")), float(e.findtext("y"))
 
 
+def _value(e, path):
+    """An <exact> value, or the midpoint of an interval; None when absent."""
+    v = e.find(path)
+    if v is None:
+        return None
+    if v.findtext("exact") is not None:
+        return float(v.findtext("exact"))
+    if v.findtext("intervalStart") is not None:
+        return 0.5 * (float(v.findtext("intervalStart")) + float(v.findtext("intervalEnd")))
+    return None
+
+
 class Scene:
     def __init__(self, path):
         root = ET.parse(path).getroot()
@@ -79,10 +91,10 @@ class Scene:
                 continue
             states = {}
             for s in [o.find("initialState")] + list(o.find("trajectory") or []):
-                v = s.findtext("velocity/exact")
-                states[int(s.findtext("time/exact"))] = (*_point(s.find("position/point")),
-                                                         float(s.findtext("orientation/exact") or 0.0),
-                                                         None if v is None else float(v))
+                if s.find("position/point") is None:
+                    continue  # a position given as a shape: no point to compare with
+                states[round(_value(s, "time"))] = (*_point(s.find("position/point")),
+                                                    _value(s, "orientation") or 0.0, _value(s, "velocity"))
             self.obstacles[int(o.get("id"))] = {"type": o.findtext("type") or o.findtext("obstacleType"),
                                                 "length": length, "width": width, "static": static,
                                                 "states": states}
@@ -236,9 +248,13 @@ def scenes_to_audit(paths, out: pathlib.Path, derived: bool):
             continue
         root = ET.parse(path).getroot()
         other = "2020a" if root.get("commonRoadVersion") == "2018b" else "2018b"
-        for label, tree, same in ((f"{path.stem} as {other}", derive.convert(root, other), path.stem),
-                                  (f"{path.stem} renumbered", derive.renumber(root), path.stem),
-                                  (f"{path.stem} ego moved", derive.move_ego(root), None)):
+        derived = [(f"{path.stem} as {other}", derive.convert(root, other), path.stem),
+                   (f"{path.stem} renumbered", derive.renumber(root), path.stem)]
+        try:
+            derived.append((f"{path.stem} ego moved", derive.move_ego(root), None))
+        except ValueError as e:
+            print(f"({path.stem}: no scene with the ego moved: {e})")
+        for label, tree, same in derived:
             target = out / (label.replace(" ", "_") + ".xml")
             derive.write(tree, str(target))
             yield label, target, same

@@ -136,7 +136,7 @@ def recorded_positions(root, step: int):
         if not is_dynamic(o):
             continue
         for s in [o.find("initialState")] + list(o.find("trajectory") or []):
-            if int(s.findtext("time/exact")) == step:
+            if s.findtext("time/exact") is not None and int(s.findtext("time/exact")) == step:
                 out.append((float(s.findtext("position/point/x")), float(s.findtext("position/point/y"))))
     return out
 
@@ -145,6 +145,8 @@ def move_ego(root, clearance: float = 10.0):
     """The planning problem's initial state on the first free place of another lanelet."""
     out = copy.deepcopy(root)
     problem = out.find("planningProblem")
+    if problem is None:
+        raise ValueError("the scene has no planning problem")
     start = problem.find("initialState")
     step = int(start.findtext("time/exact") or 0)
     here = (float(start.findtext("position/point/x")), float(start.findtext("position/point/y")))
@@ -163,7 +165,7 @@ def move_ego(root, clearance: float = 10.0):
             start.find("position/point/y").text = f"{p[1]:.4f}"
             start.find("orientation/exact").text = f"{heading:.6f}"
             return out
-    raise SystemExit("no free place for the ego on any lanelet")
+    raise ValueError("no free place for the ego on any lanelet")
 
 
 def tile(root, dx: float, dy: float):
@@ -214,7 +216,10 @@ def main(argv=None) -> int:
     elif a.renumber:
         root = renumber(root)
     elif a.move_ego:
-        root = move_ego(root)
+        try:
+            root = move_ego(root)
+        except ValueError as e:
+            p.error(str(e))
     else:
         dx, dy = (float(v) for v in a.tile.split(","))
         root = tile(root, dx, dy)

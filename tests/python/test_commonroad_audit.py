@@ -9,7 +9,6 @@ start plans without collisions, an exported solution keeps CommonRoad's
 conventions, and `pilqr mpc` keeps the scene's origin in RUN.json."""
 import json
 import math
-import pathlib
 import sys
 import xml.etree.ElementTree as ET
 
