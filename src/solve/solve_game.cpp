@@ -5,6 +5,7 @@
 
 #include "pilqr/ilqr/constrained_ilqr.hpp"
 #include "pilqr/decomposition/decomposed_solve.hpp"
+#include "pilqr/game/constraint_report.hpp"
 #include "pilqr/ilqr/ilqr.hpp"
 #include "pilqr/solver/solver_option_table.hpp"
 
@@ -63,6 +64,47 @@ GameSolution solveEquilibria(GameSolution solution, const SolveRequest& request)
   return solution;
 }
 
+// Every hard row binds one agent (bounds, obstacles, road edges; no
+// min_distance pair): the agents' groups then interact through costs alone.
+bool rowsBindSingleAgents(const Game& game) {
+  for (const auto& c : game.constraints)
+    for (int j = 0; j < c->rowCount(); ++j)
+      if (c->rowAgents(j).pair()) return false;
+  return true;
+}
+
+Game withoutHardRows(const Game& game) {
+  Game relaxed = game;
+  relaxed.constraints.clear();
+  for (auto& a : relaxed.agents) {
+    a.u_min.resize(0), a.u_max.resize(0);
+    a.x_min.resize(0), a.x_max.resize(0);
+  }
+  return relaxed;
+}
+
+// A constrained potential game whose rows each bind one agent and whose
+// agents fall into groups apart: the decomposed solve of the game without its
+// rows, kept only if it converged and every row holds there (violation within
+// constraint_tolerance). Such a point is a KKT point of the constrained game
+// with every multiplier zero, the point the joint constrained solve would
+// look for, found at the decomposition's cost (docs/scaling.md). nullopt: the
+// joint constrained solve runs as before.
+std::optional<DecomposedSolution> solveDecomposedWhereRowsHold(const Game& game, const SolveRequest& request) {
+  if (!request.decompose || !rowsBindSingleAgents(game)) return std::nullopt;
+  DecompositionOptions split_options;
+  split_options.threads = request.threads;
+  split_options.max_gains_bytes = request.max_joint_gains_bytes;
+  split_options.joint_step = request.joint_step;
+  auto split = solveDecomposedIfSplit(withoutHardRows(game), *request.options, split_options, request.initial_controls);
+  if (!split || split->result.status != SolverStatus::kConverged) return std::nullopt;
+  ConstraintReport report =
+      measureConstraints(game, split->result.trajectory, request.options->constraint_tolerance);
+  if (!(report.max_violation <= report.tolerance)) return std::nullopt;
+  split->result.constraints = std::move(report);
+  return split;
+}
+
 }  // namespace
 
 GameSolution solveGame(const Game& game, const SolveRequest& request_in) {
@@ -99,9 +141,14 @@ GameSolution solveGame(const Game& game, const SolveRequest& request_in) {
     if (request.solver == SolverChoice::kIlqGames)
       throw std::invalid_argument(
           "iLQGames does not handle bounds or hard constraints; use --solver potential_ilqr (or auto)");
+    solution.solver = "potential_ilqr";
+    if (auto split = solveDecomposedWhereRowsHold(g, request)) {
+      solution.result = std::move(split->result);
+      solution.decomposition = split->stats;
+      return solution;
+    }
     ConstrainedPotentialIlqr solver(g, *request.options);
     solution.result = request.initial_controls.empty() ? solver.solve() : solver.solve(request.initial_controls);
-    solution.solver = "potential_ilqr";
     return solution;
   }
 
