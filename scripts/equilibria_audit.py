@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """A randomized outside audit of `pilqr solve --equilibria` on crossings it has never seen.
 
 docs/equilibria.md, "An outside audit". For each game, drawn from a fixed
