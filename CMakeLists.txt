@@ -133,6 +133,7 @@ add_library(pilqr
   src/equilibria/equilibrium_certificate.cpp
   src/equilibria/enumerate_equilibria.cpp
   src/equilibria/topology_memory.cpp
+  src/equilibria/obstacle_sides.cpp
   src/kernels/negative_curvature.cpp
   src/kernels/box_qp.cpp
   src/ilqr/block_diagonal_step.cpp

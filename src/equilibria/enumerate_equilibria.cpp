@@ -15,6 +15,8 @@
 #include "pilqr/core/parallel_for.hpp"
 #include "pilqr/equilibria/equilibrium_certificate.hpp"
 #include "pilqr/equilibria/guided_start.hpp"
+#include "pilqr/equilibria/obstacle_sides.hpp"
+#include "pilqr/equilibria/position_guide.hpp"
 #include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/ilqr/constrained_ilqr.hpp"
 #include "pilqr/ilqr/ilqr.hpp"
@@ -42,6 +44,10 @@ class StartSolver {
   StartSolver(const Game& game, const SolverOptions& options) {
     if (game.constrained()) constrained_ = std::make_unique<ConstrainedPotentialIlqr>(game, options);
     else plain_ = std::make_unique<PotentialIlqr>(game, options);
+  }
+  // Constrained: whether a solve begins with the soft start (constrained_ilqr.hpp).
+  void setSoftStart(bool soft) {
+    if (constrained_) constrained_->setSoftStart(soft);
   }
   const SolveResult& solve(const std::vector<Vector>& u) {
     if (constrained_) return u.empty() ? constrained_->solve() : constrained_->solve(u);
@@ -247,6 +253,66 @@ EquilibriumSet enumerateJoint(const Game& game, const SolverOptions& options, co
                               return a.potential < b.potential;
                             })->potential;
     if (!(now_best < best_potential - 1e-9 * std::max(1.0, std::abs(best_potential)))) break;
+  }
+  // Round obstacles: each pass of the best equilibrium so far, flipped to the obstacle's other side by a short
+  // solve with a guide (obstacle_sides.hpp: a class the pairs' topology does not see), round by round while
+  // that improves the best potential.
+  if (!game.constraints.empty()) {
+    // From a start on the other side, the constrained solve's soft start (the objective alone, no constraint)
+    // slides the agent through the obstacle back to the side it came from (measured: both flips of the audit's
+    // game 10 returned); the flipped start is outside the obstacles, so the constrained solve begins there.
+    Pool<StartSolver> hard_pool([&] {
+      auto solver = std::make_unique<StartSolver>(game, options);
+      solver->setSoftStart(false);
+      return solver;
+    });
+    Game unbound = game;  // the guided solves: the interaction kept, the hard constraints and state bounds not
+    unbound.constraints.clear();
+    for (auto& a : unbound.agents) {
+      a.x_min.resize(0);
+      a.x_max.resize(0);
+    }
+    for (int round = 0; round < kRefineRounds && !candidates.empty(); ++round) {
+      const FoundEquilibrium& best = *std::min_element(
+          candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.potential < b.potential; });
+      const double best_potential = best.potential;
+      const std::vector<Vector> best_u = best.result.trajectory.u;
+      const std::vector<Vector> best_x = best.result.trajectory.x;
+      const std::vector<ObstaclePass> passes = obstaclePasses(game, best_x);
+      if (passes.empty()) break;
+      const int total = static_cast<int>(passes.size());
+      std::vector<std::optional<FoundEquilibrium>> found(total);
+      parallelFor(total, threads, [&](int s) {
+        const ObstaclePass& pass = passes[s];
+        GuideTargets guide = flippedPassGuide(game, best_x, pass, enumeration.guide);
+        if (!guide.guided()) return;
+        Game guided = unbound;
+        guided.agents[pass.agent].costs.push_back(
+            std::make_shared<PositionGuide>(std::move(guide.weights), std::move(guide.targets)));
+        PotentialIlqr guide_solver(guided, guide_options);
+        // Only the flipped agent moves: the others keep their feasible paths (unbound, they would cut the obstacles).
+        std::vector<bool> moving(game.agentCount(), false);
+        moving[pass.agent] = true;
+        guide_solver.setControlledAgents(moving);
+        const std::vector<Vector> u = guide_solver.solve(best_u).trajectory.u;
+        auto solver = hard_pool.take();
+        const SolveResult& result = solver->solve(u);
+        if (usable(result))
+          found[s] = describe(game, result, pairs, enumeration.topology,
+                              "obstacle on " + game.agents[pass.agent].name + (pass.side >= 0 ? "'s right" : "'s left"));
+        hard_pool.give(std::move(solver));
+      });
+      set.starts += total;
+      for (auto& f : found)
+        if (f) {
+          ++set.converged;
+          candidates.push_back(std::move(*f));
+        }
+      const double now_best = std::min_element(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+                                return a.potential < b.potential;
+                              })->potential;
+      if (!(now_best < best_potential - 1e-9 * std::max(1.0, std::abs(best_potential)))) break;
+    }
   }
   std::vector<FoundEquilibrium> distinct = mergeDuplicates(game, std::move(candidates), enumeration.duplicates);
   set.duplicates = set.converged - static_cast<int>(distinct.size());
