@@ -14,6 +14,7 @@
 #include "pilqr/equilibria/equilibrium_certificate.hpp"
 #include "pilqr/equilibria/equilibrium_selection.hpp"
 #include "pilqr/equilibria/guided_start.hpp"
+#include "pilqr/equilibria/obstacle_sides.hpp"
 #include "pilqr/equilibria/topology_seeds.hpp"
 #include "pilqr/game/objective.hpp"
 #include "pilqr/games/nash_certificate.hpp"
@@ -391,6 +392,74 @@ TEST(EnumerateEquilibria, IndependentGroupsAreEnumeratedApartAndCombined) {
   EXPECT_NEAR(set.equilibria[1].potential,
               2.0 * single.equilibria[0].potential + single.equilibria[1].potential,
               1e-6 * set.equilibria[1].potential);
+}
+
+// The side of a round obstacle that an agent passes, and the guide that moves it round the other side.
+TEST(ObstacleSides, APassIsFoundWithItsSideAndTheGuideMirrorsItOutsideTheObstacle) {
+  Game game = loadScenarioFile(test::dataPath("equilibria/obstacle_side3.yaml"));
+  ASSERT_FALSE(game.constraints.empty());
+  // a2 alone on a straight line just right of the obstacle's center (the obstacle on its left), 1 m/s along +x.
+  const int a = 2, K = game.horizon;
+  const Eigen::Vector2d center(0.885, -0.935);
+  std::vector<Vector> states(K + 1, game.jointInitialState());
+  for (int k = 0; k <= K; ++k) {
+    states[k](game.stateOffset(a)) = center.x() - 2.0 + 0.1 * k;
+    states[k](game.stateOffset(a) + 1) = center.y() - 0.1;
+    for (int i = 0; i < game.agentCount(); ++i)
+      if (i != a) states[k](game.stateOffset(i)) = 50.0 + 10.0 * i;  // the others far away
+  }
+  const std::vector<ObstaclePass> passes = obstaclePasses(game, states);
+  ASSERT_EQ(passes.size(), 1u);
+  EXPECT_EQ(passes[0].agent, a);
+  EXPECT_EQ(passes[0].side, 1);
+  EXPECT_EQ(passes[0].step, 20);
+  EXPECT_NEAR(passes[0].distance, 0.1, 1e-9);
+  GuideOptions options;
+  options.clearance = 1.5;
+  options.half_width = 5;
+  const GuideTargets guide = flippedPassGuide(game, states, passes[0], options);
+  ASSERT_TRUE(guide.guided());
+  for (int k = 0; k <= K; ++k) {
+    if (std::abs(k - 20) > 5) {
+      EXPECT_EQ(guide.weights[k], 0.0) << k;
+      continue;
+    }
+    EXPECT_GT(guide.weights[k], 0.0) << k;
+    const Eigen::Vector2d target = guide.targets[k].head<2>();
+    // Now left of the center (the obstacle on its right), at least 1.5 radii across, at the same x.
+    EXPECT_NEAR(target.y() - center.y(), 1.5 * passes[0].radius, 1e-9) << k;
+    EXPECT_NEAR(target.x(), states[k](game.stateOffset(a)), 1e-12) << k;
+  }
+  // Farther than two radii from the center is no pass.
+  for (auto& x : states) x(game.stateOffset(a) + 1) = center.y() + 2.5 * passes[0].radius;
+  EXPECT_TRUE(obstaclePasses(game, states).empty());
+}
+
+// The audit's game 10 (scripts/equilibria_audit.py): a2 goes straight through the obstacle, and the lowest
+// equilibrium that random restarts reach passes it on the side that neither the pairs' classes nor the perturbed
+// starts reach. Flipping the best equilibrium's passes finds it: a lower certified equilibrium, a2 on the other side.
+TEST(ObstacleSides, TheEnumerationFindsTheLowerEquilibriumRoundTheObstaclesOtherSide) {
+  const Game game = loadScenarioFile(test::dataPath("equilibria/obstacle_side3.yaml"));
+  EnumerationOptions enumeration;
+  enumeration.threads = 2;
+  enumeration.obstacle_sides = false;
+  const EquilibriumSet without = enumerateEquilibria(game, scenarioOptions(game), enumeration);
+  enumeration.obstacle_sides = true;
+  const EquilibriumSet with = enumerateEquilibria(game, scenarioOptions(game), enumeration);
+  ASSERT_FALSE(without.equilibria.empty());
+  ASSERT_FALSE(with.equilibria.empty());
+  expectDistinctCertified(game, with);
+  const FoundEquilibrium& before = without.equilibria.front();
+  const FoundEquilibrium& after = with.equilibria.front();
+  EXPECT_LT(after.potential, before.potential - 1e-4 * std::abs(before.potential));
+  auto sideOf = [&](const FoundEquilibrium& e) {
+    for (const ObstaclePass& p : obstaclePasses(game, e.result.trajectory.x))
+      if (p.agent == 2) return p.side;
+    return 0;
+  };
+  EXPECT_NE(sideOf(before), 0);
+  EXPECT_EQ(sideOf(after), -sideOf(before));
+  EXPECT_EQ(after.origin.rfind("obstacle on ", 0), 0u) << after.origin;
 }
 
 TEST(EnumerateEquilibria, RejectsWhatItCannotEnumerate) {

@@ -257,7 +257,7 @@ EquilibriumSet enumerateJoint(const Game& game, const SolverOptions& options, co
   // Round obstacles: each pass of the best equilibrium so far, flipped to the obstacle's other side by a short
   // solve with a guide (obstacle_sides.hpp: a class the pairs' topology does not see), round by round while
   // that improves the best potential.
-  if (!game.constraints.empty()) {
+  if (enumeration.obstacle_sides && !game.constraints.empty()) {
     // From a start on the other side, the constrained solve's soft start (the objective alone, no constraint)
     // slides the agent through the obstacle back to the side it came from (measured: both flips of the audit's
     // game 10 returned); the flipped start is outside the obstacles, so the constrained solve begins there.

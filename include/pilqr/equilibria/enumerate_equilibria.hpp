@@ -9,6 +9,8 @@
 //     a short solve of the game with guides that put each pair on the
 //     class's side, from the agents' free paths;
 //   - perturbed starts: the default solution's controls plus noise;
+//   - under round obstacles, the best so far with one agent round an
+//     obstacle's other side (obstacle_sides.hpp);
 // solves each (warm, in parallel), certifies the converged ones by each
 // agent's best response, merges duplicates (potential and trajectories
 // within tolerances) and returns the distinct certified ones by potential.
@@ -40,6 +42,9 @@ struct EnumerationOptions {
   TopologyOptions topology;
   GuideOptions guide = {1.5, 1000.0, 5};
   int guide_iterations = 2;     // of each guided solve (measured: enough to set the class, docs/equilibria.md)
+  // Under round obstacles: each pass of the best equilibrium so far flipped to the obstacle's other side
+  // (obstacle_sides.hpp), round by round while the best potential improves.
+  bool obstacle_sides = true;
   DuplicateTolerance duplicates;
   // Certify each equilibrium (each agent's best response, `pilqr verify`'s
   // verdict at this tolerance) and list only those that pass.
