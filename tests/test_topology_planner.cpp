@@ -5,13 +5,10 @@
 // by more than the margin, not when it is better by less.
 #include <gtest/gtest.h>
 
-#include "pilqr/equilibria/found_equilibrium.hpp"
-#include "pilqr/game/objective.hpp"
 #include "pilqr/ilqr/ilqr.hpp"
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/mpc/planner.hpp"
-#include "pilqr/solver/solver_option_table.hpp"
 #include "head_on_swap.hpp"
 #include "test_support.hpp"
 
@@ -87,36 +84,6 @@ TEST(TopologyConsistency, SwitchesOnlyWhenAnotherClassIsBetterByTheMargin) {
   EXPECT_EQ(kept.after.topology_switches, 0);
   EXPECT_TRUE(kept.after.alternative_chosen);
   EXPECT_EQ(kept.after_turn, 1);
-}
-
-// Nothing committed yet, the first plan looks at other classes too, and keeps the warm solve unless one is better
-// by the margin: quad_swap_obstacle's first plan has another class a fraction of a percent lower (a near tie
-// that noise decides; taking it parted a noisy run from the plain planner's, 0.53 m closer at its closest).
-TEST(TopologyConsistency, TheFirstPlanIsTheWarmSolveUnlessAnotherClassIsBetterByTheMargin) {
-  const Game game = loadScenarioFile(test::scenarioPath("quad_swap_obstacle.yaml"));
-  PlannerOptions plain;
-  plain.plan_horizon = 10;
-  applySolverSettings(game.solver_defaults.settings, plain.solver);
-  Game plan_game = game;
-  plan_game.horizon = plain.plan_horizon;
-  auto potentialOf = [&](const Plan& p) { return potentialCost(plan_game, Trajectory{p.states, p.controls}); };
-  const Plan warm = Planner(game, plain).update(0.0, game.jointInitialState());
-  PlannerOptions consistent = plain;
-  consistent.consistency.alternatives = 3;
-  consistent.consistency.switch_margin = 0.0;  // any lower class is taken
-  const Plan lowest = Planner(game, consistent).update(0.0, game.jointInitialState());
-  ASSERT_TRUE(lowest.alternative_chosen) << "no class below the warm solve: this game shows nothing";
-  const double below = potentialOf(warm) - potentialOf(lowest);
-  EXPECT_GT(below, 0.0);
-  EXPECT_LT(below, 0.05 * std::max(1.0, std::abs(potentialOf(warm))));
-  EXPECT_GT(topologyDifferences(classifyTopology(plan_game, warm.states, consistent.consistency.topology),
-                                classifyTopology(plan_game, lowest.states, consistent.consistency.topology)) +
-                maxPositionDistance(plan_game, warm.states, lowest.states),
-            0.05);
-  consistent.consistency.switch_margin = 0.05;
-  const Plan kept = Planner(game, consistent).update(0.0, game.jointInitialState());
-  EXPECT_FALSE(kept.alternative_chosen);
-  EXPECT_EQ(kept.controls, warm.controls);
 }
 
 TEST(TopologyConsistency, TrackingAloneCountsWithoutChangingThePlans) {

@@ -127,7 +127,8 @@ const SolveResult* TopologyConsistency::choose(double t, const Vector& x0, const
     if (constrained_) multipliers_.push_back(constrained_->lagrangian().multipliers());
   }
 
-  // The kept class's best plan, and the best of all.
+  // The kept class's best plan, and the best of all. Nothing committed yet
+  // (the first replans): the best plan outright, the warm one on a tie.
   struct Candidate {
     const SolveResult* result;
     double potential;
@@ -154,11 +155,8 @@ const SolveResult* TopologyConsistency::choose(double t, const Vector& x0, const
     if (lower(c, best)) best = &c;
     if (c.kept && lower(c, best_kept)) best_kept = &c;
   }
-  // No plan of the kept class (its equilibrium is gone), or nothing committed yet: the warm replan, unless another
-  // is better by the margin. The first plan too: among classes within the margin of each other the choice is a
-  // near tie that noise or rounding decides (quad_swap_obstacle, seed 12: 12.096 against the warm 12.123, and the
-  // runs parted there), and the warm replan is the plan a planner without alternatives makes.
-  const Candidate* baseline = best_kept ? best_kept : (warm ? &candidates.front() : best);
+  // No plan of the kept class (its equilibrium is gone): the warm replan, unless another is better by the margin.
+  const Candidate* baseline = best_kept ? best_kept : (committed && warm ? &candidates.front() : best);
   const Candidate* pick = baseline;
   if (best != baseline && best->potential < baseline->potential -
                                                 options_.switch_margin * std::max(1.0, std::abs(baseline->potential)))
