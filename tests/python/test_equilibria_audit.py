@@ -41,7 +41,7 @@ if args[0] == "solve" and "--equilibria" in args:
     entries.insert(1, json.loads(json.dumps(entries[0])))
     agent = entries[2]["agents"][0]
     agent["controls"] = [[1.3 * v + 0.2 for v in u] for u in agent["controls"]]
-    doc["potential"] += 0.01 * abs(doc["potential"])
+    doc["potential"] = 2.0 * abs(doc["potential"]) + 1.0
     json.dump(doc, open(out, "w"))
 sys.exit(proc.returncode)
 """
