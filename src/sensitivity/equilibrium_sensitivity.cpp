@@ -85,18 +85,22 @@ EquilibriumSensitivity::EquilibriumSensitivity(const Game& game, const Trajector
       }
     }
   using Curvature = TrajectoryDynamics::Curvature;
-  double residual = linearize(Curvature::kEuler);
+  double residual = linearize(Curvature::kExact);
   if (report_.active_rows > 0) {
     pruneDependentRows();
-    residual = linearize(Curvature::kEuler);
+    residual = linearize(Curvature::kExact);
   }
   prefer_riccati_ = report_.kind != EquilibriumKind::kOpenLoopGame && report_.active_rows == 0;
   report_.residual_initial = residual;
+  bool linearized_here = true;  // the last linearization is the exact one at t_
   if (options.polish) {
     // Newton's method with a backtracking line search on the largest
-    // residual, until no step lowers it (rounding) or it is below 1e-15 of
-    // its scale. The steps take the dynamics' Euler curvature (cheap; the
-    // root is the same, the rate a little slower), the derivatives the exact one.
+    // residual, until rounding: no step lowers it, or it is below 1e-10 of
+    // its scale and a step no longer divides it by 4 (the quadratic phase is
+    // over; further steps only trade rounding). The steps take the exact
+    // curvature: its linearization costs a dozen of the plain one, but the
+    // Euler curvature's steps converge linearly (about a digit per step on
+    // RK4 games), three times as many.
     for (int iteration = 0; iteration < options.max_newton_iterations && residual > 0.0; ++iteration) {
       if (!factorize()) break;
       const std::vector<Vector> u = t_.u;
@@ -104,13 +108,14 @@ EquilibriumSensitivity::EquilibriumSensitivity(const Game& game, const Trajector
       const NewtonStep step = newtonStep();
       const std::vector<Vector> gradient = control_residual_;
       applyStep(u, mu, step, 1.0);
+      linearized_here = false;
       double next = linearize(Curvature::kNone);
-      if (!(next < residual)) {
+      const bool at_rounding = residual <= 1e-10 * gradientScale();
+      if (!(next < residual) && !at_rounding) {
         // A full step that does not lower the residual: far from the root
         // (a flat valley the solver stopped in). A minimizer's Newton step
         // is a descent direction of the potential: backtrack on it (Armijo).
-        // (Near the root, where the potential changes by rounding only, not.)
-        if (riccati_ && residual > 1e-10 * gradientScale()) next = potentialLineSearch(u, gradient, step, residual);
+        if (riccati_) next = potentialLineSearch(u, gradient, step, residual);
         else
           for (double alpha = 0.5; alpha > 1e-3 && !(next < (1.0 - 1e-4 * alpha) * residual); alpha *= 0.5) {
             applyStep(u, mu, step, alpha);
@@ -123,11 +128,13 @@ EquilibriumSensitivity::EquilibriumSensitivity(const Game& game, const Trajector
         break;
       }
       ++report_.newton_iterations;
-      residual = linearize(Curvature::kEuler);
-      if (residual <= 1e-15 * gradientScale()) break;
+      const double before = residual;
+      residual = linearize(Curvature::kExact);
+      linearized_here = true;
+      if (at_rounding && !(residual < 0.25 * before)) break;
     }
   }
-  residual = linearize(Curvature::kExact);
+  if (!linearized_here) residual = linearize(Curvature::kExact);
   report_.residual = residual;
   const bool factored = factorize();
   const double scale = gradientScale();
