@@ -138,7 +138,8 @@ class Fitter {
     }
     // The equilibrium the solver finds from its own start (zero controls)
     // may be another branch (another passing order): keep whichever is
-    // nearer to the observations.
+    // nearer to the observations. None is nearer than one that meets them to rounding.
+    if (followed.ok && metToRounding(followed.cost)) return followed;
     FitPoint own = solved(theta, std::move(game), {}, followed.ok ? followed.cost : kInf);
     if (followed.ok && (!own.ok || followed.cost <= own.cost)) return followed;
     return own;
@@ -261,7 +262,7 @@ class Fitter {
     for (int iteration = 0;; ++iteration) {
       J = jacobian(current);
       identifiable = identifiableColumns(J);
-      if (current.cost <= 1e-28 * std::max(1, obs_.rows())) {
+      if (metToRounding(current.cost)) {
         result_.status = FitStatus::kConverged;  // the observations are met to rounding
         break;
       }
@@ -349,6 +350,9 @@ class Fitter {
       if (!u.allFinite()) return false;
     return !t.x.empty();
   }
+
+  // An objective at the rounding level of the observations: nothing can meet them better.
+  bool metToRounding(double cost) const { return cost <= 1e-28 * std::max(1, obs_.rows()); }
 
   double rms(const FitPoint& p) const {
     return p.ok ? std::sqrt(p.residual.head(obs_.rows()).squaredNorm() / std::max(1, obs_.rows())) : NAN;
