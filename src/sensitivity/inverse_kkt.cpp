@@ -30,7 +30,11 @@ std::vector<Vector> observedStates(const Game& game, const ObservationSet& obs) 
   return x;
 }
 
-// The controls that best carry each observed state to the next (Gauss-Newton on F(x_k, u) = x_{k+1}).
+// The controls that best carry each observed state to the next (Gauss-Newton on F(x_k, u) = x_{k+1}, from the
+// previous step's controls). A map that is periodic in u has other roots (a bicycle's tan(delta): delta + pi
+// moves it the same), whose first-order conditions are not the observed equilibrium's, and a full step can
+// jump to one: each step moves an entry by at most half of max(1, |u_a|) and is backtracked until it lowers
+// the mismatch, so the root found is the one continuous with the start.
 std::vector<Vector> recoveredControls(const Game& game, const std::vector<Vector>& x) {
   JointDynamics dynamics(game);
   std::vector<Vector> u(game.horizon, Vector::Zero(game.controlDim()));
@@ -38,16 +42,29 @@ std::vector<Vector> recoveredControls(const Game& game, const std::vector<Vector
     const int nx = dynamics.stateDim(i), nu = dynamics.controlDim(i);
     const int ox = dynamics.stateOffset(i), ou = dynamics.controlOffset(i);
     DiscreteDynamics& F = dynamics.agent(i);
-    Vector ui = Vector::Zero(nu), next(nx);
+    Vector ui = Vector::Zero(nu), trial(nu), next(nx);
     Matrix A(nx, nx), B(nx, nu);
     for (int k = 0; k < game.horizon; ++k) {
       const Vector xi = x[k].segment(ox, nx), target = x[k + 1].segment(ox, nx);
-      for (int iteration = 0; iteration < 20; ++iteration) {
-        F.step(xi, ui, next);
+      F.step(xi, ui, next);
+      double mismatch = (target - next).norm();
+      for (int iteration = 0; iteration < 60 && mismatch > 0.0; ++iteration) {
         F.linearize(xi, ui, A, B);
-        const Vector step = B.colPivHouseholderQr().solve(target - next);
-        ui += step;
-        if (step.cwiseAbs().maxCoeff() < 1e-13 * (1.0 + ui.cwiseAbs().maxCoeff())) break;
+        Vector step = B.colPivHouseholderQr().solve(target - next);
+        double longest = 0.0;
+        for (int a = 0; a < nu; ++a) longest = std::max(longest, std::abs(step(a)) / (0.5 * std::max(1.0, std::abs(ui(a)))));
+        if (longest > 1.0) step /= longest;
+        double alpha = 1.0, tried = kInf;
+        for (; alpha > 1e-6; alpha *= 0.5) {
+          trial = ui + alpha * step;
+          F.step(xi, trial, next);
+          tried = (target - next).norm();
+          if (tried < mismatch) break;
+        }
+        if (!(tried < mismatch)) break;  // rounding reached
+        ui = trial;
+        mismatch = tried;
+        if ((alpha * step).cwiseAbs().maxCoeff() < 1e-13 * (1.0 + ui.cwiseAbs().maxCoeff())) break;
       }
       u[k].segment(ou, nu) = ui;
     }
@@ -55,14 +72,37 @@ std::vector<Vector> recoveredControls(const Game& game, const std::vector<Vector
   return u;
 }
 
+// The control entries inside their bounds (k * m + c), after putting the recovered ones within rounding of a
+// bound onto it (the solvers' box QP leaves a clamped control exactly there).
+std::vector<char> freeControls(const Game& game, std::vector<Vector>& u) {
+  const int m = game.controlDim();
+  std::vector<char> free(u.size() * m, 1);
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const Agent& a = game.agents[i];
+    if (!a.hasControlBounds()) continue;
+    const int ou = game.controlOffset(i);
+    for (std::size_t k = 0; k < u.size(); ++k)
+      for (int e = 0; e < a.dynamics->controlDim(); ++e) {
+        double& v = u[k](ou + e);
+        for (const double bound : {a.u_min.size() ? a.u_min(e) : -kInf, a.u_max.size() ? a.u_max(e) : kInf})
+          if (std::isfinite(bound) && std::abs(v - bound) <= 1e-7 * (1.0 + std::abs(bound))) {
+            v = bound;
+            free[k * m + ou + e] = 0;
+          }
+      }
+  }
+  return free;
+}
+
 struct Conditions {
   Vector residual;  // each objective's gradient w.r.t. its own controls, stacked over the steps
   Matrix columns;   // d residual / d theta
 };
 
-// Rows of the agents in `rows_of` only (all when empty).
+// Rows of the agents in `rows_of` only (all when empty), and of the control entries `free` (k * m + c; all when
+// empty): a control at its bound meets its condition with a multiplier, which is not observed.
 Conditions conditionsAt(const Game& game, const Trajectory& t, const ParameterSet& params, bool open_loop_game,
-                        const std::vector<char>& rows_of) {
+                        const std::vector<char>& rows_of, const std::vector<char>& free) {
   const int K = game.horizon, n = game.stateDim(), m = game.controlDim(), p = params.size();
   const bool game_kind = equilibriumKindOf(game, open_loop_game) == EquilibriumKind::kOpenLoopGame;
   std::vector<int> roles;
@@ -94,12 +134,15 @@ Conditions conditionsAt(const Game& game, const Trajectory& t, const ParameterSe
     }
   }
   (void)n;
-  if (rows_of.empty()) return out;
+  if (rows_of.empty() && free.empty()) return out;
   std::vector<int> kept;
   for (int k = 0; k < K; ++k)
     for (int i = 0; i < game.agentCount(); ++i)
-      if (rows_of[i])
-        for (int e = 0; e < game.agents[i].dynamics->controlDim(); ++e) kept.push_back(k * m + game.controlOffset(i) + e);
+      if (rows_of.empty() || rows_of[i])
+        for (int e = 0; e < game.agents[i].dynamics->controlDim(); ++e) {
+          const int row = k * m + game.controlOffset(i) + e;
+          if (free.empty() || free[row]) kept.push_back(row);
+        }
   Conditions selected;
   selected.residual.resize(static_cast<Eigen::Index>(kept.size()));
   selected.columns.resize(static_cast<Eigen::Index>(kept.size()), p);
@@ -116,8 +159,10 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
                                  bool open_loop_game, const std::vector<Vector>& prior_controls, int rounds) {
   InverseKktResult out;
   out.theta = params.values(game);
-  if (game.constrained()) {
-    out.why_not = "the game has bounds or hard constraints (their multipliers are not observed)";
+  bool state_constraints = !game.constraints.empty();
+  for (const Agent& a : game.agents) state_constraints = state_constraints || a.hasStateBounds();
+  if (state_constraints) {
+    out.why_not = "the game has state bounds or hard constraints (their multipliers are not observed)";
     return out;
   }
   std::vector<char> rows_of;
@@ -134,13 +179,31 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
     out.why_not = "not every state entry of every agent is observed at every knot";
     return out;
   }
+  // Controls at a bound: their rows are left out (from a reconstruction too, whose controls the solver's box
+  // QP does not limit: they are clamped onto the bounds first).
+  std::vector<char> free;
+  if (game.constrained()) {
+    if (out.reconstructed) {
+      for (int i = 0; i < game.agentCount(); ++i) {
+        const Agent& a = game.agents[i];
+        if (!a.hasControlBounds()) continue;
+        const int ou = game.controlOffset(i), nu = a.dynamics->controlDim();
+        for (auto& uk : out.trajectory.u) {
+          if (a.u_min.size()) uk.segment(ou, nu) = uk.segment(ou, nu).cwiseMax(a.u_min);
+          if (a.u_max.size()) uk.segment(ou, nu) = uk.segment(ou, nu).cwiseMin(a.u_max);
+        }
+      }
+      out.trajectory.x = rollout(game, out.trajectory.u);
+    }
+    free = freeControls(game, out.trajectory.u);
+  }
   out.applicable = true;
   const Vector lower = params.lowerBounds();
   Vector scale(params.size());
   for (int j = 0; j < params.size(); ++j) scale(j) = std::max(1.0, std::abs(out.theta(j)));
   for (int round = 0; round < rounds; ++round) {
     const Game current = params.applied(game, out.theta);
-    const Conditions c = conditionsAt(current, out.trajectory, params, open_loop_game, rows_of);
+    const Conditions c = conditionsAt(current, out.trajectory, params, open_loop_game, rows_of, free);
     const double norm = c.residual.norm();
     if (round == 0) out.residual_initial = norm;
     out.residual = norm;
@@ -163,7 +226,8 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
     if (moved < 1e-12) break;
   }
   out.residual =
-      conditionsAt(params.applied(game, out.theta), out.trajectory, params, open_loop_game, rows_of).residual.norm();
+      conditionsAt(params.applied(game, out.theta), out.trajectory, params, open_loop_game, rows_of, free)
+          .residual.norm();
   return out;
 }
 

@@ -13,6 +13,10 @@
 // normalization: directions the conditions do not see, among them the
 // scale of an objective whose every weight is fitted, keep the scenario's values.
 //
+// Control bounds: a control at its bound meets its condition with a
+// multiplier that is not observed, so its rows are left out (the others hold
+// with equality). State bounds and hard constraints make it not applicable.
+//
 // With partial observations (some agents, some knots, positions only), and
 // `prior_controls` given (the scenario's equilibrium), the trajectory is
 // first reconstructed: the controls that pass closest to the observations
