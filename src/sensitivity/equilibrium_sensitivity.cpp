@@ -257,37 +257,37 @@ void EquilibriumSensitivity::buildHessians() {
   const int K = game.horizon, n = game.stateDim();
   const bool potential = report_.kind != EquilibriumKind::kOpenLoopGame;
   const int O = static_cast<int>(roles_.size());
-  std::vector<std::vector<Matrix>> Hxx(O, std::vector<Matrix>(K)), Hux(O, std::vector<Matrix>(K)),
-      Huu(O, std::vector<Matrix>(K));
-  std::vector<Matrix> HK(O);
-  for (int o = 0; o < O; ++o) {
+  // Into the model's own matrices: after the first pass every assignment keeps its size (no allocation).
+  auto fill = [&](int o, std::vector<Matrix>& Hxx, std::vector<Matrix>& Hux, std::vector<Matrix>& Huu, Matrix& HK) {
+    Hxx.resize(K);
+    Hux.resize(K);
+    Huu.resize(K);
     for (int k = 0; k < K; ++k) {
       const KnotDerivatives& d = derivatives_[o].stage(k);
-      Hxx[o][k] = d.Hxx;
-      Hux[o][k] = d.Hux;
-      Huu[o][k] = d.Huu;
-      dynamics_.addCurvature(k, costate_[o][k + 1], Hxx[o][k], Hux[o][k], Huu[o][k]);
+      Hxx[k] = d.Hxx;
+      Hux[k] = d.Hux;
+      Huu[k] = d.Huu;
+      dynamics_.addCurvature(k, costate_[o][k + 1], Hxx[k], Hux[k], Huu[k]);
       if (potential && k >= 1)
         for (std::size_t a = 0; a < active_[k - 1].size(); ++a)
-          set_.addHessian(active_[k - 1][a], k, t_.x[k], mu_[k - 1][a], Hxx[o][k]);
+          set_.addHessian(active_[k - 1][a], k, t_.x[k], mu_[k - 1][a], Hxx[k]);
     }
-    HK[o] = derivatives_[o].terminal().Hxx;
+    HK = derivatives_[o].terminal().Hxx;
     if (potential)
       for (std::size_t a = 0; a < active_[K - 1].size(); ++a)
-        set_.addHessian(active_[K - 1][a], K, t_.x[K], mu_[K - 1][a], HK[o]);
-  }
-  std::vector<Matrix> A(K), B(K);
-  for (int k = 0; k < K; ++k) {
-    A[k] = dynamics_.A(k);
-    B[k] = dynamics_.B(k);
-  }
+        set_.addHessian(active_[K - 1][a], K, t_.x[K], mu_[K - 1][a], HK);
+  };
+  auto copyDynamics = [&](std::vector<Matrix>& A, std::vector<Matrix>& B) {
+    A.resize(K);
+    B.resize(K);
+    for (int k = 0; k < K; ++k) {
+      A[k] = dynamics_.A(k);
+      B[k] = dynamics_.B(k);
+    }
+  };
   if (riccati_) {
-    lq_.A = std::move(A);
-    lq_.B = std::move(B);
-    lq_.Hxx = std::move(Hxx[0]);
-    lq_.Hux = std::move(Hux[0]);
-    lq_.Huu = std::move(Huu[0]);
-    lq_.HK = std::move(HK[0]);
+    fill(0, lq_.Hxx, lq_.Hux, lq_.Huu, lq_.HK);
+    copyDynamics(lq_.A, lq_.B);
     lq_.free = free_;
     lq_.blocks.clear();
     for (int i = 0; i < game.agentCount(); ++i)
@@ -301,12 +301,12 @@ void EquilibriumSensitivity::buildHessians() {
     for (int i = 0; i < game.agentCount(); ++i)
       for (int e = 0; e < game.agents[i].dynamics->controlDim(); ++e)
         kkt_model_.control_objective[game.controlOffset(i) + e] = i;
-  kkt_model_.A = std::move(A);
-  kkt_model_.B = std::move(B);
-  kkt_model_.Hxx = std::move(Hxx);
-  kkt_model_.Hux = std::move(Hux);
-  kkt_model_.Huu = std::move(Huu);
-  kkt_model_.HK = std::move(HK);
+  kkt_model_.Hxx.resize(O);
+  kkt_model_.Hux.resize(O);
+  kkt_model_.Huu.resize(O);
+  kkt_model_.HK.resize(O);
+  for (int o = 0; o < O; ++o) fill(o, kkt_model_.Hxx[o], kkt_model_.Hux[o], kkt_model_.Huu[o], kkt_model_.HK[o]);
+  copyDynamics(kkt_model_.A, kkt_model_.B);
   kkt_model_.free = free_;
   kkt_model_.row_gradients.assign(K, {});
   for (int k = 1; k <= K; ++k)

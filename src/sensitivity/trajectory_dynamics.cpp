@@ -5,7 +5,12 @@
 
 namespace pilqr {
 
-TrajectoryDynamics::TrajectoryDynamics(const Game& game) : game_(&game), dynamics_(game) {}
+TrajectoryDynamics::TrajectoryDynamics(const Game& game) : game_(&game), dynamics_(game) {
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const int z = dynamics_.stateDim(i) + dynamics_.controlDim(i);
+    curvature_scratch_.emplace_back(z, z);
+  }
+}
 
 void TrajectoryDynamics::linearize(const Trajectory& t, Curvature curvature) {
   const Game& game = *game_;
@@ -76,13 +81,12 @@ void TrajectoryDynamics::addCurvature(int k, const ConstVectorRef& lambda, Matri
     }
     if (curvature_ != Curvature::kExact) continue;
     const auto& tensor = dJ_[k][i];
-    // H(a, c) = sum_r lambda_r d J(r, a) / d z_c, symmetrized.
-    Matrix H(nx + nu, nx + nu);
-    for (int c = 0; c < nx + nu; ++c) H.col(c) = tensor[c].transpose() * li;
-    H = 0.5 * (H + H.transpose()).eval();
-    hxx.block(ox, ox, nx, nx) += H.topLeftCorner(nx, nx);
-    hux.block(ou, ox, nu, nx) += H.bottomLeftCorner(nu, nx);
-    huu.block(ou, ou, nu, nu) += H.bottomRightCorner(nu, nu);
+    // H(a, c) = sum_r lambda_r d J(r, a) / d z_c, symmetrized (into the agent's scratch: no allocation per step).
+    Matrix& H = curvature_scratch_[i];
+    for (int c = 0; c < nx + nu; ++c) H.col(c).noalias() = tensor[c].transpose() * li;
+    hxx.block(ox, ox, nx, nx) += 0.5 * (H.topLeftCorner(nx, nx) + H.topLeftCorner(nx, nx).transpose());
+    hux.block(ou, ox, nu, nx) += 0.5 * (H.bottomLeftCorner(nu, nx) + H.topRightCorner(nx, nu).transpose());
+    huu.block(ou, ou, nu, nu) += 0.5 * (H.bottomRightCorner(nu, nu) + H.bottomRightCorner(nu, nu).transpose());
   }
 }
 

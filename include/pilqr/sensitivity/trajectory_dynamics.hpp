@@ -41,6 +41,7 @@ class TrajectoryDynamics {
   std::vector<Matrix> A_, B_;
   // [k][agent][c]: d [A_i B_i] / d z_c for c over agent i's (x_i, u_i): nx_i x (nx_i + nu_i).
   std::vector<std::vector<std::vector<Matrix>>> dJ_;
+  mutable std::vector<Matrix> curvature_scratch_;  // [agent]: (nx_i + nu_i)^2, addCurvature's work space
 };
 
 }  // namespace pilqr
