@@ -10,8 +10,9 @@
 // O(h^2 F'''') + O(eps / h) with h = 1e-5 (1 + |z|), about 1e-10 relative;
 // the derivatives of an equilibrium use it. Curvature::kEuler is the
 // model's analytic Euler part dt lambda' f_zz (DiscreteDynamics::addCurvature:
-// exact for Euler, O(dt^2) off for RK4), for Newton steps, whose root it
-// does not change.
+// exact for Euler, O(dt^2) off for RK4): a dozen times cheaper, but Newton
+// steps with it converge only linearly on RK4 games (about a digit a step),
+// so the sensitivities' polish takes the exact one.
 #include <vector>
 
 #include "pilqr/game/trajectory.hpp"
