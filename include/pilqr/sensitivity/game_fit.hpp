@@ -57,7 +57,8 @@ struct FitOptions {
   // first-order prediction: the branch the fit is on) and by the solver from
   // its own start, zero controls (the equilibrium it picks for the game: it
   // may be another branch, another passing order), the one nearer to the
-  // observations kept. false: continuation alone, the solver only where it
+  // observations kept (not where the continued one meets them to rounding:
+  // none can be nearer). false: continuation alone, the solver only where it
   // fails (half the work; the fit may end on another branch than the observed one).
   bool branch_search = true;
   int max_iterations = 30;
