@@ -145,14 +145,31 @@ TEST(Mpc, WaypointsAreTheFirstPlannedStates) {
 }
 
 // A solve that fails keeps the shifted previous plan: commands stay finite
-// and the failure is counted.
+// and the failure is counted. A failed replan is one whose plan is not flown:
+// out of iterations with a feasible iterate (the unconstrained intersection's
+// one-iteration replans) it is flown and is no failure; out of iterations with
+// the separation not yet met (intersection3_limits, one inner and one outer
+// iteration, no initial plan) a fallback is flown and each one counts.
 TEST(Mpc, FailedSolvesKeepFiniteCommands) {
-  const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  MpcOptions options = scenarioOptions(game);
+  const Game plain = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
+  MpcOptions options = scenarioOptions(plain);
   options.solver.max_iterations = 1;
+  options.duration = 2.0;
+  const MpcRun capped = runClosedLoop(plain, options);
+  EXPECT_EQ(capped.failed_steps, 0);
+  EXPECT_EQ(capped.fallbacks[static_cast<int>(PlanFallback::kNone)], static_cast<int>(capped.plans.size()));
+
+  const Game game = loadScenarioFile(test::scenarioPath("intersection3_limits.yaml"));
+  options = scenarioOptions(game);
+  options.solver.max_iterations = 1;
+  options.solver.max_outer_iterations = 1;
+  options.initial_plan = false;
   options.duration = 2.0;
   const MpcRun run = runClosedLoop(game, options);
   EXPECT_GT(run.failed_steps, 0);
+  int fell_back = 0;
+  for (const auto& plan : run.plans) fell_back += plan.fallback != PlanFallback::kNone;
+  EXPECT_EQ(run.failed_steps, fell_back);
   for (const auto& u : run.controls) ASSERT_TRUE(u.allFinite());
   for (const auto& x : run.states) ASSERT_TRUE(x.allFinite());
 }

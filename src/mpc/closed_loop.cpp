@@ -156,7 +156,9 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
     if (plan.solve_time_ms > 1000.0 * run.plant_dt) ++run.over_budget_steps;
     const bool out_of_time = plan.status == SolverStatus::kTimeBudget;
     if (out_of_time) ++run.time_budget_steps;
-    if (plan.status != SolverStatus::kConverged && !(out_of_time && plan.replanned)) ++run.failed_steps;
+    // Failed: the replan's plan was not flown. A best iterate that was (out of time, at the iteration cap,
+    // feasible) is a plan, as a fixed iteration count per replan is in real-time MPC.
+    if (plan.status != SolverStatus::kConverged && !plan.replanned) ++run.failed_steps;
     if (plan.status == SolverStatus::kConstraintViolation) ++run.infeasible_steps;  // a fallback plan was used
     ++run.fallbacks[static_cast<int>(plan.fallback)];
     if (tracking) {

@@ -86,4 +86,70 @@ void PlanTracker::track(const ConstVectorRef& x0, double fraction, const std::ve
   }
 }
 
+StepGuard::StepGuard(const Game& game, const ConstraintSet& rows, double margin)
+    : rows_(&rows),
+      margin_(margin),
+      dynamics_(game),
+      lower_(Vector::Constant(game.controlDim(), -INFINITY)),
+      upper_(Vector::Constant(game.controlDim(), INFINITY)),
+      next_(game.stateDim()),
+      gradient_(game.stateDim()),
+      direction_(game.controlDim()),
+      best_(game.controlDim()) {
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const Agent& a = game.agents[i];
+    const int o = game.controlOffset(i), n = a.dynamics->stateDim(), m = a.dynamics->controlDim();
+    if (a.u_min.size()) lower_.segment(o, m) = a.u_min;
+    if (a.u_max.size()) upper_.segment(o, m) = a.u_max;
+    A_.push_back(Matrix::Zero(n, n));
+    B_.push_back(Matrix::Zero(n, m));
+  }
+}
+
+double StepGuard::largestExcess(const ConstVectorRef& x, const ConstVectorRef& u, int& worst) {
+  dynamics_.step(x, u, next_);
+  double largest = 0.0;
+  worst = -1;
+  for (int r = 0; r < rows_->rowCount(); ++r) {
+    // A state bound (constraint -1) exactly; a constraint with the margin.
+    const double limit = rows_->row(r).constraint < 0 ? 0.0 : -margin_;
+    const double excess = rows_->value(r, 1, next_) - limit;
+    if (excess > largest) largest = excess, worst = r;
+  }
+  return largest;
+}
+
+double StepGuard::guard(const ConstVectorRef& x, VectorRef u, const std::vector<bool>& active) {
+  // Aimed a little inside each limit, so that a linear row is kept after its Newton step despite rounding.
+  constexpr double kSlack = 1e-6;
+  constexpr int kIterations = 20;
+  int worst = -1;
+  double excess = largestExcess(x, u, worst);
+  if (worst < 0) return 0.0;
+  best_ = u;
+  double best_excess = excess;
+  for (int it = 0; it < kIterations && worst >= 0; ++it) {
+    dynamics_.linearize(x, u, A_, B_);
+    gradient_.setZero();
+    rows_->addGradient(worst, 1, next_, 1.0, gradient_);
+    // d row / du through the step: B' grad, agent by agent (B is block diagonal).
+    for (int i = 0; i < dynamics_.agentCount(); ++i) {
+      auto d = direction_.segment(dynamics_.controlOffset(i), dynamics_.controlDim(i));
+      if (!active.empty() && !active[i]) d.setZero();
+      else d.noalias() = B_[i].transpose() * gradient_.segment(dynamics_.stateOffset(i), dynamics_.stateDim(i));
+    }
+    const double norm2 = direction_.squaredNorm();
+    if (!(norm2 > 1e-18)) break;  // no control reaches this row within one step
+    u -= ((excess + kSlack) / norm2) * direction_;
+    u = u.cwiseMax(lower_).cwiseMin(upper_);
+    excess = largestExcess(x, u, worst);
+    if (excess < best_excess) {
+      best_excess = excess;
+      best_ = u;
+    }
+  }
+  u = best_;
+  return best_excess;
+}
+
 }  // namespace pilqr

@@ -169,6 +169,7 @@ Planner::Planner(const Game& game, const PlannerOptions& options)
       braking_(game_, options.plan_horizon),
       tracker_(game_, options.plan_horizon),
       scenario_constraints_(game_),
+      guard_(game_, scenario_constraints_, options.constraint_backoff),
       monitor_(game_, period_, options.plant) {
   if (options_.estimation) {
     options_.decompose = false;  // the estimates change the game: one joint solver reads them
@@ -524,28 +525,39 @@ void Planner::fallBack() {
   // an unusable component). Where that rollout breaks one of the scenario's
   // hard constraints at a knot the plan covers, or its feedback runs away
   // (a measurement far off the plan), the plan as it was solved, shifted.
+  // Either way the command (the first control, flown from the measured state) is guarded
+  // (StepGuard): a control solved for another state can carry the next one over a bound.
   if (plan_age_ >= 0 && plan_age_ < options_.plan_horizon) {
     plan_.fallback = PlanFallback::kPreviousPlan;
-    if (decomposed_ || !options_.follow_kept_plan) return;
-    const double fraction = (plan_.time - plan_start_) / game_.dt;
-    tracker_.track(x0_, fraction, kept_states_, kept_controls_, plan_.gains, plan_.states, plan_.controls);
-    states_start_ = plan_.time;
-    bool tame = true;
-    for (const Vector& u : plan_.controls) tame = tame && detail::withinLimits(u, options_.solver);
-    for (const Vector& x : plan_.states) tame = tame && detail::withinLimits(x, options_.solver);
-    if (tame && keptPlanHolds()) return;
-    for (int k = 0; k < options_.plan_horizon; ++k) plan_.controls[k] = kept_controls_[k];
-    for (int k = 0; k <= options_.plan_horizon; ++k) plan_.states[k] = kept_states_[k];
-    states_start_ = plan_start_;
+    if (!decomposed_) {
+      // As solved (a guarded first control of an earlier update is not carried on).
+      for (int k = 0; k < options_.plan_horizon; ++k) plan_.controls[k] = kept_controls_[k];
+      if (options_.follow_kept_plan) followKeptPlan();
+    }
+    guard_.guard(x0_, plan_.controls[0], active_);
     return;
   }
   plan_.fallback = PlanFallback::kBraking;
   plan_age_ = -1;
   plan_start_ = states_start_ = plan_.time;
   braking_.plan(x0_, plan_.states, plan_.controls);
+  guard_.guard(x0_, plan_.controls[0], active_);
   for (auto& K : plan_.gains) K.setZero();
   for (auto& block : plan_.gain_blocks)
     for (auto& K : block.K) K.setZero();
+}
+
+void Planner::followKeptPlan() {
+  const double fraction = (plan_.time - plan_start_) / game_.dt;
+  tracker_.track(x0_, fraction, kept_states_, kept_controls_, plan_.gains, plan_.states, plan_.controls);
+  states_start_ = plan_.time;
+  bool tame = true;
+  for (const Vector& u : plan_.controls) tame = tame && detail::withinLimits(u, options_.solver);
+  for (const Vector& x : plan_.states) tame = tame && detail::withinLimits(x, options_.solver);
+  if (tame && keptPlanHolds()) return;
+  for (int k = 0; k < options_.plan_horizon; ++k) plan_.controls[k] = kept_controls_[k];
+  for (int k = 0; k <= options_.plan_horizon; ++k) plan_.states[k] = kept_states_[k];
+  states_start_ = plan_start_;
 }
 
 void Planner::commitTopology(double t) {

@@ -105,7 +105,7 @@ struct MpcRun {
   std::vector<int> largest_components; // one per replan: agents in its largest component
   std::vector<int> rebuilt_components; // one per replan: component solvers built (0: partition reused)
   int over_budget_steps = 0;           // replans whose solve took longer than the period (1 / rate)
-  int failed_steps = 0;                // replans that did not converge (out of time with a plan: not failed)
+  int failed_steps = 0;                // replans whose plan was not flown (a fallback was; see Planner)
   int time_budget_steps = 0;           // replans stopped by solver.time_budget
   int infeasible_steps = 0;            // replans that came back constraint_violation (the shifted plan was kept)
   // Topology tracking: switches over the run (pairs whose passing order or

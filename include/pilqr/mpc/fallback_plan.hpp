@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pilqr/game/constraint_set.hpp"
 #include "pilqr/game/game.hpp"
 #include "pilqr/game/trajectory.hpp"
 
@@ -61,6 +62,38 @@ class PlanTracker {
   int horizon_;
   JointDynamics dynamics_;
   Vector lower_, upper_, dx_, reference_;
+};
+
+// A fallback's first control is flown from the measured state, which noise
+// moved off the state the plan was solved from: from there the plan's control
+// can carry the next state over a bound (bottleneck4's double integrators
+// exceeded their speed bound by up to 0.027 m/s in kept-plan fallbacks, each
+// agent's acceleration as solved for a lower speed). StepGuard changes the
+// control as little as it can so that the state one step of dt ahead keeps
+// every row: the state bounds exactly (the plant's noise does not carry an
+// entry past a bound), the other hard constraints with `margin` to spare (the
+// noise of one period). Row by row on the linearized step (the row that
+// exceeds most first, a Newton step on it), within the control bounds; where
+// one step cannot reach every row (a position row of a second-order model),
+// the control that exceeds least.
+class StepGuard {
+ public:
+  // `rows`: the scenario's (they must outlive the guard), evaluated at knot 1.
+  StepGuard(const Game& game, const ConstraintSet& rows, double margin);
+  // Moves u (the joint control from the joint state x) in place; agents with
+  // `active` false keep theirs (empty: every agent may move). Returns the
+  // largest excess left (0: every row kept). No heap use.
+  double guard(const ConstVectorRef& x, VectorRef u, const std::vector<bool>& active = {});
+
+ private:
+  // The state after one step under u (into next_), and the row exceeding its limit most (-1: none).
+  double largestExcess(const ConstVectorRef& x, const ConstVectorRef& u, int& worst);
+
+  const ConstraintSet* rows_;
+  double margin_;
+  JointDynamics dynamics_;
+  std::vector<Matrix> A_, B_;  // per agent: the step's Jacobian blocks
+  Vector lower_, upper_, next_, gradient_, direction_, best_;
 };
 
 }  // namespace pilqr

@@ -246,6 +246,8 @@ class Planner {
   bool withinBackoff(const SolveResult& result) const;
   // After an unusable replan: the shifted previous plan while it lasts, else the braking plan.
   void fallBack();
+  // follow_kept_plan: the kept plan from the measured state by its gains, where that keeps the scenario's rows.
+  void followKeptPlan();
 
   Game game_;  // the solvers keep a pointer to it: a Planner never moves
   PlannerOptions options_;
@@ -277,6 +279,9 @@ class Planner {
   // The scenario's hard constraints and bounds (without the planner's clearance): a kept plan
   // whose rollout from the measured state breaks one at a knot is not used.
   ConstraintSet scenario_constraints_;
+  // A fallback's first control, from the measured state, kept from carrying the next state over a
+  // scenario row (bounds exactly, the rest with the back-off to spare).
+  StepGuard guard_;
   // After an unusable replan: whether following the kept plan from the measured state keeps the scenario's rows.
   bool keptPlanHolds() const;
   PlantMonitor monitor_;
