@@ -100,7 +100,14 @@ Game plannedGame(const Game& game, const PlannerOptions& options) {
 // `backoff` (m, PlannerOptions::constraint_backoff) tightens them further
 // for a closed loop with noise: obstacles and walls by `backoff`, a pair's
 // distance by sqrt(2) backoff (the difference of two agents' independent
-// noises), again stopping at the starts and goals. Returns the largest margin.
+// noises), again stopping at the starts and goals. A constraint kept by a
+// footprint's circles (road, polygon_obstacle) has its margin raised by the
+// back-off times its rows' largest gradient norm over the whole state at the
+// start: the noise moves every entry, and the heading turns the footprint's
+// end circles (an obstacle's, a wall's row has gradient norm 1 and a pair's
+// sqrt 2: the same rule). onramp_merge with noise 0.02 cut 3 cm over a road
+// edge with the road planned as given. Returns the largest tightening by the
+// back-off (of the rows' own units).
 double addKnotClearance(Game& game, double backoff) {
   double largest = 0.0;
   const auto step = [&game](int i, int dims) { return positionSpeedBound(game.agents[i], dims) * game.dt; };
@@ -108,11 +115,29 @@ double addKnotClearance(Game& game, double backoff) {
   for (auto& c : game.constraints) {
     const bool obstacle = c->type() == "obstacle", pair = c->type() == "min_distance";
     const bool wall = c->type() == "halfplane";
-    if (!obstacle && !pair && !(wall && backoff > 0.0)) continue;
+    const bool footprint = c->type() == "road" || c->type() == "polygon_obstacle";
+    if (!obstacle && !pair && !((wall || footprint) && backoff > 0.0)) continue;
     TermArguments args = c->arguments();
     const std::vector<int>& agents = c->agents();
     double margin = 0.0, room = std::numeric_limits<double>::infinity();
-    if (wall) {
+    if (footprint) {
+      double scale = 1.0;
+      for (int j = 0; j < c->rowCount(); ++j) {
+        const Agent& a = game.agents[c->rowAgents(j).a];
+        const Vector none;
+        Vector gradient = Vector::Zero(a.x0.size()), unused;
+        RowGradient g{gradient, unused};
+        c->addGradient(j, 1, a.x0, none, 1.0, g);
+        scale = std::max(scale, gradient.norm());
+        room = std::min(room, -c->value(j, 1, a.x0, none));
+        // A goal off the road is a region's marker (a goal that weighs only y), not a place to reach.
+        const double at_goal = a.tracking.goal.size() == a.x0.size() ? c->value(j, 1, a.tracking.goal, none) : 1.0;
+        if (at_goal <= 0.0) room = std::min(room, -at_goal);
+      }
+      margin = std::max(0.0, std::min(backoff * scale, room));
+      args.with("margin", args.number("margin", 0.0) + margin);
+      largest = std::max(largest, margin);
+    } else if (wall) {
       // normal . p >= offset: the offset moves inwards by the back-off (the normal has unit length).
       const Vector normal = args.vector("normal");
       const double offset = args.number("offset");
@@ -125,6 +150,7 @@ double addKnotClearance(Game& game, double backoff) {
       }
       margin = std::max(0.0, std::min(margin, room));
       args.with("offset", offset + margin);
+      largest = std::max(largest, margin);
     } else if (obstacle) {
       const Vector center = args.vector("center");
       const double radius = args.number("radius");
@@ -138,6 +164,7 @@ double addKnotClearance(Game& game, double backoff) {
       }
       margin = std::max(0.0, std::min(margin, room));
       args.with("radius", radius + margin);
+      largest = std::max(largest, std::min(margin, backoff));
     } else {
       const double distance = args.number("distance");
       for (std::size_t p = 0; p < agents.size(); ++p)
@@ -153,9 +180,9 @@ double addKnotClearance(Game& game, double backoff) {
         }
       margin = std::max(0.0, std::min(margin, room));
       args.with("distance", distance + margin);
+      largest = std::max(largest, std::min(margin, std::sqrt(2.0) * backoff));
     }
     if (margin > 0.0) c = makeConstraint(game, c->type(), args, agents);
-    largest = std::max(largest, margin);
   }
   return largest;
 }
@@ -178,7 +205,7 @@ Planner::Planner(const Game& game, const PlannerOptions& options)
   }
   // After monitor_ (and the estimator) took the scenario's constraints: the
   // solvers plan with the clearance. Once: buildSolver() runs again on new estimates.
-  if (game_.constrained()) addKnotClearance(game_, options_.constraint_backoff);
+  if (game_.constrained()) backoff_tightening_ = addKnotClearance(game_, options_.constraint_backoff);
   buildSolver();
   if (options.consistency.alternatives > 0 && !potential_ && !constrained_)
     throw std::invalid_argument(
@@ -481,20 +508,26 @@ bool Planner::usable(const SolveResult& result) const {
   const SolverStatus s = result.status;
   const bool best_iterate = result.converged() || s == SolverStatus::kMaxIterations ||
                             s == SolverStatus::kTimeBudget || s == SolverStatus::kInterrupted;
-  if (!best_iterate || !allFinite(result.trajectory.u) || !allFinite(result.trajectory.x)) return false;
+  if (!allFinite(result.trajectory.u) || !allFinite(result.trajectory.x)) return false;
+  // Out of outer iterations short of the tightened constraints: within the back-off it is a plan too.
+  if (!best_iterate) return constrained_ && s == SolverStatus::kConstraintViolation && withinBackoff(result);
   if (!constrained_ || result.constraints.max_violation <= options_.solver.constraint_tolerance) return true;
   return withinBackoff(result);
 }
 
 bool Planner::withinBackoff(const SolveResult& result) const {
-  // A replan stopped early (out of time, at its cap) from a measured state
-  // that noise pushed into the back-off: it cuts into the back-off by no
-  // more than the back-off itself (the knot clearance kept) and keeps every
-  // row of the scenario (its bounds too) at every knot. That plan starts
-  // where the robot is; the kept plan, flown from where the robot no longer
-  // is, drifts further in (docs/mpc.md, "Noise").
+  // A replan stopped early (out of time, at its cap, out of outer
+  // iterations) from a measured state that noise pushed into the back-off:
+  // it cuts into what it plans by no more than the back-off tightened it (the
+  // knot clearance kept) and keeps every row of the scenario (its bounds too)
+  // at every knot. That plan starts where the robot is; the kept plan, flown
+  // from where the robot no longer is, drifts further in (docs/mpc.md,
+  // "Noise"). A road's first knot cannot always get back inside its raised
+  // margin within one step: onramp_merge (noise 0.02, seed 3) came back
+  // constraint_violation 28 times in a row and braked off the road.
   const double backoff = options_.constraint_backoff;
-  if (!(backoff > 0.0) || result.converged() || !(result.constraints.max_violation <= backoff)) return false;
+  if (!(backoff > 0.0) || result.converged() || !(result.constraints.max_violation <= backoff_tightening_))
+    return false;
   const double tolerance = options_.plant.tolerance;
   for (int k = 1; k <= options_.plan_horizon; ++k)
     for (int r = 0; r < scenario_constraints_.rowCount(); ++r)

@@ -282,6 +282,8 @@ class Planner {
   // A fallback's first control, from the measured state, kept from carrying the next state over a
   // scenario row (bounds exactly, the rest with the back-off to spare).
   StepGuard guard_;
+  // The most the back-off tightened a constraint (its rows' units): how far a replan within it may cut in.
+  double backoff_tightening_ = 0.0;
   // After an unusable replan: whether following the kept plan from the measured state keeps the scenario's rows.
   bool keptPlanHolds() const;
   PlantMonitor monitor_;
