@@ -141,5 +141,40 @@ TEST(PlannerBackoff, AReplanOutOfTimeWithinTheBackoffIsFlown) {
   }
 }
 
+// A push the first knot cannot undo: 9 cm towards the cylinder, where one
+// step (0.05 s at up to 1 m/s per axis) moves 7 cm and the plan was
+// tightened by 9.5 cm (the knot clearance and the back-off). The replan runs out of outer iterations
+// short of what it plans (constraint_violation) by less than the back-off
+// tightened it, and keeps the scenario's radius, so it is flown. A road's
+// first knot cannot always get back inside its raised margin within one step
+// either: onramp_merge (noise 0.02) came back constraint_violation 28 times
+// in a row, fell back and braked off the road.
+TEST(PlannerBackoff, AReplanShortOfItsTightenedConstraintsWithinTheBackoffIsFlown) {
+  Game game = test::quadPastCylinder(0.05, 0.3);
+  game.agents[0].x0(0) = -0.5;
+  PlannerOptions options;
+  options.plan_horizon = 10;
+  options.rate = 20.0;
+  options.constraint_backoff = 0.06;
+  Planner planner(game, options);
+  const Plan& initial = planner.initialPlan(0.0, game.jointInitialState());
+  ASSERT_EQ(initial.status, SolverStatus::kConverged);
+  const double radius = argument(planner, "obstacle", "radius");
+  ASSERT_NEAR(radius, 0.3 + 0.5 * std::sqrt(2.0) * 0.05 + 0.06, 1e-9);
+  int closest = 1;
+  for (int k = 1; k <= options.plan_horizon; ++k)
+    if (initial.states[k].head(2).norm() < initial.states[closest].head(2).norm()) closest = k;
+  ASSERT_NEAR(initial.states[closest].head(2).norm(), radius, 2e-3);
+  Vector measured = initial.states[closest];
+  measured.head(2) -= 0.09 * initial.states[closest].head(2).normalized();
+  ASSERT_GT(measured.head(2).norm(), 0.3);  // still out of the scenario's cylinder
+  const Plan& plan = planner.update(0.0, measured);
+  ASSERT_EQ(plan.status, SolverStatus::kConstraintViolation);
+  EXPECT_TRUE(plan.replanned);
+  EXPECT_EQ(plan.fallback, PlanFallback::kNone);
+  EXPECT_TRUE(plan.states[0].isApprox(measured));  // planned from where the robot is
+  for (std::size_t k = 1; k < plan.states.size(); ++k) EXPECT_GT(plan.states[k].head(2).norm(), 0.3) << k;
+}
+
 }  // namespace
 }  // namespace pilqr
