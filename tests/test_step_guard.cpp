@@ -81,6 +81,43 @@ TEST(StepGuard, KeepsTheNextPositionOutOfAnObstacleWithTheMargin) {
   EXPECT_LT(next.head(2).norm(), 0.3 + 0.06 + 1e-3);  // no further than it needs
 }
 
+// A unicycle that cannot reverse (v >= 0), 5 cm short of a wall at x = 1,
+// heading into it at 0.6 m/s: the wall's 6 cm margin is out of reach within
+// one step, and braking harder than to rest would only reverse. The bound
+// comes first: it stops at rest, the wall's excess is what is left.
+TEST(StepGuard, NeverTradesABoundForAConstraint) {
+  Game game;
+  game.dt = 0.1;
+  game.horizon = 10;
+  Agent a;
+  a.name = "car";
+  a.dynamics_name = "unicycle";
+  a.dynamics = makeDynamics("unicycle");
+  a.x0 = (Vector(4) << 0.95, 0.0, 0.0, 0.6).finished();
+  a.tracking.goal = Vector::Zero(4);
+  a.tracking.u_ref = Vector::Zero(2);
+  a.tracking.Q = Vector::Zero(4).asDiagonal();
+  a.tracking.R = Vector::Constant(2, 1.0).asDiagonal();
+  a.tracking.Qf = Vector::Zero(4).asDiagonal();
+  a.u_min = (Vector(2) << -1.0, -20.0).finished();
+  a.u_max = (Vector(2) << 1.0, 20.0).finished();
+  a.x_min = (Vector(4) << -kInf, -kInf, -kInf, 0.0).finished();
+  game.agents.push_back(a);
+  game.constraints.push_back(makeConstraint(
+      game, "halfplane", TermArguments().with("normal", Eigen::Vector2d(-1.0, 0.0)).with("offset", -1.0), {0}));
+  const ConstraintSet rows(game);
+  StepGuard guard(game, rows, 0.06);
+  Vector u = Vector::Zero(2);  // coasting: x 1.01, past the wall
+  const double left = guard.guard(a.x0, u);
+  JointDynamics dynamics(game);
+  Vector next(4);
+  dynamics.step(a.x0, u, next);
+  EXPECT_GE(next(3), -1e-6);  // not reversing
+  EXPECT_LT(next(0), 1.0);    // it braked: short of the wall
+  EXPECT_GT(left, 0.0);       // but not 6 cm short
+  EXPECT_NEAR(left, next(0) - 0.94, 1e-9);
+}
+
 // The cause it fixes: with replans that never finish (a budget of 1 ns) every
 // update falls back to the kept plan, which accelerates to the speed bound;
 // flown as solved from speeds the noise raised, its accelerations carried

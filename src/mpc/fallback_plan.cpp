@@ -106,32 +106,41 @@ StepGuard::StepGuard(const Game& game, const ConstraintSet& rows, double margin)
   }
 }
 
-double StepGuard::largestExcess(const ConstVectorRef& x, const ConstVectorRef& u, int& worst) {
+StepGuard::Excess StepGuard::excessOf(const ConstVectorRef& x, const ConstVectorRef& u) {
   dynamics_.step(x, u, next_);
-  double largest = 0.0;
-  worst = -1;
+  Excess e;
+  int worst_bound = -1, worst_other = -1;
   for (int r = 0; r < rows_->rowCount(); ++r) {
     // A state bound (constraint -1) exactly; a constraint with the margin.
-    const double limit = rows_->row(r).constraint < 0 ? 0.0 : -margin_;
-    const double excess = rows_->value(r, 1, next_) - limit;
-    if (excess > largest) largest = excess, worst = r;
+    const bool bound = rows_->row(r).constraint < 0;
+    const double excess = rows_->value(r, 1, next_) - (bound ? 0.0 : -margin_);
+    double& largest = bound ? e.bound : e.other;
+    if (excess > largest) largest = excess, (bound ? worst_bound : worst_other) = r;
   }
-  return largest;
+  // The bounds first: a speed that cannot go below 0 is not traded for a wider berth.
+  e.row = worst_bound >= 0 ? worst_bound : worst_other;
+  e.row_excess = worst_bound >= 0 ? e.bound : e.other;
+  return e;
+}
+
+bool StepGuard::Excess::betterThan(const Excess& o) const {
+  constexpr double kTie = 1e-12;
+  if (bound < o.bound - kTie) return true;
+  return bound <= o.bound + kTie && other < o.other;
 }
 
 double StepGuard::guard(const ConstVectorRef& x, VectorRef u, const std::vector<bool>& active) {
   // Aimed a little inside each limit, so that a linear row is kept after its Newton step despite rounding.
   constexpr double kSlack = 1e-6;
   constexpr int kIterations = 20;
-  int worst = -1;
-  double excess = largestExcess(x, u, worst);
-  if (worst < 0) return 0.0;
+  Excess e = excessOf(x, u);
+  if (e.row < 0) return 0.0;
   best_ = u;
-  double best_excess = excess;
-  for (int it = 0; it < kIterations && worst >= 0; ++it) {
+  Excess best = e;
+  for (int it = 0; it < kIterations && e.row >= 0; ++it) {
     dynamics_.linearize(x, u, A_, B_);
     gradient_.setZero();
-    rows_->addGradient(worst, 1, next_, 1.0, gradient_);
+    rows_->addGradient(e.row, 1, next_, 1.0, gradient_);
     // d row / du through the step: B' grad, agent by agent (B is block diagonal).
     for (int i = 0; i < dynamics_.agentCount(); ++i) {
       auto d = direction_.segment(dynamics_.controlOffset(i), dynamics_.controlDim(i));
@@ -140,16 +149,16 @@ double StepGuard::guard(const ConstVectorRef& x, VectorRef u, const std::vector<
     }
     const double norm2 = direction_.squaredNorm();
     if (!(norm2 > 1e-18)) break;  // no control reaches this row within one step
-    u -= ((excess + kSlack) / norm2) * direction_;
+    u -= ((e.row_excess + kSlack) / norm2) * direction_;
     u = u.cwiseMax(lower_).cwiseMin(upper_);
-    excess = largestExcess(x, u, worst);
-    if (excess < best_excess) {
-      best_excess = excess;
+    e = excessOf(x, u);
+    if (e.betterThan(best)) {
+      best = e;
       best_ = u;
     }
   }
   u = best_;
-  return best_excess;
+  return std::max(best.bound, best.other);
 }
 
 }  // namespace pilqr

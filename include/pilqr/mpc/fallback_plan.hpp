@@ -75,7 +75,8 @@ class PlanTracker {
 // noise of one period). Row by row on the linearized step (the row that
 // exceeds most first, a Newton step on it), within the control bounds; where
 // one step cannot reach every row (a position row of a second-order model),
-// the control that exceeds least.
+// the control that exceeds least: the bounds first (a car that cannot
+// reverse is not made to, for a wider berth), then the other constraints.
 class StepGuard {
  public:
   // `rows`: the scenario's (they must outlive the guard), evaluated at knot 1.
@@ -86,8 +87,16 @@ class StepGuard {
   double guard(const ConstVectorRef& x, VectorRef u, const std::vector<bool>& active = {});
 
  private:
-  // The state after one step under u (into next_), and the row exceeding its limit most (-1: none).
-  double largestExcess(const ConstVectorRef& x, const ConstVectorRef& u, int& worst);
+  // How far the state one step ahead exceeds the limits: the bounds' and the constraints' largest excess,
+  // and the row to correct first (a bound's before a constraint's; -1: every row kept).
+  struct Excess {
+    double bound = 0.0, other = 0.0;
+    int row = -1;
+    double row_excess = 0.0;
+    bool betterThan(const Excess& o) const;  // the bounds first, then the constraints
+  };
+  // Also leaves the state after the step in next_.
+  Excess excessOf(const ConstVectorRef& x, const ConstVectorRef& u);
 
   const ConstraintSet* rows_;
   double margin_;
