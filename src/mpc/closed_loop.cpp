@@ -159,7 +159,8 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
     // Failed: the replan's plan was not flown. A best iterate that was (out of time, at the iteration cap,
     // feasible) is a plan, as a fixed iteration count per replan is in real-time MPC.
     if (plan.status != SolverStatus::kConverged && !plan.replanned) ++run.failed_steps;
-    if (plan.status == SolverStatus::kConstraintViolation) ++run.infeasible_steps;  // a fallback plan was used
+    // A fallback was flown (one within the back-off is the replan's own plan).
+    if (plan.status == SolverStatus::kConstraintViolation && !plan.replanned) ++run.infeasible_steps;
     ++run.fallbacks[static_cast<int>(plan.fallback)];
     if (tracking) {
       if (plan.switched_pairs > 0) run.switch_steps.push_back(step);

@@ -107,7 +107,7 @@ struct MpcRun {
   int over_budget_steps = 0;           // replans whose solve took longer than the period (1 / rate)
   int failed_steps = 0;                // replans whose plan was not flown (a fallback was; see Planner)
   int time_budget_steps = 0;           // replans stopped by solver.time_budget
-  int infeasible_steps = 0;            // replans that came back constraint_violation (the shifted plan was kept)
+  int infeasible_steps = 0;            // replans that came back constraint_violation and fell back
   // Topology tracking: switches over the run (pairs whose passing order or
   // side a plan flipped against the one committed to; the first replan only
   // commits), the plant steps where one happened, and replans that took

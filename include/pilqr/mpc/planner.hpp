@@ -64,10 +64,13 @@ struct PlannerOptions {
   // A closed loop with noise (m, 0: none): every obstacle, wall (halfplane)
   // and pair distance (times sqrt 2) is planned this much tighter than the
   // scenario's, on top of the clearance between knots, so that a plan on
-  // the boundary leaves room for the noise of one period. A replan stopped
-  // early (out of time) whose plan cuts into this back-off by no more than
-  // the back-off, and keeps every row of the scenario, is used. pilqr mpc:
-  // 3 x --noise by default (docs/mpc.md, "Noise").
+  // the boundary leaves room for the noise of one period; a road's or a
+  // polygon obstacle's margin grows by it times its rows' gradient norm. A
+  // replan stopped early (out of time, iterations or outer iterations)
+  // whose plan cuts into what it plans by no more than this tightening,
+  // and keeps every row of the scenario, is used. A fallback's command is
+  // guarded to keep the bounds, and the constraints with this to spare, one
+  // step ahead (StepGuard). pilqr mpc: 3 x --noise by default (docs/mpc.md, "Noise").
   double constraint_backoff = 0.0;
   // What plantReport() counts as a collision and a violation.
   PlantReportOptions plant;
@@ -177,7 +180,8 @@ class Planner {
   // augmented-Lagrangian Potential iLQR (ConstrainedIlqr) for a constrained
   // potential game: every replan keeps the bounds and hard constraints, its
   // multipliers warm-started from the last replan's, shifted like the plan.
-  // A replan that returns constraint_violation keeps the shifted plan.
+  // A replan that returns constraint_violation keeps the shifted plan, unless it is within the
+  // back-off and keeps the scenario's constraints (PlannerOptions::constraint_backoff).
   // Throws std::invalid_argument for a non-positive plan horizon or rate, or
   // a constrained game that is not a potential game.
   Planner(const Game& game, const PlannerOptions& options = {});
