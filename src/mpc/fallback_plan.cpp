@@ -133,6 +133,7 @@ double StepGuard::guard(const ConstVectorRef& x, VectorRef u, const std::vector<
   // Aimed a little inside each limit, so that a linear row is kept after its Newton step despite rounding.
   constexpr double kSlack = 1e-6;
   constexpr int kIterations = 20;
+  if (rows_->rowCount() == 0) return 0.0;
   Excess e = excessOf(x, u);
   if (e.row < 0) return 0.0;
   best_ = u;
