@@ -69,7 +69,9 @@ TEST(ConstrainedPlanner, ClosedLoopKeepsTheMinDistance) {
   EXPECT_LT(free_closest, 0.95);
 }
 
-TEST(ConstrainedPlanner, UnmeetableReplanKeepsTheShiftedPlan) {
+// An unmeetable replan falls back: to the shifted plan where braking can
+// wait a step, else (the kept plan drives the pair into each other) to braking.
+TEST(ConstrainedPlanner, UnmeetableReplanKeepsTheShiftedPlanOrBrakes) {
   const Game game = swapGame();
   PlannerOptions options;
   options.plan_horizon = 10;
@@ -78,15 +80,32 @@ TEST(ConstrainedPlanner, UnmeetableReplanKeepsTheShiftedPlan) {
   ASSERT_TRUE(first.replanned);
   ASSERT_EQ(first.status, SolverStatus::kConverged) << statusName(first.status);
   const Vector kept_control = first.controls[1];
-  // Measured: the agents 0.3 m apart. Under Euler the next knot's positions do
-  // not depend on the controls, so the min_distance cannot hold there.
+  // Measured: the agents 0.3 m apart, at rest, where the kept plan accelerates
+  // a towards +x and b towards -x: into each other. Under Euler the next
+  // knot's positions do not depend on the controls, so the min_distance
+  // cannot hold there and the replan fails.
+  ASSERT_GT(kept_control(0), 0.0);
+  ASSERT_LT(kept_control(2), 0.0);
   Vector x = game.jointInitialState();
   x.segment(0, 4) << 0.0, 0.0, 0.0, 0.0;
   x.segment(4, 4) << 0.3, 0.0, 0.0, 0.0;
+  Vector apart = x;  // the same, but a on the far side of b: the kept plan drives them apart
+  apart.segment(0, 4) << 0.3, 0.0, 0.0, 0.0;
+  apart.segment(4, 4) << 0.0, 0.0, 0.0, 0.0;
+  {
+    Planner kept(game, options);
+    kept.update(0.0, game.jointInitialState());
+    const Plan& second = kept.update(0.1, apart);
+    EXPECT_EQ(second.status, SolverStatus::kConstraintViolation);
+    EXPECT_FALSE(second.replanned);
+    EXPECT_EQ(second.fallback, PlanFallback::kPreviousPlan);
+    EXPECT_TRUE(second.controls[0].isApprox(kept_control));
+  }
   const Plan& second = planner.update(0.1, x);
   EXPECT_EQ(second.status, SolverStatus::kConstraintViolation);
   EXPECT_FALSE(second.replanned);
-  EXPECT_TRUE(second.controls[0].isApprox(kept_control));
+  EXPECT_EQ(second.fallback, PlanFallback::kBraking);
+  EXPECT_TRUE(second.controls[0].isZero());  // at rest: nothing to brake, held
 }
 
 // The quadrotor past a cylinder of radius 0.25 m standing on its straight

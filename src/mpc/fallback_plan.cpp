@@ -17,7 +17,13 @@ std::string_view fallbackName(PlanFallback fallback) {
   return "none";
 }
 
-BrakingPlanner::BrakingPlanner(const Game& game, int horizon) : game_(&game), horizon_(horizon), dynamics_(game) {}
+BrakingPlanner::BrakingPlanner(const Game& game, int horizon)
+    : game_(&game),
+      horizon_(horizon),
+      dynamics_(game),
+      x_(game.stateDim()),
+      next_(game.stateDim()),
+      u_(game.controlDim()) {}
 
 void BrakingPlanner::brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const {
   const Agent& a = game_->agents[agent];
@@ -51,6 +57,28 @@ void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states,
     }
     dynamics_.step(states[k], controls[k], states[k + 1]);
   }
+}
+
+double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first) {
+  const Game& game = *game_;
+  double largest = 0.0;
+  x_ = x0;
+  for (int k = 0; k < kStoppingSteps; ++k) {
+    if (k == 0 && first) {
+      u_ = *first;
+    } else {
+      for (int i = 0; i < game.agentCount(); ++i) {
+        const auto xi = x_.segment(game.stateOffset(i), game.agents[i].dynamics->stateDim());
+        brakingControl(i, xi, u_.segment(game.controlOffset(i), game.agents[i].dynamics->controlDim()));
+      }
+    }
+    dynamics_.step(x_, u_, next_);
+    for (int r = 0; r < rows.rowCount(); ++r) largest = std::max(largest, rows.value(r, 1, next_));
+    const bool at_rest = (k > 0 || !first) && (next_ - x_).cwiseAbs().maxCoeff() <= 1e-9;
+    x_ = next_;
+    if (at_rest) break;
+  }
+  return largest;
 }
 
 PlanTracker::PlanTracker(const Game& game, int horizon)

@@ -568,7 +568,13 @@ void Planner::fallBack() {
       if (options_.follow_kept_plan) followKeptPlan();
     }
     guard_.guard(x0_, plan_.controls[0], active_);
-    return;
+    // The kept plan need not end at rest, nor clear of what lies beyond it: brake now when braking one
+    // step later would stop less clear of the scenario's constraints than braking now (a car 20 m/s
+    // fast behind a stalled one, its kept plans solved over 3 s, ran into it braking at their end).
+    if (decomposed_ || scenario_constraints_.rowCount() == 0) return;
+    const double now = braking_.brakingExcess(x0_, scenario_constraints_);
+    const double later = braking_.brakingExcess(x0_, scenario_constraints_, &plan_.controls[0]);
+    if (!(later > std::max(now, options_.plant.tolerance))) return;
   }
   plan_.fallback = PlanFallback::kBraking;
   plan_age_ = -1;

@@ -34,11 +34,18 @@ class BrakingPlanner {
   void plan(const ConstVectorRef& x0, std::vector<Vector>& states, std::vector<Vector>& controls);
   // Agent i's braking control at x_i, scaled into its bounds (written into u_i).
   void brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const;
+  // The largest excess over `rows` (knot 1's, 0 where every row holds) of the braking motion from x0, followed
+  // for up to kStoppingSteps steps of dt or until it is at rest: whether braking from there still stops clear
+  // of every hard constraint. With `first` (a joint control), one step of it comes before the braking: whether
+  // braking after one more step of a plan still does. No heap use.
+  double brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first = nullptr);
+  static constexpr int kStoppingSteps = 200;
 
  private:
   const Game* game_;
   int horizon_;
   JointDynamics dynamics_;
+  Vector x_, next_, u_;  // brakingExcess's rollout
 };
 
 // The previous plan followed from the measured state by its own feedback:
