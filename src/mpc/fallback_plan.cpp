@@ -17,7 +17,13 @@ std::string_view fallbackName(PlanFallback fallback) {
   return "none";
 }
 
-BrakingPlanner::BrakingPlanner(const Game& game, int horizon) : game_(&game), horizon_(horizon), dynamics_(game) {}
+BrakingPlanner::BrakingPlanner(const Game& game, int horizon)
+    : game_(&game),
+      horizon_(horizon),
+      dynamics_(game),
+      x_(game.stateDim()),
+      next_(game.stateDim()),
+      u_(game.controlDim()) {}
 
 void BrakingPlanner::brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const {
   const Agent& a = game_->agents[agent];
@@ -53,6 +59,28 @@ void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states,
   }
 }
 
+double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first) {
+  const Game& game = *game_;
+  double largest = 0.0;
+  x_ = x0;
+  for (int k = 0; k < kStoppingSteps; ++k) {
+    if (k == 0 && first) {
+      u_ = *first;
+    } else {
+      for (int i = 0; i < game.agentCount(); ++i) {
+        const auto xi = x_.segment(game.stateOffset(i), game.agents[i].dynamics->stateDim());
+        brakingControl(i, xi, u_.segment(game.controlOffset(i), game.agents[i].dynamics->controlDim()));
+      }
+    }
+    dynamics_.step(x_, u_, next_);
+    for (int r = 0; r < rows.rowCount(); ++r) largest = std::max(largest, rows.value(r, 1, next_));
+    const bool at_rest = (k > 0 || !first) && (next_ - x_).cwiseAbs().maxCoeff() <= 1e-9;
+    x_ = next_;
+    if (at_rest) break;
+  }
+  return largest;
+}
+
 PlanTracker::PlanTracker(const Game& game, int horizon)
     : horizon_(horizon),
       dynamics_(game),
@@ -84,6 +112,82 @@ void PlanTracker::track(const ConstVectorRef& x0, double fraction, const std::ve
     controls[k] = controls[k].cwiseMax(lower_).cwiseMin(upper_);
     dynamics_.step(states[k], controls[k], states[k + 1]);
   }
+}
+
+StepGuard::StepGuard(const Game& game, const ConstraintSet& rows, double margin)
+    : rows_(&rows),
+      margin_(margin),
+      dynamics_(game),
+      lower_(Vector::Constant(game.controlDim(), -INFINITY)),
+      upper_(Vector::Constant(game.controlDim(), INFINITY)),
+      next_(game.stateDim()),
+      gradient_(game.stateDim()),
+      direction_(game.controlDim()),
+      best_(game.controlDim()) {
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const Agent& a = game.agents[i];
+    const int o = game.controlOffset(i), n = a.dynamics->stateDim(), m = a.dynamics->controlDim();
+    if (a.u_min.size()) lower_.segment(o, m) = a.u_min;
+    if (a.u_max.size()) upper_.segment(o, m) = a.u_max;
+    A_.push_back(Matrix::Zero(n, n));
+    B_.push_back(Matrix::Zero(n, m));
+  }
+}
+
+StepGuard::Excess StepGuard::excessOf(const ConstVectorRef& x, const ConstVectorRef& u) {
+  dynamics_.step(x, u, next_);
+  Excess e;
+  int worst_bound = -1, worst_other = -1;
+  for (int r = 0; r < rows_->rowCount(); ++r) {
+    // A state bound (constraint -1) exactly; a constraint with the margin.
+    const bool bound = rows_->row(r).constraint < 0;
+    const double excess = rows_->value(r, 1, next_) - (bound ? 0.0 : -margin_);
+    double& largest = bound ? e.bound : e.other;
+    if (excess > largest) largest = excess, (bound ? worst_bound : worst_other) = r;
+  }
+  // The bounds first: a speed that cannot go below 0 is not traded for a wider berth.
+  e.row = worst_bound >= 0 ? worst_bound : worst_other;
+  e.row_excess = worst_bound >= 0 ? e.bound : e.other;
+  return e;
+}
+
+bool StepGuard::Excess::betterThan(const Excess& o) const {
+  constexpr double kTie = 1e-12;
+  if (bound < o.bound - kTie) return true;
+  return bound <= o.bound + kTie && other < o.other;
+}
+
+double StepGuard::guard(const ConstVectorRef& x, VectorRef u, const std::vector<bool>& active) {
+  // Aimed a little inside each limit, so that a linear row is kept after its Newton step despite rounding.
+  constexpr double kSlack = 1e-6;
+  constexpr int kIterations = 20;
+  if (rows_->rowCount() == 0) return 0.0;
+  Excess e = excessOf(x, u);
+  if (e.row < 0) return 0.0;
+  best_ = u;
+  Excess best = e;
+  for (int it = 0; it < kIterations && e.row >= 0; ++it) {
+    dynamics_.linearize(x, u, A_, B_);
+    gradient_.setZero();
+    rows_->addGradient(e.row, 1, next_, 1.0, gradient_);
+    // d row / du through the step: B' grad, agent by agent (B is block diagonal).
+    for (int i = 0; i < dynamics_.agentCount(); ++i) {
+      auto d = direction_.segment(dynamics_.controlOffset(i), dynamics_.controlDim(i));
+      if (!active.empty() && !active[i]) d.setZero();
+      else d.noalias() = B_[i].transpose() * gradient_.segment(dynamics_.stateOffset(i), dynamics_.stateDim(i));
+    }
+    const double norm2 = direction_.squaredNorm();
+    if (!(norm2 > 1e-18)) break;  // no control reaches this row within one step
+    u -= ((e.row_excess + kSlack) / norm2) * direction_;
+    u = u.cwiseMax(lower_).cwiseMin(upper_);
+    e = excessOf(x, u);
+    if (e.betterThan(best)) {
+      best = e;
+      best_ = u;
+    }
+  }
+  u = best_;
+  return std::max(best.bound, best.other);
 }
 
 }  // namespace pilqr

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pilqr/game/constraint_set.hpp"
 #include "pilqr/game/game.hpp"
 #include "pilqr/game/trajectory.hpp"
 
@@ -33,11 +34,18 @@ class BrakingPlanner {
   void plan(const ConstVectorRef& x0, std::vector<Vector>& states, std::vector<Vector>& controls);
   // Agent i's braking control at x_i, scaled into its bounds (written into u_i).
   void brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const;
+  // The largest excess over `rows` (knot 1's, 0 where every row holds) of the braking motion from x0, followed
+  // for up to kStoppingSteps steps of dt or until it is at rest: whether braking from there still stops clear
+  // of every hard constraint. With `first` (a joint control), one step of it comes before the braking: whether
+  // braking after one more step of a plan still does. No heap use.
+  double brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first = nullptr);
+  static constexpr int kStoppingSteps = 200;
 
  private:
   const Game* game_;
   int horizon_;
   JointDynamics dynamics_;
+  Vector x_, next_, u_;  // brakingExcess's rollout
 };
 
 // The previous plan followed from the measured state by its own feedback:
@@ -61,6 +69,47 @@ class PlanTracker {
   int horizon_;
   JointDynamics dynamics_;
   Vector lower_, upper_, dx_, reference_;
+};
+
+// A fallback's first control is flown from the measured state, which noise
+// moved off the state the plan was solved from: from there the plan's control
+// can carry the next state over a bound (bottleneck4's double integrators
+// exceeded their speed bound by up to 0.027 m/s in kept-plan fallbacks, each
+// agent's acceleration as solved for a lower speed). StepGuard changes the
+// control as little as it can so that the state one step of dt ahead keeps
+// every row: the state bounds exactly (the plant's noise does not carry an
+// entry past a bound), the other hard constraints with `margin` to spare (the
+// noise of one period). Row by row on the linearized step (the row that
+// exceeds most first, a Newton step on it), within the control bounds; where
+// one step cannot reach every row (a position row of a second-order model),
+// the control that exceeds least: the bounds first (a car that cannot
+// reverse is not made to, for a wider berth), then the other constraints.
+class StepGuard {
+ public:
+  // `rows`: the scenario's (they must outlive the guard), evaluated at knot 1.
+  StepGuard(const Game& game, const ConstraintSet& rows, double margin);
+  // Moves u (the joint control from the joint state x) in place; agents with
+  // `active` false keep theirs (empty: every agent may move). Returns the
+  // largest excess left (0: every row kept). No heap use.
+  double guard(const ConstVectorRef& x, VectorRef u, const std::vector<bool>& active = {});
+
+ private:
+  // How far the state one step ahead exceeds the limits: the bounds' and the constraints' largest excess,
+  // and the row to correct first (a bound's before a constraint's; -1: every row kept).
+  struct Excess {
+    double bound = 0.0, other = 0.0;
+    int row = -1;
+    double row_excess = 0.0;
+    bool betterThan(const Excess& o) const;  // the bounds first, then the constraints
+  };
+  // Also leaves the state after the step in next_.
+  Excess excessOf(const ConstVectorRef& x, const ConstVectorRef& u);
+
+  const ConstraintSet* rows_;
+  double margin_;
+  JointDynamics dynamics_;
+  std::vector<Matrix> A_, B_;  // per agent: the step's Jacobian blocks
+  Vector lower_, upper_, next_, gradient_, direction_, best_;
 };
 
 }  // namespace pilqr
