@@ -14,17 +14,15 @@ scene: `pilqr import commonroad` (wall time of the command), `pilqr solve`
 iterations, and with `--callgrind` the instructions inside the solve
 (valgrind's callgrind, a count that does not vary with the machine's load).
 
-The second table is what the decomposition into interacting groups
-(docs/scaling.md) gives on the same scenes. `pilqr solve` decomposes only
-games without hard constraints, and the import's hard road rows keep these
-joint; so the scenario is solved once more with its `constraints:` block left
-out (soft road terms only, one thread), and that result is checked against
-the full scenario: `pilqr solve S.yaml --init SOFT.json --max-iterations 0`
-reports whether it converged (a stationary point) and the hard rows' largest
-violation there. Where it is converged with violation 0, the decomposed
-solution is a solution of the imported game (its road rows inactive, their
-multipliers 0), and `same` is the largest difference of the two solves'
-states.
+The second table checks from outside what `pilqr solve` does with these
+scenes: their hard road rows each bind one agent, so the solve decomposes
+the game without them and keeps that answer where the rows hold
+(docs/scaling.md, "When it runs"). The scenario is solved once more with its
+`constraints:` block left out (soft road terms only, one thread), and that
+result is checked against the full scenario: `pilqr solve S.yaml --init
+SOFT.json --max-iterations 0` reports whether it converged (a stationary
+point) and the hard rows' largest violation there; `same` is the largest
+difference of its states from the first table's.
 
 Prints Markdown tables and the load average; the figures are the
 machine's, so run it on a quiet one."""
