@@ -10,8 +10,11 @@ cd "$(dirname "$0")/.."
 # instead of ~18 at RelWithDebInfo's -O2 -g on 2 cores (same suite, same result).
 # Tests only: no Python module, ROS node or benchmark programs; the library and
 # the CLI in unity batches (CMakeLists.txt says what that asks of sources).
+# The test binaries themselves at -O0: their code is set-up and assertions, the
+# solving is the library's; that takes about a quarter off their compile time.
 flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
-       -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF -DPILQR_BUILD_BENCHMARKS=OFF -DCMAKE_UNITY_BUILD=ON)
+       -DPILQR_BUILD_PYTHON=OFF -DPILQR_BUILD_ROS=OFF -DPILQR_BUILD_BENCHMARKS=OFF -DCMAKE_UNITY_BUILD=ON
+       -DPILQR_TEST_CXX_FLAGS=-O0)
 cmake -S . -B build-asan "${flags[@]}" -DPILQR_SANITIZE=address,undefined >/dev/null
 cmake --build build-asan -j2
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

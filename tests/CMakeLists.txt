@@ -9,10 +9,16 @@ include(GoogleTest)
 # and its four tests alone. The TSan build (scripts/sanitizers.sh) runs none of
 # the CLI tests and turns the dependency off altogether.
 option(PILQR_TESTS_BUILD_CLI "Tests that run the pilqr executable build it first" ON)
+# Extra compile options for the test binaries alone, after the build type's:
+# scripts/sanitizers.sh compiles them at -O0 (the library stays at -O1), since
+# their own code is assertions and set-up, and the instrumented build is the
+# suite's longest stage.
+set(PILQR_TEST_CXX_FLAGS "" CACHE STRING "Compile options for the test binaries only (a ;-list)")
 file(GLOB PILQR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${PILQR_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE ${PILQR_TEST_CXX_FLAGS})
   target_link_libraries(${name} PRIVATE pilqr nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PILQR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
