@@ -266,12 +266,8 @@ EquilibriumSet enumerateJoint(const Game& game, const SolverOptions& options, co
       solver->setSoftStart(false);
       return solver;
     });
-    Game unbound = game;  // the guided solves: the interaction kept, the hard constraints and state bounds not
-    unbound.constraints.clear();
-    for (auto& a : unbound.agents) {
-      a.x_min.resize(0);
-      a.x_max.resize(0);
-    }
+    // The guided solves: the interaction kept, the hard constraints and state bounds not.
+    const Game unbound = withoutHardConstraints(game, /*keep_control_bounds=*/true);
     for (int round = 0; round < kRefineRounds && !candidates.empty(); ++round) {
       const FoundEquilibrium& best = *std::min_element(
           candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.potential < b.potential; });

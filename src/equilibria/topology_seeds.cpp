@@ -262,13 +262,8 @@ Game guidedGame(const Game& game, const std::vector<Vector>& free_states, const 
 }
 
 Game withoutInteraction(const Game& game) {
-  Game out = game;
+  Game out = withoutHardConstraints(game, /*keep_control_bounds=*/true);
   out.couplings.clear();
-  out.constraints.clear();
-  for (auto& a : out.agents) {
-    a.x_min.resize(0);
-    a.x_max.resize(0);
-  }
   return out;
 }
 

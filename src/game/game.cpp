@@ -72,6 +72,19 @@ Game subGameWithCouplings(const Game& game, const std::vector<int>& agents, cons
   return sub;
 }
 
+Game withoutHardConstraints(const Game& game, bool keep_control_bounds) {
+  Game out = game;
+  out.constraints.clear();
+  for (auto& a : out.agents) {
+    a.x_min.resize(0);
+    a.x_max.resize(0);
+    if (keep_control_bounds) continue;
+    a.u_min.resize(0);
+    a.u_max.resize(0);
+  }
+  return out;
+}
+
 Game subGame(const Game& game, const std::vector<int>& agents) {
   std::vector<char> inside(game.agentCount(), 0);
   for (int a : agents) inside[a] = 1;

@@ -73,16 +73,6 @@ bool rowsBindSingleAgents(const Game& game) {
   return true;
 }
 
-Game withoutHardRows(const Game& game) {
-  Game relaxed = game;
-  relaxed.constraints.clear();
-  for (auto& a : relaxed.agents) {
-    a.u_min.resize(0), a.u_max.resize(0);
-    a.x_min.resize(0), a.x_max.resize(0);
-  }
-  return relaxed;
-}
-
 // A constrained potential game whose rows each bind one agent and whose
 // agents fall into groups apart: the decomposed solve of the game without its
 // rows, kept only if it converged and every row holds there (violation within
@@ -96,7 +86,7 @@ std::optional<DecomposedSolution> solveDecomposedWhereRowsHold(const Game& game,
   split_options.threads = request.threads;
   split_options.max_gains_bytes = request.max_joint_gains_bytes;
   split_options.joint_step = request.joint_step;
-  auto split = solveDecomposedIfSplit(withoutHardRows(game), *request.options, split_options, request.initial_controls);
+  auto split = solveDecomposedIfSplit(withoutHardConstraints(game, /*keep_control_bounds=*/false), *request.options, split_options, request.initial_controls);
   if (!split || split->result.status != SolverStatus::kConverged) return std::nullopt;
   ConstraintReport report =
       measureConstraints(game, split->result.trajectory, request.options->constraint_tolerance);

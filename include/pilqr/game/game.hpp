@@ -110,6 +110,10 @@ struct Game {
 // subset; one left without rows is dropped). Same dt, horizon, integrator.
 Game subGame(const Game& game, const std::vector<int>& agents);
 
+// The game without its hard constraints and state bounds (costs and
+// couplings kept), and without control bounds unless `keep_control_bounds`.
+Game withoutHardConstraints(const Game& game, bool keep_control_bounds);
+
 // What a constraint's factory knows of the game (each agent's dimensions, dt, horizon).
 ConstraintContext constraintContext(const Game& game);
 // A constraint of a registered type (pilqr/constraints/constraint_registry.hpp)
