@@ -8,7 +8,9 @@ generated from it (scripts/bench-report.sh runs this file).
 `run` measures: the matched Monte Carlo study against open-loop iLQGames (cold and warm-started from Potential
 iLQR's solution, the warm start's time counted) and against feedback iLQGames; scaling in N (circle, spread,
 field); the receding-horizon replan (pilqr mpc); instructions per solve (callgrind over a fixed set of Monte
-Carlo instances, Potential iLQR alone, minus a run with none). Its header records the date, the commit, the CPU,
+Carlo instances, Potential iLQR alone, minus a run with none); recorded CommonRoad scenes imported and solved in
+both `--others` modes at two start steps, checked by scripts/commonroad_audit.py's outside reader (ADE against
+constant velocity, knots off the lanelets, new overlaps) and timed against the issue's targets. Its header records the date, the commit, the CPU,
 the load average as /proc/loadavg gives it at the start and the end, and the build level the binaries report.
 `render` rewrites every block between `<!-- report:table NAME -->` and `<!-- /report -->` in DOC.md with table
 NAME made from the JSON; with --check it changes nothing and exits 1 when a block differs (a hand edit).
@@ -29,6 +31,10 @@ import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+import commonroad_audit  # noqa: E402  (the outside checker of imported scenes)
+import commonroad_bench  # noqa: E402  (the scenes with speed targets, the instruction count)
+
 FORMAT = 1
 GAPS = (1e-3, 1e-6)
 
@@ -47,6 +53,14 @@ FIELD_ONE_THREAD = {"full": "100", "quick": "10"}
 MPC_RUNS = {"full": 5, "quick": 1}
 MPC_FIELD_AGENTS = {"full": 100, "quick": 10}
 INSTRUCTION_INSTANCES = {"full": 50, "quick": 2}
+COMMONROAD_DATA = ROOT / "tests" / "data" / "commonroad"
+COMMONROAD_SCENES = {"full": ("USA_US101-3_3_T-1", "FRA_Anglet-1_1_T-1", "ZAM_Tutorial-1_2_T-1"),
+                     "quick": ("USA_US101-3_3_T-1",)}
+COMMONROAD_TILED = {"full": True, "quick": False}
+COMMONROAD_T0 = (0, 10)
+COMMONROAD_OTHERS = ("interactive", "recorded")
+COMMONROAD_HORIZON_S = 3.0
+COMMONROAD_REPEAT = {"full": 5, "quick": 1}
 
 
 def commands(mode, out):
@@ -183,6 +197,79 @@ def instructions(mode, build, out, log, monte_carlo_csv):
             "same_solves_as_monte_carlo": same}
 
 
+def commonroad_import(xml, yaml, horizon_s, t0, others):
+    return ["build/pilqr", "import", "commonroad", str(xml), "-o", str(yaml), "--horizon-s", str(horizon_s),
+            "--t0", str(t0), "--others", others, "-q"]
+
+
+def commonroad_solve(yaml, result):
+    return ["build/pilqr", "solve", str(yaml), "-o", str(result), "-q"]
+
+
+def commonroad_scenes(mode, out):
+    """(label, XML, solve-time target in ms or None) of every scene measured: the shipped ones and US-101 tiled
+    (commonroad_bench.py's scenes, whose targets these are; the tiled one written into `out`)."""
+    targets = {xml.name: (label, target) for label, xml, target in commonroad_bench.speed_scenes(out)}
+    scenes = [COMMONROAD_DATA / f"{stem}.xml" for stem in COMMONROAD_SCENES[mode]]
+    if COMMONROAD_TILED[mode]:
+        scenes.append(out / "USA_US101-3_3_T-1_tiled.xml")
+    return [(xml.stem, xml, targets[xml.name][1] if xml.name in targets else None) for xml in scenes]
+
+
+def commonroad_row(label, xml, target, t0, others, mode, build, out, log):
+    """One imported scene, solved `repeat` times, its instructions counted, and the last result checked from
+    outside (commonroad_audit.check: ADE against the recording and constant velocity, lanelet polygons,
+    rectangle overlaps)."""
+    scene = commonroad_audit.Scene(xml)
+    horizon = scene.horizon_within(t0, COMMONROAD_HORIZON_S)
+    stem = out / f"cr-{xml.stem}-{t0}-{others}"
+    yaml, result_path = stem.with_suffix(".yaml"), stem.with_suffix(".json")
+    imported = commonroad_import(xml.relative_to(ROOT) if xml.is_relative_to(ROOT) else xml, yaml, f"{horizon:g}",
+                                 t0, others)
+    if run_command(imported, build, log).returncode != 0:
+        sys.exit(f"bench-report: {' '.join(imported)} failed")
+    times = []
+    for _ in range(COMMONROAD_REPEAT[mode]):
+        run_command(commonroad_solve(yaml, result_path), build, log)
+        result = json.loads(result_path.read_text())
+        times.append(result["solve_time_ms"])
+    started = time.monotonic()
+    count = commonroad_bench.instructions(str(build / "pilqr"), yaml, out)
+    log.append(f"{time.monotonic() - started:7.1f} s  callgrind: {yaml.name}")
+    verdict = commonroad_audit.check(scene, result, t0, horizon)
+    road_users = sum(1 for o in scene.obstacles.values() if not o["static"] and t0 in o["states"])
+    planned = len(result["agents"])
+    return {"scene": label, "version": scene.version, "t0": t0, "others": others, "horizon_s": horizon,
+            "recording_ends_step": scene.last_step(), "vehicles": road_users + 1, "planned": planned,
+            "status": result["status"], "iterations": result["iterations"], "repeats": len(times),
+            "solve_ms_median": statistics.median(times), "solve_ms_fastest": min(times),
+            "instructions": count, "target_ms": target if (others, t0) == ("interactive", 0) else None,
+            "groups": (result.get("decomposition") or {}).get("components"),
+            "compared": verdict["compared"], "ade_plan": verdict["ade_plan"], "ade_cv": verdict["ade_cv"],
+            "ratio": verdict["ratio"], "knots": verdict["knots"], "off_road": verdict["off_road"],
+            "new_overlaps": len(verdict["overlaps"]),
+            "overlap_examples": [f"{a} - {b} at knot {k}" for a, b, k in verdict["overlaps"][:3]],
+            "errors": verdict["errors"], "import_command": shown(imported, out)}
+
+
+def commonroad(mode, build, out, log):
+    started = time.monotonic()
+    rows = [commonroad_row(label, xml, target, t0, others, mode, build, out, log)
+            for label, xml, target in commonroad_scenes(mode, out)
+            for t0 in COMMONROAD_T0 for others in COMMONROAD_OTHERS]
+    template = out / "S"
+    return {"horizon_s": COMMONROAD_HORIZON_S, "t0": list(COMMONROAD_T0), "repeats": COMMONROAD_REPEAT[mode],
+            "tiled_command": shown(["scripts/commonroad_derive.py", "tests/data/commonroad/USA_US101-3_3_T-1.xml",
+                                    "-o", str(out / "USA_US101-3_3_T-1_tiled.xml"), "--tile", "0,300"], out),
+            "import_command": shown(commonroad_import("SCENE.xml", template.with_suffix(".yaml"), "H", "T0", "MODE"),
+                                    out),
+            "solve_command": shown(commonroad_solve(template.with_suffix(".yaml"), template.with_suffix(".json")),
+                                   out),
+            "instructions_command": shown([str(a) for a in commonroad_bench.instructions_command(
+                "build/pilqr", template.with_suffix(".yaml"), out)], out),
+            "rows": rows, "duration_s": round(time.monotonic() - started, 1)}
+
+
 def run(args):
     mode = "quick" if args.quick else "full"
     build = pathlib.Path(args.build).resolve()
@@ -208,6 +295,7 @@ def run(args):
         report["mpc"] = [mpc_case(label, write, argv, MPC_RUNS[mode], build, out, log)
                          for label, write, argv in mpc_commands(mode, out)]
         report["instructions"] = instructions(mode, build, out, log, out / "mc-open-loop" / "results.csv")
+        report["commonroad"] = commonroad(mode, build, out, log)
     levels = {report[k]["summary"]["cpu_level"] for k in commands(mode, pathlib.Path()).keys()}
     header["cpu_level"] = levels.pop() if len(levels) == 1 else "mixed"
     header["load_average_end"] = load_average()
@@ -408,13 +496,49 @@ def commands_table(report):
         rows.append([f"mpc: {c['scenario']}", f"`{c['command']}`"])
     rows += [["instructions", f"`{report['instructions']['command']}`"],
              ["instructions, no instance", f"`{report['instructions']['baseline_command']}`"]]
+    c = report["commonroad"]
+    rows += [["commonroad: US-101 tiled (the same scene, written by commonroad_bench.py)", f"`{c['tiled_command']}`"],
+             ["commonroad: import, per scene, t0 and mode", f"`{c['import_command']}`"],
+             [f"commonroad: solve ({c['repeats']} times)", f"`{c['solve_command']}`"],
+             ["commonroad: instructions inside the solve", f"`{c['instructions_command']}`"]]
     return table(["measurement", "command"], rows)
+
+
+def commonroad_table(report):
+    c = report["commonroad"]
+
+    def horizon(r):
+        short = r["horizon_s"] < c["horizon_s"]
+        return f"{r['horizon_s']:g} s" + (f" (recording ends at step {r['recording_ends_step']})" if short else "")
+
+    def ade(r):
+        return "–" if r["ade_plan"] is None else f"{r['ade_plan']:.3f} / {r['ade_cv']:.3f} ({r['compared']})"
+
+    rows = [[r["scene"], r["t0"], horizon(r), r["others"], f"{r['vehicles']} ({r['planned']})",
+             "yes" if r["status"] == "converged" else f"no ({r['status']})", r["iterations"],
+             sig(r["solve_ms_median"]), f"{r['instructions'] / 1e6:.0f} M", ade(r),
+             "–" if r["ratio"] is None else f"{r['ratio']:.3f}", f"{r['off_road']} of {r['knots']}",
+             r["new_overlaps"] if not r["overlap_examples"] else
+             f"{r['new_overlaps']} ({', '.join(r['overlap_examples'])})"] for r in c["rows"]]
+    return table(["scene", "t0", "horizon", "others", "vehicles (planned)", "converged", "iterations",
+                  f"solve ms (median of {c['repeats']})", "instructions", "ADE plan / CV, m (agents compared)",
+                  "ratio", "off-road knots", "planned overlaps not in the recording"], rows)
+
+
+def commonroad_speed_table(report):
+    rows = [[r["scene"], r["vehicles"], r["groups"] or 1,
+             f"{sig(r['solve_ms_median'])} / {sig(r['solve_ms_fastest'])}", f"≤ {r['target_ms']:g}",
+             "yes" if r["solve_ms_median"] <= r["target_ms"] else "no", f"{r['instructions'] / 1e6:.0f} M"]
+            for r in report["commonroad"]["rows"] if r["target_ms"] is not None]
+    return table(["scene (interactive, t0 = 0, 3 s)", "vehicles", "groups", "solve ms: median / fastest",
+                  "target ms", "met", "instructions"], rows)
 
 
 TABLES = {"header": header_table, "commands": commands_table, "matched": matched_table,
           "stopping": stopping_table, "asymmetric": asymmetric_table, "scaling": scaling_table,
           "exponents": exponent_table, "field": field_table,
-          "mpc": mpc_table, "instructions": instructions_table}
+          "mpc": mpc_table, "instructions": instructions_table, "commonroad": commonroad_table,
+          "commonroad_speed": commonroad_speed_table}
 BLOCK = re.compile(r"(<!-- report:table (?P<name>[a-z_]+) -->\n)(?P<body>.*?)(<!-- /report -->)", re.S)
 
 

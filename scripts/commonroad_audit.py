@@ -99,6 +99,17 @@ class Scene:
                                                 "length": length, "width": width, "static": static,
                                                 "states": states}
 
+    def last_step(self) -> int:
+        """The last time step with a recorded state of a dynamic road user."""
+        return max((max(o["states"]) for o in self.obstacles.values() if not o["static"] and o["states"]), default=0)
+
+    def horizon_within(self, t0: int, horizon_s: float) -> float:
+        """`horizon_s`, or less where the recording ends sooner after t0 (whole time steps)."""
+        steps = min(round(horizon_s / self.dt), self.last_step() - t0)
+        if steps < 1:
+            raise ValueError(f"the recording ends at step {self.last_step()}, not after t0 = {t0}")
+        return round(steps * self.dt, 9)
+
     def on_road(self, p) -> bool:
         return any(_inside(poly, p) for poly in self.polygons)
 

@@ -70,13 +70,32 @@ def without_constraints(yaml: str) -> str:
     return "\n".join(out)
 
 
-def instructions(cli: str, scenario: pathlib.Path, out: pathlib.Path, threads: int = 1) -> int:
+def instructions_command(cli, scenario, out, threads: int = 1) -> list:
+    """valgrind's callgrind around one `pilqr solve`, counting inside solveGame only (not the loading)."""
     # One thread: callgrind counts a thread's instructions only below solveGame, which pool threads are not.
-    log = out / "callgrind.out"
-    run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={log}", "--toggle-collect=pilqr::solveGame(*",
-         cli, "solve", scenario, "-o", out / "callgrind.json", "-q", "--threads", str(threads)])
-    text = run(["callgrind_annotate", log]).stdout
+    return ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out / 'callgrind.out'}",
+            "--toggle-collect=pilqr::solveGame(*", cli, "solve", scenario, "-o", out / "callgrind.json", "-q",
+            "--threads", str(threads)]
+
+
+def instructions(cli: str, scenario: pathlib.Path, out: pathlib.Path, threads: int = 1) -> int:
+    run(instructions_command(cli, scenario, out, threads))
+    text = run(["callgrind_annotate", out / "callgrind.out"]).stdout
     return int(re.search(r"([\d,]+) \(100.0%\)\s+PROGRAM TOTALS", text).group(1).replace(",", ""))
+
+
+def tiled_us101(out: pathlib.Path) -> pathlib.Path:
+    """US-101 and a copy 300 m beside it (24 recorded cars and the ego), written into `out`."""
+    tiled = out / "USA_US101-3_3_T-1_tiled.xml"
+    derive.write(derive.tile(ET.parse(DATA / "USA_US101-3_3_T-1.xml").getroot(), 0.0, 300.0), str(tiled))
+    return tiled
+
+
+def speed_scenes(out: pathlib.Path):
+    """(label, XML, the issue's solve-time target in ms) of the scenes measured for speed; the tiled one is
+    written into `out`."""
+    return [("US-101", DATA / "USA_US101-3_3_T-1.xml", 20.0), ("US-101 tiled", tiled_us101(out), 50.0),
+            ("FRA Anglet", DATA / "FRA_Anglet-1_1_T-1.xml", 20.0)]
 
 
 def main(argv=None) -> int:
@@ -94,11 +113,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         out = pathlib.Path(a.out or scratch)
         out.mkdir(parents=True, exist_ok=True)
-        us101 = DATA / "USA_US101-3_3_T-1.xml"
-        tiled = out / "USA_US101-3_3_T-1_tiled.xml"
-        derive.write(derive.tile(ET.parse(us101).getroot(), 0.0, 300.0), str(tiled))
-        scenes = [("US-101", us101, 20.0), ("US-101 tiled", tiled, 50.0),
-                  ("FRA Anglet", DATA / "FRA_Anglet-1_1_T-1.xml", 20.0)]
+        scenes = speed_scenes(out)
         print("| scene | agents | couplings | import | solve: median / fastest | target | iterations |"
               + (" instructions |" if a.callgrind else ""))
         print("|---|---|---|---|---|---|---|" + ("---|" if a.callgrind else ""))
