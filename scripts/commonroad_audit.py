@@ -4,7 +4,7 @@
 outside reader of the XML (docs/commonroad.md, "The audit"):
 
     scripts/commonroad_audit.py [--cli build/pilqr] [--t0 0,5,10] [--others interactive,recorded]
-                                [--horizon-s 3] [--no-derived] [--out DIR] [SCENE.xml ...]
+                                [--horizon-s 3] [--no-derived] [--per-agent] [--out DIR] [SCENE.xml ...]
 
 For every scene (default: the shipped ones, and the scenes
 scripts/commonroad_derive.py makes of each: the other format version, ids
@@ -181,7 +181,7 @@ def check(scene: Scene, result: dict, t0: int, horizon_s: float) -> dict:
             EGO_LENGTH, EGO_WIDTH)
         agents.append((name, oid, size[0], size[1], a["states"]))
     # Displacement errors against the recording, and constant velocity's.
-    plan_ade, cv_ade = [], []
+    plan_ade, cv_ade, per_agent = [], [], []
     for name, oid, _, _, states in agents:
         if oid is None or t0 not in scene.obstacles[oid]["states"]:
             continue
@@ -201,6 +201,7 @@ def check(scene: Scene, result: dict, t0: int, horizon_s: float) -> dict:
         if e_plan:
             plan_ade.append(sum(e_plan) / len(e_plan))
             cv_ade.append(sum(e_cv) / len(e_cv))
+            per_agent.append({"name": name, "ade_plan": plan_ade[-1], "ade_cv": cv_ade[-1]})
     # Knots off the road.
     knots = off = 0
     for _, _, _, _, states in agents:
@@ -238,7 +239,7 @@ def check(scene: Scene, result: dict, t0: int, horizon_s: float) -> dict:
     mean = lambda v: sum(v) / len(v) if v else None  # noqa: E731
     return {"compared": len(plan_ade), "ade_plan": mean(plan_ade), "ade_cv": mean(cv_ade),
             "ratio": (mean(plan_ade) / mean(cv_ade)) if plan_ade and mean(cv_ade) > 0 else None,
-            "knots": knots, "off_road": off, "overlaps": new_overlaps, "errors": errors}
+            "knots": knots, "off_road": off, "overlaps": new_overlaps, "errors": errors, "per_agent": per_agent}
 
 
 # --- the runs -----------------------------------------------------------------------------------------------
@@ -285,6 +286,8 @@ def main(argv=None) -> int:
     p.add_argument("--no-derived", action="store_true", help="only the scenes given, none derived from them")
     p.add_argument("--out", help="folder for the scenes, scenarios and results (default: a temporary one)")
     p.add_argument("--json", help="write the rows as JSON here")
+    p.add_argument("--per-agent", action="store_true",
+                   help="after each row, every compared agent's ADE of the plan and of constant velocity")
     a = p.parse_args(argv)
     paths = [pathlib.Path(s) for s in a.scenes] or [ROOT / "tests" / "data" / "commonroad" / s for s in SCENES]
     t0s = [int(t) for t in a.t0.split(",")]
@@ -324,6 +327,10 @@ def main(argv=None) -> int:
                           f"| {result['status']}, {result['iterations']} it. | {c['off_road']} of {c['knots']} "
                           f"| {overlaps} | {ade} | {ratio} | {equal} |" + ("" if ok else " FAILED")
                           + ("" if not c["errors"] else " " + "; ".join(c["errors"])))
+                    if a.per_agent:
+                        for e in sorted(c["per_agent"], key=lambda e: e["ade_cv"] - e["ade_plan"]):
+                            print(f"    {e['name']}: ADE plan {e['ade_plan']:.3f} / CV {e['ade_cv']:.3f} m "
+                                  f"({e['ade_plan'] - e['ade_cv']:+.3f})")
                     rows.append({"scene": label, "version": scene.version, "t0": t0, "others": mode,
                                  "agents": len(result["agents"]), "status": result["status"],
                                  "iterations": result["iterations"], "potential": result["potential"],
