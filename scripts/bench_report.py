@@ -10,8 +10,9 @@ iLQR's solution, the warm start's time counted) and against feedback iLQGames; s
 field); the receding-horizon replan (pilqr mpc); instructions per solve (callgrind over a fixed set of Monte
 Carlo instances, Potential iLQR alone, minus a run with none); recorded CommonRoad scenes imported and solved in
 both `--others` modes at two start steps, checked by scripts/commonroad_audit.py's outside reader (ADE against
-constant velocity, knots off the lanelets, new overlaps) and timed against the issue's targets. Its header records the date, the commit, the CPU,
-the load average as /proc/loadavg gives it at the start and the end, and the build level the binaries report.
+constant velocity, knots off the lanelets, new overlaps) and timed against the issue's targets. Its header
+records the date, the commit, the CPU, the load average as /proc/loadavg gives it at the start and the end, and
+the build level the binaries report.
 `render` rewrites every block between `<!-- report:table NAME -->` and `<!-- /report -->` in DOC.md with table
 NAME made from the JSON; with --check it changes nothing and exits 1 when a block differs (a hand edit).
 """
