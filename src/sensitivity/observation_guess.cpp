@@ -16,6 +16,22 @@ double guessCost(const Game& game, const ObservationSet& obs, const Trajectory& 
   return cost;
 }
 
+// Every joint control entry's bounds (infinite where it has none).
+void controlBounds(const Game& game, Vector& lo, Vector& hi) {
+  lo = Vector::Constant(game.controlDim(), -kInf);
+  hi = Vector::Constant(game.controlDim(), kInf);
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const Agent& a = game.agents[i];
+    const int ou = game.controlOffset(i), nu = a.dynamics->controlDim();
+    if (a.u_min.size()) lo.segment(ou, nu) = a.u_min;
+    if (a.u_max.size()) hi.segment(ou, nu) = a.u_max;
+  }
+}
+
+bool atBound(double u, double bound) {
+  return std::isfinite(bound) && std::abs(u - bound) <= 1e-9 * (1.0 + std::abs(bound));
+}
+
 }  // namespace
 
 std::vector<Vector> controlsThroughObservations(const Game& game, const ObservationSet& obs,
@@ -24,8 +40,13 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
   const int K = game.horizon, n = game.stateDim(), m = game.controlDim();
   ObservationSet at_knots = obs;
   for (auto& o : at_knots.items) o.knot = std::round(o.knot);
+  Vector lo, hi;
+  controlBounds(game, lo, hi);
+  const bool bounded = (lo.array() > -kInf).any() || (hi.array() < kInf).any();
   Trajectory t;
   t.u = prior;
+  if (bounded)
+    for (auto& u : t.u) u = u.cwiseMax(lo).cwiseMin(hi);
   t.x = rollout(game, t.u);
   TrajectoryDynamics dynamics(game);
   LqModel model;
@@ -59,13 +80,38 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
         q.x[k](s, 0) += r(row++);
       }
     }
+    model.free.clear();
     if (!lq.factorize(model)) break;
-    const TrajectoryColumns step = lq.solve(q);
+    TrajectoryColumns step = lq.solve(q);
+    // Control bounds: a projected Gauss-Newton step. A control at its bound
+    // that the step would push further out is held there (its entry not
+    // free) and the step recomputed without it, until none is; the trial
+    // points are projected onto the bounds.
+    if (bounded) {
+      model.free.assign(K, std::vector<char>(m, 1));
+      for (bool again = true; again;) {
+        again = false;
+        for (int k = 0; k < K; ++k)
+          for (int a = 0; a < m; ++a) {
+            const double u = t.u[k](a), du = step.u[k](a, 0);
+            if (model.free[k][a] && ((du < 0.0 && atBound(u, lo(a))) || (du > 0.0 && atBound(u, hi(a))))) {
+              model.free[k][a] = 0;
+              again = true;
+            }
+          }
+        if (again) {
+          if (!lq.factorize(model)) break;
+          step = lq.solve(q);
+        }
+      }
+    }
     bool improved = false;
     for (double alpha = 1.0; alpha > 1e-3; alpha *= 0.5) {
       Trajectory trial;
       trial.u = t.u;
       for (int k = 0; k < K; ++k) trial.u[k] += alpha * step.u[k].col(0);
+      if (bounded)
+        for (auto& u : trial.u) u = u.cwiseMax(lo).cwiseMin(hi);
       trial.x = rollout(game, trial.u);
       const double next = guessCost(game, at_knots, trial, prior, regularization);
       if (std::isfinite(next) && next < cost) {

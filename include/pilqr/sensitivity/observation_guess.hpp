@@ -7,7 +7,9 @@
 //   min_u 1/2 sum (S x_k(u) - y)^2 + 1/2 eps ||u - u_prior||^2
 // by Gauss-Newton, each step one Riccati solve (RiccatiLq); agents or knots
 // not observed stay near the prior controls. Observations between knots count
-// at the nearest knot.
+// at the nearest knot. Controls stay within the agents' bounds (projected
+// steps): a reconstruction clamped afterwards would drift away from the
+// observations, and the inverse-KKT start read wrong conditions off it.
 #include <vector>
 
 #include "pilqr/sensitivity/observations.hpp"
