@@ -112,6 +112,7 @@ add_library(pilqr
   src/sensitivity/equilibrium_solve.cpp
   src/sensitivity/equilibrium_sensitivity.cpp
   src/sensitivity/observations.cpp
+  src/sensitivity/partly_nonnegative_least_squares.cpp
   src/sensitivity/inverse_kkt.cpp
   src/sensitivity/observation_guess.cpp
   src/sensitivity/game_fit.cpp

@@ -2,7 +2,8 @@
 // The inverse-KKT start (pilqr/sensitivity/inverse_kkt.hpp) on the cases the
 // fit audit (tests/python/fit_audit.py) found it wrong on: a bicycle whose
 // steering the recovered controls put on another branch of tan (delta + pi),
-// and a game with control bounds, where it did not apply.
+// and a game with control bounds, where it did not apply; and on games with
+// binding state bounds and hard constraints, whose multipliers it solves for.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -85,13 +86,77 @@ TEST(InverseKkt, ExactForAGameWithControlBounds) {
     EXPECT_NEAR(fit.theta(j), truth_values(j), 1e-5 * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
 }
 
-TEST(InverseKkt, NotApplicableWithStateBounds) {
+// The start is exact from complete observations of `truth` (whose constraints must bind: the multipliers are
+// part of the start), and the fit from it ends there.
+void expectExactStart(const Game& scenario, const ParameterSet& params, const Vector& truth_values) {
+  const Game truth = params.applied(scenario, truth_values);
+  const Trajectory observed = equilibriumOf(truth);
+  const EquilibriumSensitivity at_truth(truth, observed);
+  ASSERT_GT(at_truth.report().active_rows, 0) << "no constraint binds: the test tests nothing";
+
+  const InverseKktResult start = inverseKktStart(scenario, observe(truth, observed), params);
+  ASSERT_TRUE(start.applicable) << start.why_not;
+  EXPECT_GE(start.active_rows, at_truth.report().active_rows);
+  EXPECT_LT(start.residual, 1e-7 * start.residual_initial);
+  for (int j = 0; j < params.size(); ++j)
+    EXPECT_NEAR(start.theta(j), truth_values(j), 1e-5 * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
+
+  const FitResult fit = fitGame(scenario, observe(truth, observed), params);
+  EXPECT_EQ(fit.start, "inverse_kkt");
+  EXPECT_EQ(fit.status, FitStatus::kConverged) << fit.message;
+  for (int j = 0; j < params.size(); ++j)
+    EXPECT_NEAR(fit.theta(j), truth_values(j), 1e-5 * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
+}
+
+// intersection3 with a speed limit that every car reaches before it brakes for its goal: the bound's rows enter with
+// their multipliers. (Not the goal speeds: with the speed at its limit over most of the horizon, car2's goal speed
+// moves only the limit's multipliers, and 0.82 meets the observations as well as the true 0.9.)
+TEST(InverseKkt, ExactWithABindingStateBound) {
   Game scenario = bounded(loadScenarioFile(test::scenarioPath("intersection3.yaml")));
-  scenario.agents[0].x_min = Eigen::Vector4d(-kInf, -kInf, -kInf, 0.0);
-  const ParameterSet params(scenario, {"agents[car2].goal[0,1]"});
-  const InverseKktResult start = inverseKktStart(scenario, observe(scenario, equilibriumOf(scenario)), params);
-  EXPECT_FALSE(start.applicable);
-  EXPECT_NE(start.why_not.find("state bounds"), std::string::npos) << start.why_not;
+  for (Agent& a : scenario.agents) a.x_max = Eigen::Vector4d(kInf, kInf, kInf, 2.6);
+  const ParameterSet params(scenario, {"agents[car1].goal[0,1]", "agents[car2].goal[0,1]", "couplings[0].weight"});
+  Vector truth_values = params.values(scenario);
+  truth_values << 0.6, 7.4, -7.3, 0.4, 125.0;
+  expectExactStart(scenario, params, truth_values);
+}
+
+// Two cars, one of which must drive around a round obstacle on its straight path to its goal.
+TEST(InverseKkt, ExactWithABindingObstacle) {
+  const Game scenario = loadScenarioString(R"(
+name: obstacle_pass
+dt: 0.1
+horizon: 40
+integrator: rk4
+agents:
+  - name: car1
+    dynamics: unicycle
+    x0: [-6.0, 0.0, 0.0, 2.0]
+    goal: [6.0, 0.2, 0.0, 0.0]
+    Q: [1.0, 1.0, 0.0, 1.0]
+    R: [1.0, 1.0]
+    Qf: [10.0, 10.0, 0.0, 10.0]
+  - name: car2
+    dynamics: unicycle
+    x0: [0.0, -6.0, 1.5708, 2.0]
+    goal: [0.5, 6.0, 1.5708, 0.0]
+    Q: [1.0, 1.0, 0.0, 1.0]
+    R: [1.0, 1.0]
+    Qf: [10.0, 10.0, 0.0, 10.0]
+couplings:
+  - type: proximity
+    agents: all
+    d_prox: 2.0
+    weight: 50.0
+constraints:
+  - type: obstacle
+    center: [-2.5, 0.1]
+    radius: 1.0
+    agents: [car1]
+)");
+  const ParameterSet params(scenario, {"agents[car1].goal[0,1,3]", "agents[car2].goal[0,1]", "couplings[0].weight"});
+  Vector truth_values = params.values(scenario);
+  truth_values << 5.5, -0.3, 0.5, 0.9, 6.5, 70.0;
+  expectExactStart(scenario, params, truth_values);
 }
 
 }  // namespace

@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pilqr/sensitivity/inverse_kkt.hpp"
 
-#include <Eigen/SVD>
+#include <Eigen/QR>
 #include <cmath>
 
+#include "pilqr/game/constraint_set.hpp"
 #include "pilqr/sensitivity/cross_terms.hpp"
 #include "pilqr/sensitivity/equilibrium_solve.hpp"
 #include "pilqr/sensitivity/objective_derivatives.hpp"
 #include "pilqr/sensitivity/observation_guess.hpp"
+#include "pilqr/sensitivity/partly_nonnegative_least_squares.hpp"
 #include "pilqr/sensitivity/trajectory_dynamics.hpp"
 
 namespace pilqr {
@@ -95,14 +97,37 @@ std::vector<char> freeControls(const Game& game, std::vector<Vector>& u) {
 }
 
 struct Conditions {
-  Vector residual;  // each objective's gradient w.r.t. its own controls, stacked over the steps
-  Matrix columns;   // d residual / d theta
+  Vector residual;      // each objective's gradient w.r.t. its own controls, stacked over the steps
+  Matrix columns;       // d residual / d theta
+  Matrix multipliers;   // d residual / d mu, one column per active constraint row (empty: none)
 };
+
+// A constraint row (ConstraintSet) at a knot k = 1..K.
+struct ActiveRow {
+  int row = 0, knot = 1;
+};
+
+// The rows within `tolerance` of zero or violated along the states: their
+// multipliers are unknowns of the start (the stationarity conditions hold
+// with them, whatever they are).
+std::vector<ActiveRow> activeRows(const ConstraintSet& set, const std::vector<Vector>& x, double tolerance) {
+  std::vector<ActiveRow> out;
+  for (int k = 1; k < static_cast<int>(x.size()); ++k)
+    for (int r = 0; r < set.rowCount(); ++r)
+      if (set.value(r, k, x[k]) > -tolerance) out.push_back({r, k});
+  return out;
+}
 
 // Rows of the agents in `rows_of` only (all when empty), and of the control entries `free` (k * m + c; all when
 // empty): a control at its bound meets its condition with a multiplier, which is not observed.
+//
+// An active row's multiplier mu (>= 0) adds mu grad c_r(x_k) to the costate at
+// knot k, and so B_j' A_{j+1}' ... A_{k-1}' mu grad c_r to the conditions of
+// every step j < k: its column (a potential game's only; the fit refuses
+// constrained open-loop games).
 Conditions conditionsAt(const Game& game, const Trajectory& t, const ParameterSet& params, bool open_loop_game,
-                        const std::vector<char>& rows_of, const std::vector<char>& free) {
+                        const std::vector<char>& rows_of, const std::vector<char>& free,
+                        const ConstraintSet& set = {}, const std::vector<ActiveRow>& active = {}) {
   const int K = game.horizon, n = game.stateDim(), m = game.controlDim(), p = params.size();
   const bool game_kind = equilibriumKindOf(game, open_loop_game) == EquilibriumKind::kOpenLoopGame;
   std::vector<int> roles;
@@ -133,7 +158,15 @@ Conditions conditionsAt(const Game& game, const Trajectory& t, const ParameterSe
       w = C.x[k] + dynamics.A(k).transpose() * w;
     }
   }
-  (void)n;
+  out.multipliers.setZero(K * m, static_cast<Eigen::Index>(active.size()));
+  for (std::size_t a = 0; a < active.size(); ++a) {
+    Vector w = Vector::Zero(n);
+    set.addGradient(active[a].row, active[a].knot, t.x[active[a].knot], 1.0, w);
+    for (int j = active[a].knot - 1; j >= 0; --j) {
+      out.multipliers.col(a).segment(j * m, m) = dynamics.B(j).transpose() * w;
+      w = dynamics.A(j).transpose() * w;
+    }
+  }
   if (rows_of.empty() && free.empty()) return out;
   std::vector<int> kept;
   for (int k = 0; k < K; ++k)
@@ -146,12 +179,24 @@ Conditions conditionsAt(const Game& game, const Trajectory& t, const ParameterSe
   Conditions selected;
   selected.residual.resize(static_cast<Eigen::Index>(kept.size()));
   selected.columns.resize(static_cast<Eigen::Index>(kept.size()), p);
+  selected.multipliers.resize(static_cast<Eigen::Index>(kept.size()), out.multipliers.cols());
   for (std::size_t r = 0; r < kept.size(); ++r) {
     selected.residual(r) = out.residual(kept[r]);
     selected.columns.row(r) = out.columns.row(kept[r]);
+    selected.multipliers.row(r) = out.multipliers.row(kept[r]);
   }
   return selected;
 }
+
+// The conditions' residual with the best nonnegative multipliers of the active rows.
+double stationarity(const Conditions& c) {
+  if (c.multipliers.cols() == 0) return c.residual.norm();
+  const PartlyNonnegativeSolution mu = partlyNonnegativeLeastSquares(c.multipliers, -c.residual, 0);
+  return (c.residual + c.multipliers * mu.x).norm();
+}
+
+constexpr double kActiveTolerance = 1e-3;              // of observed states (a solver's constraint tolerance)
+constexpr double kReconstructedActiveTolerance = 5e-2;  // of a reconstruction from noisy positions
 
 }  // namespace
 
@@ -159,12 +204,6 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
                                  bool open_loop_game, const std::vector<Vector>& prior_controls, int rounds) {
   InverseKktResult out;
   out.theta = params.values(game);
-  bool state_constraints = !game.constraints.empty();
-  for (const Agent& a : game.agents) state_constraints = state_constraints || a.hasStateBounds();
-  if (state_constraints) {
-    out.why_not = "the game has state bounds or hard constraints (their multipliers are not observed)";
-    return out;
-  }
   std::vector<char> rows_of;
   if (obs.complete(game)) {
     out.trajectory.x = observedStates(game, obs);
@@ -179,55 +218,48 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
     out.why_not = "not every state entry of every agent is observed at every knot";
     return out;
   }
-  // Controls at a bound: their rows are left out (from a reconstruction too, whose controls the solver's box
-  // QP does not limit: they are clamped onto the bounds first).
+  // Controls at a bound: their rows are left out (a reconstruction's too: it keeps the controls within their
+  // bounds).
   std::vector<char> free;
-  if (game.constrained()) {
-    if (out.reconstructed) {
-      for (int i = 0; i < game.agentCount(); ++i) {
-        const Agent& a = game.agents[i];
-        if (!a.hasControlBounds()) continue;
-        const int ou = game.controlOffset(i), nu = a.dynamics->controlDim();
-        for (auto& uk : out.trajectory.u) {
-          if (a.u_min.size()) uk.segment(ou, nu) = uk.segment(ou, nu).cwiseMax(a.u_min);
-          if (a.u_max.size()) uk.segment(ou, nu) = uk.segment(ou, nu).cwiseMin(a.u_max);
-        }
-      }
-      out.trajectory.x = rollout(game, out.trajectory.u);
-    }
-    free = freeControls(game, out.trajectory.u);
-  }
+  if (game.constrained()) free = freeControls(game, out.trajectory.u);
+  // State bounds and hard constraints: the rows active along the trajectory enter with unknown multipliers
+  // (a reconstruction only approximates where they bind, hence the wider tolerance).
+  const ConstraintSet set(game);
+  const std::vector<ActiveRow> active =
+      activeRows(set, out.trajectory.x, out.reconstructed ? kReconstructedActiveTolerance : kActiveTolerance);
+  out.active_rows = static_cast<int>(active.size());
   out.applicable = true;
   const Vector lower = params.lowerBounds();
   Vector scale(params.size());
   for (int j = 0; j < params.size(); ++j) scale(j) = std::max(1.0, std::abs(out.theta(j)));
+  const auto conditions = [&](const Vector& theta) {
+    return conditionsAt(params.applied(game, theta), out.trajectory, params, open_loop_game, rows_of, free, set,
+                        active);
+  };
   for (int round = 0; round < rounds; ++round) {
-    const Game current = params.applied(game, out.theta);
-    const Conditions c = conditionsAt(current, out.trajectory, params, open_loop_game, rows_of, free);
-    const double norm = c.residual.norm();
+    const Conditions c = conditions(out.theta);
+    const double norm = stationarity(c);
     if (round == 0) out.residual_initial = norm;
     out.residual = norm;
-    const Matrix scaled = c.columns * scale.asDiagonal();
-    Eigen::BDCSVD<Matrix> svd(scaled, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const Vector& sigma = svd.singularValues();
-    const double top = sigma.size() ? sigma(0) : 0.0;
-    if (!(top > 0.0)) break;
-    Vector step = Vector::Zero(params.size());
-    out.rank = 0;
-    for (int s = 0; s < sigma.size(); ++s) {
-      if (!(sigma(s) > 1e-9 * top)) continue;
-      ++out.rank;
-      step -= svd.matrixV().col(s) * (svd.matrixU().col(s).dot(c.residual) / sigma(s));
+    // Unknowns: the step of theta in units of max(1, |theta_j|), then the multipliers in units of their
+    // column's norm (>= 0).
+    const int p = params.size(), r = static_cast<int>(c.multipliers.cols());
+    Matrix system(c.columns.rows(), p + r);
+    system.leftCols(p) = c.columns * scale.asDiagonal();
+    for (int a = 0; a < r; ++a) {
+      const double length = c.multipliers.col(a).norm();
+      system.col(p + a) = length > 0.0 ? Vector(c.multipliers.col(a) / length) : Vector(c.multipliers.col(a));
     }
-    Vector next = out.theta + scale.cwiseProduct(step);
+    if (!(system.cwiseAbs().maxCoeff() > 0.0)) break;
+    const PartlyNonnegativeSolution solution = partlyNonnegativeLeastSquares(system, -c.residual, p);
+    out.rank = std::max(0, solution.rank - solution.passive);
+    Vector next = out.theta + scale.cwiseProduct(solution.x.head(p));
     for (int j = 0; j < next.size(); ++j) next(j) = std::max(next(j), lower(j) > -kInf ? lower(j) : next(j));
     const double moved = (next - out.theta).cwiseQuotient(scale).cwiseAbs().maxCoeff();
     out.theta = next;
     if (moved < 1e-12) break;
   }
-  out.residual =
-      conditionsAt(params.applied(game, out.theta), out.trajectory, params, open_loop_game, rows_of, free)
-          .residual.norm();
+  out.residual = stationarity(conditions(out.theta));
   return out;
 }
 

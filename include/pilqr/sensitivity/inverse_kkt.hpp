@@ -15,7 +15,11 @@
 //
 // Control bounds: a control at its bound meets its condition with a
 // multiplier that is not observed, so its rows are left out (the others hold
-// with equality). State bounds and hard constraints make it not applicable.
+// with equality). State bounds and hard constraints: the rows active along
+// the trajectory (within 1e-3 of zero, or violated; 5e-2 along a
+// reconstruction) add their multipliers mu >= 0 to the unknowns, each one's
+// column its gradient carried back through the adjoint, and the least squares
+// is solved for theta and mu together (partly_nonnegative_least_squares.hpp).
 //
 // With partial observations (some agents, some knots, positions only), and
 // `prior_controls` given (the scenario's equilibrium), the trajectory is
@@ -35,9 +39,10 @@ struct InverseKktResult {
   bool reconstructed = false;  // from a reconstructed trajectory (partial observations)
   std::string why_not;       // when not applicable
   Vector theta;              // the start (the scenario's values when not applicable)
-  double residual_initial = 0.0;  // ||first-order conditions|| at the scenario's values
+  double residual_initial = 0.0;  // ||first-order conditions|| at the scenario's values (best multipliers)
   double residual = 0.0;          // ... at theta
-  int rank = 0;              // directions the conditions determine
+  int rank = 0;              // directions of theta the conditions determine
+  int active_rows = 0;       // constraint rows (row, knot) whose multipliers were unknowns
   Trajectory trajectory;     // the observed states with the recovered controls
 };
 
