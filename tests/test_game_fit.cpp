@@ -193,7 +193,9 @@ TEST(GameFit, OneAgentsWeightOfANonPotentialGame) {
   EXPECT_NEAR(fit.theta(1), 0.6, 1e-4);
 }
 
-TEST(GameFit, ConstrainedGameFromTheScenariosValues) {
+// intersection3_limits (speed limits, a hard separation) observed by its positions: the inverse-KKT start
+// reconstructs the trajectory and takes the constraints active along it with unknown multipliers.
+TEST(GameFit, ConstrainedGameFromPositions) {
   const Game scenario = loadScenarioFile(test::scenarioPath("intersection3_limits.yaml"));
   const ParameterSet params(scenario, {"agents[car2].goal[0,1]", "agents[car3].Q[3]"});
   Game truth = scenario;
@@ -202,7 +204,9 @@ TEST(GameFit, ConstrainedGameFromTheScenariosValues) {
   ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
   EXPECT_EQ(fit.sensitivity.kind, EquilibriumKind::kConstrainedPotential);
   EXPECT_GT(fit.sensitivity.active_rows, 0);  // derivatives through the active constraints
-  EXPECT_FALSE(fit.inverse_kkt.applicable);
+  EXPECT_TRUE(fit.inverse_kkt.applicable) << fit.inverse_kkt.why_not;
+  EXPECT_TRUE(fit.inverse_kkt.reconstructed);
+  EXPECT_GT(fit.inverse_kkt.active_rows, 0);
   EXPECT_LT(fit.rms, 1e-6);
   EXPECT_NEAR(fit.theta(0), -7.5, 1e-4);
   EXPECT_NEAR(fit.theta(1), 0.3, 1e-4);

@@ -27,6 +27,7 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
     kkt["stationarity_initial"] = finite(fit.inverse_kkt.residual_initial);
     kkt["stationarity"] = finite(fit.inverse_kkt.residual);
     kkt["rank"] = fit.inverse_kkt.rank;
+    kkt["active_rows"] = fit.inverse_kkt.active_rows;  // constraint rows whose multipliers were unknowns
   } else if (!fit.inverse_kkt.why_not.empty()) {
     kkt["why_not"] = fit.inverse_kkt.why_not;
   }

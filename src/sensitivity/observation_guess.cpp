@@ -80,31 +80,25 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
         q.x[k](s, 0) += r(row++);
       }
     }
+    // Control bounds: a projected Newton step (Bertsekas). A control at its
+    // bound where the cost's gradient points out of the box is held there
+    // (its entry not free); the step of the others is the Gauss-Newton one,
+    // and the trial points are projected onto the bounds.
     model.free.clear();
-    if (!lq.factorize(model)) break;
-    TrajectoryColumns step = lq.solve(q);
-    // Control bounds: a projected Gauss-Newton step. A control at its bound
-    // that the step would push further out is held there (its entry not
-    // free) and the step recomputed without it, until none is; the trial
-    // points are projected onto the bounds.
     if (bounded) {
+      // The gradient with respect to the controls through the dynamics (the adjoint of q).
       model.free.assign(K, std::vector<char>(m, 1));
-      for (bool again = true; again;) {
-        again = false;
-        for (int k = 0; k < K; ++k)
-          for (int a = 0; a < m; ++a) {
-            const double u = t.u[k](a), du = step.u[k](a, 0);
-            if (model.free[k][a] && ((du < 0.0 && atBound(u, lo(a))) || (du > 0.0 && atBound(u, hi(a))))) {
-              model.free[k][a] = 0;
-              again = true;
-            }
-          }
-        if (again) {
-          if (!lq.factorize(model)) break;
-          step = lq.solve(q);
-        }
+      Vector p = q.x[K].col(0);
+      for (int k = K - 1; k >= 0; --k) {
+        const Vector g = q.u[k].col(0) + model.B[k].transpose() * p;
+        for (int a = 0; a < m; ++a)
+          if ((g(a) > 0.0 && atBound(t.u[k](a), lo(a))) || (g(a) < 0.0 && atBound(t.u[k](a), hi(a))))
+            model.free[k][a] = 0;
+        p = q.x[k].col(0) + model.A[k].transpose() * p;
       }
     }
+    if (!lq.factorize(model)) break;
+    const TrajectoryColumns step = lq.solve(q);
     bool improved = false;
     for (double alpha = 1.0; alpha > 1e-3; alpha *= 0.5) {
       Trajectory trial;

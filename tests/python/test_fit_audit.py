@@ -2,6 +2,7 @@
 """`pilqr fit` on random unseen games through the CLI (tests/python/fit_audit.py, issue 29's check): from
 complete observations every case recovers its true goals, goal speeds, Q entries and coupling weight within
 0.05 and 5 %; from noisy positions at half the knots the misses stay within the reported uncertainty."""
+import json
 import pathlib
 
 import fit_audit
@@ -34,6 +35,19 @@ def test_noisy_misses_are_within_the_reported_uncertainty(tmp_path, monkeypatch)
         honest += ok or detail["within_3_sd"]
     assert ran >= 10
     assert honest >= ran - 1, f"{ran - honest} of {ran} noisy fits missed by more than 3 standard deviations"
+
+
+def test_noisy_bounded_game_is_not_fitted_to_a_wrong_minimum(tmp_path, monkeypatch):
+    """Case 27: four agents with control bounds, observed by noisy positions. The reconstruction that the
+    inverse-KKT start reads its conditions off ignored the bounds and was clamped afterwards (1 m off the
+    observations); the fit then started from the scenario's values, on the other passing order, and ended with
+    the coupling weight at 0.9 (truth 207) and a residual five times the noise, reported as converged."""
+    monkeypatch.setenv("PILQR_CLI", cli_path())
+    ok, detail = fit_audit.audit_case(27, True, pathlib.Path(tmp_path))
+    assert ok, detail
+    report = json.loads((pathlib.Path(tmp_path) / "case27.fit.json").read_text())
+    assert report["start"] == "inverse_kkt_reconstructed"
+    assert report["rms"] < 0.12  # the observations' noise is 0.1 m
 
 
 def test_the_audit_runs_as_a_script(capsys, monkeypatch):
