@@ -164,6 +164,7 @@ void registerInverse(py::module_& m) {
       .def_readonly("standard_deviation", &FitResult::standard_deviation)
       .def_readonly("covariance", &FitResult::covariance)
       .def_readonly("start", &FitResult::start)
+      .def_readonly("starts", &FitResult::starts)
       .def_readonly("observations", &FitResult::observations)
       .def_readonly("rms_initial", &FitResult::rms_initial)
       .def_readonly("rms_start", &FitResult::rms_start)

@@ -21,6 +21,7 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
   if (!fit.message.empty()) doc["message"] = fit.message;
   doc["equilibrium"] = std::string(equilibriumKindName(fit.sensitivity.kind));
   doc["start"] = fit.start;
+  doc["starts"] = fit.starts;
   ordered_json kkt;
   kkt["applicable"] = fit.inverse_kkt.applicable;
   if (fit.inverse_kkt.applicable) {
@@ -28,6 +29,7 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
     kkt["stationarity"] = finite(fit.inverse_kkt.residual);
     kkt["rank"] = fit.inverse_kkt.rank;
     kkt["active_rows"] = fit.inverse_kkt.active_rows;  // constraint rows whose multipliers were unknowns
+    kkt["reconstruction_rms"] = finite(fit.inverse_kkt.reconstruction_rms);
   } else if (!fit.inverse_kkt.why_not.empty()) {
     kkt["why_not"] = fit.inverse_kkt.why_not;
   }

@@ -14,6 +14,10 @@ namespace {
 
 using detail::nowMs;  // the project's one clock (solver_common.hpp)
 
+// A fit that ends this many times farther from the observations (rms) than the reconstructed trajectory is
+// tried again from its other start.
+constexpr double kFarFromReachable = 1.5;
+
 // One evaluated parameter vector: its game, equilibrium (polished) and residual.
 struct FitPoint {
   Vector theta;
@@ -224,7 +228,8 @@ class Fitter {
     result_.theta_initial = params_.values(game_);
     for (int j = 0; j < params_.size(); ++j) result_.labels.push_back(params_.label(j));
     result_.observations = obs_.rows();
-    FitPoint current;
+    FitPoint current, other;  // the start, and the other candidate (the scenario's values or the inverse-KKT one)
+    std::string other_name;
     if (theta_given) {
       result_.start = "given";
       current = evaluate(*theta_given, warm);
@@ -239,9 +244,15 @@ class Fitter {
           // From the observed (or reconstructed) trajectory's own controls:
           // the equilibrium near the observations; and from the solver's start.
           FitPoint kkt = evaluate(result_.inverse_kkt.theta, result_.inverse_kkt.trajectory.u);
+          const std::string kkt_name = result_.inverse_kkt.reconstructed ? "inverse_kkt_reconstructed" : "inverse_kkt";
           if (kkt.ok && (!current.ok || kkt.cost <= current.cost)) {
+            other = std::move(current);
+            other_name = result_.start;
             current = std::move(kkt);
-            result_.start = result_.inverse_kkt.reconstructed ? "inverse_kkt_reconstructed" : "inverse_kkt";
+            result_.start = kkt_name;
+          } else {
+            other = std::move(kkt);
+            other_name = kkt_name;
           }
         }
       }
@@ -255,15 +266,61 @@ class Fitter {
     }
     result_.theta_start = current.theta;
     result_.rms_start = rms(current);
+    Refinement best = refine(std::move(current));
+    int iterations = best.iterations;
+    // A second start where the first ends far from the observations: farther
+    // than the trajectory the inverse-KKT start reconstructed through them
+    // (which obeys the dynamics, so an equilibrium can come as near) by half
+    // again. Such an end is a local minimum (another passing order, a weight
+    // that collapsed), whose covariance would report a confident wrong answer.
+    const double reachable = result_.inverse_kkt.applicable ? result_.inverse_kkt.reconstruction_rms : NAN;
+    if (other.ok && std::isfinite(reachable) && rms(best.point) > kFarFromReachable * reachable + 1e-9) {
+      ++result_.starts;
+      const std::string first_start = result_.start;
+      const Vector first_theta_start = result_.theta_start;
+      const double first_rms_start = result_.rms_start;
+      result_.theta_start = other.theta;
+      result_.rms_start = rms(other);
+      Refinement second = refine(std::move(other));
+      iterations += second.iterations;
+      if (second.point.cost < best.point.cost) {
+        best = std::move(second);
+        result_.start = other_name;
+      } else {
+        result_.theta_start = first_theta_start;
+        result_.rms_start = first_rms_start;
+        result_.start = first_start;
+      }
+    }
+    result_.status = best.status;
+    result_.message = best.message;
+    result_.iterations = iterations;
+    finish(best.point, best.J, best.identifiable);
+    result_.time_ms = nowMs() - start_time;
+    return std::move(result_);
+  }
+
+  // Where Levenberg-Marquardt ends from one start.
+  struct Refinement {
+    FitPoint point;
+    Matrix J;
+    std::vector<bool> identifiable;
+    FitStatus status = FitStatus::kMaxIterations;
+    std::string message;
+    int iterations = 0;
+  };
+
+  Refinement refine(FitPoint current) {
     double damping = options_.initial_damping;
-    result_.status = FitStatus::kMaxIterations;
+    Refinement out;
+    FitStatus status = FitStatus::kMaxIterations;
     Matrix J;
     std::vector<bool> identifiable;
     for (int iteration = 0;; ++iteration) {
       J = jacobian(current);
       identifiable = identifiableColumns(J);
       if (metToRounding(current.cost)) {
-        result_.status = FitStatus::kConverged;  // the observations are met to rounding
+        status = FitStatus::kConverged;  // the observations are met to rounding
         break;
       }
       if (iteration >= options_.max_iterations) break;
@@ -312,16 +369,16 @@ class Fitter {
           damping *= 5.0;
         }
       }
-      result_.iterations = iteration + 1;
+      out.iterations = iteration + 1;
       if (!accepted && !converged) {
-        result_.status = FitStatus::kStalled;
-        result_.message = "no step lowered the observation error (damping " + std::to_string(damping) + ")";
+        status = FitStatus::kStalled;
+        out.message = "no step lowered the observation error (damping " + std::to_string(damping) + ")";
         J = jacobian(current);
         identifiable = identifiableColumns(J);
         break;
       }
       if (converged) {
-        result_.status = FitStatus::kConverged;
+        status = FitStatus::kConverged;
         if (accepted) {
           J = jacobian(current);
           identifiable = identifiableColumns(J);
@@ -329,9 +386,11 @@ class Fitter {
         break;
       }
     }
-    finish(current, J, identifiable);
-    result_.time_ms = nowMs() - start_time;
-    return std::move(result_);
+    out.status = status;
+    out.point = std::move(current);
+    out.J = std::move(J);
+    out.identifiable = std::move(identifiable);
+    return out;
   }
 
  private:

@@ -228,6 +228,8 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
   const std::vector<ActiveRow> active =
       activeRows(set, out.trajectory.x, out.reconstructed ? kReconstructedActiveTolerance : kActiveTolerance);
   out.active_rows = static_cast<int>(active.size());
+  const Vector mismatch = observationResidual(game, obs, out.trajectory);
+  out.reconstruction_rms = mismatch.size() ? std::sqrt(mismatch.squaredNorm() / mismatch.size()) : 0.0;
   out.applicable = true;
   const Vector lower = params.lowerBounds();
   Vector scale(params.size());

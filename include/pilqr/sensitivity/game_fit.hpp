@@ -9,7 +9,10 @@
 // (EquilibriumSensitivity, one LQ solve per parameter entry) and takes a
 // damped Gauss-Newton step, kept within the parameters' ranges. The start is
 // the inverse-KKT solution where every state is observed (inverse_kkt.hpp),
-// else the game's own values. The uncertainty is the Gauss-Newton covariance
+// else the game's own values. Where the refinement ends more than 1.5 times
+// farther from the observations (rms) than the trajectory the inverse-KKT
+// start reconstructed through them, it is run again from the other of the
+// two starts, and the lower objective kept: such an end is a local minimum. The uncertainty is the Gauss-Newton covariance
 // sigma^2 (J'J)^-1, sigma^2 from the residual (or the noise given).
 //
 // With a prior (FitPrior: a Gaussian on each entry of theta), the fit is the
@@ -87,7 +90,9 @@ struct FitResult {
   Vector standard_deviation;     // per entry (inf: not determined by the observations)
   Matrix covariance;             // p x p (inf on undetermined rows and columns)
   std::vector<bool> identifiable;
-  std::string start;             // "inverse_kkt" or "scenario"
+  std::string start;             // where the kept refinement started: "inverse_kkt", "inverse_kkt_reconstructed",
+                                 // "scenario" or "given"
+  int starts = 1;                // refinements run: 2 when the first ended far from the observations
   InverseKktResult inverse_kkt;  // the start's details (applicable or why not)
   int observations = 0;          // scalar rows
   double rms_initial = 0.0;      // observation residual (rms) at theta_initial ... (NaN if not solved)

@@ -44,6 +44,9 @@ struct InverseKktResult {
   int rank = 0;              // directions of theta the conditions determine
   int active_rows = 0;       // constraint rows (row, knot) whose multipliers were unknowns
   Trajectory trajectory;     // the observed states with the recovered controls
+  // The observation residual (rms) of that trajectory: 0 for complete observations; for a reconstruction,
+  // how near a trajectory under the dynamics passes to the observations (about their noise).
+  double reconstruction_rms = 0.0;
 };
 
 InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, const ParameterSet& params,
