@@ -15,8 +15,10 @@ namespace {
 using detail::nowMs;  // the project's one clock (solver_common.hpp)
 
 // A fit that ends this many times farther from the observations (rms) than the reconstructed trajectory is
-// tried again from its other start.
+// tried again from its other start; not below kFarFloor (the observations' units, m: far below any noise), where
+// the first start's refinement met complete observations up to its stopping tests.
 constexpr double kFarFromReachable = 1.5;
+constexpr double kFarFloor = 1e-6;
 
 // One evaluated parameter vector: its game, equilibrium (polished) and residual.
 struct FitPoint {
@@ -274,7 +276,7 @@ class Fitter {
     // again. Such an end is a local minimum (another passing order, a weight
     // that collapsed), whose covariance would report a confident wrong answer.
     const double reachable = result_.inverse_kkt.applicable ? result_.inverse_kkt.reconstruction_rms : NAN;
-    if (other.ok && std::isfinite(reachable) && rms(best.point) > kFarFromReachable * reachable + 1e-9) {
+    if (other.ok && std::isfinite(reachable) && rms(best.point) > kFarFromReachable * reachable + kFarFloor) {
       ++result_.starts;
       const std::string first_start = result_.start;
       const Vector first_theta_start = result_.theta_start;
