@@ -165,6 +165,7 @@ void registerInverse(py::module_& m) {
       .def_readonly("covariance", &FitResult::covariance)
       .def_readonly("start", &FitResult::start)
       .def_readonly("starts", &FitResult::starts)
+      .def_readonly("far_from_observations", &FitResult::far_from_observations)
       .def_readonly("observations", &FitResult::observations)
       .def_readonly("rms_initial", &FitResult::rms_initial)
       .def_readonly("rms_start", &FitResult::rms_start)

@@ -22,6 +22,7 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
   doc["equilibrium"] = std::string(equilibriumKindName(fit.sensitivity.kind));
   doc["start"] = fit.start;
   doc["starts"] = fit.starts;
+  doc["far_from_observations"] = fit.far_from_observations;
   ordered_json kkt;
   kkt["applicable"] = fit.inverse_kkt.applicable;
   if (fit.inverse_kkt.applicable) {

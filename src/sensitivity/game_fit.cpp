@@ -7,12 +7,14 @@
 #include <memory>
 #include <stdexcept>
 
+#include "pilqr/sensitivity/message_number.hpp"
 #include "pilqr/solver/solver_common.hpp"
 
 namespace pilqr {
 namespace {
 
 using detail::nowMs;  // the project's one clock (solver_common.hpp)
+using detail::messageNumber;
 
 // A fit that ends this many times farther from the observations (rms) than the reconstructed trajectory is
 // tried again from its other start; not below kFarFloor (the observations' units, m: far below any noise), where
@@ -276,7 +278,10 @@ class Fitter {
     // again. Such an end is a local minimum (another passing order, a weight
     // that collapsed), whose covariance would report a confident wrong answer.
     const double reachable = result_.inverse_kkt.applicable ? result_.inverse_kkt.reconstruction_rms : NAN;
-    if (other.ok && std::isfinite(reachable) && rms(best.point) > kFarFromReachable * reachable + kFarFloor) {
+    const auto far = [&](const FitPoint& p) {
+      return std::isfinite(reachable) && rms(p) > kFarFromReachable * reachable + kFarFloor;
+    };
+    if (other.ok && far(best.point)) {
       ++result_.starts;
       const std::string first_start = result_.start;
       const Vector first_theta_start = result_.theta_start;
@@ -296,6 +301,14 @@ class Fitter {
     }
     result_.status = best.status;
     result_.message = best.message;
+    if (far(best.point)) {
+      result_.far_from_observations = true;
+      const std::string why = "the fitted equilibrium passes " + messageNumber(rms(best.point) / reachable) +
+                              " times farther from the observations (rms " + messageNumber(rms(best.point)) +
+                              ") than the trajectory reconstructed through them: a local minimum, or a model that "
+                              "cannot follow them";
+      result_.message = result_.message.empty() ? why : result_.message + "; " + why;
+    }
     result_.iterations = iterations;
     finish(best.point, best.J, best.identifiable);
     result_.time_ms = nowMs() - start_time;

@@ -203,6 +203,25 @@ def audit_case(seed, noisy, folder, prior=False):
     return met, detail
 
 
+def classify(detail, noisy):
+    """Why a case missed its targets: "undetermined" when every entry that missed has a reported standard
+    deviation wider than its target (the fit says it cannot tell; honest), "wrong" when some entry missed by
+    more than 3 reported standard deviations (a confident wrong answer), else "within_3_sd" (the fit claimed
+    the target's precision for some entry and missed it, but by no more than its uncertainty)."""
+    position_target, weight_target = (0.3, 0.2) if noisy else (0.05, 0.05)
+    kind = "undetermined"
+    for name, got, want, error, ok, sd in detail["errors"]:
+        if ok:
+            continue
+        relative = ".goal" not in name  # weights are compared relatively, goals absolutely
+        target = weight_target * abs(want) if relative else position_target
+        if abs(got - want) > 3.0 * sd:
+            return "wrong"
+        if sd <= target:
+            kind = "within_3_sd"
+    return kind
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cases", type=int, default=20)
@@ -215,6 +234,7 @@ def main(argv=None):
         folder = pathlib.Path(args.keep or tmp)
         folder.mkdir(parents=True, exist_ok=True)
         met = total = honest = 0
+        misses = {"undetermined": 0, "within_3_sd": 0, "wrong": 0}
         for seed in range(args.seed, args.seed + args.cases):
             ok, detail = audit_case(seed, args.noisy, folder, args.prior)
             if ok is None:
@@ -230,11 +250,17 @@ def main(argv=None):
                   + ("" if ok or worst is None else f"; worst {worst[0]} {worst[1]:.4g} (truth {worst[2]:.4g})")
                   + (f"; {detail['stderr']}" if "stderr" in detail else ""))
             if not ok:
+                if "stderr" not in detail:
+                    misses[classify(detail, args.noisy)] += 1
                 for e in detail["errors"]:
                     if not e[4]:
                         print(f"    {e[0]}: {e[1]:.6g} +- {e[5]:.2g}, truth {e[2]:.6g}, error {e[3]:.3g}")
         print(f"{'noisy' if args.noisy else 'complete'}{' with the prior' if args.prior else ''}: {met}/{total} cases "
               f"met the targets; {honest}/{total} met them or missed by at most 3 reported standard deviations")
+        if met < total:
+            print(f"misses: {misses['undetermined']} undetermined (every entry that missed has a reported standard "
+                  f"deviation wider than its target), {misses['within_3_sd']} within 3 standard deviations of an "
+                  f"entry reported as determined, {misses['wrong']} wrong (off by more than 3)")
         return 0 if met == total else 1
 
 

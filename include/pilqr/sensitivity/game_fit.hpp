@@ -93,6 +93,9 @@ struct FitResult {
   std::string start;             // where the kept refinement started: "inverse_kkt", "inverse_kkt_reconstructed",
                                  // "scenario" or "given"
   int starts = 1;                // refinements run: 2 when the first ended far from the observations
+  // The kept refinement too ended more than 1.5 times farther from the observations than the reconstructed
+  // trajectory (message says so): a local minimum, or a model that cannot follow the observations.
+  bool far_from_observations = false;
   InverseKktResult inverse_kkt;  // the start's details (applicable or why not)
   int observations = 0;          // scalar rows
   double rms_initial = 0.0;      // observation residual (rms) at theta_initial ... (NaN if not solved)
