@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "pilqr/equilibria/position_guide.hpp"
 #include "pilqr/sensitivity/message_number.hpp"
 #include "pilqr/solver/solver_common.hpp"
 
@@ -21,6 +22,9 @@ using detail::messageNumber;
 // the first start's refinement met complete observations up to its stopping tests.
 constexpr double kFarFromReachable = 1.5;
 constexpr double kFarFloor = 1e-6;
+// The pull (per second and m^2) toward the reconstructed positions of the observed-branch start: a fifth of the
+// enumeration's topology guides, which hold a side at a few knots; these hold every knot.
+constexpr double kGuideWeight = 20.0;
 
 // One evaluated parameter vector: its game, equilibrium (polished) and residual.
 struct FitPoint {
@@ -268,37 +272,33 @@ class Fitter {
       result_.time_ms = nowMs() - start_time;
       return std::move(result_);
     }
-    result_.theta_start = current.theta;
-    result_.rms_start = rms(current);
-    Refinement best = refine(std::move(current));
-    int iterations = best.iterations;
-    // A second start where the first ends far from the observations: farther
-    // than the trajectory the inverse-KKT start reconstructed through them
-    // (which obeys the dynamics, so an equilibrium can come as near) by half
-    // again. Such an end is a local minimum (another passing order, a weight
-    // that collapsed), whose covariance would report a confident wrong answer.
+    // Starts after the first, where it ends far from the observations:
+    // farther than the trajectory the inverse-KKT start reconstructed through
+    // them (which obeys the dynamics, so an equilibrium can come as near) by
+    // half again. Such an end is a local minimum (another passing order, a
+    // weight that collapsed), whose covariance would report a confident wrong
+    // answer. Second, the other of the scenario's and the inverse-KKT values;
+    // third, the scenario's values on the observed branch.
     const double reachable = result_.inverse_kkt.applicable ? result_.inverse_kkt.reconstruction_rms : NAN;
     const auto far = [&](const FitPoint& p) {
       return std::isfinite(reachable) && rms(p) > kFarFromReachable * reachable + kFarFloor;
     };
-    if (other.ok && far(best.point)) {
+    Refinement best = refine(std::move(current), result_.start);
+    int iterations = best.iterations;
+    const auto another = [&](FitPoint start, const std::string& name) {
       ++result_.starts;
-      const std::string first_start = result_.start;
-      const Vector first_theta_start = result_.theta_start;
-      const double first_rms_start = result_.rms_start;
-      result_.theta_start = other.theta;
-      result_.rms_start = rms(other);
-      Refinement second = refine(std::move(other));
-      iterations += second.iterations;
-      if (second.point.cost < best.point.cost) {
-        best = std::move(second);
-        result_.start = other_name;
-      } else {
-        result_.theta_start = first_theta_start;
-        result_.rms_start = first_rms_start;
-        result_.start = first_start;
-      }
+      Refinement next = refine(std::move(start), name);
+      iterations += next.iterations;
+      if (next.point.cost < best.point.cost) best = std::move(next);
+    };
+    if (other.ok && far(best.point)) another(std::move(other), other_name);
+    if (far(best.point)) {
+      FitPoint branch = observedBranch(result_.inverse_kkt.trajectory);
+      if (branch.ok) another(std::move(branch), "observed_branch");
     }
+    result_.start = best.start;
+    result_.theta_start = best.theta_start;
+    result_.rms_start = best.rms_start;
     result_.status = best.status;
     result_.message = best.message;
     if (far(best.point)) {
@@ -317,6 +317,9 @@ class Fitter {
 
   // Where Levenberg-Marquardt ends from one start.
   struct Refinement {
+    std::string start;  // its name
+    Vector theta_start;
+    double rms_start = NAN;
     FitPoint point;
     Matrix J;
     std::vector<bool> identifiable;
@@ -325,9 +328,32 @@ class Fitter {
     int iterations = 0;
   };
 
-  Refinement refine(FitPoint current) {
+  // The scenario's values on the branch of the equilibrium the observations
+  // show: a short solve of the game with every agent pulled toward its
+  // positions along `observed` (the reconstruction: the observed passing
+  // order), then the game itself from there.
+  FitPoint observedBranch(const Trajectory& observed) {
+    if (observed.x.size() != static_cast<std::size_t>(game_.horizon + 1)) return {};
+    Game guided = game_;
+    for (int i = 0; i < guided.agentCount(); ++i) {
+      const int dim = guided.agents[i].dynamics->positionDim(), offset = guided.stateOffset(i);
+      std::vector<Vector> targets;
+      for (const Vector& x : observed.x) targets.push_back(x.segment(offset, dim));
+      guided.agents[i].costs.push_back(
+          std::make_shared<PositionGuide>(std::vector<double>(guided.horizon + 1, kGuideWeight), targets));
+    }
+    const EquilibriumSolution pulled = solveEquilibrium(guided, kind_, options_.solver, observed.u);
+    ++result_.solves;
+    if (!allFinite(pulled.result.trajectory)) return {};
+    return evaluate(result_.theta_initial, pulled.result.trajectory.u);
+  }
+
+  Refinement refine(FitPoint current, const std::string& start) {
     double damping = options_.initial_damping;
     Refinement out;
+    out.start = start;
+    out.theta_start = current.theta;
+    out.rms_start = rms(current);
     FitStatus status = FitStatus::kMaxIterations;
     Matrix J;
     std::vector<bool> identifiable;

@@ -11,8 +11,10 @@
 // the inverse-KKT solution where every state is observed (inverse_kkt.hpp),
 // else the game's own values. Where the refinement ends more than 1.5 times
 // farther from the observations (rms) than the trajectory the inverse-KKT
-// start reconstructed through them, it is run again from the other of the
-// two starts, and the lower objective kept: such an end is a local minimum. The uncertainty is the Gauss-Newton covariance
+// start reconstructed through them (a local minimum), it is run again from
+// the other of the two starts, then from the scenario's values on the
+// observed branch (a short solve pulled toward the reconstruction first),
+// and the lowest objective kept. The uncertainty is the Gauss-Newton covariance
 // sigma^2 (J'J)^-1, sigma^2 from the residual (or the noise given).
 //
 // With a prior (FitPrior: a Gaussian on each entry of theta), the fit is the
@@ -91,8 +93,8 @@ struct FitResult {
   Matrix covariance;             // p x p (inf on undetermined rows and columns)
   std::vector<bool> identifiable;
   std::string start;             // where the kept refinement started: "inverse_kkt", "inverse_kkt_reconstructed",
-                                 // "scenario" or "given"
-  int starts = 1;                // refinements run: 2 when the first ended far from the observations
+                                 // "scenario", "observed_branch" or "given"
+  int starts = 1;                // refinements run: more when the first ended far from the observations
   // The kept refinement too ended more than 1.5 times farther from the observations than the reconstructed
   // trajectory (message says so): a local minimum, or a model that cannot follow the observations.
   bool far_from_observations = false;
