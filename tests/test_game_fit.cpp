@@ -179,6 +179,30 @@ TEST(GameFit, NoisyPartialObservationsWithinTheirUncertainty) {
     EXPECT_LE(std::abs(fit.theta(j) - expected(j)), 3.0 * fit.standard_deviation(j)) << fit.labels[j];
   }
   for (int j : {0, 1, 3, 4, 6, 7}) EXPECT_NEAR(fit.theta(j), expected(j), 0.3) << fit.labels[j];
+  EXPECT_FALSE(fit.far_from_observations) << fit.message;  // the fit is at the noise
+  EXPECT_EQ(fit.starts, 1);
+}
+
+// A model that cannot follow the observations: the goals differ from the truth's, and only the coupling weight
+// may change. Every start ends far from the observations (more than twice the rms of the reconstruction, which
+// passes at the noise), and the fit says so instead of reporting a weight with a small deviation as the answer.
+TEST(GameFit, SaysWhenItEndsFarFromTheObservations) {
+  const Game scenario = intersection(), truth = unseenIntersection();
+  const ParameterSet params(scenario, {"couplings[0].weight"});
+  std::vector<int> knots;
+  for (int k = 0; k <= scenario.horizon; k += 2) knots.push_back(k);
+  ObservationSet obs = observe(truth, equilibriumOf(truth), {}, knots, true);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (auto& o : obs.items)
+    for (int e = 0; e < o.value.size(); ++e) o.value(e) += noise(rng);
+  const FitResult fit = fitGame(scenario, obs, params);
+  ASSERT_NE(fit.status, FitStatus::kFailed) << fit.message;
+  EXPECT_LT(fit.inverse_kkt.reconstruction_rms, 0.1);
+  EXPECT_GT(fit.rms, 2.0 * fit.inverse_kkt.reconstruction_rms);
+  EXPECT_TRUE(fit.far_from_observations);
+  EXPECT_GE(fit.starts, 2);  // tried from the other start (and the observed branch) first
+  EXPECT_NE(fit.message.find("farther from the observations"), std::string::npos) << fit.message;
 }
 
 TEST(GameFit, OneAgentsWeightOfANonPotentialGame) {

@@ -18,9 +18,11 @@ using detail::nowMs;  // the project's one clock (solver_common.hpp)
 using detail::messageNumber;
 
 // A fit that ends this many times farther from the observations (rms) than the reconstructed trajectory is
-// tried again from its other start; not below kFarFloor (the observations' units, m: far below any noise), where
-// the first start's refinement met complete observations up to its stopping tests.
-constexpr double kFarFromReachable = 1.5;
+// tried again from another start; not below kFarFloor (the observations' units, m: far below any noise), where
+// the refinement met complete observations up to its stopping tests. In the fit audit's noisy cases the ratio of
+// a fit at the noise level was at most 1.65 (two agents without bounds: the reconstruction has the most freedom
+// to follow the noise, 0.055 for 0.1 m), of the local minima it found 3.3 and 5.8.
+constexpr double kFarFromReachable = 2.0;
 constexpr double kFarFloor = 1e-6;
 // The pull (per second and m^2) toward the reconstructed positions of the observed-branch start: a fifth of the
 // enumeration's topology guides, which hold a side at a few knots; these hold every knot.
@@ -274,8 +276,8 @@ class Fitter {
     }
     // Starts after the first, where it ends far from the observations:
     // farther than the trajectory the inverse-KKT start reconstructed through
-    // them (which obeys the dynamics, so an equilibrium can come as near) by
-    // half again. Such an end is a local minimum (another passing order, a
+    // them (which obeys the dynamics, so an equilibrium can come about as
+    // near) twice over. Such an end is a local minimum (another passing order, a
     // weight that collapsed), whose covariance would report a confident wrong
     // answer. Second, the other of the scenario's and the inverse-KKT values;
     // third, the scenario's values on the observed branch.

@@ -50,6 +50,19 @@ def test_noisy_bounded_game_is_not_fitted_to_a_wrong_minimum(tmp_path, monkeypat
     assert report["rms"] < 0.12  # the observations' noise is 0.1 m
 
 
+def test_local_minimum_of_both_starts_is_left_for_the_observed_branch(tmp_path, monkeypatch):
+    """Case 33 with the prior: from the inverse-KKT and from the scenario's values the refinement ends at an rms
+    of 0.3 (the reconstruction through the observations: 0.09), with the coupling weight at 10 (truth 69) and a
+    deviation of 0.65. The third start, the scenario's values on the observed branch, ends at the noise."""
+    monkeypatch.setenv("PILQR_CLI", cli_path())
+    ok, detail = fit_audit.audit_case(33, True, pathlib.Path(tmp_path), prior=True)
+    assert ok, detail
+    report = json.loads((pathlib.Path(tmp_path) / "case33.fit.json").read_text())
+    assert report["starts"] == 3 and report["start"] == "observed_branch"
+    assert not report["far_from_observations"]
+    assert report["rms"] < 1.2 * report["inverse_kkt"]["reconstruction_rms"]
+
+
 def test_the_audit_runs_as_a_script(capsys, monkeypatch):
     monkeypatch.setenv("PILQR_CLI", cli_path())
     assert fit_audit.main(["--cases", "3", "--seed", "2"]) == 0

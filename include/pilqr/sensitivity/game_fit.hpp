@@ -8,10 +8,11 @@
 // (warm-started from the last equilibrium), differentiates its equilibrium
 // (EquilibriumSensitivity, one LQ solve per parameter entry) and takes a
 // damped Gauss-Newton step, kept within the parameters' ranges. The start is
-// the inverse-KKT solution where every state is observed (inverse_kkt.hpp),
-// else the game's own values. Where the refinement ends more than 1.5 times
-// farther from the observations (rms) than the trajectory the inverse-KKT
-// start reconstructed through them (a local minimum), it is run again from
+// the inverse-KKT solution (inverse_kkt.hpp: from the observed trajectory, or
+// one reconstructed through partial observations), or the game's own values
+// where they are nearer. Where the refinement ends more than twice as far
+// from the observations (rms) as the trajectory the inverse-KKT start
+// reconstructed through them (a local minimum), it is run again from
 // the other of the two starts, then from the scenario's values on the
 // observed branch (a short solve pulled toward the reconstruction first),
 // and the lowest objective kept. The uncertainty is the Gauss-Newton covariance
@@ -95,7 +96,7 @@ struct FitResult {
   std::string start;             // where the kept refinement started: "inverse_kkt", "inverse_kkt_reconstructed",
                                  // "scenario", "observed_branch" or "given"
   int starts = 1;                // refinements run: more when the first ended far from the observations
-  // The kept refinement too ended more than 1.5 times farther from the observations than the reconstructed
+  // The kept refinement too ended more than twice as far from the observations as the reconstructed
   // trajectory (message says so): a local minimum, or a model that cannot follow the observations.
   bool far_from_observations = false;
   InverseKktResult inverse_kkt;  // the start's details (applicable or why not)
