@@ -81,7 +81,8 @@ Vector priorWidths(const Game& game, const ParameterSet& params, const std::vect
 void printSummary(const Game& game, const ParameterSet& params, const FitResult& fit, std::ostream& out) {
   out << game.name << ": fit " << fitStatusName(fit.status) << " after " << fit.iterations << " iterations ("
       << fit.solves << " solves, " << fit.continuations << " by continuation; " << std::fixed << std::setprecision(1)
-      << fit.time_ms << " ms), start " << fit.start << (fit.starts > 1 ? " (the best of " + std::to_string(fit.starts) + " starts)" : std::string()) << "\n"
+      << fit.time_ms << " ms), start " << fit.start
+      << (fit.starts > 1 ? " (the best of " + std::to_string(fit.starts) + " starts)" : std::string()) << "\n"
       << std::defaultfloat;
   if (!fit.message.empty()) out << "  " << fit.message << "\n";
   out << std::setprecision(4) << "observation rms " << fit.rms_initial << " -> " << fit.rms << " (" << fit.observations

@@ -18,12 +18,12 @@ using detail::nowMs;  // the project's one clock (solver_common.hpp)
 using detail::messageNumber;
 
 // A fit that ends this many times farther from the observations (rms) than the reconstructed trajectory is
-// tried again from another start; not below kFarFloor (the observations' units, m: far below any noise), where
-// the refinement met complete observations up to its stopping tests. In the fit audit's noisy cases the ratio of
+// tried again from another start; not below kFarFloor (the observations' units: 1 mm, below any real noise and
+// above a solver's error, which an equilibrium observed without noise from a solver's answer is off by). In the fit audit's noisy cases the ratio of
 // a fit at the noise level was at most 1.65 (two agents without bounds: the reconstruction has the most freedom
 // to follow the noise, 0.055 for 0.1 m), of the local minima it found 3.3 and 5.8.
 constexpr double kFarFromReachable = 2.0;
-constexpr double kFarFloor = 1e-6;
+constexpr double kFarFloor = 1e-3;
 // The pull (per second and m^2) toward the reconstructed positions of the observed-branch start: a fifth of the
 // enumeration's topology guides, which hold a side at a few knots; these hold every knot.
 constexpr double kGuideWeight = 20.0;
@@ -281,7 +281,10 @@ class Fitter {
     // weight that collapsed), whose covariance would report a confident wrong
     // answer. Second, the other of the scenario's and the inverse-KKT values;
     // third, the scenario's values on the observed branch.
-    const double reachable = result_.inverse_kkt.applicable ? result_.inverse_kkt.reconstruction_rms : NAN;
+    // (Partial observations only: complete ones are their own trajectory, at rms 0 for any noise.)
+    const double reachable = result_.inverse_kkt.applicable && result_.inverse_kkt.reconstructed
+                                 ? result_.inverse_kkt.reconstruction_rms
+                                 : NAN;
     const auto far = [&](const FitPoint& p) {
       return std::isfinite(reachable) && rms(p) > kFarFromReachable * reachable + kFarFloor;
     };

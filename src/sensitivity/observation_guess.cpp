@@ -17,7 +17,7 @@ double guessCost(const Game& game, const ObservationSet& obs, const Trajectory& 
 }
 
 // Every joint control entry's bounds (infinite where it has none).
-void controlBounds(const Game& game, Vector& lo, Vector& hi) {
+void jointControlBounds(const Game& game, Vector& lo, Vector& hi) {
   lo = Vector::Constant(game.controlDim(), -kInf);
   hi = Vector::Constant(game.controlDim(), kInf);
   for (int i = 0; i < game.agentCount(); ++i) {
@@ -28,7 +28,7 @@ void controlBounds(const Game& game, Vector& lo, Vector& hi) {
   }
 }
 
-bool atBound(double u, double bound) {
+bool onControlBound(double u, double bound) {
   return std::isfinite(bound) && std::abs(u - bound) <= 1e-9 * (1.0 + std::abs(bound));
 }
 
@@ -41,7 +41,7 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
   ObservationSet at_knots = obs;
   for (auto& o : at_knots.items) o.knot = std::round(o.knot);
   Vector lo, hi;
-  controlBounds(game, lo, hi);
+  jointControlBounds(game, lo, hi);
   const bool bounded = (lo.array() > -kInf).any() || (hi.array() < kInf).any();
   Trajectory t;
   t.u = prior;
@@ -92,7 +92,7 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
       for (int k = K - 1; k >= 0; --k) {
         const Vector g = q.u[k].col(0) + model.B[k].transpose() * p;
         for (int a = 0; a < m; ++a)
-          if ((g(a) > 0.0 && atBound(t.u[k](a), lo(a))) || (g(a) < 0.0 && atBound(t.u[k](a), hi(a))))
+          if ((g(a) > 0.0 && onControlBound(t.u[k](a), lo(a))) || (g(a) < 0.0 && onControlBound(t.u[k](a), hi(a))))
             model.free[k][a] = 0;
         p = q.x[k].col(0) + model.A[k].transpose() * p;
       }

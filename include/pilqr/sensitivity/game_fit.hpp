@@ -11,8 +11,8 @@
 // the inverse-KKT solution (inverse_kkt.hpp: from the observed trajectory, or
 // one reconstructed through partial observations), or the game's own values
 // where they are nearer. Where the refinement ends more than twice as far
-// from the observations (rms) as the trajectory the inverse-KKT start
-// reconstructed through them (a local minimum), it is run again from
+// from partial observations (rms, and more than 1 mm) as the trajectory the
+// inverse-KKT start reconstructed through them (a local minimum), it is run again from
 // the other of the two starts, then from the scenario's values on the
 // observed branch (a short solve pulled toward the reconstruction first),
 // and the lowest objective kept. The uncertainty is the Gauss-Newton covariance
