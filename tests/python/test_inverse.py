@@ -86,6 +86,12 @@ def test_fit_recovers_an_unseen_game_from_arrays_and_from_a_result():
     assert np.abs(partial.theta[goals] - np.array(truth)[goals]).max() < 0.3
     assert abs(partial.theta[9] - 140.0) < 0.2 * 140.0
     assert np.all(partial.standard_deviation > 0)
+    assert partial.starts == 1 and not partial.far_from_observations, partial.message  # at the noise
+    # The weight alone cannot explain goals that moved: every start ends far from the observations, and the
+    # result says so.
+    weight_only = pilqr.fit(game, observed, ["couplings[0].weight"], noise=0.1)
+    assert weight_only.far_from_observations and weight_only.starts >= 2
+    assert "farther from the observations" in weight_only.message
 
 
 def test_bad_input_is_a_clear_error():
