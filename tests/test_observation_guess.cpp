@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The controls through partial, noisy observations (pilqr/sensitivity/observation_guess.hpp) of a game with
 // control bounds: they stay within the bounds and pass as close to the observations as the noise allows. (A
 // reconstruction that ignored the bounds and was clamped afterwards drifted a metre off the observations and

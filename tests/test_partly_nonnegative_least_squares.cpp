@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Least squares with free and nonnegative unknowns (pilqr/sensitivity/partly_nonnegative_least_squares.hpp)
 // against an independent reference: every support of the nonnegative unknowns tried, the best feasible kept.
 #include <gtest/gtest.h>

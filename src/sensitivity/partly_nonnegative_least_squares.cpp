@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "pilqr/sensitivity/partly_nonnegative_least_squares.hpp"
 
 #include <Eigen/SVD>

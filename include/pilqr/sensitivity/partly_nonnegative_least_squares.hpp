@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Linear least squares with some unknowns free and the others nonnegative,
 //   min_x || A x - b ||  subject to x_j >= 0 for j >= free_count,
