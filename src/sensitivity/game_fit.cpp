@@ -27,6 +27,11 @@ constexpr double kFarFloor = 1e-3;
 // The pull (per second and m^2) toward the reconstructed positions of the observed-branch start: a fifth of the
 // enumeration's topology guides, which hold a side at a few knots; these hold every knot.
 constexpr double kGuideWeight = 20.0;
+// A refinement far from the observations that another start may follow stops after this many iterations once an
+// accepted step lowers the cost by less than this fraction (audit case 33 crept from rms 0.46 to 0.30 over 30
+// iterations and 600 solves before its other start reached the noise in 60).
+constexpr int kEarlyLook = 8;
+constexpr double kStuckDecrease = 0.01;
 
 // One evaluated parameter vector: its game, equilibrium (polished) and residual.
 struct FitPoint {
@@ -282,24 +287,31 @@ class Fitter {
     // answer. Second, the other of the scenario's and the inverse-KKT values;
     // third, the scenario's values on the observed branch.
     // (Partial observations only: complete ones are their own trajectory, at rms 0 for any noise.)
-    const double reachable = result_.inverse_kkt.applicable && result_.inverse_kkt.reconstructed
-                                 ? result_.inverse_kkt.reconstruction_rms
-                                 : NAN;
-    const auto far = [&](const FitPoint& p) {
-      return std::isfinite(reachable) && rms(p) > kFarFromReachable * reachable + kFarFloor;
-    };
-    Refinement best = refine(std::move(current), result_.start);
+    reachable_ = result_.inverse_kkt.applicable && result_.inverse_kkt.reconstructed
+                     ? result_.inverse_kkt.reconstruction_rms
+                     : NAN;
+    // A refinement that another start may follow gives up early where it
+    // creeps along far from the observations; it is resumed if it stays the best.
+    const bool more_starts = std::isfinite(reachable_);
+    Refinement best = refine(std::move(current), result_.start, more_starts);
     int iterations = best.iterations;
-    const auto another = [&](FitPoint start, const std::string& name) {
+    const auto another = [&](FitPoint start, const std::string& name, bool may_stop_early) {
       ++result_.starts;
-      Refinement next = refine(std::move(start), name);
+      Refinement next = refine(std::move(start), name, may_stop_early);
       iterations += next.iterations;
       if (next.point.cost < best.point.cost) best = std::move(next);
     };
-    if (other.ok && far(best.point)) another(std::move(other), other_name);
+    if (other.ok && far(best.point)) another(std::move(other), other_name, true);
     if (far(best.point)) {
       FitPoint branch = observedBranch(result_.inverse_kkt.trajectory);
-      if (branch.ok) another(std::move(branch), "observed_branch");
+      if (branch.ok) another(std::move(branch), "observed_branch", false);
+    }
+    if (best.stopped_early) {
+      Refinement resumed = refine(std::move(best.point), best.start, false, options_.max_iterations - best.iterations);
+      iterations += resumed.iterations;
+      resumed.theta_start = best.theta_start;
+      resumed.rms_start = best.rms_start;
+      best = std::move(resumed);
     }
     result_.start = best.start;
     result_.theta_start = best.theta_start;
@@ -308,7 +320,7 @@ class Fitter {
     result_.message = best.message;
     if (far(best.point)) {
       result_.far_from_observations = true;
-      const std::string why = "the fitted equilibrium passes " + messageNumber(rms(best.point) / reachable) +
+      const std::string why = "the fitted equilibrium passes " + messageNumber(rms(best.point) / reachable_) +
                               " times farther from the observations (rms " + messageNumber(rms(best.point)) +
                               ") than the trajectory reconstructed through them: a local minimum, or a model that "
                               "cannot follow them";
@@ -331,6 +343,7 @@ class Fitter {
     FitStatus status = FitStatus::kMaxIterations;
     std::string message;
     int iterations = 0;
+    bool stopped_early = false;  // crept along far from the observations while another start remained
   };
 
   // The scenario's values on the branch of the equilibrium the observations
@@ -353,7 +366,18 @@ class Fitter {
     return evaluate(result_.theta_initial, pulled.result.trajectory.u);
   }
 
-  Refinement refine(FitPoint current, const std::string& start) {
+  // Far from the observations: more than kFarFromReachable times the reconstruction's rms.
+  bool far(const FitPoint& p) const {
+    return std::isfinite(reachable_) && rms(p) > kFarFromReachable * reachable_ + kFarFloor;
+  }
+
+  // Levenberg-Marquardt from `current`, at most max_iterations (< 0: the
+  // options'); `may_stop_early`: stop (stopped_early) after kEarlyLook
+  // iterations once an accepted step lowers the cost by less than
+  // kStuckDecrease while the point is far from the observations.
+  Refinement refine(FitPoint current, const std::string& start, bool may_stop_early = false,
+                    int max_iterations = -1) {
+    if (max_iterations < 0) max_iterations = options_.max_iterations;
     double damping = options_.initial_damping;
     Refinement out;
     out.start = start;
@@ -369,7 +393,7 @@ class Fitter {
         status = FitStatus::kConverged;  // the observations are met to rounding
         break;
       }
-      if (iteration >= options_.max_iterations) break;
+      if (iteration >= max_iterations) break;
       const Vector g = J.transpose() * current.residual;
       const Matrix H = J.transpose() * J;
       bool accepted = false, converged = false;
@@ -411,11 +435,14 @@ class Fitter {
           damping = std::max(damping / 3.0, 1e-12);
           accepted = true;
           converged = decrease < options_.cost_tolerance || moved < options_.step_tolerance;
+          out.stopped_early = !converged && may_stop_early && iteration + 1 >= kEarlyLook &&
+                              decrease < kStuckDecrease && far(current);
         } else {
           damping *= 5.0;
         }
       }
       out.iterations = iteration + 1;
+      if (out.stopped_early) break;  // status kMaxIterations: resumed if it is kept
       if (!accepted && !converged) {
         status = FitStatus::kStalled;
         out.message = "no step lowered the observation error (damping " + std::to_string(damping) + ")";
@@ -556,6 +583,7 @@ class Fitter {
   Vector prior_mean_, prior_width_;
   std::vector<int> prior_entries_;  // entries with a finite prior width
   double prior_noise_ = 0.0;
+  double reachable_ = NAN;  // the reconstruction's rms (partial observations), which a fit should come near
   FitResult result_;
 };
 
