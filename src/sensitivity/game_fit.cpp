@@ -18,10 +18,10 @@ using detail::nowMs;  // the project's one clock (solver_common.hpp)
 using detail::messageNumber;
 
 // A fit that ends this many times farther from the observations (rms) than the reconstructed trajectory is
-// tried again from another start; not below kFarFloor (the observations' units: 1 mm, below any real noise and
-// above a solver's error, which an equilibrium observed without noise from a solver's answer is off by). In the fit audit's noisy cases the ratio of
-// a fit at the noise level was at most 1.65 (two agents without bounds: the reconstruction has the most freedom
-// to follow the noise, 0.055 for 0.1 m), of the local minima it found 3.3 and 5.8.
+// tried again from another start; not below kFarFloor (the observations' units: 1 mm, below any real noise, above
+// the error of a solver's answer observed without noise). In the fit audit's noisy cases the ratio of a fit at the
+// noise level was at most 1.65 (two agents without bounds: the reconstruction has the most freedom to follow the
+// noise, 0.055 for 0.1 m), of the local minima it found 3.3 and 5.8.
 constexpr double kFarFromReachable = 2.0;
 constexpr double kFarFloor = 1e-3;
 // The pull (per second and m^2) toward the reconstructed positions of the observed-branch start: a fifth of the
@@ -282,9 +282,9 @@ class Fitter {
     // Starts after the first, where it ends far from the observations:
     // farther than the trajectory the inverse-KKT start reconstructed through
     // them (which obeys the dynamics, so an equilibrium can come about as
-    // near) twice over. Such an end is a local minimum (another passing order, a
-    // weight that collapsed), whose covariance would report a confident wrong
-    // answer. Second, the other of the scenario's and the inverse-KKT values;
+    // near) twice over. Such an end is a local minimum (another passing order,
+    // a weight that collapsed), whose covariance would report a confident
+    // wrong answer. Second, the other of the scenario's and the inverse-KKT values;
     // third, the scenario's values on the observed branch.
     // (Partial observations only: complete ones are their own trajectory, at rms 0 for any noise.)
     reachable_ = result_.inverse_kkt.applicable && result_.inverse_kkt.reconstructed
