@@ -21,12 +21,16 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
   if (!fit.message.empty()) doc["message"] = fit.message;
   doc["equilibrium"] = std::string(equilibriumKindName(fit.sensitivity.kind));
   doc["start"] = fit.start;
+  doc["starts"] = fit.starts;
+  doc["far_from_observations"] = fit.far_from_observations;
   ordered_json kkt;
   kkt["applicable"] = fit.inverse_kkt.applicable;
   if (fit.inverse_kkt.applicable) {
     kkt["stationarity_initial"] = finite(fit.inverse_kkt.residual_initial);
     kkt["stationarity"] = finite(fit.inverse_kkt.residual);
     kkt["rank"] = fit.inverse_kkt.rank;
+    kkt["active_rows"] = fit.inverse_kkt.active_rows;  // constraint rows whose multipliers were unknowns
+    kkt["reconstruction_rms"] = finite(fit.inverse_kkt.reconstruction_rms);
   } else if (!fit.inverse_kkt.why_not.empty()) {
     kkt["why_not"] = fit.inverse_kkt.why_not;
   }

@@ -7,12 +7,31 @@
 #include <memory>
 #include <stdexcept>
 
+#include "pilqr/equilibria/position_guide.hpp"
+#include "pilqr/sensitivity/message_number.hpp"
 #include "pilqr/solver/solver_common.hpp"
 
 namespace pilqr {
 namespace {
 
 using detail::nowMs;  // the project's one clock (solver_common.hpp)
+using detail::messageNumber;
+
+// A fit that ends this many times farther from the observations (rms) than the reconstructed trajectory is
+// tried again from another start; not below kFarFloor (the observations' units: 1 mm, below any real noise, above
+// the error of a solver's answer observed without noise). In the fit audit's noisy cases the ratio of a fit at the
+// noise level was at most 1.65 (two agents without bounds: the reconstruction has the most freedom to follow the
+// noise, 0.055 for 0.1 m), of the local minima it found 3.3 and 5.8.
+constexpr double kFarFromReachable = 2.0;
+constexpr double kFarFloor = 1e-3;
+// The pull (per second and m^2) toward the reconstructed positions of the observed-branch start: a fifth of the
+// enumeration's topology guides, which hold a side at a few knots; these hold every knot.
+constexpr double kGuideWeight = 20.0;
+// A refinement far from the observations that another start may follow stops after this many iterations once an
+// accepted step lowers the cost by less than this fraction (audit case 33 crept from rms 0.46 to 0.30 over 30
+// iterations and 600 solves before its other start reached the noise in 60).
+constexpr int kEarlyLook = 8;
+constexpr double kStuckDecrease = 0.01;
 
 // One evaluated parameter vector: its game, equilibrium (polished) and residual.
 struct FitPoint {
@@ -224,7 +243,8 @@ class Fitter {
     result_.theta_initial = params_.values(game_);
     for (int j = 0; j < params_.size(); ++j) result_.labels.push_back(params_.label(j));
     result_.observations = obs_.rows();
-    FitPoint current;
+    FitPoint current, other;  // the start, and the other candidate (the scenario's values or the inverse-KKT one)
+    std::string other_name;
     if (theta_given) {
       result_.start = "given";
       current = evaluate(*theta_given, warm);
@@ -239,9 +259,15 @@ class Fitter {
           // From the observed (or reconstructed) trajectory's own controls:
           // the equilibrium near the observations; and from the solver's start.
           FitPoint kkt = evaluate(result_.inverse_kkt.theta, result_.inverse_kkt.trajectory.u);
+          const std::string kkt_name = result_.inverse_kkt.reconstructed ? "inverse_kkt_reconstructed" : "inverse_kkt";
           if (kkt.ok && (!current.ok || kkt.cost <= current.cost)) {
+            other = std::move(current);
+            other_name = result_.start;
             current = std::move(kkt);
-            result_.start = result_.inverse_kkt.reconstructed ? "inverse_kkt_reconstructed" : "inverse_kkt";
+            result_.start = kkt_name;
+          } else {
+            other = std::move(kkt);
+            other_name = kkt_name;
           }
         }
       }
@@ -253,20 +279,121 @@ class Fitter {
       result_.time_ms = nowMs() - start_time;
       return std::move(result_);
     }
-    result_.theta_start = current.theta;
-    result_.rms_start = rms(current);
+    // Starts after the first, where it ends far from the observations:
+    // farther than the trajectory the inverse-KKT start reconstructed through
+    // them (which obeys the dynamics, so an equilibrium can come about as
+    // near) twice over. Such an end is a local minimum (another passing order,
+    // a weight that collapsed), whose covariance would report a confident
+    // wrong answer. Second, the other of the scenario's and the inverse-KKT values;
+    // third, the scenario's values on the observed branch.
+    // (Partial observations only: complete ones are their own trajectory, at rms 0 for any noise.)
+    reachable_ = result_.inverse_kkt.applicable && result_.inverse_kkt.reconstructed
+                     ? result_.inverse_kkt.reconstruction_rms
+                     : NAN;
+    // A refinement that another start may follow gives up early where it
+    // creeps along far from the observations; it is resumed if it stays the best.
+    const bool more_starts = std::isfinite(reachable_);
+    Refinement best = refine(std::move(current), result_.start, more_starts);
+    int iterations = best.iterations;
+    const auto another = [&](FitPoint start, const std::string& name, bool may_stop_early) {
+      ++result_.starts;
+      Refinement next = refine(std::move(start), name, may_stop_early);
+      iterations += next.iterations;
+      if (next.point.cost < best.point.cost) best = std::move(next);
+    };
+    if (other.ok && far(best.point)) another(std::move(other), other_name, true);
+    if (far(best.point)) {
+      FitPoint branch = observedBranch(result_.inverse_kkt.trajectory);
+      if (branch.ok) another(std::move(branch), "observed_branch", false);
+    }
+    if (best.stopped_early) {
+      Refinement resumed = refine(std::move(best.point), best.start, false, options_.max_iterations - best.iterations);
+      iterations += resumed.iterations;
+      resumed.theta_start = best.theta_start;
+      resumed.rms_start = best.rms_start;
+      best = std::move(resumed);
+    }
+    result_.start = best.start;
+    result_.theta_start = best.theta_start;
+    result_.rms_start = best.rms_start;
+    result_.status = best.status;
+    result_.message = best.message;
+    if (far(best.point)) {
+      result_.far_from_observations = true;
+      const std::string why = "the fitted equilibrium passes " + messageNumber(rms(best.point) / reachable_) +
+                              " times farther from the observations (rms " + messageNumber(rms(best.point)) +
+                              ") than the trajectory reconstructed through them: a local minimum, or a model that "
+                              "cannot follow them";
+      result_.message = result_.message.empty() ? why : result_.message + "; " + why;
+    }
+    result_.iterations = iterations;
+    finish(best.point, best.J, best.identifiable);
+    result_.time_ms = nowMs() - start_time;
+    return std::move(result_);
+  }
+
+  // Where Levenberg-Marquardt ends from one start.
+  struct Refinement {
+    std::string start;  // its name
+    Vector theta_start;
+    double rms_start = NAN;
+    FitPoint point;
+    Matrix J;
+    std::vector<bool> identifiable;
+    FitStatus status = FitStatus::kMaxIterations;
+    std::string message;
+    int iterations = 0;
+    bool stopped_early = false;  // crept along far from the observations while another start remained
+  };
+
+  // The scenario's values on the branch of the equilibrium the observations
+  // show: a short solve of the game with every agent pulled toward its
+  // positions along `observed` (the reconstruction: the observed passing
+  // order), then the game itself from there.
+  FitPoint observedBranch(const Trajectory& observed) {
+    if (observed.x.size() != static_cast<std::size_t>(game_.horizon + 1)) return {};
+    Game guided = game_;
+    for (int i = 0; i < guided.agentCount(); ++i) {
+      const int dim = guided.agents[i].dynamics->positionDim(), offset = guided.stateOffset(i);
+      std::vector<Vector> targets;
+      for (const Vector& x : observed.x) targets.push_back(x.segment(offset, dim));
+      guided.agents[i].costs.push_back(
+          std::make_shared<PositionGuide>(std::vector<double>(guided.horizon + 1, kGuideWeight), targets));
+    }
+    const EquilibriumSolution pulled = solveEquilibrium(guided, kind_, options_.solver, observed.u);
+    ++result_.solves;
+    if (!allFinite(pulled.result.trajectory)) return {};
+    return evaluate(result_.theta_initial, pulled.result.trajectory.u);
+  }
+
+  // Far from the observations: more than kFarFromReachable times the reconstruction's rms.
+  bool far(const FitPoint& p) const {
+    return std::isfinite(reachable_) && rms(p) > kFarFromReachable * reachable_ + kFarFloor;
+  }
+
+  // Levenberg-Marquardt from `current`, at most max_iterations (< 0: the
+  // options'); `may_stop_early`: stop (stopped_early) after kEarlyLook
+  // iterations once an accepted step lowers the cost by less than
+  // kStuckDecrease while the point is far from the observations.
+  Refinement refine(FitPoint current, const std::string& start, bool may_stop_early = false,
+                    int max_iterations = -1) {
+    if (max_iterations < 0) max_iterations = options_.max_iterations;
     double damping = options_.initial_damping;
-    result_.status = FitStatus::kMaxIterations;
+    Refinement out;
+    out.start = start;
+    out.theta_start = current.theta;
+    out.rms_start = rms(current);
+    FitStatus status = FitStatus::kMaxIterations;
     Matrix J;
     std::vector<bool> identifiable;
     for (int iteration = 0;; ++iteration) {
       J = jacobian(current);
       identifiable = identifiableColumns(J);
       if (metToRounding(current.cost)) {
-        result_.status = FitStatus::kConverged;  // the observations are met to rounding
+        status = FitStatus::kConverged;  // the observations are met to rounding
         break;
       }
-      if (iteration >= options_.max_iterations) break;
+      if (iteration >= max_iterations) break;
       const Vector g = J.transpose() * current.residual;
       const Matrix H = J.transpose() * J;
       bool accepted = false, converged = false;
@@ -308,20 +435,23 @@ class Fitter {
           damping = std::max(damping / 3.0, 1e-12);
           accepted = true;
           converged = decrease < options_.cost_tolerance || moved < options_.step_tolerance;
+          out.stopped_early = !converged && may_stop_early && iteration + 1 >= kEarlyLook &&
+                              decrease < kStuckDecrease && far(current);
         } else {
           damping *= 5.0;
         }
       }
-      result_.iterations = iteration + 1;
+      out.iterations = iteration + 1;
+      if (out.stopped_early) break;  // status kMaxIterations: resumed if it is kept
       if (!accepted && !converged) {
-        result_.status = FitStatus::kStalled;
-        result_.message = "no step lowered the observation error (damping " + std::to_string(damping) + ")";
+        status = FitStatus::kStalled;
+        out.message = "no step lowered the observation error (damping " + std::to_string(damping) + ")";
         J = jacobian(current);
         identifiable = identifiableColumns(J);
         break;
       }
       if (converged) {
-        result_.status = FitStatus::kConverged;
+        status = FitStatus::kConverged;
         if (accepted) {
           J = jacobian(current);
           identifiable = identifiableColumns(J);
@@ -329,9 +459,11 @@ class Fitter {
         break;
       }
     }
-    finish(current, J, identifiable);
-    result_.time_ms = nowMs() - start_time;
-    return std::move(result_);
+    out.status = status;
+    out.point = std::move(current);
+    out.J = std::move(J);
+    out.identifiable = std::move(identifiable);
+    return out;
   }
 
  private:
@@ -451,6 +583,7 @@ class Fitter {
   Vector prior_mean_, prior_width_;
   std::vector<int> prior_entries_;  // entries with a finite prior width
   double prior_noise_ = 0.0;
+  double reachable_ = NAN;  // the reconstruction's rms (partial observations), which a fit should come near
   FitResult result_;
 };
 

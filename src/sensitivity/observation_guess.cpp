@@ -16,6 +16,22 @@ double guessCost(const Game& game, const ObservationSet& obs, const Trajectory& 
   return cost;
 }
 
+// Every joint control entry's bounds (infinite where it has none).
+void jointControlBounds(const Game& game, Vector& lo, Vector& hi) {
+  lo = Vector::Constant(game.controlDim(), -kInf);
+  hi = Vector::Constant(game.controlDim(), kInf);
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const Agent& a = game.agents[i];
+    const int ou = game.controlOffset(i), nu = a.dynamics->controlDim();
+    if (a.u_min.size()) lo.segment(ou, nu) = a.u_min;
+    if (a.u_max.size()) hi.segment(ou, nu) = a.u_max;
+  }
+}
+
+bool onControlBound(double u, double bound) {
+  return std::isfinite(bound) && std::abs(u - bound) <= 1e-9 * (1.0 + std::abs(bound));
+}
+
 }  // namespace
 
 std::vector<Vector> controlsThroughObservations(const Game& game, const ObservationSet& obs,
@@ -24,8 +40,13 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
   const int K = game.horizon, n = game.stateDim(), m = game.controlDim();
   ObservationSet at_knots = obs;
   for (auto& o : at_knots.items) o.knot = std::round(o.knot);
+  Vector lo, hi;
+  jointControlBounds(game, lo, hi);
+  const bool bounded = (lo.array() > -kInf).any() || (hi.array() < kInf).any();
   Trajectory t;
   t.u = prior;
+  if (bounded)
+    for (auto& u : t.u) u = u.cwiseMax(lo).cwiseMin(hi);
   t.x = rollout(game, t.u);
   TrajectoryDynamics dynamics(game);
   LqModel model;
@@ -59,6 +80,23 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
         q.x[k](s, 0) += r(row++);
       }
     }
+    // Control bounds: a projected Newton step (Bertsekas). A control at its
+    // bound where the cost's gradient points out of the box is held there
+    // (its entry not free); the step of the others is the Gauss-Newton one,
+    // and the trial points are projected onto the bounds.
+    model.free.clear();
+    if (bounded) {
+      // The gradient with respect to the controls through the dynamics (the adjoint of q).
+      model.free.assign(K, std::vector<char>(m, 1));
+      Vector p = q.x[K].col(0);
+      for (int k = K - 1; k >= 0; --k) {
+        const Vector g = q.u[k].col(0) + model.B[k].transpose() * p;
+        for (int a = 0; a < m; ++a)
+          if ((g(a) > 0.0 && onControlBound(t.u[k](a), lo(a))) || (g(a) < 0.0 && onControlBound(t.u[k](a), hi(a))))
+            model.free[k][a] = 0;
+        p = q.x[k].col(0) + model.A[k].transpose() * p;
+      }
+    }
     if (!lq.factorize(model)) break;
     const TrajectoryColumns step = lq.solve(q);
     bool improved = false;
@@ -66,6 +104,8 @@ std::vector<Vector> controlsThroughObservations(const Game& game, const Observat
       Trajectory trial;
       trial.u = t.u;
       for (int k = 0; k < K; ++k) trial.u[k] += alpha * step.u[k].col(0);
+      if (bounded)
+        for (auto& u : trial.u) u = u.cwiseMax(lo).cwiseMin(hi);
       trial.x = rollout(game, trial.u);
       const double next = guessCost(game, at_knots, trial, prior, regularization);
       if (std::isfinite(next) && next < cost) {
