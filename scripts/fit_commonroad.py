@@ -83,6 +83,12 @@ def recorded_only(scenario):
             scenario[key] = entries
         else:
             scenario.pop(key, None)
+    # The provenance block names its agents too (their sizes): a dropped agent leaves it.
+    origin = (scenario.get("commonroad") or {}).get("agents")
+    if isinstance(origin, dict):
+        scenario["commonroad"]["agents"] = {n: v for n, v in origin.items() if n in keep}
+        if not scenario["commonroad"]["agents"]:
+            scenario["commonroad"].pop("agents")
     return scenario
 
 
