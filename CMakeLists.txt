@@ -145,6 +145,7 @@ add_library(pilqr
   src/solver/solver_status.cpp
   src/solver/deadline.cpp
   src/mpc/fallback_plan.cpp
+  src/mpc/path_pursuit.cpp
   src/mpc/plant_report.cpp
   src/solver/solver_option_table.cpp
   src/io/scenario_loader.cpp

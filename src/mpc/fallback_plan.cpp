@@ -21,30 +21,35 @@ BrakingPlanner::BrakingPlanner(const Game& game, int horizon)
     : game_(&game),
       horizon_(horizon),
       dynamics_(game),
+      pursuit_(game, horizon),
       x_(game.stateDim()),
+      gradient_(game.stateDim()),
       next_(game.stateDim()),
       u_(game.controlDim()) {}
 
 void BrakingPlanner::brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const {
   const Agent& a = game_->agents[agent];
   a.dynamics->brakingControl(x, game_->dt, u);
-  if (!a.hasControlBounds()) return;
-  const int m = static_cast<int>(u.size());
-  auto lower = [&](int c) { return a.u_min.size() ? a.u_min(c) : -INFINITY; };
-  auto upper = [&](int c) { return a.u_max.size() ? a.u_max(c) : INFINITY; };
-  // Scaled as a whole, the braking control keeps its direction (decelerating
-  // along the path) when the box holds zero; else entry by entry into the box.
-  bool zero_inside = true;
-  for (int c = 0; c < m; ++c) zero_inside = zero_inside && lower(c) <= 0.0 && upper(c) >= 0.0;
-  if (zero_inside) {
-    double scale = 1.0;
-    for (int c = 0; c < m; ++c) {
-      if (u(c) > upper(c)) scale = std::min(scale, upper(c) / u(c));
-      if (u(c) < lower(c)) scale = std::min(scale, lower(c) / u(c));
+  if (a.hasControlBounds()) {
+    const int m = static_cast<int>(u.size());
+    auto lower = [&](int c) { return a.u_min.size() ? a.u_min(c) : -INFINITY; };
+    auto upper = [&](int c) { return a.u_max.size() ? a.u_max(c) : INFINITY; };
+    // Scaled as a whole, the braking control keeps its direction (decelerating
+    // along the path) when the box holds zero; else entry by entry into the box.
+    bool zero_inside = true;
+    for (int c = 0; c < m; ++c) zero_inside = zero_inside && lower(c) <= 0.0 && upper(c) >= 0.0;
+    if (zero_inside) {
+      double scale = 1.0;
+      for (int c = 0; c < m; ++c) {
+        if (u(c) > upper(c)) scale = std::min(scale, upper(c) / u(c));
+        if (u(c) < lower(c)) scale = std::min(scale, lower(c) / u(c));
+      }
+      u *= scale;
     }
-    u *= scale;
+    for (int c = 0; c < m; ++c) u(c) = std::clamp(u(c), lower(c), upper(c));
   }
-  for (int c = 0; c < m; ++c) u(c) = std::clamp(u(c), lower(c), upper(c));
+  // After the scaling: the steering is no part of the deceleration the bounds scale down.
+  pursuit_.steer(agent, x, u);
 }
 
 void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states, std::vector<Vector>& controls) {
@@ -59,7 +64,8 @@ void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states,
   }
 }
 
-double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first) {
+double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first,
+                                     double margin) {
   const Game& game = *game_;
   double largest = 0.0;
   x_ = x0;
@@ -73,12 +79,47 @@ double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintS
       }
     }
     dynamics_.step(x_, u_, next_);
-    for (int r = 0; r < rows.rowCount(); ++r) largest = std::max(largest, rows.value(r, 1, next_));
+    // The noise of n steps adds up like a random walk's: the margin grows with its square root. The speed's
+    // noise adds up too, and moves the agent along its motion by the sum of that walk: margin dt sqrt(n^3 / 3)
+    // (a car braking from 20 m/s for 24 steps of 0.2 s ran 0.46 m further than its rollout).
+    const double n = k + 1.0, walk = margin * std::sqrt(n), along = margin * game.dt * std::sqrt(n * n * n / 3.0);
+    for (int r = 0; r < rows.rowCount(); ++r) {
+      double value = rows.value(r, 1, next_);
+      if (rows.row(r).constraint >= 0) {
+        value += walk;
+        // Each agent's row gradient along its motion is at most 1 for rows in metres of position.
+        if (along > 0.0 && value + 2.0 * along > largest) value += along * alongMotion(rows, r);
+      }
+      largest = std::max(largest, value);
+    }
     const bool at_rest = (k > 0 || !first) && (next_ - x_).cwiseAbs().maxCoeff() <= 1e-9;
     x_ = next_;
-    if (at_rest) break;
+    if (!at_rest) continue;
+    // Then at rest, where the noise goes on (a car cannot back away from a block it was pushed towards):
+    // at least one plan horizon more of it, until the plans see past the stop.
+    const double wait = margin * std::sqrt(k + 1.0 + horizon_);
+    for (int r = 0; r < rows.rowCount(); ++r)
+      if (rows.row(r).constraint >= 0) largest = std::max(largest, rows.value(r, 1, next_) + wait);
+    break;
   }
   return largest;
+}
+
+double BrakingPlanner::alongMotion(const ConstraintSet& rows, int r) {
+  // |d row / d p_i . (p_i' - p_i) / |p_i' - p_i|| summed over the row's agents, at next_ (the step x_ -> next_).
+  const ConstraintRow& row = rows.row(r);
+  gradient_.segment(row.offset_a, row.size_a).setZero();
+  if (row.size_b) gradient_.segment(row.offset_b, row.size_b).setZero();
+  rows.addGradient(r, 1, next_, 1.0, gradient_);
+  double sum = 0.0;
+  for (const int agent : {row.agent_a, row.agent_b}) {
+    if (agent < 0) continue;
+    const int o = game_->stateOffset(agent), dims = game_->agents[agent].dynamics->positionDim();
+    const auto step = next_.segment(o, dims) - x_.segment(o, dims);
+    const double length = step.norm();
+    if (length > 1e-12) sum += std::abs(gradient_.segment(o, dims).dot(step)) / length;
+  }
+  return sum;
 }
 
 PlanTracker::PlanTracker(const Game& game, int horizon)

@@ -448,6 +448,7 @@ const Plan& Planner::replan(double t, const ConstVectorRef& measured_state, bool
       plan_start_ = states_start_ = t;
       for (int k = 0; k < options_.plan_horizon; ++k) kept_controls_[k] = plan_.controls[k];
       for (int k = 0; k <= options_.plan_horizon; ++k) kept_states_[k] = plan_.states[k];
+      braking_.followPath(kept_states_);
     } else {
       fallBack();
     }
@@ -493,6 +494,14 @@ const Plan& Planner::replan(double t, const ConstVectorRef& measured_state, bool
     for (int k = 0; k < options_.plan_horizon; ++k) {
       if (gains_usable) plan_.gains[k] = result.gains[k];
       else plan_.gains[k].setZero();
+    }
+    braking_.followPath(kept_states_);  // what a later braking plan steers along
+    // Feasible over its horizon is not enough: from where it leads, braking may no longer stop in time.
+    if (!initial && brakeInTime(plan_.controls[0])) {
+      plan_.replanned = false;
+      --fallback_counts_[static_cast<int>(PlanFallback::kNone)];
+      brake();
+      ++fallback_counts_[static_cast<int>(plan_.fallback)];
     }
   }
   if (initial) initial_converged_ = plan_.replanned && plan_.status == SolverStatus::kConverged;
@@ -568,14 +577,24 @@ void Planner::fallBack() {
       if (options_.follow_kept_plan) followKeptPlan();
     }
     guard_.guard(x0_, plan_.controls[0], active_);
-    // The kept plan need not end at rest, nor clear of what lies beyond it: brake now when braking one
-    // step later would stop less clear of the scenario's constraints than braking now (a car 20 m/s
-    // fast behind a stalled one, its kept plans solved over 3 s, ran into it braking at their end).
-    if (decomposed_ || scenario_constraints_.rowCount() == 0) return;
-    const double now = braking_.brakingExcess(x0_, scenario_constraints_);
-    const double later = braking_.brakingExcess(x0_, scenario_constraints_, &plan_.controls[0]);
-    if (!(later > std::max(now, options_.plant.tolerance))) return;
+    if (!brakeInTime(plan_.controls[0])) return;
   }
+  brake();
+}
+
+bool Planner::brakeInTime(const Vector& first) {
+  // A plan need not end at rest, nor clear of what lies beyond its horizon: brake now when braking one
+  // step later would stop less clear of the scenario's constraints than braking now (a car 20 m/s fast
+  // behind a stalled one, its plans solved over 3 s, ran into it braking at their end). Clear by the
+  // back-off: a car stopped on a constraint's boundary is pushed across by the noise.
+  if (decomposed_ || scenario_constraints_.rowCount() == 0) return false;
+  const double margin = options_.constraint_backoff;
+  const double now = braking_.brakingExcess(x0_, scenario_constraints_, nullptr, margin);
+  const double later = braking_.brakingExcess(x0_, scenario_constraints_, &first, margin);
+  return later > std::max(now, options_.plant.tolerance);
+}
+
+void Planner::brake() {
   plan_.fallback = PlanFallback::kBraking;
   plan_age_ = -1;
   plan_start_ = states_start_ = plan_.time;

@@ -5,14 +5,16 @@
 // previous feasible plan, shifted by the time elapsed; once that is used up
 // (or there is none), a braking plan from the measured state: every agent
 // decelerates along its path to rest (DynamicsModel::brakingControl: a
-// kinematic quadrotor holds its position) with controls inside its bounds.
-// Never zero controls in place of a plan.
+// kinematic quadrotor holds its position) with controls inside its bounds; a
+// car or unicycle steers along the last feasible plan's path while it brakes
+// (path_pursuit.hpp). Never zero controls in place of a plan.
 #include <string_view>
 #include <vector>
 
 #include "pilqr/game/constraint_set.hpp"
 #include "pilqr/game/game.hpp"
 #include "pilqr/game/trajectory.hpp"
+#include "pilqr/mpc/path_pursuit.hpp"
 
 namespace pilqr {
 
@@ -32,20 +34,30 @@ class BrakingPlanner {
   // Rolls the braking controls out from x0 into states (horizon + 1) and
   // controls (horizon), both already sized. No heap use.
   void plan(const ConstVectorRef& x0, std::vector<Vector>& states, std::vector<Vector>& controls);
-  // Agent i's braking control at x_i, scaled into its bounds (written into u_i).
+  // Agent i's braking control at x_i, scaled into its bounds (written into u_i), steering along its path.
   void brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const;
+  // The path to brake along: each agent's positions in a feasible plan's joint states (PathPursuit::setPath).
+  // Without one (or after clearPath()), straight ahead. No heap use.
+  void followPath(const std::vector<Vector>& states) { pursuit_.setPath(states); }
+  void clearPath() { pursuit_.clear(); }
   // The largest excess over `rows` (knot 1's, 0 where every row holds) of the braking motion from x0, followed
   // for up to kStoppingSteps steps of dt or until it is at rest: whether braking from there still stops clear
-  // of every hard constraint. With `first` (a joint control), one step of it comes before the braking: whether
-  // braking after one more step of a plan still does. No heap use.
-  double brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first = nullptr);
+  // of every hard constraint, by `margin` (the noise of one step) added up over the steps taken like a
+  // random walk, and along the motion by the walk of the speed (a state bound's row: exactly). With `first` (a joint control), one
+  // step of it comes before the braking: whether braking after one more step of a plan still does. No heap use.
+  double brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first = nullptr,
+                       double margin = 0.0);
   static constexpr int kStoppingSteps = 200;
 
  private:
   const Game* game_;
   int horizon_;
   JointDynamics dynamics_;
-  Vector x_, next_, u_;  // brakingExcess's rollout
+  // How much row r changes per metre of its agents' motion over the step x_ -> next_.
+  double alongMotion(const ConstraintSet& rows, int r);
+
+  PathPursuit pursuit_;
+  Vector x_, next_, u_, gradient_;  // brakingExcess's rollout
 };
 
 // The previous plan followed from the measured state by its own feedback:

@@ -290,6 +290,11 @@ class Planner {
   double backoff_tightening_ = 0.0;
   // After an unusable replan: whether following the kept plan from the measured state keeps the scenario's rows.
   bool keptPlanHolds() const;
+  // Whether flying `first` (a joint control from x0_) for a step leaves the braking motion less clear of the
+  // scenario's rows than braking now.
+  bool brakeInTime(const Vector& first);
+  // Falls back on the braking plan from x0_.
+  void brake();
   PlantMonitor monitor_;
   // Whole steps the plan in use has been shifted since it was solved; -1: no feasible plan to shift.
   int plan_age_ = -1;
