@@ -240,5 +240,27 @@ TEST(ScenarioWarnings, TunnellingWhenAKnotStepExceedsDProx) {
   EXPECT_TRUE(mentions(scenarioWarnings(game)));
 }
 
+// onramp_merge's cars need 5 s (25 steps of 0.2 s, 50 m) to brake from 20 m/s at 4 m/s^2; its plans last 15 steps.
+TEST(ScenarioWarnings, PlansShorterThanTheStoppingTime) {
+  Game game = loadScenarioFile(test::scenarioPath("onramp_merge.yaml"));
+  auto stopping = [](const Game& g) {
+    std::vector<std::string> lines;
+    for (const auto& line : scenarioWarnings(g))
+      if (line.find("to brake to rest") != std::string::npos) lines.push_back(line);
+    return lines;
+  };
+  ASSERT_EQ(game.mpc_defaults.horizon_steps.value_or(0), 15);
+  const auto lines = stopping(game);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("agent 'lead' needs 5 s (50 m)"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("plans of 25 steps"), std::string::npos) << lines[0];
+  game.mpc_defaults.horizon_steps = 25;
+  EXPECT_TRUE(stopping(game).empty());
+  // Without hard constraints nothing lies beyond a plan that it must stop for.
+  game.mpc_defaults.horizon_steps = 15;
+  game.constraints.clear();
+  EXPECT_TRUE(stopping(game).empty());
+}
+
 }  // namespace
 }  // namespace pilqr

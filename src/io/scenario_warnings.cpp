@@ -7,6 +7,8 @@
 
 #include "pilqr/dynamics/dynamics_model.hpp"
 #include "pilqr/game/speed_bound.hpp"
+#include "pilqr/game/trajectory.hpp"
+#include "pilqr/mpc/fallback_plan.hpp"
 
 namespace pilqr {
 namespace {
@@ -62,12 +64,60 @@ void tunnellingWarnings(const Game& game, std::vector<std::string>& out) {
   }
 }
 
+// A receding horizon shorter than an agent's stopping time is not recursively feasible: a plan that keeps a
+// hard constraint within its horizon can end too fast to stop before it, and the replans after it find no
+// feasible plan (onramp_merge with a stalled car: 5 s to stop from 20 m/s at 4 m/s^2, 3 s plans). The
+// stopping time is the braking plan's (fallback_plan.hpp) from the start, within the control bounds.
+void stoppingWarnings(const Game& game, std::vector<std::string>& out) {
+  if (game.constraints.empty()) return;
+  const int plan = game.mpc_defaults.horizon_steps.value_or(game.horizon);
+  BrakingPlanner braking(game, 1);
+  JointDynamics dynamics(game);
+  Vector x = game.jointInitialState(), next(x.size()), u(game.controlDim());
+  const int N = game.agentCount();
+  std::vector<int> moving(N, 0);
+  std::vector<double> distance(N, 0.0);
+  std::vector<bool> stopped(N, false);
+  for (int k = 0; k < BrakingPlanner::kStoppingSteps; ++k) {
+    for (int i = 0; i < N; ++i) {
+      const int n = game.agents[i].dynamics->stateDim(), m = game.agents[i].dynamics->controlDim();
+      braking.brakingControl(i, x.segment(game.stateOffset(i), n), u.segment(game.controlOffset(i), m));
+    }
+    dynamics.step(x, u, next);
+    bool all = true;
+    for (int i = 0; i < N; ++i) {
+      const int o = game.stateOffset(i), p = game.agents[i].dynamics->positionDim();
+      const double moved = (next.segment(o, p) - x.segment(o, p)).norm();
+      if (!stopped[i] && moved > 1e-6) {
+        ++moving[i];
+        distance[i] += moved;
+      } else {
+        stopped[i] = true;
+      }
+      all = all && stopped[i];
+    }
+    x = next;
+    if (all) break;
+  }
+  for (int i = 0; i < N; ++i) {
+    if (moving[i] <= plan) continue;
+    std::ostringstream line;
+    line << "agent '" << game.agents[i].name << "' needs " << moving[i] * game.dt << " s (" << distance[i]
+         << " m) to brake to rest from its start within its control bounds, longer than its " << plan
+         << "-step plans (" << plan * game.dt << " s): a plan may end too fast to stop before a hard constraint "
+         << "beyond it (the closed loop then brakes in time, docs/mpc.md); plans of " << moving[i]
+         << " steps see the stop";
+    out.push_back(line.str());
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> scenarioWarnings(const Game& game) {
   std::vector<std::string> out;
   for (const auto& a : game.agents) boundWarnings(a, out);
   tunnellingWarnings(game, out);
+  stoppingWarnings(game, out);
   for (std::size_t c = 0; c < game.constraints.size(); ++c) {
     const Constraint& constraint = *game.constraints[c];
     for (int j = 0; j < constraint.rowCount(); ++j) {
