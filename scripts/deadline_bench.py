@@ -12,7 +12,8 @@ at their goals.
 
   scripts/deadline_bench.py [--pilqr build/pilqr] [--budget S] [--noise S] [--seeds N ...] [SCENARIO ...]
 
-Without scenarios: every shipped scenario and tests/data/doorway6.yaml.
+Without scenarios: every shipped scenario, tests/data/doorway6.yaml and the merge with a stalled car
+(tests/data/onramp_merge_stalled.yaml: every car must stop behind a block in its lane).
 Without --budget each replan's budget is the scenario's period (pilqr mpc's default).
 Wall-clock figures depend on the machine's load; the iterations do not.
 """
@@ -63,7 +64,8 @@ def main():
     parser.add_argument("--seeds", type=int, nargs="+", metavar="N",
                         help="one run per noise seed (pilqr mpc --seed), a row each (default: the scenario's seed)")
     args = parser.parse_args()
-    scenarios = args.scenarios or sorted((ROOT / "scenarios").glob("*.yaml")) + [ROOT / "tests/data/doorway6.yaml"]
+    scenarios = args.scenarios or sorted((ROOT / "scenarios").glob("*.yaml")) + [
+        ROOT / "tests/data/doorway6.yaml", ROOT / "tests/data/onramp_merge_stalled.yaml"]
     header = f"{'scenario':24} {'budget ms':>9} {'p50 %':>7} {'p99 %':>7} {'max %':>7} {'>110%':>6} " \
              f"{'cpu p99':>7} {'cpu max':>7} {'fallback':>8} {'it p50':>6} {'it p99':>6}  plant      goals"
     print(header)

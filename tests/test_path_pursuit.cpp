@@ -44,7 +44,8 @@ std::vector<Vector> arcPlan(int horizon) {
   std::vector<Vector> states;
   for (int k = 0; k <= horizon; ++k) {
     const double angle = 3.0 * k / kRadius;
-    states.push_back((Vector(4) << kRadius * std::sin(angle), kRadius * (1.0 - std::cos(angle)), angle, 15.0).finished());
+    const double x = kRadius * std::sin(angle), y = kRadius * (1.0 - std::cos(angle));
+    states.push_back((Vector(4) << x, y, angle, 15.0).finished());
   }
   return states;
 }

@@ -82,7 +82,8 @@ double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintS
     // The noise of n steps adds up like a random walk's: the margin grows with its square root. The speed's
     // noise adds up too, and moves the agent along its motion by the sum of that walk: margin dt sqrt(n^3 / 3)
     // (a car braking from 20 m/s for 24 steps of 0.2 s ran 0.46 m further than its rollout).
-    const double n = k + 1.0, walk = margin * std::sqrt(n), along = margin * game.dt * std::sqrt(n * n * n / 3.0);
+    const double n = k + 1.0;
+    const double walk = margin * std::sqrt(n), along = margin * game.dt * std::sqrt(n * n * n / 3.0);
     for (int r = 0; r < rows.rowCount(); ++r) {
       double value = rows.value(r, 1, next_);
       if (rows.row(r).constraint >= 0) {
@@ -94,13 +95,7 @@ double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintS
     }
     const bool at_rest = (k > 0 || !first) && (next_ - x_).cwiseAbs().maxCoeff() <= 1e-9;
     x_ = next_;
-    if (!at_rest) continue;
-    // Then at rest, where the noise goes on (a car cannot back away from a block it was pushed towards):
-    // at least one plan horizon more of it, until the plans see past the stop.
-    const double wait = margin * std::sqrt(k + 1.0 + horizon_);
-    for (int r = 0; r < rows.rowCount(); ++r)
-      if (rows.row(r).constraint >= 0) largest = std::max(largest, rows.value(r, 1, next_) + wait);
-    break;
+    if (at_rest) break;
   }
   return largest;
 }

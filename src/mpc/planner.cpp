@@ -585,8 +585,8 @@ void Planner::fallBack() {
 bool Planner::brakeInTime(const Vector& first) {
   // A plan need not end at rest, nor clear of what lies beyond its horizon: brake now when braking one
   // step later would stop less clear of the scenario's constraints than braking now (a car 20 m/s fast
-  // behind a stalled one, its plans solved over 3 s, ran into it braking at their end). Clear by the
-  // back-off: a car stopped on a constraint's boundary is pushed across by the noise.
+  // behind a stalled one, its plans solved over 3 s, ran into it braking at their end). Clear by the noise
+  // the steps of the stop beyond the plan's horizon add up (the back-off, grown over them).
   if (decomposed_ || scenario_constraints_.rowCount() == 0) return false;
   const double margin = options_.constraint_backoff;
   const double now = braking_.brakingExcess(x0_, scenario_constraints_, nullptr, margin);

@@ -42,9 +42,10 @@ class BrakingPlanner {
   void clearPath() { pursuit_.clear(); }
   // The largest excess over `rows` (knot 1's, 0 where every row holds) of the braking motion from x0, followed
   // for up to kStoppingSteps steps of dt or until it is at rest: whether braking from there still stops clear
-  // of every hard constraint, by `margin` (the noise of one step) added up over the steps taken like a
-  // random walk, and along the motion by the walk of the speed (a state bound's row: exactly). With `first` (a joint control), one
-  // step of it comes before the braking: whether braking after one more step of a plan still does. No heap use.
+  // of every hard constraint, by `margin` (the noise of one step) added up like a random walk over the steps
+  // taken, and along the motion by the walk of the speed (a state bound's row: exactly). With `first` (a
+  // joint control), one step of it comes before the braking: whether braking after one more step of a plan
+  // still does. No heap use.
   double brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first = nullptr,
                        double margin = 0.0);
   static constexpr int kStoppingSteps = 200;
