@@ -65,7 +65,7 @@ void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states,
 }
 
 double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first,
-                                     double margin) {
+                                     double margin, bool pairs) {
   const Game& game = *game_;
   double largest = 0.0;
   x_ = x0;
@@ -85,12 +85,13 @@ double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintS
     const double n = k + 1.0;
     const double walk = margin * std::sqrt(n), along = margin * game.dt * std::sqrt(n * n * n / 3.0);
     for (int r = 0; r < rows.rowCount(); ++r) {
+      if (!pairs && rows.row(r).agent_b >= 0) continue;
       double value = rows.value(r, 1, next_);
-      if (rows.row(r).constraint >= 0) {
-        value += walk;
-        // Each agent's row gradient along its motion is at most 1 for rows in metres of position.
-        if (along > 0.0 && value + 2.0 * along > largest) value += along * alongMotion(rows, r);
-      }
+      // Along the motion only: what lies ahead (a block), not an edge the agent drives beside; and an agent's
+      // own rows only (a pair's other agent brakes too, and the pair's planned distance covers both noises).
+      const ConstraintRow& row = rows.row(r);
+      if (row.constraint >= 0 && row.agent_b < 0 && walk + along > 0.0 && value + walk + along > largest)
+        value += (walk + along) * aheadOfMotion(rows, r);
       largest = std::max(largest, value);
     }
     const bool at_rest = (k > 0 || !first) && (next_ - x_).cwiseAbs().maxCoeff() <= 1e-9;
@@ -100,21 +101,20 @@ double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintS
   return largest;
 }
 
-double BrakingPlanner::alongMotion(const ConstraintSet& rows, int r) {
-  // |d row / d p_i . (p_i' - p_i) / |p_i' - p_i|| summed over the row's agents, at next_ (the step x_ -> next_).
+double BrakingPlanner::aheadOfMotion(const ConstraintSet& rows, int r) {
+  // The row's rate along the agent's motion over the step x_ -> next_, per metre, at next_: 1 for a block
+  // straight ahead, about 0 for an edge alongside. Counted from 0.5 (60 degrees off the motion) up: a road's
+  // edge on a curve, whose row grows a little along the motion (roundabout_entry: 2-4 cm of margin that
+  // braked converged replans), is not what a car must stop before.
   const ConstraintRow& row = rows.row(r);
   gradient_.segment(row.offset_a, row.size_a).setZero();
-  if (row.size_b) gradient_.segment(row.offset_b, row.size_b).setZero();
   rows.addGradient(r, 1, next_, 1.0, gradient_);
-  double sum = 0.0;
-  for (const int agent : {row.agent_a, row.agent_b}) {
-    if (agent < 0) continue;
-    const int o = game_->stateOffset(agent), dims = game_->agents[agent].dynamics->positionDim();
-    const auto step = next_.segment(o, dims) - x_.segment(o, dims);
-    const double length = step.norm();
-    if (length > 1e-12) sum += std::abs(gradient_.segment(o, dims).dot(step)) / length;
-  }
-  return sum;
+  const int o = game_->stateOffset(row.agent_a), dims = game_->agents[row.agent_a].dynamics->positionDim();
+  const auto step = next_.segment(o, dims) - x_.segment(o, dims);
+  const double length = step.norm();
+  if (!(length > 1e-12)) return 0.0;
+  const double rate = gradient_.segment(o, dims).dot(step) / length;
+  return std::clamp(2.0 * rate - 1.0, 0.0, 1.0);
 }
 
 PlanTracker::PlanTracker(const Game& game, int horizon)

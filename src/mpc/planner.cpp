@@ -497,7 +497,7 @@ const Plan& Planner::replan(double t, const ConstVectorRef& measured_state, bool
     }
     braking_.followPath(kept_states_);  // what a later braking plan steers along
     // Feasible over its horizon is not enough: from where it leads, braking may no longer stop in time.
-    if (!initial && brakeInTime(plan_.controls[0])) {
+    if (!initial && brakeInTime(plan_.controls[0], true)) {
       plan_.replanned = false;
       --fallback_counts_[static_cast<int>(PlanFallback::kNone)];
       brake();
@@ -577,20 +577,22 @@ void Planner::fallBack() {
       if (options_.follow_kept_plan) followKeptPlan();
     }
     guard_.guard(x0_, plan_.controls[0], active_);
-    if (!brakeInTime(plan_.controls[0])) return;
+    if (!brakeInTime(plan_.controls[0], false)) return;
   }
   brake();
 }
 
-bool Planner::brakeInTime(const Vector& first) {
+bool Planner::brakeInTime(const Vector& first, bool replanned) {
   // A plan need not end at rest, nor clear of what lies beyond its horizon: brake now when braking one
   // step later would stop less clear of the scenario's constraints than braking now (a car 20 m/s fast
   // behind a stalled one, its plans solved over 3 s, ran into it braking at their end). Clear by the noise
-  // the steps of the stop beyond the plan's horizon add up (the back-off, grown over them).
+  // the stop adds up (the back-off, grown over its steps). A replan's own plan is judged by each agent's
+  // own rows: two agents crossing are kept apart by passing, not by both braking where they are.
   if (decomposed_ || scenario_constraints_.rowCount() == 0) return false;
   const double margin = options_.constraint_backoff;
-  const double now = braking_.brakingExcess(x0_, scenario_constraints_, nullptr, margin);
-  const double later = braking_.brakingExcess(x0_, scenario_constraints_, &first, margin);
+  const bool pairs = !replanned;
+  const double now = braking_.brakingExcess(x0_, scenario_constraints_, nullptr, margin, pairs);
+  const double later = braking_.brakingExcess(x0_, scenario_constraints_, &first, margin, pairs);
   return later > std::max(now, options_.plant.tolerance);
 }
 

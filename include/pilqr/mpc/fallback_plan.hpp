@@ -45,17 +45,17 @@ class BrakingPlanner {
   // of every hard constraint, by `margin` (the noise of one step) added up like a random walk over the steps
   // taken, and along the motion by the walk of the speed (a state bound's row: exactly). With `first` (a
   // joint control), one step of it comes before the braking: whether braking after one more step of a plan
-  // still does. No heap use.
+  // still does. Without `pairs`, the rows of one agent only. No heap use.
   double brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first = nullptr,
-                       double margin = 0.0);
+                       double margin = 0.0, bool pairs = true);
   static constexpr int kStoppingSteps = 200;
 
  private:
   const Game* game_;
   int horizon_;
   JointDynamics dynamics_;
-  // How much row r changes per metre of its agents' motion over the step x_ -> next_.
-  double alongMotion(const ConstraintSet& rows, int r);
+  // How far one-agent row r lies ahead of its agent's motion over the step x_ -> next_, in [0, 1].
+  double aheadOfMotion(const ConstraintSet& rows, int r);
 
   PathPursuit pursuit_;
   Vector x_, next_, u_, gradient_;  // brakingExcess's rollout

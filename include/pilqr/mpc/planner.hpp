@@ -291,8 +291,8 @@ class Planner {
   // After an unusable replan: whether following the kept plan from the measured state keeps the scenario's rows.
   bool keptPlanHolds() const;
   // Whether flying `first` (a joint control from x0_) for a step leaves the braking motion less clear of the
-  // scenario's rows than braking now.
-  bool brakeInTime(const Vector& first);
+  // scenario's rows than braking now; for a replan's own plan (`replanned`), each agent's own rows.
+  bool brakeInTime(const Vector& first, bool replanned);
   // Falls back on the braking plan from x0_.
   void brake();
   PlantMonitor monitor_;
