@@ -235,8 +235,10 @@ bool mentions(const std::vector<std::string>& lines, const std::vector<std::stri
 TEST(ConstraintWarnings, StartOutsideItsBounds) {
   std::vector<std::string> warnings;
   loadScenarioString(replaced("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [0.0, 0.0, 0.0, 4.5]"), "w.yaml", &warnings);
-  ASSERT_EQ(warnings.size(), 1u);
+  // The start's 4.5 m/s also takes 2.25 s to brake from at 2 m/s^2, longer than the 1 s plan: a second warning.
+  ASSERT_EQ(warnings.size(), 2u);
   EXPECT_TRUE(mentions(warnings, {"agent 'a'", "x0[3] = 4.5", "above x_max[3] = 4"})) << warnings[0];
+  EXPECT_TRUE(mentions(warnings, {"agent 'a' needs 2.3 s", "to brake to rest", "10-step plans"})) << warnings[1];
 }
 
 TEST(ConstraintWarnings, StartsCloserThanAMinDistance) {

@@ -23,9 +23,9 @@ BrakingPlanner::BrakingPlanner(const Game& game, int horizon)
       dynamics_(game),
       pursuit_(game, horizon),
       x_(game.stateDim()),
-      gradient_(game.stateDim()),
       next_(game.stateDim()),
-      u_(game.controlDim()) {}
+      u_(game.controlDim()),
+      gradient_(game.stateDim()) {}
 
 void BrakingPlanner::brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const {
   const Agent& a = game_->agents[agent];
