@@ -27,10 +27,6 @@ PathPursuit::PathPursuit(const Game& game, int horizon) : game_(&game), paths_(g
   }
 }
 
-void PathPursuit::clear() {
-  for (AgentPath& path : paths_) path.count = 0;
-}
-
 void PathPursuit::setPath(const std::vector<Vector>& states) {
   constexpr double kMinSpacing = 1e-3;  // m
   for (int i = 0; i < game_->agentCount(); ++i) {

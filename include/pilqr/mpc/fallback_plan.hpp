@@ -37,9 +37,8 @@ class BrakingPlanner {
   // Agent i's braking control at x_i, scaled into its bounds (written into u_i), steering along its path.
   void brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const;
   // The path to brake along: each agent's positions in a feasible plan's joint states (PathPursuit::setPath).
-  // Without one (or after clearPath()), straight ahead. No heap use.
+  // Without one, straight ahead. No heap use.
   void followPath(const std::vector<Vector>& states) { pursuit_.setPath(states); }
-  void clearPath() { pursuit_.clear(); }
   // The largest excess over `rows` (knot 1's, 0 where every row holds) of the braking motion from x0, followed
   // for up to kStoppingSteps steps of dt or until it is at rest: whether braking from there still stops clear
   // of every hard constraint, by `margin` (the noise of one step) added up like a random walk over the steps

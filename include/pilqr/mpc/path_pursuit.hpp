@@ -22,7 +22,6 @@ class PathPursuit {
   // Each steerable agent's path: its positions in `states` (joint states, at most horizon + 1), points
   // closer than 1 mm to the last kept one left out. A path of fewer than two points is none. No heap use.
   void setPath(const std::vector<Vector>& states);
-  void clear();
   // Whether agent i has a path and a steering entry.
   bool follows(int agent) const;
   // Agent i's steering entry of u (its bounds applied) towards its path, from state x, with the speed the
