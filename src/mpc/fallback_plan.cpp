@@ -21,30 +21,35 @@ BrakingPlanner::BrakingPlanner(const Game& game, int horizon)
     : game_(&game),
       horizon_(horizon),
       dynamics_(game),
+      pursuit_(game, horizon),
       x_(game.stateDim()),
       next_(game.stateDim()),
-      u_(game.controlDim()) {}
+      u_(game.controlDim()),
+      gradient_(game.stateDim()) {}
 
 void BrakingPlanner::brakingControl(int agent, const ConstVectorRef& x, VectorRef u) const {
   const Agent& a = game_->agents[agent];
   a.dynamics->brakingControl(x, game_->dt, u);
-  if (!a.hasControlBounds()) return;
-  const int m = static_cast<int>(u.size());
-  auto lower = [&](int c) { return a.u_min.size() ? a.u_min(c) : -INFINITY; };
-  auto upper = [&](int c) { return a.u_max.size() ? a.u_max(c) : INFINITY; };
-  // Scaled as a whole, the braking control keeps its direction (decelerating
-  // along the path) when the box holds zero; else entry by entry into the box.
-  bool zero_inside = true;
-  for (int c = 0; c < m; ++c) zero_inside = zero_inside && lower(c) <= 0.0 && upper(c) >= 0.0;
-  if (zero_inside) {
-    double scale = 1.0;
-    for (int c = 0; c < m; ++c) {
-      if (u(c) > upper(c)) scale = std::min(scale, upper(c) / u(c));
-      if (u(c) < lower(c)) scale = std::min(scale, lower(c) / u(c));
+  if (a.hasControlBounds()) {
+    const int m = static_cast<int>(u.size());
+    auto lower = [&](int c) { return a.u_min.size() ? a.u_min(c) : -INFINITY; };
+    auto upper = [&](int c) { return a.u_max.size() ? a.u_max(c) : INFINITY; };
+    // Scaled as a whole, the braking control keeps its direction (decelerating
+    // along the path) when the box holds zero; else entry by entry into the box.
+    bool zero_inside = true;
+    for (int c = 0; c < m; ++c) zero_inside = zero_inside && lower(c) <= 0.0 && upper(c) >= 0.0;
+    if (zero_inside) {
+      double scale = 1.0;
+      for (int c = 0; c < m; ++c) {
+        if (u(c) > upper(c)) scale = std::min(scale, upper(c) / u(c));
+        if (u(c) < lower(c)) scale = std::min(scale, lower(c) / u(c));
+      }
+      u *= scale;
     }
-    u *= scale;
+    for (int c = 0; c < m; ++c) u(c) = std::clamp(u(c), lower(c), upper(c));
   }
-  for (int c = 0; c < m; ++c) u(c) = std::clamp(u(c), lower(c), upper(c));
+  // After the scaling: the steering is no part of the deceleration the bounds scale down.
+  pursuit_.steer(agent, x, u);
 }
 
 void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states, std::vector<Vector>& controls) {
@@ -59,7 +64,8 @@ void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states,
   }
 }
 
-double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first) {
+double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first,
+                                     double margin, bool pairs) {
   const Game& game = *game_;
   double largest = 0.0;
   x_ = x0;
@@ -73,12 +79,42 @@ double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintS
       }
     }
     dynamics_.step(x_, u_, next_);
-    for (int r = 0; r < rows.rowCount(); ++r) largest = std::max(largest, rows.value(r, 1, next_));
+    // The noise of n steps adds up like a random walk's: the margin grows with its square root. The speed's
+    // noise adds up too, and moves the agent along its motion by the sum of that walk: margin dt sqrt(n^3 / 3)
+    // (a car braking from 20 m/s for 24 steps of 0.2 s ran 0.46 m further than its rollout).
+    const double n = k + 1.0;
+    const double walk = margin * std::sqrt(n), along = margin * game.dt * std::sqrt(n * n * n / 3.0);
+    for (int r = 0; r < rows.rowCount(); ++r) {
+      if (!pairs && rows.row(r).agent_b >= 0) continue;
+      double value = rows.value(r, 1, next_);
+      // Along the motion only: what lies ahead (a block), not an edge the agent drives beside; and an agent's
+      // own rows only (a pair's other agent brakes too, and the pair's planned distance covers both noises).
+      const ConstraintRow& row = rows.row(r);
+      if (row.constraint >= 0 && row.agent_b < 0 && walk + along > 0.0 && value + walk + along > largest)
+        value += (walk + along) * aheadOfMotion(rows, r);
+      largest = std::max(largest, value);
+    }
     const bool at_rest = (k > 0 || !first) && (next_ - x_).cwiseAbs().maxCoeff() <= 1e-9;
     x_ = next_;
     if (at_rest) break;
   }
   return largest;
+}
+
+double BrakingPlanner::aheadOfMotion(const ConstraintSet& rows, int r) {
+  // The row's rate along the agent's motion over the step x_ -> next_, per metre, at next_: 1 for a block
+  // straight ahead, about 0 for an edge alongside. Counted from 0.5 (60 degrees off the motion) up: a road's
+  // edge on a curve, whose row grows a little along the motion (roundabout_entry: 2-4 cm of margin that
+  // braked converged replans), is not what a car must stop before.
+  const ConstraintRow& row = rows.row(r);
+  gradient_.segment(row.offset_a, row.size_a).setZero();
+  rows.addGradient(r, 1, next_, 1.0, gradient_);
+  const int o = game_->stateOffset(row.agent_a), dims = game_->agents[row.agent_a].dynamics->positionDim();
+  const auto step = next_.segment(o, dims) - x_.segment(o, dims);
+  const double length = step.norm();
+  if (!(length > 1e-12)) return 0.0;
+  const double rate = gradient_.segment(o, dims).dot(step) / length;
+  return std::clamp(2.0 * rate - 1.0, 0.0, 1.0);
 }
 
 PlanTracker::PlanTracker(const Game& game, int horizon)
