@@ -34,12 +34,27 @@ double positionError(const Game& game, int i, const Vector& x) {
   return std::sqrt(squared);
 }
 
+// The options' own contract, checked before any work (each message names its option); the Planner checks
+// what it receives. A NaN fails every comparison, hence the negated tests.
+void validate(const MpcOptions& o) {
+  const auto require = [](bool holds, const char* message) {
+    if (!holds) throw std::invalid_argument(message);
+  };
+  require(o.plan_horizon > 0, "plan_horizon must be a positive number of steps");
+  require(std::isfinite(o.duration), "duration must be finite (s; <= 0: three times the scenario's horizon)");
+  require(o.noise >= 0.0 && std::isfinite(o.noise), "noise must be a non-negative standard deviation");
+  require(o.goal_tolerance > 0.0 && std::isfinite(o.goal_tolerance), "goal_tolerance must be a positive distance (m)");
+  require(o.plant_time_scale > 0.0 && std::isfinite(o.plant_time_scale), "plant_time_scale must be positive");
+  require(!o.constraint_backoff || (*o.constraint_backoff >= 0.0 && std::isfinite(*o.constraint_backoff)),
+          "constraint_backoff must be a non-negative distance (m)");
+}
+
 }  // namespace
 
 MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
                      const std::function<void(const Waypoint&)>& on_waypoint,
                      const std::function<void(double, double)>& progress) {
-  if (options.plan_horizon <= 0) throw std::invalid_argument("plan horizon must be positive");
+  validate(options);
   const double rate = options.rate.value_or(1.0 / game.dt);
   if (!(rate > 0.0) || !std::isfinite(rate)) throw std::invalid_argument("rate must be positive");
   const double duration = options.duration > 0.0 ? options.duration : 3.0 * game.horizon * game.dt;

@@ -21,7 +21,8 @@ namespace pilqr {
 // game in O(N + couplings + constraint pairs).
 class InteractionIndex {
  public:
-  explicit InteractionIndex(const Game& game);
+  explicit InteractionIndex(const Game& game);  // `game` must outlive the index
+  explicit InteractionIndex(Game&&) = delete;
 
   const Game& game() const { return *game_; }
   // The largest reach of any pair (0 when nothing interacts).

@@ -19,7 +19,8 @@ namespace pilqr {
 
 class CouplingCuller {
  public:
-  explicit CouplingCuller(const Game& game, double margin = 0.0);
+  explicit CouplingCuller(const Game& game, double margin = 0.0);  // `game` must outlive the culler
+  explicit CouplingCuller(Game&&, double = 0.0) = delete;
 
   // Sweeps the boxes of the knots x[0..knots-1] (the knots with a stage cost).
   void sweep(const std::vector<Vector>& x, int knots);

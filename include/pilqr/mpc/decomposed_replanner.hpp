@@ -41,6 +41,7 @@ class DecomposedReplanner {
   // solvers of the zero-control rollout's components from the game's x0.
   DecomposedReplanner(const Game& game, const SolverOptions& solver, const DecompositionOptions& decomposition,
                       double max_dense_gains_bytes);
+  DecomposedReplanner(Game&&, const SolverOptions&, const DecompositionOptions&, double) = delete;
   ~DecomposedReplanner();
   DecomposedReplanner(const DecomposedReplanner&) = delete;
   DecomposedReplanner& operator=(const DecomposedReplanner&) = delete;

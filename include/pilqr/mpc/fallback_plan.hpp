@@ -30,7 +30,8 @@ std::string_view fallbackName(PlanFallback fallback);
 class BrakingPlanner {
  public:
   // The game (which must outlive it) planned over `horizon` steps of its dt.
-  BrakingPlanner(const Game& game, int horizon);
+  BrakingPlanner(const Game& game, int horizon);  // `game` must outlive the planner
+  BrakingPlanner(Game&&, int) = delete;
   // Rolls the braking controls out from x0 into states (horizon + 1) and
   // controls (horizon), both already sized. No heap use.
   void plan(const ConstVectorRef& x0, std::vector<Vector>& states, std::vector<Vector>& controls);
@@ -68,7 +69,8 @@ class BrakingPlanner {
 // into a cylinder over 40 kept steps.
 class PlanTracker {
  public:
-  PlanTracker(const Game& game, int horizon);
+  PlanTracker(const Game& game, int horizon);  // `game` must outlive the tracker
+  PlanTracker(Game&&, int) = delete;
   // `gains`: horizon m x n matrices, or empty (open loop). x0 is measured
   // `fraction` (in [0, 1]) of a step after the reference's first state: the
   // reference is read that far along (linear between its knots). Writes
@@ -100,6 +102,8 @@ class StepGuard {
  public:
   // `rows`: the scenario's (they must outlive the guard), evaluated at knot 1.
   StepGuard(const Game& game, const ConstraintSet& rows, double margin);
+  StepGuard(Game&&, const ConstraintSet&, double) = delete;
+  StepGuard(const Game&, ConstraintSet&&, double) = delete;
   // Moves u (the joint control from the joint state x) in place; agents with
   // `active` false keep theirs (empty: every agent may move). Returns the
   // largest excess left (0: every row kept). No heap use.

@@ -18,7 +18,8 @@ namespace pilqr {
 class PathPursuit {
  public:
   // Paths of up to `horizon` + 1 points per agent (sized once).
-  PathPursuit(const Game& game, int horizon);
+  PathPursuit(const Game& game, int horizon);  // `game` must outlive the pursuit
+  PathPursuit(Game&&, int) = delete;
   // Each steerable agent's path: its positions in `states` (joint states, at most horizon + 1), points
   // closer than 1 mm to the last kept one left out. A path of fewer than two points is none. No heap use.
   void setPath(const std::vector<Vector>& states);

@@ -61,7 +61,8 @@ struct PlantReport {
 class PlantMonitor {
  public:
   // `dt`: seconds between observed states.
-  PlantMonitor(const Game& game, double dt, const PlantReportOptions& options = {});
+  PlantMonitor(const Game& game, double dt, const PlantReportOptions& options = {});  // `game` must outlive it
+  PlantMonitor(Game&&, double, const PlantReportOptions& = {}) = delete;
   // Forgets every observation.
   void reset();
   // The next executed state; `applied`: the joint control that led to it (ignored for the first state).

@@ -49,7 +49,9 @@ struct TopologyConsistencyOptions {
 class TopologyConsistency {
  public:
   // `plan_game`: the Planner's game (its horizon is the plan's); kept by reference.
+  // `plan_game` must outlive the tracker (it is kept by reference).
   TopologyConsistency(const Game& plan_game, const SolverOptions& solver, const TopologyConsistencyOptions& options);
+  TopologyConsistency(Game&&, const SolverOptions&, const TopologyConsistencyOptions&) = delete;
   ~TopologyConsistency();
 
   // The plan to use after the warm replan `warm` (a usable solve, or null

@@ -79,6 +79,8 @@ class EquilibriumSensitivity {
   // pick the active rows together with their values. The game must outlive this object.
   EquilibriumSensitivity(const Game& game, const Trajectory& solution, const SensitivityOptions& options = {},
                          const std::vector<Vector>& multipliers = {});
+  EquilibriumSensitivity(Game&&, const Trajectory&, const SensitivityOptions& = {}, const std::vector<Vector>& = {}) =
+      delete;
 
   const SensitivityReport& report() const { return report_; }
   // The polished equilibrium (the states rolled out from its controls).

@@ -18,7 +18,8 @@ struct KnotDerivatives {
 
 class ObjectiveDerivatives {
  public:
-  ObjectiveDerivatives(const Game& game, Objective objective);
+  ObjectiveDerivatives(const Game& game, Objective objective);  // `game` must outlive it
+  ObjectiveDerivatives(Game&&, Objective) = delete;
 
   void evaluate(const Trajectory& t, bool hessians = true);
   // Stage k < K; terminal(): gx and Hxx of the terminal knot (gu, Huu empty).

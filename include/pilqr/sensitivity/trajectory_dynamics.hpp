@@ -23,7 +23,8 @@ class TrajectoryDynamics {
  public:
   enum class Curvature { kNone, kEuler, kExact };
 
-  explicit TrajectoryDynamics(const Game& game);
+  explicit TrajectoryDynamics(const Game& game);  // `game` must outlive it
+  explicit TrajectoryDynamics(Game&&) = delete;
 
   void linearize(const Trajectory& t, Curvature curvature = Curvature::kExact);
 
