@@ -582,8 +582,15 @@ IlqrSolver::Stall IlqrSolver::examineStall(int& escapes, double mu_used) {
     // No step along the negative curvature lowers the objective: a saddle
     // of it. In a potential game that is still an equilibrium when no agent
     // alone can improve by more than the tolerance (a saddle of P across
-    // agents, e.g. eight swapping on a circle).
-    if (!stationaryEnough(mu_used)) return Stall::kNotYet;
+    // agents, e.g. eight swapping on a circle). That test runs each agent's
+    // own model at mu = 0, so the cap on mu_used (a step short for mu's sake)
+    // has no part in it: first-order stationarity suffices to ask. (A bicycle
+    // steering near tan's pole, where RK4's curvature taken with its Euler
+    // part turns the model indefinite at a strict local Nash point, stalled
+    // 90 iterations at mu 0.67-1.34 and its best response failed its line
+    // search at its optimum.)
+    result_.stationarity = stationarityMeasure();
+    if (!(result_.stationarity <= p_.options.stationarity_tolerance)) return Stall::kNotYet;
     return unilateralStall(escapes);
   }
   // A local minimum of the model. Its full step's decrease bounds what any
@@ -603,6 +610,7 @@ IlqrSolver::Stall IlqrSolver::unilateralStall(int& escapes) {
   p_.evaluator.agentCosts(result_.trajectory, ws_.agent_costs);
   std::copy(p_.controlled.begin(), p_.controlled.end(), p_.saved_controlled.begin());
   Stall outcome = Stall::kConverged;
+  const bool several = std::count(p_.saved_controlled.begin(), p_.saved_controlled.end(), true) > 1;
   for (int i = 0; i < p_.game->agentCount() && outcome != Stall::kEscaped; ++i) {
     if (!p_.saved_controlled[i]) continue;
     for (int j = 0; j < p_.game->agentCount(); ++j) p_.controlled[j] = j == i;
@@ -615,16 +623,52 @@ IlqrSolver::Stall IlqrSolver::unilateralStall(int& escapes) {
       outcome = may_step && unilateralStep(required) ? Stall::kEscaped : Stall::kSaddle;
     } else if (ws_.failed_step < 0 || (may_step && escapeSaddle(required))) {
       outcome = ws_.failed_step < 0 ? Stall::kSaddle : Stall::kEscaped;
+    } else if (several) {
+      // No step along agent i's own negative curvature gains more than the
+      // tolerance, but a gain along a curvature that only a whole best
+      // response follows is not seen that way (sixteen unicycles on a circle:
+      // every probe failed, the certificate's best responses gained 1e-5):
+      // the certificate's best response decides.
+      const Stall verdict = unilateralBestResponse(required, may_step);
+      if (verdict != Stall::kConverged) outcome = verdict;
     }
-    // Otherwise no step along agent i's negative curvature gains more than
-    // the tolerance: stable to the tolerance (docs/algorithm.md, "Saddle
-    // points": a gain along a curvature that only a whole best response
-    // follows is not seen here).
+    // One agent controlled (a best response itself): its probe is the joint
+    // test, and no step along its negative curvature gains more than the
+    // tolerance: stable to the tolerance.
   }
   if (outcome == Stall::kEscaped) ++escapes;
   std::copy(p_.saved_controlled.begin(), p_.saved_controlled.end(), p_.controlled.begin());
   setUpBounds();
   return outcome;
+}
+
+IlqrSolver::Stall IlqrSolver::unilateralBestResponse(double required, bool may_step) {
+  // The certificate's best-response options (defaultCertificateOptions, one
+  // layer up): a tight tolerance and room for many iterations; the deadline
+  // is this solve's. Made once, at the first saddle that needs it.
+  SolverOptions options = p_.options;
+  options.tolerance = std::min(options.tolerance, 1e-12);
+  options.max_iterations = 500;
+  options.iteration_observer = nullptr;
+  options.deadline = ws_.deadline.at();
+  {
+    [[maybe_unused]] MallocAllowedScope allowed;
+    if (!best_response_) best_response_ = std::make_unique<IlqrSolver>(*p_.game, p_.evaluator.objective(), options);
+    best_response_->setOptions(options);
+    best_response_->setObjective(p_.evaluator.objective());
+  }
+  best_response_->setControlledAgents(p_.controlled);  // the agent alone (unilateralStall restores the set)
+  best_response_->setInitialState(p_.x0);
+  const SolveResult& br = best_response_->solve(result_.trajectory.u);
+  const bool normal = br.status == SolverStatus::kConverged || br.status == SolverStatus::kMaxIterations;
+  if (!normal || !std::isfinite(br.cost)) return Stall::kSaddle;
+  // A deviation of agent i alone changes the objective as it changes J_i.
+  if (!(result_.cost - br.cost > required)) return Stall::kConverged;
+  if (!may_step) return Stall::kSaddle;
+  for (int k = 0; k < p_.K; ++k) result_.trajectory.u[k] = br.trajectory.u[k];
+  result_.cost = rolloutNominal();
+  linearizeNominal();
+  return Stall::kEscaped;
 }
 
 bool IlqrSolver::unilateralStep(double required) {

@@ -15,6 +15,8 @@
 // take the unconstrained code path unchanged (docs/algorithm.md, "Control bounds").
 //
 // setup() (the constructor) sizes every buffer; solve() does not touch the heap.
+#include <memory>
+
 #include "pilqr/lq/lq_stage.hpp"
 #include "pilqr/game/objective.hpp"
 #include "pilqr/geometry/agent_partitioner.hpp"
@@ -118,9 +120,17 @@ class IlqrSolver {
   bool escapeSaddle(double required);
   // At a saddle of the objective, agent by agent (the others fixed): kConverged
   // when none can gain more than the tolerance alone (an equilibrium all the
-  // same), kEscaped when one did (a step taken), kSaddle otherwise. Leaves
+  // same), kEscaped when one did (a step taken), kSaddle otherwise. Where an
+  // agent's own model is indefinite and its negative curvature leads nowhere,
+  // the certificate's best response decides (unilateralBestResponse). Leaves
   // the last pass's gains, which are not the joint ones.
   Stall unilateralStall(int& escapes);
+  // The controlled agent's best response from the nominal (iLQR on the objective over its
+  // controls alone, the certificate's options: defaultCertificateOptions);
+  // kConverged when it gains at most `required`, kEscaped when it gains more
+  // and `may_step` (its controls become the nominal), kSaddle otherwise (and
+  // when it stops abnormally: no evidence either way).
+  Stall unilateralBestResponse(double required, bool may_step);
   // Backtracks along the last backward pass's step; true (and taken) if the
   // cost fell by more than `required`.
   bool unilateralStep(double required);
@@ -236,6 +246,9 @@ class IlqrSolver {
   Problem p_;
   Workspace ws_;
   SolveResult result_;
+  // unilateralBestResponse's solver, made at the first saddle that needs it
+  // (only saddles pay for it).
+  std::unique_ptr<IlqrSolver> best_response_;
 };
 
 // Potential iLQR: iLQR on the game's potential. Throws std::invalid_argument
