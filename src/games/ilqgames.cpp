@@ -357,11 +357,14 @@ double IlqGamesSolver::stationarityOf(const Linearization& l, const std::vector<
   return largest;
 }
 
-bool IlqGamesSolver::settledExactly(int i, const std::vector<Vector>& controls, double scale) {
+double IlqGamesSolver::ownModelGain(int i, const std::vector<Vector>& controls) {
+  // One rollout and one backward pass of agent i's best-response iLQR (no
+  // iteration): its mu = 0 pass fails at the first step whose Q_uu is not
+  // positive definite.
   best_response_.setObjective(agent_objectives_[i]);
   best_response_.setControlledAgents(only_agent_[i]);
   best_response_.setInitialState(x0_);
-  return best_response_.predictedDecrease(controls) < scale;
+  return best_response_.predictedDecrease(controls);
 }
 
 bool IlqGamesSolver::improveByBestResponse() {
@@ -503,23 +506,41 @@ const SolveResult& IlqGamesSolver::run() {
     // That bound can overstate the gain many times over (the state costs and
     // the dynamics add curvature), so an agent failing it near a stationary
     // point is asked for its own second-order model's predicted gain, which
-    // is exact to second order (settledExactly). With state_change_tolerance
-    // > 0 a step that moves no state entry by more than it settles instead
-    // (the original iLQGames rule), the stationarity test still applying.
+    // is exact to second order. First-order conditions hold at saddles too,
+    // so every agent's own model (the others fixed, mu = 0) must also be
+    // positive definite: a strict local minimum of its own cost, i.e. a
+    // strict local open-loop Nash point. A first-order point where some
+    // agent's is not is a saddle of that agent's cost (from zero controls, a
+    // random crossing "converged" with a gap of 0.33 there), never converged.
+    // With state_change_tolerance > 0 a step that moves no state entry by
+    // more than it settles instead (the original iLQGames rule), the
+    // stationarity and second-order tests still applying.
     // As for every solver, the first-order measure must be within stationarity_tolerance.
     const double stationarity = stationarityOf(trial_, candidate_costs_, alpha);
     bool settled = (open_loop || reg_.mu == 0.0) && stationarity <= options_.stationarity_tolerance;
+    bool saddle = false;  // open loop: settled to first order, but some agent's own model is indefinite
     if (settled && options_.state_change_tolerance > 0.0) {
       double largest = 0.0;
       for (int k = 0; k <= K_; ++k)
         largest = std::max(largest, (candidate_.x[k] - result_.trajectory.x[k]).cwiseAbs().maxCoeff());
       settled = largest <= options_.state_change_tolerance;
+      for (int i = 0; i < N_ && settled && open_loop; ++i) {
+        saddle = !std::isfinite(ownModelGain(i, candidate_.u));
+        settled = !saddle;
+      }
     } else {
       for (int i = 0; i < N_ && settled; ++i) {
         const double scale = options_.tolerance * std::max(1.0, std::abs(candidate_costs_[i]));
-        settled = open_loop ? trial_.gradient_squared[i] / (2.0 * control_curvature_[i]) < scale
-                            : std::abs(candidate_costs_[i] - agent_costs_[i]) < alpha * scale;
-        if (!settled && open_loop) settled = settledExactly(i, candidate_.u, scale);
+        if (!open_loop) {
+          settled = std::abs(candidate_costs_[i] - agent_costs_[i]) < alpha * scale;
+          continue;
+        }
+        const bool bounded_gain = trial_.gradient_squared[i] / (2.0 * control_curvature_[i]) < scale;
+        const double gain = ownModelGain(i, candidate_.u);
+        settled = std::isfinite(gain) && (bounded_gain || gain < scale);
+        // Indefinite where the first-order bound already settles it: a saddle
+        // (the iteration's step, of a positive semidefinite model, would not leave it).
+        saddle = !std::isfinite(gain) && bounded_gain;
       }
     }
     std::swap(result_.trajectory.x, candidate_.x);
@@ -530,13 +551,15 @@ const SolveResult& IlqGamesSolver::run() {
     record(iter, alpha);
     reg_.decrease(options_);
     result_.stationarity = stationarity;
-    if (settled) {
+    if (settled || saddle) {
+      // A best response from the iterate (with escapes off its own saddles)
+      // may still find a profitable deviation: the iteration resumes from it.
       if (open_loop && polishes < options_.best_response_polishes && improveByBestResponse()) {
         ++polishes;
         record(iter, 0.0);
         continue;
       }
-      result_.status = SolverStatus::kConverged;
+      result_.status = settled ? SolverStatus::kConverged : SolverStatus::kSaddle;
       break;
     }
   }

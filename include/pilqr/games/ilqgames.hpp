@@ -113,9 +113,11 @@ class IlqGamesSolver {
   // Open loop: first-order conditions also hold at saddles, so a converged
   // iterate is checked agent by agent with a best response (second order).
   bool improveByBestResponse();
-  // Open loop: agent i's own second-order model at `controls` (the others
-  // fixed, mu = 0) is positive definite and predicts a gain below `scale`.
-  bool settledExactly(int i, const std::vector<Vector>& controls, double scale);
+  // Open loop: the gain agent i's own second-order model at `controls` (the
+  // others fixed, mu = 0: its Riccati recursion over its own controls)
+  // predicts, +inf where that model is not positive definite at every step
+  // (no strict local minimum of J_i there: a saddle of its own cost).
+  double ownModelGain(int i, const std::vector<Vector>& controls);
   IlqrSolver best_response_;
   std::vector<Objective> agent_objectives_;
   std::vector<std::vector<bool>> only_agent_;
