@@ -61,24 +61,27 @@ TEST(RegularizationSchedule, SixteenOnACircleLeaveDampedGaussNewtonForConvexCost
   // curvature, backtracked to alpha 1/4 .. 1/2 for 50 iterations and
   // stopped 3e-3 short of an equilibrium. After three backtracked steps in
   // a row the solve keeps the dynamics' curvature and convexifies only the
-  // costs' Hessians, and converges in 16 iterations.
+  // costs' Hessians, and reaches the stall in 16 iterations. That point is a
+  // saddle of P (slight negative curvature) where each agent's best response
+  // still gains 1e-5: with no escapes allowed the solve ends there, saddle
+  // (with them, it leaves by a best response: test_converged_certified.cpp).
   const Game game = loadScenarioFile(std::string(PILQR_TEST_DATA_DIR) + "/circle16.yaml");
-  PotentialIlqr solver(game);
+  SolverOptions stay;
+  stay.max_saddle_escapes = 0;
+  PotentialIlqr solver(game, stay);
   const SolveResult& result = solver.solve();
-  ASSERT_EQ(result.status, SolverStatus::kConverged);
+  ASSERT_EQ(result.status, SolverStatus::kSaddle);
   EXPECT_LE(result.iterations, 25);
   EXPECT_LE(result.log.back().regularization, solver.options().converged_regularization_max);
-  // The converged point has slight negative curvature of the potential (an
-  // equilibrium, not a minimum of P): the saddle escape's rollouts stop
-  // where the quadratic model says no step can pass the acceptance test
-  // (the halvings down to 1e-4 took 28 rollouts), and so do the agent by
-  // agent escapes that tell it from a saddle no agent is stable at (a few
-  // rollouts per agent, once).
+  // The stall test's rollouts stop where the quadratic model says no step
+  // along the joint negative curvature can pass the acceptance test (the
+  // halvings down to 1e-4 took 28 rollouts); the agent-by-agent test then
+  // runs its best responses in a solver of its own.
   EXPECT_LT(result.forward_passes, 2 * result.iterations + 6 * game.agentCount());
   // Best responses run to a tight tolerance (as pilqr verify does): at the
   // default one they stop before they resolve a gap of this size. Two
   // agents a quarter-turn apart stand for all sixteen (the game is symmetric
-  // up to rounding, and the old answer's gap was the same for every agent).
+  // up to rounding, and the gap is the same for every agent).
   SolverOptions tight;
   tight.tolerance = 1e-12;
   tight.max_iterations = 500;
@@ -86,9 +89,10 @@ TEST(RegularizationSchedule, SixteenOnACircleLeaveDampedGaussNewtonForConvexCost
     const AgentCertificate certificate = certifyAgent(game, result.trajectory, agent, tight);
     EXPECT_TRUE(certificate.best_response_ok) << "agent " << agent;
     EXPECT_LE(certificate.gap, 1e-4) << "agent " << agent;
+    EXPECT_GT(certificate.gap, 1e-6) << "agent " << agent;
   }
 
-  SolverOptions damped_only = solver.options();
+  SolverOptions damped_only = stay;
   damped_only.convex_costs_after = 0;
   PotentialIlqr without(game, damped_only);
   const SolveResult& slow = without.solve();

@@ -613,10 +613,11 @@ IlqrSolver::Stall IlqrSolver::unilateralStall(int& escapes) {
   const bool several = std::count(p_.saved_controlled.begin(), p_.saved_controlled.end(), true) > 1;
   for (int i = 0; i < p_.game->agentCount() && outcome != Stall::kEscaped; ++i) {
     if (!p_.saved_controlled[i]) continue;
+    const bool may_step = escapes < p_.options.max_saddle_escapes;
+    if (outcome == Stall::kSaddle && !may_step) break;  // no later agent can change the verdict
     for (int j = 0; j < p_.game->agentCount(); ++j) p_.controlled[j] = j == i;
     setUpBounds();
     const double required = p_.options.tolerance * std::max(1.0, std::abs(ws_.agent_costs[i]));
-    const bool may_step = escapes < p_.options.max_saddle_escapes;
     if (backwardPass(0.0, HessianModel::kSecondOrder)) {
       // Its own model is convex: it predicts agent i's best gain.
       if (-(ws_.expected_linear + ws_.expected_quadratic) <= required) continue;
@@ -644,13 +645,15 @@ IlqrSolver::Stall IlqrSolver::unilateralStall(int& escapes) {
 
 IlqrSolver::Stall IlqrSolver::unilateralBestResponse(double required, bool may_step) {
   // The certificate's best-response options (defaultCertificateOptions, one
-  // layer up): a tight tolerance and room for many iterations; the deadline
-  // is this solve's. Made once, at the first saddle that needs it.
-  SolverOptions options = p_.options;
-  options.tolerance = std::min(options.tolerance, 1e-12);
+  // layer up: the defaults with a tight tolerance and room for many
+  // iterations), not this solve's; the deadline and stop request are this
+  // solve's. Made once, at the first saddle that needs it.
+  SolverOptions options;
+  options.tolerance = 1e-12;
   options.max_iterations = 500;
-  options.iteration_observer = nullptr;
   options.deadline = ws_.deadline.at();
+  options.time_budget = 0.0;
+  options.stop_request = p_.options.stop_request;
   {
     [[maybe_unused]] MallocAllowedScope allowed;
     if (!best_response_) best_response_ = std::make_unique<IlqrSolver>(*p_.game, p_.evaluator.objective(), options);
