@@ -116,7 +116,9 @@ std::string stoppingRule(const MonteCarloOptions& o, bool potential) {
     std::snprintf(text, sizeof text, "largest state change at most %g (original iLQGames)",
                   o.baseline_state_tolerance);
   } else if (o.baseline_equilibrium == Equilibrium::kOpenLoop) {
-    std::snprintf(text, sizeof text, "every agent's predicted unilateral improvement below %g (relative)",
+    // Where some agent's own model is indefinite the run ends saddle, which counts as not converged.
+    std::snprintf(text, sizeof text,
+                  "every agent's predicted unilateral improvement below %g (relative), its own model positive definite",
                   o.solver.tolerance);
   } else {
     std::snprintf(text, sizeof text, "every agent's cost change below step * %g (relative), mu = 0",
