@@ -117,6 +117,7 @@ add_library(pilqr
   src/sensitivity/game_fit.cpp
   src/sensitivity/online_estimator.cpp
   src/decomposition/decomposed_solve.cpp
+  src/decomposition/decomposition_option_table.cpp
   src/core/parallel_for.cpp
   src/games/local_certificate.cpp
   src/geometry/broad_phase.cpp

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pilqr/decomposition/decomposed_solve.hpp"
 
-#include "pilqr/solver/solver_option_table.hpp"
+#include "pilqr/decomposition/decomposition_option_table.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <stdexcept>
 
 #include "pilqr/game/agent_blocks.hpp"
 #include "pilqr/geometry/broad_phase.hpp"
@@ -108,6 +110,11 @@ DecomposedSolution solveJointStep(const Game& game, const SolverOptions& options
 
 std::vector<std::vector<int>> interactionComponents(const Game& game, const std::vector<Vector>& x,
                                                     double margin_fraction) {
+  if (!(std::isfinite(margin_fraction) && margin_fraction >= 0.0)) {
+    std::ostringstream msg;
+    msg << "interactionComponents: margin_fraction: expected a non-negative number, got " << margin_fraction;
+    throw std::invalid_argument(msg.str());
+  }
   const InteractionIndex index(game);
   const double margin = margin_fraction * index.maxReach();
   std::vector<InteractingPair> pairs;
@@ -120,6 +127,7 @@ DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& option
                                    const DecompositionOptions& decomposition,
                                    const std::vector<Vector>& initial_controls) {
   validateSolverOptions(options);
+  validateDecompositionOptions(decomposition);
   if (decomposition.joint_step) return solveJointStep(game, options, decomposition, initial_controls);
   const double start = nowMs();
   const int N = game.agentCount(), K = game.horizon;
@@ -308,6 +316,8 @@ std::vector<int> largestInitialComponent(const Game& game, int max_component_age
 std::optional<DecomposedSolution> solveDecomposedIfSplit(const Game& game, const SolverOptions& options,
                                                          const DecompositionOptions& decomposition,
                                                          const std::vector<Vector>& initial_controls) {
+  validateSolverOptions(options);
+  validateDecompositionOptions(decomposition);
   if (game.agentCount() < std::max(2, decomposition.min_agents) || game.constrained() ||
       !checkPotential(game).is_potential)
     return std::nullopt;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pilqr/solve/solve_game.hpp"
 
+#include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "pilqr/ilqr/constrained_ilqr.hpp"
@@ -41,6 +43,20 @@ Game symmetrized(const Game& game) {
 }
 
 namespace {
+
+// The request's own numbers (its options, decomposition and sweeps are checked by the solves they reach):
+// std::invalid_argument naming the field.
+void validateSolveRequest(const SolveRequest& request) {
+  auto fail = [](const char* field, const char* expected, double got) {
+    std::ostringstream msg;
+    msg << "solve request " << field << ": expected " << expected << ", got " << got;
+    throw std::invalid_argument(msg.str());
+  };
+  if (request.equilibria < 0) fail("equilibria", "a non-negative integer (0: one solve)", request.equilibria);
+  // NaN compares false: it would silently mean "never assemble the gains".
+  if (!(request.max_joint_gains_bytes >= 0.0))
+    fail("max_joint_gains_bytes", "a non-negative number (inf: no limit)", request.max_joint_gains_bytes);
+}
 
 // Many equilibria of the (symmetrized) potential game, the selected one as the result.
 GameSolution solveEquilibria(GameSolution solution, const SolveRequest& request) {
@@ -102,6 +118,7 @@ GameSolution solveGame(const Game& game, const SolveRequest& request_in) {
   SolveRequest request = request_in;
   if (!request.options) request.options = scenarioSolverOptions(game.solver_defaults.settings);
   validateSolverOptions(*request.options);
+  validateSolveRequest(request);
   GameSolution solution;
   solution.symmetrized = request.symmetrize;
   solution.game = request.symmetrize ? symmetrized(game) : game;

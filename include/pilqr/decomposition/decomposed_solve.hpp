@@ -77,6 +77,14 @@ struct DecompositionOptions {
   bool certify_gauss_seidel = true;
 };
 
+// Every number of `options` against decompositionOptionTable()
+// (decomposition_option_table.hpp), and gauss_seidel's sweep options
+// (decentralizedOptionProblem; their threads are the decomposition's):
+// std::invalid_argument naming the first that is not acceptable ("decomposition
+// option margin_fraction: expected a non-negative number, got nan"). The
+// decomposed solves call it before any work.
+void validateDecompositionOptions(const DecompositionOptions& options);
+
 struct DecomposedSolution {
   SolveResult result;
   DecompositionStats stats;
@@ -87,6 +95,7 @@ struct DecomposedSolution {
 
 // The agents' components (ascending agent lists, components ordered by their
 // first agent) of the interaction graph of a joint state trajectory.
+// margin_fraction as in DecompositionOptions (std::invalid_argument unless >= 0).
 std::vector<std::vector<int>> interactionComponents(const Game& game, const std::vector<Vector>& x,
                                                     double margin_fraction = 0.1);
 
@@ -99,7 +108,8 @@ std::vector<std::vector<int>> interactionComponents(const Game& game, const std:
 std::vector<int> largestInitialComponent(const Game& game, int max_component_agents = DecompositionOptions{}.max_component_agents);
 
 // Potential iLQR on a potential game without hard constraints or bounds, by
-// decomposition. `initial_controls` empty: zero controls.
+// decomposition. `initial_controls` empty: zero controls. Bad options throw
+// std::invalid_argument (validateSolverOptions, validateDecompositionOptions).
 DecomposedSolution solveDecomposed(const Game& game, const SolverOptions& options,
                                    const DecompositionOptions& decomposition = {},
                                    const std::vector<Vector>& initial_controls = {});

@@ -88,7 +88,9 @@ struct GameSolution {
 Game symmetrized(const Game& game);
 
 // Throws std::invalid_argument when Potential iLQR is requested for a
-// non-potential game, naming the pair and the two ways on.
+// non-potential game, naming the pair and the two ways on, and for a bad
+// option or request field (equilibria < 0, max_joint_gains_bytes NaN or
+// negative), naming it, before any work.
 GameSolution solveGame(const Game& game, const SolveRequest& request);
 
 }  // namespace pilqr
