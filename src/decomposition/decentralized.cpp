@@ -95,6 +95,14 @@ struct Plan {
   std::vector<int> heard_versions;          // versions of `heard` when it planned
 };
 
+// Cluster agent s's plan as a one-agent trajectory (AgentBlocks writes it back).
+Trajectory agentPlan(const Plan& plan, std::size_t s) {
+  Trajectory own;
+  own.x = plan.x[s];
+  own.u = plan.u[s];
+  return own;
+}
+
 struct Context {
   const Game& game;
   const InteractionIndex& index;  // the sub-games' couplings and the neighbour search, without O(N^2) scans
@@ -188,8 +196,10 @@ ExactCosts exactCosts(const Context& ctx, const Trajectory& plans, const Plan& p
   const Game sub = interactionSubGame(ctx.index, members);
   const std::vector<int> local = localIndices(members, plan.cluster);
   const ObjectiveEvaluator evaluator(sub, decisionCost(sub, local));
-  std::vector<Vector> x = ctx.blocks.restrictedStates(members, plans.x);
-  std::vector<Vector> u = ctx.blocks.restrictedControls(members, plans.u);
+  Trajectory local_plans;  // the sub-game's agents' current plans
+  local_plans.x = ctx.blocks.restrictedStates(members, plans.x);
+  local_plans.u = ctx.blocks.restrictedControls(members, plans.u);
+  const std::vector<Vector>&x = local_plans.x, &u = local_plans.u;
   ExactCosts costs;
   costs.before = evaluator.total(x, u);
   costs.scale = std::numeric_limits<double>::infinity();
@@ -197,24 +207,18 @@ ExactCosts exactCosts(const Context& ctx, const Trajectory& plans, const Plan& p
     costs.scale = std::min(costs.scale,
                            std::max(1.0, std::abs(ObjectiveEvaluator(sub, Objective::agentCost(sub, l)).total(x, u))));
   if (!std::isfinite(costs.scale)) costs.scale = std::max(1.0, std::abs(costs.before));
-  for (std::size_t s = 0; s < local.size(); ++s) {
-    const int ox = sub.stateOffset(local[s]), ou = sub.controlOffset(local[s]);
-    for (std::size_t k = 0; k < x.size(); ++k) x[k].segment(ox, plan.x[s][k].size()) = plan.x[s][k];
-    for (std::size_t k = 0; k < u.size(); ++k) u[k].segment(ou, plan.u[s][k].size()) = plan.u[s][k];
-  }
+  // The decision maker's new plans in place of its current ones.
+  const AgentBlocks sub_blocks(sub);
+  for (std::size_t s = 0; s < local.size(); ++s) sub_blocks.writeBack({local[s]}, agentPlan(plan, s), local_plans);
   costs.after = evaluator.total(x, u);
   return costs;
 }
 
 // Writes agent i's plan into the joint one; whether its controls changed.
-bool commit(const Game& game, Trajectory& plans, int i, const std::vector<Vector>& u, const std::vector<Vector>& x) {
-  const int ox = game.stateOffset(i), ou = game.controlOffset(i);
-  bool changed = false;
-  for (std::size_t k = 0; k < plans.u.size(); ++k) {
-    changed = changed || plans.u[k].segment(ou, u[k].size()) != u[k];
-    plans.u[k].segment(ou, u[k].size()) = u[k];
-  }
-  for (std::size_t k = 0; k < plans.x.size(); ++k) plans.x[k].segment(ox, x[k].size()) = x[k];
+bool commit(const AgentBlocks& blocks, Trajectory& plans, int i, const Trajectory& own) {
+  const std::vector<int> agent{i};
+  const bool changed = blocks.restrictedControls(agent, plans.u) != own.u;
+  blocks.writeBack(agent, own, plans);
   return changed;
 }
 
@@ -416,7 +420,7 @@ DecentralizedResult solveDecentralized(const Game& game, const SolverOptions& op
         if (after <= before) {
           for (std::size_t s = 0; s < plan.cluster.size(); ++s) {
             const int i = plan.cluster[s];
-            if (commit(game, plans, i, plan.u[s], plan.x[s])) ++version[i];
+            if (commit(ctx.blocks, plans, i, agentPlan(plan, s))) ++version[i];
             gains[i] = std::move(plan.gains[s]);
             gains_members[i] = plan.members;
           }

@@ -17,6 +17,7 @@
 #include "pilqr/equilibria/guided_start.hpp"
 #include "pilqr/equilibria/obstacle_sides.hpp"
 #include "pilqr/equilibria/position_guide.hpp"
+#include "pilqr/game/agent_blocks.hpp"
 #include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/ilqr/constrained_ilqr.hpp"
 #include "pilqr/ilqr/ilqr.hpp"
@@ -322,27 +323,6 @@ EquilibriumSet enumerateJoint(const Game& game, const SolverOptions& options, co
   return set;
 }
 
-// Joint controls with one group's agents taken from a solution of its sub-game.
-void insertGroup(const Game& game, const Game& sub, const std::vector<int>& agents, const std::vector<Vector>& from,
-                 std::vector<Vector>& into) {
-  for (size_t q = 0; q < agents.size(); ++q) {
-    const int a = agents[q], nu = game.agents[a].dynamics->controlDim();
-    for (size_t k = 0; k < into.size() && k < from.size(); ++k)
-      into[k].segment(game.controlOffset(a), nu) = from[k].segment(sub.controlOffset(static_cast<int>(q)), nu);
-  }
-}
-
-std::vector<Vector> restrictControls(const Game& game, const Game& sub, const std::vector<int>& agents,
-                                     const std::vector<Vector>& joint) {
-  std::vector<Vector> out(joint.size(), Vector::Zero(sub.controlDim()));
-  for (size_t q = 0; q < agents.size(); ++q) {
-    const int a = agents[q], nu = game.agents[a].dynamics->controlDim();
-    for (size_t k = 0; k < joint.size(); ++k)
-      out[k].segment(sub.controlOffset(static_cast<int>(q)), nu) = joint[k].segment(game.controlOffset(a), nu);
-  }
-  return out;
-}
-
 // The combinations of one choice per group, the lowest sums of potentials first.
 std::vector<std::vector<int>> bestCombinations(const std::vector<std::vector<double>>& potentials, int count) {
   using Entry = std::pair<double, std::vector<int>>;
@@ -406,30 +386,29 @@ EquilibriumSet enumerateEquilibria(const Game& game, const SolverOptions& given_
   const std::vector<std::vector<int>> groups =
       interactionComponents(game, split->result.trajectory.x, decomposition.margin_fraction);
   std::vector<std::vector<int>> enumerated;
-  std::vector<std::vector<std::vector<Vector>>> choices;  // per enumerated group: each equilibrium's sub-game controls
+  const AgentBlocks blocks(game);
+  std::vector<std::vector<Trajectory>> choices;  // per enumerated group: each equilibrium's sub-game controls (u only)
   std::vector<std::vector<double>> potentials;
-  std::vector<Game> sub_games;
   EnumerationOptions per_group = enumeration;
   per_group.decompose = false;
   per_group.count = std::max(enumeration.count, 2);
   for (const std::vector<int>& agents : groups) {
     if (agents.size() < 2 || static_cast<int>(agents.size()) > enumeration.max_group_agents) continue;
-    Game sub = subGame(game, agents);
+    const Game sub = subGame(game, agents);
     const EquilibriumSet group =
-        enumerateJoint(sub, options, per_group, restrictControls(game, sub, agents, split->result.trajectory.u), false);
+        enumerateJoint(sub, options, per_group, blocks.restrictedControls(agents, split->result.trajectory.u), false);
     set.starts += group.starts;
     set.topology_classes += group.topology_classes;
     if (group.equilibria.size() < 2) continue;  // nothing to choose
-    std::vector<std::vector<Vector>> controls;
+    std::vector<Trajectory> controls;
     std::vector<double> p;
     for (const FoundEquilibrium& e : group.equilibria) {
-      controls.push_back(e.result.trajectory.u);
+      controls.emplace_back().u = e.result.trajectory.u;
       p.push_back(e.potential);
     }
     enumerated.push_back(agents);
     choices.push_back(std::move(controls));
     potentials.push_back(std::move(p));
-    sub_games.push_back(std::move(sub));
   }
   set.groups = static_cast<int>(enumerated.size());
 
@@ -444,14 +423,15 @@ EquilibriumSet enumerateEquilibria(const Game& game, const SolverOptions& given_
   const std::vector<std::vector<int>> combinations =
       enumerated.empty() ? std::vector<std::vector<int>>{} : bestCombinations(potentials, 2 * enumeration.count);
   for (const std::vector<int>& combination : combinations) {
-    std::vector<Vector> u = split->result.trajectory.u;
+    Trajectory joint;  // controls only: the combination's start
+    joint.u = split->result.trajectory.u;
     std::string origin = "groups";
     for (size_t g = 0; g < combination.size(); ++g) {
-      insertGroup(game, sub_games[g], enumerated[g], choices[g][combination[g]], u);
+      blocks.writeBack(enumerated[g], choices[g][combination[g]], joint);
       origin += ' ';  // (not " " + ...: GCC 12's -Wrestrict false positive)
       origin += std::to_string(combination[g]);
     }
-    const DecomposedSolution solved = solveDecomposed(game, options, decomposition, u);
+    const DecomposedSolution solved = solveDecomposed(game, options, decomposition, joint.u);
     ++set.starts;
     const SolveResult& result = solved.result;
     if (!usable(result)) continue;
