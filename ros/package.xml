@@ -1,4 +1,5 @@
 <?xml version="1.0"?>
+<!-- SPDX-License-Identifier: BSD-3-Clause -->
 <!-- The pilqr ROS 1 package, so that roslaunch finds the node (pkg="pilqr"
      type="pilqr_ros"). The node is built by pilqr's own CMake, not catkin:
      build/ros_package/pilqr holds this file, launch/ and the node (docs/ros.md). -->
@@ -8,7 +9,7 @@
   <description>Game-theoretic multi-agent trajectory planning (Potential iLQR): a ROS 1 node over pilqr::Planner,
     odometry in; plans, velocity commands, waypoints and a JSON status out.</description>
   <maintainer email="maintainers@pilqr.example.org">pilqr developers</maintainer>
-  <license>none chosen yet (packaging/copyright)</license>
+  <license>BSD-3-Clause</license>
   <depend>roscpp</depend>
   <depend>nav_msgs</depend>
   <depend>geometry_msgs</depend>

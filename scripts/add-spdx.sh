@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Puts the licence line `SPDX-License-Identifier: BSD-3-Clause` (LICENSE) at the top of every tracked source file
-# that lacks it: the first line, or the second after a `#!` line; `//` or `#` as cmake/spdx_files.txt says for
-# the file's name. Idempotent: a file with the line in its place is left alone, so a second run changes nothing.
+# that lacks it: the first line, or the second after a line that must stay first (`#!`, `<?xml`, `<!DOCTYPE`); the
+# comment (`//`, `#`, `<!-- ... -->`, `/* ... */`) as cmake/spdx_files.txt says for the file's name. Idempotent: a file with the line in its place is left alone, so a second run changes nothing.
 # ctest's SpdxLines (cmake/check_spdx.cmake, configured with -DPILQR_CHECK_SPDX=ON) lists the files without it.
 #   scripts/add-spdx.sh [--dry-run] [ROOT]    (ROOT: a git checkout, default this repository)
 set -euo pipefail
@@ -18,29 +18,32 @@ line='SPDX-License-Identifier: BSD-3-Clause'
 
 patterns=()
 markers=()
-while read -r pattern marker; do
+closings=()
+while read -r pattern marker closing; do
   case $pattern in '' | '#'*) continue ;; esac
   patterns+=("$pattern")
   markers+=("$marker")
+  closings+=("$closing")
 done <"$rules"
 
 changed=0
 while IFS= read -r -d '' file; do
   if [ ! -f "$file" ] || [ -L "$file" ]; then continue; fi
   name=${file##*/}
-  marker=""
+  marker="" closing=""
   for i in "${!patterns[@]}"; do
     # shellcheck disable=SC2254  # the rules' patterns are globs on purpose
-    case $name in ${patterns[i]}) marker=${markers[i]}; break ;; esac
+    case $name in ${patterns[i]}) marker=${markers[i]} closing=${closings[i]}; break ;; esac
   done
   [ -n "$marker" ] || continue
+  comment="$marker $line${closing:+ $closing}"
   first="" second=""
   { IFS= read -r first || true; IFS= read -r second || true; } <"$file"
-  if [[ $first == '#!'* ]]; then
-    [ "$second" = "$marker $line" ] && continue
+  if [[ $first == '#!'* || $first == '<?xml'* || $first == '<!DOCTYPE'* ]]; then
+    [ "$second" = "$comment" ] && continue
     at=2
   else
-    [ "$first" = "$marker $line" ] && continue
+    [ "$first" = "$comment" ] && continue
     at=1
   fi
   changed=$((changed + 1))
@@ -49,9 +52,9 @@ while IFS= read -r -d '' file; do
     continue
   fi
   if [ "$at" = 1 ]; then
-    { printf '%s %s\n' "$marker" "$line"; cat "$file"; } >"$file.spdx-tmp"
+    { printf '%s\n' "$comment"; cat "$file"; } >"$file.spdx-tmp"
   else
-    { head -n 1 "$file"; printf '%s %s\n' "$marker" "$line"; tail -n +2 "$file"; } >"$file.spdx-tmp"
+    { head -n 1 "$file"; printf '%s\n' "$comment"; tail -n +2 "$file"; } >"$file.spdx-tmp"
   fi
   chmod --reference="$file" "$file.spdx-tmp"
   mv "$file.spdx-tmp" "$file"

@@ -1,3 +1,4 @@
+<!-- SPDX-License-Identifier: BSD-3-Clause -->
 <!-- pilqr_ros from roslaunch (docs/ros.md):
        ROS_PACKAGE_PATH=build/ros_package roslaunch pilqr pilqr.launch scenario:=$PWD/scenarios/quad_swap.yaml
      The scenario must be an absolute path (roslaunch runs the node in ~/.ros). -->
