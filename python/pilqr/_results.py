@@ -115,6 +115,10 @@ class NashCertificate:
     tolerance: float = 1e-6
     verdict: str = ""
 
+    def __bool__(self) -> bool:
+        # The verdict, as for Certificate: a failing (or unknown) certificate is false, whatever its gaps' list.
+        return bool(self.holds)
+
     @classmethod
     def _from(cls, d: dict) -> "NashCertificate":
         agents = [AgentCertificate(**a) for a in d.get("agents", [])]
@@ -404,12 +408,16 @@ class Result:
             lines.append(f"  {a.name:<12} cost {a.cost:.8g}")
         if self.min_distance is not None:
             lines.append(f"min distance {self.min_distance:.4g} m")
+        if self.nash is not None and self.nash.verdict:
+            lines.append(f"verify: {self.nash.verdict} (pilqr verify for the table)")
         return "\n".join(lines)
 
     def __repr__(self) -> str:
+        # A status of converged beside a failing certificate must not read as a certified answer.
+        verify = f"; verify: {self.nash.verdict}" if self.nash is not None and self.nash.verdict else ""
         return (
             f"<pilqr.Result {self.scenario!r}: {self.status} after {self.iterations} iterations, "
-            f"{self.solve_time_ms:.3f} ms ({self.solver})>"
+            f"{self.solve_time_ms:.3f} ms ({self.solver}){verify}>"
         )
 
 
