@@ -301,12 +301,15 @@ def test_early_stopped_and_perturbed_solutions_are_rejected(solved, cli, tmp_pat
     path = SCENARIOS[name]
     sc = scenario(path)
     early, early_path = solved(name, "--max-iterations", "2", "--max-outer-iterations", "1")
-    if early["status"] != "converged":
-        Ue = load_controls(sc, early)
-        infeasible = sc.measure(Ue)["max_violation"] > VIOLATION
-        assert infeasible or max(gaps(sc, Ue, stop_above=GAP, maxiter=REJECT_ITERATIONS)) > GAP
-        proc = run(cli, "verify", path, early_path, "--quiet")
-        assert proc.returncode != 0, proc.stdout + proc.stderr
+    # Two iterations reach no equilibrium of these scenarios (the independent
+    # check below says so): pilqr must not call the stop converged, and both
+    # verdicts must reject it.
+    assert early["status"] != "converged", f"{name}: a 2-iteration solve reports converged"
+    Ue = load_controls(sc, early)
+    infeasible = sc.measure(Ue)["max_violation"] > VIOLATION
+    assert infeasible or max(gaps(sc, Ue, stop_above=GAP, maxiter=REJECT_ITERATIONS)) > GAP
+    proc = run(cli, "verify", path, early_path, "--quiet")
+    assert proc.returncode != 0, proc.stdout + proc.stderr
     result, _ = solved(name)
     Us = load_controls(sc, result)
     # Agent 0 perturbed (by a tenth of its control range, 0.3 where unbounded)
