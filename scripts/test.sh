@@ -41,11 +41,29 @@ python_tests() {
     --ignore=tests/python/test_batch.py
 }
 
+# ctest ARGS..., and under CI=true a skipped test (a gtest GTEST_SKIP, which ctest reports as "***Skipped") fails
+# the stage: what it needs is an install step, not a reason to test less.
+ctest_without_skips() {
+  local log status=0
+  log=$(mktemp)
+  ctest "$@" | tee "$log" || status=$?
+  if [ "$status" = 0 ] && [ "${CI:-}" = "true" ] && grep -q '\*\*\*Skipped' "$log"; then
+    echo "test.sh: under CI=true these skipped tests are failures:" >&2
+    grep '\*\*\*Skipped' "$log" >&2
+    status=1
+  fi
+  rm -f "$log"
+  return "$status"
+}
+
+# COMMAND... with PILQR_PORTABLE_KERNELS=1 in its environment (a shell function, unlike env's commands).
+env_portable() { PILQR_PORTABLE_KERNELS=1 "$@"; }
+
 stage build scripts/build.sh
-stage ctest ctest --test-dir build --output-on-failure -j2
+stage ctest ctest_without_skips --test-dir build --output-on-failure -j2
 # Again with the run-time-chosen AVX2 kernels off, so that the portable
 # branches they replace stay tested on machines that have AVX2.
-stage ctest-portable env PILQR_PORTABLE_KERNELS=1 ctest --test-dir build --output-on-failure -j2
+stage ctest-portable env_portable ctest_without_skips --test-dir build --output-on-failure -j2
 stage no-malloc no_malloc
 stage sanitizers scripts/sanitizers.sh
 # Bounded fuzzing: 30 s per target here (scripts/fuzz.sh alone: 60 s, or FUZZ_SECONDS).

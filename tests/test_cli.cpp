@@ -316,7 +316,12 @@ TEST_F(Cli, ClosedPipeEndsQuietly) {
 // On a terminal a solve shows a progress line (after PILQR_PROGRESS_DELAY);
 // into a pipe or a file, never.
 TEST_F(Cli, ProgressLineOnlyOnATerminal) {
-  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "util-linux 'script' not installed";
+  if (std::system("command -v script >/dev/null 2>&1") != 0) {
+    // Under CI=true a missing tool is an install step (scripts/install-deps.sh), not a reason to test less.
+    if (const char* ci = std::getenv("CI"); ci && std::string(ci) == "true")
+      FAIL() << "util-linux's 'script' is not installed (Debian: bsdutils)";
+    GTEST_SKIP() << "util-linux 'script' not installed";
+  }
   const std::string solve = std::string(PILQR_CLI) + " solve " + test::scenarioPath("intersection3.yaml");
   const fs::path tty = dir_ / "tty.txt", piped = dir_ / "piped.txt";
   const std::string on_terminal = "PILQR_PROGRESS_DELAY=0 script -qec '" + solve + "' /dev/null >" + tty.string();

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <random>
+#include <string>
 
 #include <Eigen/Cholesky>
 
@@ -430,8 +432,51 @@ TEST(HeadingTrig, FourLanesAgreeWithTheScalarFunctionsLaneByLane) {
   EXPECT_EQ(s[3], s3);
 }
 
+// Which kernels run is decided once, at run time: the wide ones only on a CPU
+// with AVX2 and FMA, and never when PILQR_PORTABLE_KERNELS asks for Eigen's path.
+TEST(WideKernels, RunOnlyWhereTheCpuHasThemAndTheEnvironmentAllows) {
+  __builtin_cpu_init();
+  const bool cpu = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  const char* portable = std::getenv("PILQR_PORTABLE_KERNELS");
+  const bool asked_portable = portable && *portable && std::string(portable) != "0";
+  if (!cpu || asked_portable) EXPECT_FALSE(detail::wideGramAvailable());
+  if (cpu && !asked_portable) EXPECT_TRUE(detail::wideGramAvailable());
+  EXPECT_EQ(detail::wideChainAvailable(), detail::wideGramAvailable());
+}
+
+// The value update above kSmallControls controls (subtractGrams): Eigen's rank
+// updates' bits where the wide kernel does not run, within rounding of them where it does.
+TEST(WideGram, TheValueUpdateIsEigensRankUpdateOnEveryCpu) {
+  const bool wide = detail::wideGramAvailable();
+  std::mt19937 rng(19);
+  std::normal_distribution<double> normal;
+  for (int n : {1, 5, 13, 30}) {
+    for (int m : {static_cast<int>(detail::kSmallControls) + 1, 32}) {
+      for (double mu : {0.0, 0.7}) {
+        Matrix Gt(n + 1, m), Kt(n + 1, m), dst(n, n);
+        for (Matrix* X : {&Gt, &Kt, &dst})
+          for (auto& e : X->reshaped()) e = normal(rng);
+        Matrix expected = dst;
+        expected.selfadjointView<Eigen::Lower>().rankUpdate(Gt.topRows(n), -1.0);
+        if (mu != 0.0) expected.selfadjointView<Eigen::Lower>().rankUpdate(Kt.topRows(n), -mu);
+        for (Eigen::Index c = 0; c < n; ++c)
+          for (Eigen::Index r = c + 1; r < n; ++r) expected(c, r) = expected(r, c);
+        detail::subtractGrams(dst, Gt, mu, Kt);
+        if (wide)
+          EXPECT_LT((dst - expected).norm(), 1e-12 * (1.0 + expected.norm())) << "n " << n << " m " << m;
+        else
+          EXPECT_EQ(dst, expected) << "n " << n << " m " << m << " mu " << mu;
+      }
+    }
+  }
+}
+
 TEST(WideGram, MatchesEigensRankUpdateOnTheLowerTriangle) {
-  if (!detail::wideGramAvailable()) GTEST_SKIP() << "this CPU has no AVX2 and FMA";
+  // The kernel itself, where this CPU runs it (elsewhere the test above covers the value update's path).
+  if (!detail::wideGramAvailable()) {
+    EXPECT_FALSE(detail::wideChainAvailable());
+    return;
+  }
   std::mt19937 rng(11);
   std::normal_distribution<double> normal;
   for (int n : {1, 3, 4, 5, 8, 12, 13, 17, 30, 64, 67}) {
@@ -457,8 +502,10 @@ TEST(WideGram, MatchesEigensRankUpdateOnTheLowerTriangle) {
 
 // The four-wide pair blocks give Eigen's portable products' bits, and leave
 // the pairs across blocks untouched.
+// On every CPU the chain game's propagation (propagateValueChainBlocks, which
+// picks the wide pair blocks where it can) gives the portable products' bits.
 TEST(WideChainPropagation, GivesThePortableProductsBits) {
-  if (!detail::wideChainAvailable()) GTEST_SKIP() << "this CPU has no AVX2";
+  const bool wide = detail::wideChainAvailable();
   std::mt19937 rng(13);
   std::normal_distribution<double> normal;
   for (int agents : {1, 2, 3, 7}) {
@@ -486,19 +533,27 @@ TEST(WideChainPropagation, GivesThePortableProductsBits) {
       // Both start from the same values, so the untouched blocks compare too.
       Matrix Qxx = Matrix::Constant(n, n, 0.25), Qux = Matrix::Constant(m, n, 0.5), Quu = Matrix::Constant(m, m, 2.0);
       Matrix wide_xx = Qxx, wide_ux = Qux, wide_uu = Quu;
+      Matrix chosen_xx = Qxx, chosen_ux = Qux, chosen_uu = Quu;
       detail::propagateChainPairs<4, 2, 2>(layout, A, B, V, VA, VB, Qxx, Qux, Quu);
+      Vector Vx = Vector::Zero(n), Qx = Vector::Zero(n), Qu = Vector::Zero(m);
+      detail::propagateValueChainBlocks<4, 2, 2>(layout, A, B, Vx, V, Qx, Qu, VA, VB, chosen_xx, chosen_ux, chosen_uu);
+      EXPECT_EQ(chosen_xx, Qxx) << agents << " agents, split " << split;
+      EXPECT_EQ(chosen_ux, Qux) << agents << " agents, split " << split;
+      EXPECT_EQ(chosen_uu, Quu) << agents << " agents, split " << split;
+      if (split && agents > 1) EXPECT_EQ(chosen_xx(0, 4), 0.25);  // agents 0 and 1: across the blocks
+      if (!wide) continue;
+      // The wide kernel itself, where this CPU runs it.
       detail::propagateChainPairsWide(layout, A, B, V, wide_xx, wide_ux, wide_uu);
       EXPECT_EQ(wide_xx, Qxx) << agents << " agents, split " << split;
       EXPECT_EQ(wide_ux, Qux) << agents << " agents, split " << split;
       EXPECT_EQ(wide_uu, Quu) << agents << " agents, split " << split;
-      if (split && agents > 1) EXPECT_EQ(wide_xx(0, 4), 0.25);  // agents 0 and 1: across the blocks
     }
   }
 }
 
-// The four-column tiles give the four-row kernel's bits.
+// The small value updates (subtractSmallGrams: the four-column tiles where
+// the CPU has AVX2, its own loops elsewhere) give the four-row kernel's bits.
 TEST(WideGram, SmallTilesGiveTheFourRowKernelsBits) {
-  if (!detail::wideGramAvailable()) GTEST_SKIP() << "this CPU has no AVX2 and FMA";
   std::mt19937 rng(17);
   std::normal_distribution<double> normal;
   for (int n : {3, 4, 7, 12, 13}) {
