@@ -76,6 +76,7 @@ foreach(file ${files})
   endif()
 endforeach()
 if(missing)
-  message(FATAL_ERROR "these tracked files lack the line '<comment> ${line} [<closing>]' at the top (scripts/add-spdx.sh adds it):\n${missing}")
+  message(FATAL_ERROR "these tracked files lack the line '<comment> ${line} [<closing>]' at the top "
+                      "(scripts/add-spdx.sh adds it):\n${missing}")
 endif()
 message(STATUS "check_spdx: ${count} source files carry the licence line")

@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Puts the licence line `SPDX-License-Identifier: BSD-3-Clause` (LICENSE) at the top of every tracked source file
 # that lacks it: the first line, or the second after a line that must stay first (`#!`, `<?xml`, `<!DOCTYPE`); the
-# comment (`//`, `#`, `<!-- ... -->`, `/* ... */`) as cmake/spdx_files.txt says for the file's name. Idempotent: a file with the line in its place is left alone, so a second run changes nothing.
+# comment (`//`, `#`, `<!-- ... -->`, `/* ... */`) as cmake/spdx_files.txt says for the file's name. Idempotent:
+# a file with the line in its place is left alone, so a second run changes nothing.
 # ctest's SpdxLines (cmake/check_spdx.cmake, configured with -DPILQR_CHECK_SPDX=ON) lists the files without it.
 #   scripts/add-spdx.sh [--dry-run] [ROOT]    (ROOT: a git checkout, default this repository)
 set -euo pipefail
