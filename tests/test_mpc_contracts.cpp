@@ -16,6 +16,7 @@
 #include "pilqr/mpc/fallback_plan.hpp"
 #include "pilqr/mpc/path_pursuit.hpp"
 #include "pilqr/mpc/plant_report.hpp"
+#include "pilqr/mpc/planner.hpp"
 #include "pilqr/mpc/topology_consistency.hpp"
 
 namespace pilqr {
@@ -50,6 +51,19 @@ TEST(MpcContracts, EachBadOptionIsRefusedByName) {
   EXPECT_NE(refusal([](MpcOptions& o) { o.plan_horizon = 0; }).find("plan_horizon"), std::string::npos);
   EXPECT_NE(refusal([](MpcOptions& o) { o.constraint_backoff = -0.1; }).find("constraint_backoff"),
             std::string::npos);
+}
+
+TEST(MpcContracts, ThePlannerChecksItsDecompositionOptions) {
+  const Game game = test::headOnSwap(2.0, 0.5, 10);
+  PlannerOptions options;
+  options.plan_horizon = 5;
+  options.decomposition.margin_fraction = kNaN;
+  try {
+    Planner planner(game, options);
+    FAIL() << "a NaN margin_fraction was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("margin_fraction"), std::string::npos) << e.what();
+  }
 }
 
 // Each keeps a pointer or reference to its game: a temporary would dangle.

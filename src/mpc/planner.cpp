@@ -63,6 +63,7 @@ namespace {
 double checkedPeriod(const Game& game, const PlannerOptions& options) {
   if (options.plan_horizon <= 0) throw std::invalid_argument("plan_horizon must be positive");
   validateSolverOptions(options.solver);
+  if (options.decompose) validateDecompositionOptions(options.decomposition);
   if (!(options.budget_reserve >= 0.0 && options.budget_reserve < 1.0))
     throw std::invalid_argument("budget_reserve must be in [0, 1)");
   if (!(options.initial_time_budget >= 0.0) || !std::isfinite(options.initial_time_budget))

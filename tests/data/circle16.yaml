@@ -1,4 +1,6 @@
-# Sixteen unicycles swapping to antipodal points (pilqr bench scaling --layout circle --write-scenario 16)
+# Sixteen unicycles swapping to antipodal points (pilqr bench scaling --layout circle --write-scenario 16),
+# with a solver block: from the saddle of P it stalls at (iteration 16) the solve needs 101 iterations to a
+# certified equilibrium (tests/test_converged_certified.cpp).
 name: circle16
 dt: 0.10000000000000001
 horizon: 50
@@ -121,3 +123,5 @@ couplings:
     agents: all
     d_prox: 2
     weight: 100
+solver:
+  max_iterations: 200

@@ -21,10 +21,14 @@ ALL_FILES = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted((ROOT / "tests"
 SHIPPED = [p for p in ALL_FILES if covers(p)]
 
 
+# Road scenes that are test data of one closed-loop suite, each checked there.
+CHECKED_BY_THEIR_SUITE = {"onramp_merge_stalled"}  # test_mpc_stalled_merge.py
+
+
 def test_every_scenario_is_checked_somewhere():
     from test_driving_scenarios import DRIVING
     left_out = {p.stem for p in ALL_FILES if not covers(p)}
-    assert left_out <= set(DRIVING), left_out
+    assert left_out <= set(DRIVING) | CHECKED_BY_THEIR_SUITE, left_out
 
 
 def random_scenario(seed):
