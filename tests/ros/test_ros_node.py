@@ -194,7 +194,10 @@ def test_the_observed_agent_s_hidden_goal_is_estimated(ros_env, tmp_path):
     def error(e):
         return math.dist([e["estimates"]["agents[car2].goal[0]"], e["estimates"]["agents[car2].goal[1]"]], truth)
 
-    assert error(estimated[0]) > 0.5 * math.dist(start, truth)  # it starts near the scenario's guess
+    # The estimate improves as car2 drives: the first refit sees a short observation, which determines the goal
+    # poorly (from 0.4 to 5 m off in repeated runs; the scenario's guess is math.dist(start, truth) off); the
+    # last ones see the whole turn.
+    assert error(estimated[0]) > error(estimated[-1]) + 0.1, (estimated[0], estimated[-1])
     assert error(estimated[-1]) < 0.2, estimated[-1]
     assert max(error(e) for e in estimated[-10:]) < 0.25
     errors = final_errors(spec, record, {"car2": truth})
