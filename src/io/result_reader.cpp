@@ -185,7 +185,7 @@ Trajectory readResultString(const std::string& json_text, const Game& game, cons
 
 namespace {
 
-std::string readText(const std::string& path) {
+std::string readResultText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "", "cannot open result file");
   std::stringstream buffer;
@@ -196,7 +196,7 @@ std::string readText(const std::string& path) {
 }  // namespace
 
 Trajectory readResultFile(const std::string& path, const Game& game, std::vector<std::string>* warnings) {
-  return readResultString(readText(path), game, path, warnings);
+  return readResultString(readResultText(path), game, path, warnings);
 }
 
 std::vector<Trajectory> readListedEquilibriaString(const std::string& json_text, const Game& game,
@@ -212,7 +212,7 @@ std::vector<Trajectory> readListedEquilibriaString(const std::string& json_text,
 }
 
 std::vector<Trajectory> readListedEquilibria(const std::string& path, const Game& game) {
-  return readListedEquilibriaString(readText(path), game, path);
+  return readListedEquilibriaString(readResultText(path), game, path);
 }
 
 }  // namespace pilqr

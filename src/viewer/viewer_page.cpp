@@ -421,7 +421,7 @@ json packLayer(const Layer& layer, const ScenarioInfo& scenario, size_t budget_b
                           {"source_plans", layer.plans.size()}}}};
 }
 
-std::string readText(const std::string& path) {
+std::string readTemplateText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream text;
   text << in.rdbuf();
@@ -474,7 +474,7 @@ std::string viewerTemplateProblem() {
 std::string buildViewerPage(const std::vector<ViewerLayerInput>& layers, const ViewerPageOptions& options) {
   const std::string problem = viewerTemplateProblem();
   if (!problem.empty()) throw std::runtime_error(problem);
-  return renderViewerPage(readText(findViewerTemplate()), layers, options);
+  return renderViewerPage(readTemplateText(findViewerTemplate()), layers, options);
 }
 
 }  // namespace pilqr
