@@ -986,9 +986,9 @@ const SolveResult& IlqrSolver::run() {
     for (auto& K : result_.gains)
       if (!K.allFinite()) K.setZero();
   } else if (!have_gains && p_.options.final_gains) {
-    double mu = ws_.reg.mu;
-    while (!backwardPass(mu, HessianModel::kGaussNewton) && mu < p_.options.regularization_max)
-      mu = std::max(p_.options.regularization_min, mu * 10.0);
+    // The run's own schedule, continued from where it stopped.
+    Regularization reg = ws_.reg;
+    while (!backwardPass(reg.mu, HessianModel::kGaussNewton) && !reg.exhausted(p_.options)) reg.increase(p_.options);
   }
   result_.solve_time_ms = detail::nowMs() - ws_.start_time;
   return result_;
