@@ -27,9 +27,13 @@ constexpr double kRoadWeight = 50.0, kRoadMargin = 0.1;
 constexpr double kLimitWeight = 10.0, kLongitudinalMax = 4.0, kLateralMax = 4.0;
 constexpr double kProximityWeight = 20.0, kClearance = 0.3;
 constexpr double kObstacleWeight = 1000.0;  // a road user that does not yield: touching it costs more than braking
+// A standing obstacle (a parked car): at 1000, the first iterate's push off its rear corner (a heading of 0.02 rad
+// on the ZAM road) decided on which side a car passes it, whatever lane the car was routed to.
+constexpr double kStandingObstacleWeight = 100.0;
 constexpr double kEgoLength = 4.508, kEgoWidth = 1.61;  // CommonRoad's vehicle type 2 (BMW 320i)
 constexpr double kSamePoint = 1e-3;
-constexpr double kEdgeSlack = 10.0;  // m of road edge kept beyond a vehicle's reach, behind and ahead
+constexpr double kEdgeSlack = 10.0;
+constexpr double kHeadwayS = 2.0;  // s: the gap a driver keeps to the car ahead (the two-second rule)  // m of road edge kept beyond a vehicle's reach, behind and ahead
 
 std::string num(double v) {
   std::ostringstream o;
@@ -92,6 +96,37 @@ double headingAtClosest(const std::vector<Eigen::Vector2d>& line, const Eigen::V
   }
   if (along) *along = best_s;
   return heading;
+}
+
+// The signed offset of p from a polyline (left of it positive), at its closest segment.
+double lateralFrom(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p) {
+  double best = INFINITY, lateral = 0.0;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector2d d = line[i + 1] - line[i];
+    const double t = std::clamp((p - line[i]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    const double dist = (line[i] + t * d - p).norm();
+    if (dist < best) best = dist, lateral = (d.x() * (p.y() - line[i].y()) - d.y() * (p.x() - line[i].x())) / d.norm();
+  }
+  return lateral;
+}
+
+double recordedSpeed(const CommonRoadDynamicObstacle& o, const CommonRoadState& st, double dt) {
+  if (st.velocity) return std::max(0.0, *st.velocity);
+  if (const CommonRoadState* next = o.stateAt(st.time_step + 1)) return (next->position - st.position).norm() / dt;
+  return 0.0;
+}
+
+void rectangleOf(const CommonRoadDynamicObstacle& o, double& length, double& width) {
+  for (const CommonRoadShape& sh : o.shape) {
+    if (sh.kind == CommonRoadShape::Kind::kRectangle && sh.length > 0 && sh.width > 0) {
+      length = sh.length, width = sh.width;
+      return;
+    }
+    if (sh.kind == CommonRoadShape::Kind::kCircle && sh.radius > 0) {
+      length = width = 2.0 * sh.radius;
+      return;
+    }
+  }
 }
 
 double angleBetween(double a, double b) { return std::abs(std::remainder(a - b, 2.0 * std::numbers::pi)); }
@@ -193,7 +228,18 @@ class Importer {
     std::vector<Eigen::Vector3d> recorded;  // poses at the knots (others recorded)
     int obstacle_id = -1;                   // the CommonRoad obstacle it stands for; -1: the ego
     std::string type;
+    bool standing = false;                  // a static obstacle
+    commonroad_import::LaneIntent intent = commonroad_import::LaneIntent::kKeep;  // its route's first lane
   };
+  void chooseLane(Vehicle& v) const;
+  struct Leader {
+    std::string name;
+    double gap = 0.0, ahead_at_t0 = 0.0;  // m along the centre line ahead of v's start at `step` and at t0
+    double speed = 0.0, length = 0.0;     // at t0
+  };
+  std::optional<Leader> leaderOf(const Vehicle& v, const std::vector<Eigen::Vector2d>& centre, int step) const;
+  int sameDirectionNeighbour(int lane, bool left) const;
+  bool blockedAhead(int lane, const Vehicle& v) const;
 
   // The YAML anchor of an agent's road edge ("left" or "right"), unique per agent.
   static std::string edgeAnchor(const Vehicle& v, const char* side) {
@@ -232,6 +278,82 @@ Importer::Vehicle Importer::vehicleFrom(const std::string& name, const CommonRoa
     v.on_lane = true;
   }
   return v;
+}
+
+// The recorded road user closest ahead of v in v's route's lanes at `step`, also recorded at t0.
+std::optional<Importer::Leader> Importer::leaderOf(const Vehicle& v, const std::vector<Eigen::Vector2d>& centre,
+                                                  int step) const {
+  double own = 0.0;
+  const double heading = headingAtClosest(centre, v.x0.head<2>(), &own);
+  std::optional<Leader> best;
+  double best_s = INFINITY;
+  for (const auto& o : s_.dynamic_obstacles) {
+    const CommonRoadState *then = o.stateAt(step), *now = o.stateAt(o_.t0);
+    if (!then || !now || angleBetween(then->orientation, heading) > std::numbers::pi / 4) continue;
+    const bool in_route = std::any_of(v.route.begin(), v.route.end(),
+                                      [&](int lane) { return insideRing(lanes_[lane].outline, then->position); });
+    double s_then = 0.0, s_now = 0.0;
+    headingAtClosest(centre, then->position, &s_then);
+    if (!in_route || s_then <= own || s_then >= best_s) continue;
+    headingAtClosest(centre, now->position, &s_now);
+    best_s = s_then;
+    double length = 4.5, width = 1.8;
+    rectangleOf(o, length, width);
+    best = Leader{o.type + "_" + std::to_string(o.id), s_then - own, s_now - own, recordedSpeed(o, *now, s_.dt), length};
+  }
+  return best;
+}
+
+int Importer::sameDirectionNeighbour(int lane, bool left) const {
+  const auto& adjacent = left ? lanes_[lane].lanelet->adjacent_left : lanes_[lane].lanelet->adjacent_right;
+  if (!adjacent || !adjacent->same_direction) return -1;
+  const auto it = index_.find(adjacent->id);
+  return it == index_.end() ? -1 : static_cast<int>(it->second);
+}
+
+// A static obstacle (a parked car) in `lane` ahead of v within its reach.
+bool Importer::blockedAhead(int lane, const Vehicle& v) const {
+  double s0 = 0.0;
+  headingAtClosest(lanes_[lane].centre, v.x0.head<2>(), &s0);
+  for (const auto& o : s_.static_obstacles) {
+    const Eigen::Vector2d p = o.initial_state.position;
+    if (!insideRing(lanes_[lane].outline, p)) continue;
+    double s = 0.0;
+    headingAtClosest(lanes_[lane].centre, p, &s);
+    if (s > s0 && s - s0 < v.reach) return true;
+  }
+  return false;
+}
+
+// The lane a recorded road user drives in over the horizon (docs/commonroad.md, "The lane term's values"): its
+// own, or the neighbour it is moving into or must move into.
+void Importer::chooseLane(Vehicle& v) const {
+  if (!v.on_lane) return;
+  const int lane = v.route.front();
+  const Lane& l = lanes_[lane];
+  const Eigen::Vector2d p = v.x0.head<2>();
+  commonroad_import::LateralState at;
+  at.to_left = -lateralFrom(l.left, p);
+  at.to_right = lateralFrom(l.right, p);
+  at.lateral_speed = v.x0(3) * std::sin(v.x0(2) - headingAtClosest(l.centre, p));
+  const int left = sameDirectionNeighbour(lane, true), right = sameDirectionNeighbour(lane, false);
+  using commonroad_import::LaneChange;
+  LaneChange change = commonroad_import::laneChangeFrom(at, commonroad_import::kLaneChangeLookaheadS, left >= 0,
+                                                        right >= 0);
+  v.intent = commonroad_import::LaneIntent::kChanging;
+  if (change == LaneChange::kNone && blockedAhead(lane, v)) {
+    change = commonroad_import::detourSide(at.lateral_speed, left >= 0 && !blockedAhead(left, v),
+                                           right >= 0 && !blockedAhead(right, v));
+    v.intent = commonroad_import::LaneIntent::kDetour;
+  }
+  if (change == LaneChange::kNone) {
+    v.intent = commonroad_import::LaneIntent::kKeep;
+    return;
+  }
+  const int next = change == LaneChange::kLeft ? left : right;
+  double s0 = 0.0;
+  headingAtClosest(lanes_[next].centre, p, &s0);
+  v.route = successorRoute(next, s0, v.reach);
 }
 
 void Importer::writeMap(std::ostringstream& y) const {
@@ -307,7 +429,7 @@ void Importer::writeAgent(std::ostringstream& y, const Vehicle& v, const std::ve
     std::vector<const std::vector<Eigen::Vector2d>*> centres;
     for (int lane : v.route) centres.push_back(&lanes_[lane].centre);
     const commonroad_import::LaneChoice lane =
-        commonroad_import::laneChoiceFor(commonroad_import::routeCentre(centres), v.x0);
+        commonroad_import::laneChoiceFor(commonroad_import::routeCentre(centres), v.x0, v.intent);
     y << "      - {type: lane, nominal_speed: " << num(lane.nominal_speed) << ", offset: " << num(lane.offset)
       << ", weight_lateral: " << num(lane.weight_lateral) << ", weight_heading: " << num(lane.weight_heading)
       << ", weight_speed: " << num(lane.weight_speed) << "}\n";
@@ -340,26 +462,7 @@ void Importer::writeAgent(std::ostringstream& y, const Vehicle& v, const std::ve
       << "      - {type: moving_obstacle, positions: " << points(p) << ",\n         headings: " << numbers(h) << ",\n"
       << "         obstacle_length: " << num(o->length) << ", obstacle_width: " << num(o->width)
       << ", length: " << num(v.length) << ", width: " << num(v.width) << ", clearance: " << num(kClearance)
-      << ", weight: " << num(kObstacleWeight) << "}\n";
-  }
-}
-
-double recordedSpeed(const CommonRoadDynamicObstacle& o, const CommonRoadState& st, double dt) {
-  if (st.velocity) return std::max(0.0, *st.velocity);
-  if (const CommonRoadState* next = o.stateAt(st.time_step + 1)) return (next->position - st.position).norm() / dt;
-  return 0.0;
-}
-
-void rectangleOf(const CommonRoadDynamicObstacle& o, double& length, double& width) {
-  for (const CommonRoadShape& sh : o.shape) {
-    if (sh.kind == CommonRoadShape::Kind::kRectangle && sh.length > 0 && sh.width > 0) {
-      length = sh.length, width = sh.width;
-      return;
-    }
-    if (sh.kind == CommonRoadShape::Kind::kCircle && sh.radius > 0) {
-      length = width = 2.0 * sh.radius;
-      return;
-    }
+      << ", weight: " << num(o->standing ? kStandingObstacleWeight : kObstacleWeight) << "}\n";
   }
 }
 
@@ -447,18 +550,35 @@ CommonRoadImport Importer::run() {
     Vehicle ego = vehicleFrom("ego", st, speed, kEgoLength, kEgoWidth, speed * horizon_s + 40.0);
     if (st.time_step < o_.t0) {
       // Moved on to t0 at its initial speed along its lane (commonroad_ego_start.hpp).
-      const double distance = speed * (o_.t0 - st.time_step) * s_.dt;
+      double distance = speed * (o_.t0 - st.time_step) * s_.dt;
+      std::string behind;
       Eigen::Vector3d pose(st.position.x(), st.position.y(), st.orientation);
       if (ego.on_lane) {
         std::vector<const std::vector<Eigen::Vector2d>*> centres;
         for (int lane : ego.route) centres.push_back(&lanes_[lane].centre);
-        pose = commonroad_import::alongCentre(commonroad_import::routeCentre(centres), pose, distance);
+        const std::vector<Eigen::Vector2d> centre = commonroad_import::routeCentre(centres);
+        // Behind the road user ahead of it, it keeps at least the smaller of its initial gap and two seconds
+        // at its speed, and then drives no faster than that one (the traffic is recorded, the ego is not: moved
+        // on at its own speed, US-101's ego stood 5 m behind car_376 at t0 = 15, closing at 3.3 m/s, and the
+        // coupling pushed the recorded car ahead of its recording).
+        if (const auto leader = leaderOf(ego, centre, st.time_step)) {
+          const double bumpers = 0.5 * (leader->length + kEgoLength);
+          const double kept = std::min(leader->gap - bumpers, kHeadwayS * speed);
+          const double room = leader->ahead_at_t0 - bumpers - kept;
+          if (room < distance) {
+            distance = std::max(0.0, room);
+            speed = std::min(speed, leader->speed);
+            behind = ", no further than its gap behind " + leader->name + " at step " +
+                     std::to_string(st.time_step) + " allows, at " + num(std::round(speed * 100.0) / 100.0) + " m/s";
+          }
+        }
+        pose = commonroad_import::alongCentre(centre, pose, distance);
       } else {
         pose.head<2>() += distance * Eigen::Vector2d(std::cos(pose.z()), std::sin(pose.z()));
       }
       warnings_.push_back("the planning problem starts at step " + std::to_string(st.time_step) + ", before t0 = " +
                           std::to_string(o_.t0) + ": the ego starts " + num(std::round(distance * 100.0) / 100.0) +
-                          " m further along its lane, where its initial speed takes it by t0");
+                          " m further along its lane, where its initial speed takes it by t0" + behind);
       st.position = pose.head<2>();
       st.orientation = pose.z();
       st.time_step = o_.t0;
@@ -509,6 +629,7 @@ CommonRoadImport Importer::run() {
     Vehicle v = vehicleFrom(o.type + "_" + std::to_string(o.id), *st, speed, length, width, speed * horizon_s + 30.0);
     v.obstacle_id = o.id;
     v.type = o.type;
+    chooseLane(v);
     if (o_.others_recorded) {
       const CommonRoadState* last = st;
       for (int k = 0; k <= horizon_; ++k) {
@@ -549,6 +670,7 @@ CommonRoadImport Importer::run() {
       }
     v.x0 << o.initial_state.position.x(), o.initial_state.position.y(), o.initial_state.orientation, 0.0;
     v.recorded.emplace_back(v.x0(0), v.x0(1), v.x0(2));
+    v.standing = true;
     statics.push_back(std::move(v));
   }
   for (const Vehicle* v : agents) {

@@ -23,14 +23,29 @@ std::vector<Eigen::Vector2d> routeCentre(const std::vector<const std::vector<Eig
   return out;
 }
 
-LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen::Vector4d& x0) {
+LaneChange laneChangeFrom(const LateralState& at_t0, double lookahead_s, bool has_left, bool has_right) {
+  const double v = at_t0.lateral_speed;
+  if (v > 0.0 && has_left && at_t0.to_left < v * lookahead_s) return LaneChange::kLeft;
+  if (v < 0.0 && has_right && at_t0.to_right < -v * lookahead_s) return LaneChange::kRight;
+  return LaneChange::kNone;
+}
+
+LaneChange detourSide(double lateral_speed, bool left_free, bool right_free) {
+  if (lateral_speed > 0.0 && left_free) return LaneChange::kLeft;
+  if (lateral_speed < 0.0 && right_free) return LaneChange::kRight;
+  if (right_free) return LaneChange::kRight;
+  return left_free ? LaneChange::kLeft : LaneChange::kNone;
+}
+
+LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen::Vector4d& x0, LaneIntent intent) {
   LaneChoice c;
+  if (intent == LaneIntent::kChanging) c.weight_lateral = c.weight_heading = 0.0;
   c.nominal_speed = x0(3);
   try {
     // The lane term's own curve (the same smoothing), so that its lateral residual is 0 at the start.
     const PolylineProjection p = Polyline(centre).project(x0.head<2>());
     // Drivers do not sit on the centre line: pulling them there moved every one of them sideways.
-    c.offset = p.lateral;
+    c.offset = intent == LaneIntent::kKeep ? p.lateral : 0.0;
     // The lane term weighs the speed along the lane, v cos(heading error): its t0 value, not v, is what the
     // driver keeps (else a car at an angle to its lane speeds up).
     c.nominal_speed = x0(3) * std::cos(x0(2) - p.heading);
