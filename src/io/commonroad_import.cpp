@@ -568,8 +568,8 @@ CommonRoadImport Importer::run() {
           if (room < distance) {
             distance = std::max(0.0, room);
             speed = std::min(speed, leader->speed);
-            behind = ", no further than its gap behind " + leader->name + " at step " +
-                     std::to_string(st.time_step) + " allows, at " + num(std::round(speed * 100.0) / 100.0) + " m/s";
+            behind = ", kept behind " + leader->name + " (its gap at step " + std::to_string(st.time_step) +
+                     " or 2 s, the smaller) at " + num(std::round(speed * 100.0) / 100.0) + " m/s";
           }
         }
         pose = commonroad_import::alongCentre(centre, pose, distance);
