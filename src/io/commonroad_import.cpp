@@ -32,8 +32,8 @@ constexpr double kObstacleWeight = 1000.0;  // a road user that does not yield: 
 constexpr double kStandingObstacleWeight = 100.0;
 constexpr double kEgoLength = 4.508, kEgoWidth = 1.61;  // CommonRoad's vehicle type 2 (BMW 320i)
 constexpr double kSamePoint = 1e-3;
-constexpr double kEdgeSlack = 10.0;
-constexpr double kHeadwayS = 2.0;  // s: the gap a driver keeps to the car ahead (the two-second rule)  // m of road edge kept beyond a vehicle's reach, behind and ahead
+constexpr double kEdgeSlack = 10.0;  // m of road edge kept beyond a vehicle's reach, behind and ahead
+constexpr double kHeadwayS = 2.0;    // s: the gap a driver keeps to the car ahead (the two-second rule)
 
 std::string num(double v) {
   std::ostringstream o;
@@ -105,7 +105,7 @@ double lateralFrom(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector
     const Eigen::Vector2d d = line[i + 1] - line[i];
     const double t = std::clamp((p - line[i]).dot(d) / d.squaredNorm(), 0.0, 1.0);
     const double dist = (line[i] + t * d - p).norm();
-    if (dist < best) best = dist, lateral = (d.x() * (p.y() - line[i].y()) - d.y() * (p.x() - line[i].x())) / d.norm();
+    if (dist < best) best = dist, lateral = (d.x() * (p - line[i]).y() - d.y() * (p - line[i]).x()) / d.norm();
   }
   return lateral;
 }
@@ -299,7 +299,8 @@ std::optional<Importer::Leader> Importer::leaderOf(const Vehicle& v, const std::
     best_s = s_then;
     double length = 4.5, width = 1.8;
     rectangleOf(o, length, width);
-    best = Leader{o.type + "_" + std::to_string(o.id), s_then - own, s_now - own, recordedSpeed(o, *now, s_.dt), length};
+    best = Leader{o.type + "_" + std::to_string(o.id), s_then - own, s_now - own, recordedSpeed(o, *now, s_.dt),
+                  length};
   }
   return best;
 }
@@ -325,8 +326,8 @@ bool Importer::blockedAhead(int lane, const Vehicle& v) const {
   return false;
 }
 
-// The lane a recorded road user drives in over the horizon (docs/commonroad.md, "The lane term's values"): its
-// own, or the neighbour it is moving into or must move into.
+// The lane a recorded road user drives in over the horizon (docs/commonroad.md, "Lane changes, detours and the
+// ego's start"): its own, or the neighbour it is moving into or must move into.
 void Importer::chooseLane(Vehicle& v) const {
   if (!v.on_lane) return;
   const int lane = v.route.front();
@@ -340,16 +341,14 @@ void Importer::chooseLane(Vehicle& v) const {
   using commonroad_import::LaneChange;
   LaneChange change = commonroad_import::laneChangeFrom(at, commonroad_import::kLaneChangeLookaheadS, left >= 0,
                                                         right >= 0);
-  v.intent = commonroad_import::LaneIntent::kChanging;
+  commonroad_import::LaneIntent intent = commonroad_import::LaneIntent::kChanging;
   if (change == LaneChange::kNone && blockedAhead(lane, v)) {
     change = commonroad_import::detourSide(at.lateral_speed, left >= 0 && !blockedAhead(left, v),
                                            right >= 0 && !blockedAhead(right, v));
-    v.intent = commonroad_import::LaneIntent::kDetour;
+    intent = commonroad_import::LaneIntent::kDetour;
   }
-  if (change == LaneChange::kNone) {
-    v.intent = commonroad_import::LaneIntent::kKeep;
-    return;
-  }
+  if (change == LaneChange::kNone) return;
+  v.intent = intent;
   const int next = change == LaneChange::kLeft ? left : right;
   double s0 = 0.0;
   headingAtClosest(lanes_[next].centre, p, &s0);

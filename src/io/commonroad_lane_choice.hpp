@@ -10,7 +10,8 @@
 
 namespace pilqr::commonroad_import {
 
-// Why a road user's route starts in the lane it does (docs/commonroad.md, "The lane term's values").
+// Why a road user's route starts in the lane it does (docs/commonroad.md, "Lane changes, detours and the ego's
+// start").
 enum class LaneIntent {
   kKeep,      // the lane it is in
   kChanging,  // the neighbour its t0 lateral speed carries it into (laneChangeFrom)
