@@ -986,9 +986,17 @@ const SolveResult& IlqrSolver::run() {
     for (auto& K : result_.gains)
       if (!K.allFinite()) K.setZero();
   } else if (!have_gains && p_.options.final_gains) {
-    // The run's own schedule, continued from where it stopped.
-    Regularization reg = ws_.reg;
-    while (!backwardPass(reg.mu, HessianModel::kGaussNewton) && !reg.exhausted(p_.options)) reg.increase(p_.options);
+    // The Gauss-Newton model's schedule as the run left it (its own once
+    // released, else following the second-order model's), grown on failure.
+    Regularization reg = ws_.reg_gn.factor != 0.0 ? ws_.reg_gn : ws_.reg;
+    bool ok = backwardPass(reg.mu, HessianModel::kGaussNewton);
+    while (!ok && !reg.exhausted(p_.options)) {
+      reg.increase(p_.options);
+      ok = backwardPass(reg.mu, HessianModel::kGaussNewton);
+    }
+    // No pass succeeded: no gains rather than a half-written pass's.
+    if (!ok)
+      for (auto& K : result_.gains) K.setZero();
   }
   result_.solve_time_ms = detail::nowMs() - ws_.start_time;
   return result_;

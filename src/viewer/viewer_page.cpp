@@ -69,7 +69,7 @@ std::vector<std::vector<double>> readRows(const json& doc, const std::string& fi
   return rows;
 }
 
-double number(const json& doc, const char* key, const std::string& source, double fallback = NAN) {
+double jsonNumber(const json& doc, const char* key, const std::string& source, double fallback = NAN) {
   if (!doc.contains(key) || doc[key].is_null()) return fallback;
   if (!doc[key].is_number()) throw InputError(source, 0, key, "must be a number, got " + doc[key].dump());
   return doc[key].get<double>();
@@ -167,8 +167,8 @@ Layer readLayer(const ViewerLayerInput& in) {
   }
   if (!doc.is_object()) throw InputError(layer.source, 0, "", "must be a result or RUN.json object");
   layer.run = doc.value("mode", "") == "mpc";
-  layer.dt = number(doc, "dt", layer.source, 0.1);
-  layer.step_dt = layer.run ? number(doc, "plant_dt", layer.source, layer.dt) : layer.dt;
+  layer.dt = jsonNumber(doc, "dt", layer.source, 0.1);
+  layer.step_dt = layer.run ? jsonNumber(doc, "plant_dt", layer.source, layer.dt) : layer.dt;
   if (!(layer.dt > 0) || !(layer.step_dt > 0)) throw InputError(layer.source, 0, "dt", "must be > 0");
   if (!doc.contains("agents") || !doc["agents"].is_array() || doc["agents"].empty())
     throw InputError(layer.source, 0, "agents", "must be a non-empty array");
@@ -201,7 +201,7 @@ Layer readLayer(const ViewerLayerInput& in) {
     for (size_t p = 0; p < doc["plans"].size(); ++p) {
       const json& plan = doc["plans"][p];
       const std::string at = "plans[" + std::to_string(p) + "]";
-      json out = {{"time", number(plan, "time", layer.source, 0.0)},
+      json out = {{"time", jsonNumber(plan, "time", layer.source, 0.0)},
                   {"status", plan.value("status", "")},
                   {"iterations", plan.value("iterations", 0)}};
       const bool has_fallback = plan.contains("fallback") && plan["fallback"].is_string();
@@ -256,7 +256,7 @@ ScenarioInfo readScenario(const std::string& path) {
   return info;
 }
 
-int agentIndex(const Layer& layer, const std::string& name) {
+int layerAgentIndex(const Layer& layer, const std::string& name) {
   for (size_t i = 0; i < layer.agents.size(); ++i)
     if (layer.agents[i].name == name) return static_cast<int>(i);
   return -1;
@@ -264,13 +264,13 @@ int agentIndex(const Layer& layer, const std::string& name) {
 
 // Closest approach over the watched pairs (the scenario's, else all pairs):
 // a result's over steps 0..K-1 (as its min_distance), a run's over all.
-json closestApproach(const Layer& layer, const ScenarioInfo& scenario) {
+json layerClosestApproach(const Layer& layer, const ScenarioInfo& scenario) {
   struct Pair { int i, j, dim; };
   std::vector<Pair> pairs;
   if (scenario.present) {
     for (const auto& c : scenario.game.couplings) {
-      const int i = agentIndex(layer, scenario.game.agents[c.first].name);
-      const int j = agentIndex(layer, scenario.game.agents[c.second].name);
+      const int i = layerAgentIndex(layer, scenario.game.agents[c.first].name);
+      const int j = layerAgentIndex(layer, scenario.game.agents[c.second].name);
       if (i >= 0 && j >= 0) pairs.push_back({i, j, c.dim});
     }
   } else {
@@ -303,7 +303,7 @@ std::vector<std::vector<double>> costsSoFar(const Layer& layer, const ScenarioIn
   const Game& game = scenario.game;
   if (!scenario.present || layer.run || static_cast<int>(layer.agents.size()) != game.agentCount()) return {};
   std::vector<int> order;
-  for (const auto& a : game.agents) order.push_back(agentIndex(layer, a.name));
+  for (const auto& a : game.agents) order.push_back(layerAgentIndex(layer, a.name));
   const size_t rows = layer.agents[0].states.size();
   for (int i = 0; i < game.agentCount(); ++i) {
     const AgentData& a = layer.agents[order[i] < 0 ? 0 : order[i]];
@@ -403,7 +403,7 @@ json packLayer(const Layer& layer, const ScenarioInfo& scenario, size_t budget_b
                             {"states", states},
                             {"controls", controls},
                             {"costs", costs},
-                            {"closest", closestApproach(view, scenario)}});
+                            {"closest", layerClosestApproach(view, scenario)}});
   }
   return {{"label", layer.label},
           {"kind", layer.run ? "run" : "result"},
@@ -416,7 +416,7 @@ json packLayer(const Layer& layer, const ScenarioInfo& scenario, size_t budget_b
           {"agents", agents},
           {"plans", plans},
           {"fallbacks", layer.fallbacks},
-          {"closest", closestApproach(layer, scenario)},
+          {"closest", layerClosestApproach(layer, scenario)},
           {"decimation", {{"stride", stride}, {"plan_stride", plan_stride}, {"source_rows", rows},
                           {"source_plans", layer.plans.size()}}}};
 }
