@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The lane an imported road user is routed along (docs/commonroad.md, "The
-// lane term's values"), on synthetic straight roads where the answer is known:
-// a car whose t0 lateral speed carries it over its lane's line within 1.5 s is
-// routed into that neighbour and keeps its lateral motion; one whose lane a
-// parked car blocks detours into a free neighbour; the ego imported after its
-// planning problem's step stays behind the road user ahead of it.
+// The lane an imported road user is routed along (docs/commonroad.md, "Lane
+// changes, detours and the ego's start"), on synthetic straight roads where
+// the answer is known: a car whose lateral speed (from its positions before
+// t0, else a clear one from its heading) carries it over its lane's line soon
+// is routed into that neighbour and settles there; one whose lane a parked car
+// blocks detours into a free neighbour; the ego imported after its planning
+// problem's step stays behind the road user ahead of it in its lane.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,8 @@
 #include "pilqr/io/commonroad.hpp"
 #include "pilqr/io/commonroad_import.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "pilqr/shapes/polygon.hpp"
+#include "pilqr/shapes/polyline.hpp"
 #include "pilqr/solve/solve_game.hpp"
 
 namespace pilqr {
@@ -23,22 +27,34 @@ namespace {
 constexpr double kLaneWidth = 3.5, kRoadLength = 300.0;
 
 // Lanes 1, 2, ... from right to left, each kLaneWidth wide, centred on y = (id - 1) * kLaneWidth, driving in +x.
-CommonRoadScenario straightRoad(int lanes) {
+// Split at x = `split` (0: not split), each lane is two lanelets: id up to there, 10 + id after.
+CommonRoadScenario straightRoad(int lanes, double split = 0.0) {
   CommonRoadScenario s;
   s.source = "road.xml";
   s.version = "2020a";
   s.dt = 0.1;
-  for (int id = 1; id <= lanes; ++id) {
+  const auto piece = [&](int id, double from, double to, int base) {
     CommonRoadLanelet l;
-    l.id = id;
+    l.id = base + id;
     const double y = (id - 1) * kLaneWidth;
-    for (double x = 0.0; x <= kRoadLength; x += 50.0) {
+    for (double x = from; x <= to + 1e-9; x += 50.0) {
       l.left.points.emplace_back(x, y + 0.5 * kLaneWidth);
       l.right.points.emplace_back(x, y - 0.5 * kLaneWidth);
     }
-    if (id > 1) l.adjacent_right = CommonRoadAdjacent{id - 1, true};
-    if (id < lanes) l.adjacent_left = CommonRoadAdjacent{id + 1, true};
-    s.lanelets.push_back(l);
+    if (id > 1) l.adjacent_right = CommonRoadAdjacent{base + id - 1, true};
+    if (id < lanes) l.adjacent_left = CommonRoadAdjacent{base + id + 1, true};
+    return l;
+  };
+  for (int id = 1; id <= lanes; ++id) {
+    if (split <= 0.0) {
+      s.lanelets.push_back(piece(id, 0.0, kRoadLength, 0));
+      continue;
+    }
+    CommonRoadLanelet first = piece(id, 0.0, split, 0), second = piece(id, split, kRoadLength, 10);
+    first.successors = {second.id};
+    second.predecessors = {first.id};
+    s.lanelets.push_back(first);
+    s.lanelets.push_back(second);
   }
   return s;
 }
@@ -49,8 +65,10 @@ CommonRoadShape rectangle(double length, double width) {
   return r;
 }
 
-// A car recorded at constant velocity for 4 s from (x, y) at `heading` and `speed`.
-void addCar(CommonRoadScenario& s, int id, double x, double y, double heading, double speed) {
+// A car recorded at constant velocity for 4 s from (x, y) at `heading` and `speed`; `recorded_heading`, when
+// given, is the heading its states say (NGSIM's scatter about the direction it moves in).
+void addCar(CommonRoadScenario& s, int id, double x, double y, double heading, double speed,
+            std::optional<double> recorded_heading = std::nullopt) {
   CommonRoadDynamicObstacle o;
   o.id = id;
   o.type = "car";
@@ -59,7 +77,7 @@ void addCar(CommonRoadScenario& s, int id, double x, double y, double heading, d
     CommonRoadState st;
     st.time_step = k;
     st.position = Eigen::Vector2d(x, y) + speed * k * s.dt * Eigen::Vector2d(std::cos(heading), std::sin(heading));
-    st.orientation = heading;
+    st.orientation = recorded_heading.value_or(heading);
     st.velocity = speed;
     (k == 0 ? o.initial_state : o.trajectory.emplace_back()) = st;
   }
@@ -75,10 +93,11 @@ void addParkedCar(CommonRoadScenario& s, int id, double x, double y) {
   s.static_obstacles.push_back(o);
 }
 
-Game imported(const CommonRoadScenario& s, int t0 = 0, std::vector<std::string>* warnings = nullptr) {
+Game imported(const CommonRoadScenario& s, int t0 = 0, std::vector<std::string>* warnings = nullptr,
+              double horizon_s = 3.0) {
   CommonRoadImportOptions options;
   options.t0 = t0;
-  options.horizon_s = 3.0;
+  options.horizon_s = horizon_s;
   const CommonRoadImport out = importCommonRoad(s, options);
   if (warnings) *warnings = out.warnings;
   return loadScenarioString(out.yaml, s.source);
@@ -104,36 +123,54 @@ double laneParameter(const Agent& agent, const std::string& name) {
 // Lateral speed v sin(heading) on a road along +x.
 double headingFor(double lateral_speed, double speed) { return std::asin(lateral_speed / speed); }
 
-TEST(CommonRoadRouteChoice, ACarWhoseHeadingCrossesIntoTheLeftLaneWithinOneAndAHalfSecondsIsRoutedThere) {
-  // 0.5 m left of its lane's centre: 1.25 m to the line. At 1.0 m/s sideways it crosses after 1.25 s, at
-  // 0.7 m/s after 1.8 s (later than a lane change: NGSIM's cars that keep their lane look like that).
+TEST(CommonRoadRouteChoice, AtTheFirstStepOnlyAClearHeadingIntoTheLeftLaneRoutesACarThere) {
+  // One state per car: its heading is all there is. 0.5 m left of its lane's centre, 1.25 m from the line: at
+  // 1.5 m/s sideways it crosses after 0.83 s, at 1.0 m/s after 1.25 s (later than the rule's 1 s). 1.4 m left,
+  // 0.35 m from the line, at 0.4 m/s it crosses after 0.88 s, but that slow a drift is NGSIM's heading noise.
   CommonRoadScenario s = straightRoad(2);
-  addCar(s, 1, 20.0, 0.5, headingFor(1.0, 15.0), 15.0);
-  addCar(s, 2, 80.0, 0.5, headingFor(0.7, 15.0), 15.0);
-  addCar(s, 3, 140.0, 0.5, headingFor(-1.0, 15.0), 15.0);  // towards the right: there is no lane there
+  addCar(s, 1, 20.0, 0.5, headingFor(1.5, 15.0), 15.0);
+  addCar(s, 2, 80.0, 0.5, headingFor(1.0, 15.0), 15.0);
+  addCar(s, 3, 140.0, 1.4, headingFor(0.4, 15.0), 15.0);
+  addCar(s, 4, 200.0, 0.5, headingFor(-1.5, 15.0), 15.0);  // towards the right: there is no lane there
   const Game game = imported(s);
   EXPECT_EQ(firstLane(agentNamed(game, "car_1")), "2");
   EXPECT_EQ(firstLane(agentNamed(game, "car_2")), "1");
   EXPECT_EQ(firstLane(agentNamed(game, "car_3")), "1");
-  // The car changing lanes keeps its lateral motion (no lateral or heading pull); the others their offset.
-  EXPECT_EQ(laneParameter(agentNamed(game, "car_1"), "weight_lateral"), 0.0);
-  EXPECT_EQ(laneParameter(agentNamed(game, "car_1"), "weight_heading"), 0.0);
+  EXPECT_EQ(firstLane(agentNamed(game, "car_4")), "1");
+  // The car changing lanes is pulled to its new centre line weakly; the others keep their offset.
+  EXPECT_LT(laneParameter(agentNamed(game, "car_1"), "weight_lateral"), laneParameter(agentNamed(game, "car_2"),
+                                                                                      "weight_lateral"));
+  EXPECT_GT(laneParameter(agentNamed(game, "car_1"), "weight_lateral"), 0.0);
+  EXPECT_NEAR(laneParameter(agentNamed(game, "car_1"), "offset"), 0.0, 1e-9);
   EXPECT_NEAR(laneParameter(agentNamed(game, "car_2"), "offset"), 0.5, 1e-6);
   EXPECT_GT(laneParameter(agentNamed(game, "car_2"), "weight_lateral"), 0.0);
 }
 
-TEST(CommonRoadRouteChoice, ACarChangingLanesAloneDrivesAsConstantVelocityPredicts) {
-  // Alone on the road, the car changing lanes goes on at its t0 velocity: it ends in the left lane as its
-  // recording (constant velocity) does, within a few cm, where a lane term of its own lane held it back.
+TEST(CommonRoadRouteChoice, AfterTheFirstStepThePositionsBeforeT0TellTheLateralSpeedNotTheHeading) {
+  // Imported at t0 = 5 (0.5 s recorded before it). car_1 moves left at 1 m/s, 1.25 m from its line at t0 (it
+  // crosses after 1.25 s), but its recorded heading is the lane's; car_2 drives straight 0.75 m from its line,
+  // its recorded heading pointing at the line at 1 m/s (0.75 s), as NGSIM's noisy headings do.
   CommonRoadScenario s = straightRoad(2);
-  addCar(s, 1, 20.0, 0.5, headingFor(1.0, 15.0), 15.0);
-  const Game game = imported(s);
+  addCar(s, 1, 20.0, 0.0, headingFor(1.0, 15.0), 15.0, 0.0);
+  addCar(s, 2, 100.0, 1.0, 0.0, 15.0, headingFor(1.0, 15.0));
+  const Game game = imported(s, 5);
+  EXPECT_EQ(firstLane(agentNamed(game, "car_1")), "2");
+  EXPECT_EQ(firstLane(agentNamed(game, "car_2")), "1");
+}
+
+TEST(CommonRoadRouteChoice, ACarChangingLanesSettlesInItsNewLane) {
+  // Three lanes, 6 s: at its t0 velocity (1.5 m/s sideways) the car would cross the middle lane and leave the
+  // road on the left (9.5 m); the new lane's weak pull keeps it in the middle lane, nearly along it.
+  CommonRoadScenario s = straightRoad(3);
+  addCar(s, 1, 20.0, 0.5, headingFor(1.5, 15.0), 15.0);
+  const Game game = imported(s, 0, nullptr, 6.0);
+  ASSERT_EQ(firstLane(agentNamed(game, "car_1")), "2");
   const GameSolution solution = solveGame(game, SolveRequest{});
   ASSERT_TRUE(solution.result.converged());
   const Vector& last = solution.result.trajectory.x.back();
-  const double t = game.horizon * game.dt;
-  EXPECT_NEAR(last(1), 0.5 + 1.0 * t, 0.05);
-  EXPECT_NEAR(last(0), 20.0 + std::sqrt(15.0 * 15.0 - 1.0) * t, 0.05);
+  EXPECT_GT(last(1), 0.5 * kLaneWidth);
+  EXPECT_LT(last(1), 1.5 * kLaneWidth);
+  EXPECT_LT(std::abs(last(3) * std::sin(last(2))), 0.5) << "still crossing at the end: " << last.transpose();
 }
 
 TEST(CommonRoadRouteChoice, ACarWhoseLaneAParkedCarBlocksDetoursIntoAFreeNeighbour) {
@@ -165,6 +202,20 @@ TEST(CommonRoadRouteChoice, ACarWhoseLaneAParkedCarBlocksDetoursIntoAFreeNeighbo
   EXPECT_EQ(firstLane(agentNamed(imported(far), "car_1")), "2");
 }
 
+TEST(CommonRoadRouteChoice, AParkedCarInTheNextLaneletOfTheLaneBlocksItToo) {
+  // The lanes end at x = 150, where their successors begin: the car at x = 100 reaches 90 m ahead, so a parked
+  // car at x = 160 (in the successor) blocks its lane, one at x = 200 does not.
+  CommonRoadScenario s = straightRoad(3, 150.0);
+  addCar(s, 1, 100.0, kLaneWidth, 0.0, 20.0);
+  addParkedCar(s, 9, 160.0, kLaneWidth);
+  EXPECT_EQ(firstLane(agentNamed(imported(s), "car_1")), "1");
+
+  CommonRoadScenario beyond = straightRoad(3, 150.0);
+  addCar(beyond, 1, 100.0, kLaneWidth, 0.0, 20.0);
+  addParkedCar(beyond, 9, 200.0, kLaneWidth);
+  EXPECT_EQ(firstLane(agentNamed(imported(beyond), "car_1")), "2");
+}
+
 TEST(CommonRoadRouteChoice, TheDetouringCarPassesTheParkedCarInItsNewLane) {
   CommonRoadScenario s = straightRoad(3);
   addCar(s, 1, 0.0, kLaneWidth, 0.0, 20.0);
@@ -177,23 +228,44 @@ TEST(CommonRoadRouteChoice, TheDetouringCarPassesTheParkedCarInItsNewLane) {
   EXPECT_NEAR(solution.result.trajectory.x.back()(1), 0.0, 0.3);
 }
 
-TEST(CommonRoadRouteChoice, OnTheZamRoadCar42PassesTheParkedCarOnTheRightAsRecorded) {
-  // Imported at t0 = 0 its heading is its lane's; the parked car 28 m ahead of it sends it to the right lane,
-  // as the recording does (at 1000, the standing obstacle's first push, off its corner, sent it left).
-  const Game game =
-      imported(readCommonRoadFile(std::string(PILQR_TEST_DATA_DIR) + "/commonroad/ZAM_Tutorial-1_2_T-1.xml"));
+TEST(CommonRoadRouteChoice, OnTheZamRoadCar42PassesTheParkedCarInTheLaneItIsRecordedIn) {
+  // Imported at t0 = 0 its heading is its lane's, and the parked car ahead of it blocks that lane: it is routed
+  // into the lane its recording passes the parked car in, and passes it there.
+  const CommonRoadScenario scene =
+      readCommonRoadFile(std::string(PILQR_TEST_DATA_DIR) + "/commonroad/ZAM_Tutorial-1_2_T-1.xml");
+  ASSERT_EQ(scene.static_obstacles.size(), 1u);
+  const Eigen::Vector2d parked = scene.static_obstacles.front().initial_state.position;
+  const CommonRoadDynamicObstacle* recorded = nullptr;
+  for (const auto& o : scene.dynamic_obstacles)
+    if (o.id == 42) recorded = &o;
+  ASSERT_NE(recorded, nullptr);
+  // The lanelet its recording is in beside the parked car: the recorded state nearest to it along x.
+  const CommonRoadState* beside_parked = nullptr;
+  for (int k = 0; const CommonRoadState* st = recorded->stateAt(k); ++k)
+    if (!beside_parked || std::abs(st->position.x() - parked.x()) < std::abs(beside_parked->position.x() - parked.x()))
+      beside_parked = st;
+  std::string recorded_lane, parked_lane;
+  for (const auto& l : scene.lanelets) {
+    if (insideRing(l.outline(), beside_parked->position)) recorded_lane = std::to_string(l.id);
+    if (insideRing(l.outline(), parked)) parked_lane = std::to_string(l.id);
+  }
+  ASSERT_FALSE(recorded_lane.empty());
+  ASSERT_NE(recorded_lane, parked_lane);
+
+  const Game game = imported(scene);
   int car = -1;
   for (int i = 0; i < game.agentCount(); ++i)
     if (game.agents[i].name == "car_42") car = i;
   ASSERT_GE(car, 0);
-  EXPECT_EQ(firstLane(game.agents[car]), "1");
+  EXPECT_EQ(firstLane(game.agents[car]), recorded_lane);
   const GameSolution solution = solveGame(game, SolveRequest{});
   ASSERT_TRUE(solution.result.converged());
+  const Polyline route(game.agents[car].route->centre);
   int beside = 0;
   for (const Vector& x : solution.result.trajectory.x) {
     const Eigen::Vector2d p = x.segment<2>(game.stateOffset(car));
-    if (std::abs(p.x() - 30.0) >= 4.5) continue;
-    EXPECT_LT(p.y(), 1.75) << "beside the parked car at x = " << p.x();
+    if (std::abs(p.x() - parked.x()) >= 4.5) continue;
+    EXPECT_LT(std::abs(route.project(p).lateral), 0.5 * kLaneWidth) << "beside the parked car at x = " << p.x();
     ++beside;
   }
   EXPECT_GE(beside, 2);
@@ -230,6 +302,28 @@ TEST(CommonRoadRouteChoice, TheEgoMovedOnToT0StaysBehindTheRoadUserAheadOfIt) {
   const double leader_at_t0 = 20.0 + 30.0 + 6.0 * 1.5, bumpers = 0.5 * (4.5 + 4.508);
   EXPECT_NEAR(leader_at_t0 - mid.x0(0) - bumpers, 20.0, 1e-6);
   EXPECT_NEAR(mid.x0(3), 6.0, 1e-9);
+}
+
+TEST(CommonRoadRouteChoice, TheEgoMovedOnToT0IsNotHeldBackByACarThatLeftItsLane) {
+  // Two lanes; the car 12 m ahead at step 0 moves into the left lane by t0 = 15 (2.5 m/s sideways): the ego
+  // drives on at its own speed, as if alone.
+  CommonRoadScenario s = egoBehind(12.0, 10.0, 6.0);
+  s.lanelets = straightRoad(2).lanelets;
+  s.dynamic_obstacles.clear();
+  addCar(s, 1, 32.0, 0.0, headingFor(2.5, 6.0), 6.0);
+  std::vector<std::string> warnings;
+  const Agent ego = agentNamed(imported(s, 15, &warnings), "ego");
+  EXPECT_NEAR(ego.x0(0), 20.0 + 10.0 * 1.5, 1e-6);
+  EXPECT_NEAR(ego.x0(3), 10.0, 1e-9);
+  for (const std::string& w : warnings) EXPECT_EQ(w.find("kept behind"), std::string::npos) << w;
+}
+
+TEST(CommonRoadRouteChoice, TheEgoMovedOnToT0BehindACarItOverlapsAtItsStepEndsBumperToBumper) {
+  // A planning problem 3 m (centre to centre) behind a car: the two overlap at step 0. Moved on, the ego comes
+  // no closer than bumper to bumper, not the overlap again.
+  const Agent ego = agentNamed(imported(egoBehind(3.0, 10.0, 6.0), 15), "ego");
+  const double leader_at_t0 = 20.0 + 3.0 + 6.0 * 1.5, bumpers = 0.5 * (4.5 + 4.508);
+  EXPECT_NEAR(leader_at_t0 - ego.x0(0), bumpers, 1e-6);
 }
 
 }  // namespace

@@ -21,14 +21,15 @@
 namespace pilqr {
 namespace {
 
-// The weights of the imported game (docs/commonroad.md, "pilqr import commonroad" and "The lane term's values").
+// The weights of the imported game (docs/commonroad.md, "pilqr import commonroad", "The lane term's values" and
+// "Lane changes, detours and the ego's start").
 constexpr double kEffortOmega = 2.0, kEffortAccel = 0.5;
 constexpr double kRoadWeight = 50.0, kRoadMargin = 0.1;
 constexpr double kLimitWeight = 10.0, kLongitudinalMax = 4.0, kLateralMax = 4.0;
 constexpr double kProximityWeight = 20.0, kClearance = 0.3;
 constexpr double kObstacleWeight = 1000.0;  // a road user that does not yield: touching it costs more than braking
-// A standing obstacle (a parked car): at 1000, the first iterate's push off its rear corner (a heading of 0.02 rad
-// on the ZAM road) decided on which side a car passes it, whatever lane the car was routed to.
+// A standing obstacle (a parked car) weighs less: a push as strong as the road users' off its rear corner, in the
+// first iterate, decides on which side a car passes it, whatever lane its route chose.
 constexpr double kStandingObstacleWeight = 100.0;
 constexpr double kEgoLength = 4.508, kEgoWidth = 1.61;  // CommonRoad's vehicle type 2 (BMW 320i)
 constexpr double kSamePoint = 1e-3;
@@ -231,7 +232,7 @@ class Importer {
     bool standing = false;                  // a static obstacle
     commonroad_import::LaneIntent intent = commonroad_import::LaneIntent::kKeep;  // its route's first lane
   };
-  void chooseLane(Vehicle& v) const;
+  void chooseLane(Vehicle& v, const CommonRoadDynamicObstacle& o) const;
   struct Leader {
     std::string name;
     double gap = 0.0, ahead_at_t0 = 0.0;  // m along the centre line ahead of v's start at `step` and at t0
@@ -280,21 +281,24 @@ Importer::Vehicle Importer::vehicleFrom(const std::string& name, const CommonRoa
   return v;
 }
 
-// The recorded road user closest ahead of v in v's route's lanes at `step`, also recorded at t0.
+// The recorded road user closest ahead of v in v's route's lanes at `step` and still in them at t0 (one that
+// left them holds nobody back), driving along them where it is.
 std::optional<Importer::Leader> Importer::leaderOf(const Vehicle& v, const std::vector<Eigen::Vector2d>& centre,
                                                   int step) const {
   double own = 0.0;
-  const double heading = headingAtClosest(centre, v.x0.head<2>(), &own);
+  headingAtClosest(centre, v.x0.head<2>(), &own);
+  const auto inRoute = [&](const Eigen::Vector2d& p) {
+    return std::any_of(v.route.begin(), v.route.end(), [&](int lane) { return insideRing(lanes_[lane].outline, p); });
+  };
   std::optional<Leader> best;
   double best_s = INFINITY;
   for (const auto& o : s_.dynamic_obstacles) {
     const CommonRoadState *then = o.stateAt(step), *now = o.stateAt(o_.t0);
-    if (!then || !now || angleBetween(then->orientation, heading) > std::numbers::pi / 4) continue;
-    const bool in_route = std::any_of(v.route.begin(), v.route.end(),
-                                      [&](int lane) { return insideRing(lanes_[lane].outline, then->position); });
+    if (!then || !now || !inRoute(then->position) || !inRoute(now->position)) continue;
     double s_then = 0.0, s_now = 0.0;
-    headingAtClosest(centre, then->position, &s_then);
-    if (!in_route || s_then <= own || s_then >= best_s) continue;
+    const double lane_heading = headingAtClosest(centre, then->position, &s_then);
+    if (angleBetween(then->orientation, lane_heading) > std::numbers::pi / 4 || s_then <= own || s_then >= best_s)
+      continue;
     headingAtClosest(centre, now->position, &s_now);
     best_s = s_then;
     double length = 4.5, width = 1.8;
@@ -312,23 +316,29 @@ int Importer::sameDirectionNeighbour(int lane, bool left) const {
   return it == index_.end() ? -1 : static_cast<int>(it->second);
 }
 
-// A static obstacle (a parked car) in `lane` ahead of v within its reach.
+// A static obstacle (a parked car) ahead of v within its reach along the route from `lane` (its successors too:
+// a lanelet may end just ahead of the car).
 bool Importer::blockedAhead(int lane, const Vehicle& v) const {
   double s0 = 0.0;
   headingAtClosest(lanes_[lane].centre, v.x0.head<2>(), &s0);
-  for (const auto& o : s_.static_obstacles) {
-    const Eigen::Vector2d p = o.initial_state.position;
-    if (!insideRing(lanes_[lane].outline, p)) continue;
-    double s = 0.0;
-    headingAtClosest(lanes_[lane].centre, p, &s);
-    if (s > s0 && s - s0 < v.reach) return true;
+  double start = -s0;  // arc length of the current lanelet's start, from v
+  for (int at : successorRoute(lane, s0, v.reach)) {
+    if (start >= v.reach) break;
+    for (const auto& o : s_.static_obstacles) {
+      const Eigen::Vector2d p = o.initial_state.position;
+      if (!insideRing(lanes_[at].outline, p)) continue;
+      double s = 0.0;
+      headingAtClosest(lanes_[at].centre, p, &s);
+      if (start + s > 0.0 && start + s < v.reach) return true;
+    }
+    start += lanes_[at].length;
   }
   return false;
 }
 
 // The lane a recorded road user drives in over the horizon (docs/commonroad.md, "Lane changes, detours and the
 // ego's start"): its own, or the neighbour it is moving into or must move into.
-void Importer::chooseLane(Vehicle& v) const {
+void Importer::chooseLane(Vehicle& v, const CommonRoadDynamicObstacle& o) const {
   if (!v.on_lane) return;
   const int lane = v.route.front();
   const Lane& l = lanes_[lane];
@@ -337,10 +347,19 @@ void Importer::chooseLane(Vehicle& v) const {
   at.to_left = -lateralFrom(l.left, p);
   at.to_right = lateralFrom(l.right, p);
   at.lateral_speed = v.x0(3) * std::sin(v.x0(2) - headingAtClosest(l.centre, p));
+  // What the positions did up to t0 is known at t0, and steadier than one recorded heading: the earliest state
+  // within the window.
+  const int window = std::max(1, static_cast<int>(std::lround(commonroad_import::kLateralSpeedWindowS / s_.dt)));
+  for (int k = std::min(window, o_.t0); k >= 1; --k)
+    if (const CommonRoadState* before = o.stateAt(o_.t0 - k)) {
+      at.lateral_speed = commonroad_import::lateralSpeedObserved(lateralFrom(l.centre, before->position),
+                                                                 lateralFrom(l.centre, p), k * s_.dt);
+      at.observed = true;
+      break;
+    }
   const int left = sameDirectionNeighbour(lane, true), right = sameDirectionNeighbour(lane, false);
   using commonroad_import::LaneChange;
-  LaneChange change = commonroad_import::laneChangeFrom(at, commonroad_import::kLaneChangeLookaheadS, left >= 0,
-                                                        right >= 0);
+  LaneChange change = commonroad_import::laneChangeFrom(at, left >= 0, right >= 0);
   commonroad_import::LaneIntent intent = commonroad_import::LaneIntent::kChanging;
   if (change == LaneChange::kNone && blockedAhead(lane, v)) {
     change = commonroad_import::detourSide(at.lateral_speed, left >= 0 && !blockedAhead(left, v),
@@ -557,12 +576,12 @@ CommonRoadImport Importer::run() {
         for (int lane : ego.route) centres.push_back(&lanes_[lane].centre);
         const std::vector<Eigen::Vector2d> centre = commonroad_import::routeCentre(centres);
         // Behind the road user ahead of it, it keeps at least the smaller of its initial gap and two seconds
-        // at its speed, and then drives no faster than that one (the traffic is recorded, the ego is not: moved
-        // on at its own speed, US-101's ego stood 5 m behind car_376 at t0 = 15, closing at 3.3 m/s, and the
-        // coupling pushed the recorded car ahead of its recording).
+        // at its speed, and starts at no more than that one's speed: the traffic is recorded and the ego is not,
+        // so moved on at its own speed it can end up closing in on a car that braked meanwhile, and the coupling
+        // then pushes the recorded car ahead of its recording.
         if (const auto leader = leaderOf(ego, centre, st.time_step)) {
           const double bumpers = 0.5 * (leader->length + kEgoLength);
-          const double kept = std::min(leader->gap - bumpers, kHeadwayS * speed);
+          const double kept = std::max(0.0, std::min(leader->gap - bumpers, kHeadwayS * speed));
           const double room = leader->ahead_at_t0 - bumpers - kept;
           if (room < distance) {
             distance = std::max(0.0, room);
@@ -628,7 +647,7 @@ CommonRoadImport Importer::run() {
     Vehicle v = vehicleFrom(o.type + "_" + std::to_string(o.id), *st, speed, length, width, speed * horizon_s + 30.0);
     v.obstacle_id = o.id;
     v.type = o.type;
-    chooseLane(v);
+    chooseLane(v, o);
     if (o_.others_recorded) {
       const CommonRoadState* last = st;
       for (int k = 0; k <= horizon_; ++k) {

@@ -23,10 +23,16 @@ std::vector<Eigen::Vector2d> routeCentre(const std::vector<const std::vector<Eig
   return out;
 }
 
-LaneChange laneChangeFrom(const LateralState& at_t0, double lookahead_s, bool has_left, bool has_right) {
+double lateralSpeedObserved(double offset_before, double offset_t0, double elapsed_s) {
+  return elapsed_s > 0.0 ? (offset_t0 - offset_before) / elapsed_s : 0.0;
+}
+
+LaneChange laneChangeFrom(const LateralState& at_t0, bool has_left, bool has_right) {
   const double v = at_t0.lateral_speed;
-  if (v > 0.0 && has_left && at_t0.to_left < v * lookahead_s) return LaneChange::kLeft;
-  if (v < 0.0 && has_right && at_t0.to_right < -v * lookahead_s) return LaneChange::kRight;
+  const double lookahead = at_t0.observed ? kLaneChangeLookaheadS : kHeadingOnlyLookaheadS;
+  if (!at_t0.observed && std::abs(v) < kHeadingOnlyMinLateralSpeed) return LaneChange::kNone;
+  if (v > 0.0 && has_left && at_t0.to_left < v * lookahead) return LaneChange::kLeft;
+  if (v < 0.0 && has_right && at_t0.to_right < -v * lookahead) return LaneChange::kRight;
   return LaneChange::kNone;
 }
 
@@ -39,7 +45,10 @@ LaneChange detourSide(double lateral_speed, bool left_free, bool right_free) {
 
 LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen::Vector4d& x0, LaneIntent intent) {
   LaneChoice c;
-  if (intent == LaneIntent::kChanging) c.weight_lateral = c.weight_heading = 0.0;
+  if (intent == LaneIntent::kChanging) {
+    c.weight_lateral = kChangingWeightLateral;
+    c.weight_heading = kChangingWeightHeading;
+  }
   c.nominal_speed = x0(3);
   try {
     // The lane term's own curve (the same smoothing), so that its lateral residual is 0 at the start.

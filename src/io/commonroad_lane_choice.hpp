@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The lane term an imported road user gets (docs/commonroad.md, "The lane
-// term's values"): its parameters chosen from the recorded state at t0 so
+// term's values" and "Lane changes, detours and the ego's start"): its parameters chosen from the recorded state at t0 so
 // that an agent nobody interacts with keeps doing what it does (the
 // constant-velocity prediction, along its lane), and the equilibrium departs
 // from that only where the others make it.
@@ -18,6 +18,10 @@ enum class LaneIntent {
   kDetour,    // the neighbour it leaves its blocked lane to (detourSide)
 };
 
+// The lane term's weights of a car changing lanes: weak enough that the lane change is its own lateral motion,
+// strong enough that it does not drive on across the new lane at its t0 heading.
+constexpr double kChangingWeightLateral = 0.1, kChangingWeightHeading = 0.5;
+
 struct LaneChoice {
   double nominal_speed = 0.0;  // m/s along the lane
   double offset = 0.0;         // m, left of the centre line positive
@@ -27,10 +31,11 @@ struct LaneChoice {
 // x0 = (px, py, heading, speed); centre = the route's centre line as the
 // scenario's loader joins it (routeCentre). Keeping its lane: its t0 offset
 // and speed along the lane, so that alone it goes on as it does. Changing
-// lanes: its speed along the new lane, no lateral or heading weight (its
-// lateral motion is its t0 one, as constant velocity has it; the road keeps it
-// on the road). Detouring: the new lane's centre line. Without a usable centre
-// line: the speed as nominal speed, offset 0.
+// lanes: its speed along the new lane and a weak pull to its centre line
+// (kChangingWeightLateral, kChangingWeightHeading), so that its t0 lateral
+// motion carries it over and the new lane then settles it there. Detouring:
+// the new lane's centre line. Without a usable centre line: the speed as
+// nominal speed, offset 0.
 LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen::Vector4d& x0,
                          LaneIntent intent = LaneIntent::kKeep);
 
@@ -40,22 +45,32 @@ LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen
 std::vector<Eigen::Vector2d> routeCentre(const std::vector<const std::vector<Eigen::Vector2d>*>& lanes);
 
 // Where a road user is across its lane at t0: the room to each of its lane's lines (m from its centre point,
-// > 0 inside) and its lateral speed (m/s, left positive: v sin(heading - lane heading)).
+// > 0 inside) and its lateral speed (m/s, left positive). `observed`: the lateral speed is the change of its
+// offset over the recorded states before t0 (lateralSpeedObserved); else v sin(heading - lane heading) of the
+// one state at t0.
 struct LateralState {
   double to_left = 0.0, to_right = 0.0;
   double lateral_speed = 0.0;
+  bool observed = false;
 };
 
 enum class LaneChange { kNone, kLeft, kRight };
 
-// s: how soon the centre must cross a line at its t0 lateral speed for a lane change. NGSIM's headings scatter by
-// 3-5 degrees: cars that keep their lane cross within 1.4-2.3 s at their t0 heading (US-101: car_405 at t0 = 5,
-// car_363 at 0, car_408 at 10), the one in a lane change within 0.2-0.6 s (car_394 at t0 = 5 and 15).
+// NGSIM's recorded headings scatter by 3-5 degrees about the direction the positions move in, so a car that keeps
+// its lane can point at its line 1.4-2.3 s ahead; its positions over half a second do not drift that way. With the
+// positions: a crossing within 1.5 s. With the heading alone (a scene's first step): only a clear signal, a
+// lateral speed of at least 0.5 m/s that crosses within 1 s.
 constexpr double kLaneChangeLookaheadS = 1.5;
+constexpr double kHeadingOnlyLookaheadS = 1.0, kHeadingOnlyMinLateralSpeed = 0.5;
+constexpr double kLateralSpeedWindowS = 0.5;  // s of recorded states before t0 the lateral speed is taken over
 
-// The neighbour lane a road user is moving into: its t0 lateral speed carries its centre over a line within
-// `lookahead_s` into a neighbour of the same direction (has_left / has_right); else none.
-LaneChange laneChangeFrom(const LateralState& at_t0, double lookahead_s, bool has_left, bool has_right);
+// The lateral speed from the offsets (m, left positive) at a state `elapsed_s` before t0 and at t0.
+double lateralSpeedObserved(double offset_before, double offset_t0, double elapsed_s);
+
+// The neighbour lane a road user is moving into: its lateral speed carries its centre over a line soon enough
+// (the constants above, by at_t0.observed) into a neighbour of the same direction (has_left / has_right); else
+// none.
+LaneChange laneChangeFrom(const LateralState& at_t0, bool has_left, bool has_right);
 
 // The side a road user whose lane is blocked ahead (a parked car) leaves it to: the free neighbour its lateral
 // speed points to, else the right one where it is free (drivers keep right), else the left, else none.
