@@ -137,11 +137,10 @@ TEST(CommonRoadRouteChoice, AtTheFirstStepOnlyAClearHeadingIntoTheLeftLaneRoutes
   EXPECT_EQ(firstLane(agentNamed(game, "car_2")), "1");
   EXPECT_EQ(firstLane(agentNamed(game, "car_3")), "1");
   EXPECT_EQ(firstLane(agentNamed(game, "car_4")), "1");
-  // The car changing lanes is pulled to its new centre line weakly; the others keep their offset.
-  EXPECT_LT(laneParameter(agentNamed(game, "car_1"), "weight_lateral"), laneParameter(agentNamed(game, "car_2"),
-                                                                                      "weight_lateral"));
-  EXPECT_GT(laneParameter(agentNamed(game, "car_1"), "weight_lateral"), 0.0);
-  EXPECT_NEAR(laneParameter(agentNamed(game, "car_1"), "offset"), 0.0, 1e-9);
+  // The car changing lanes keeps its lateral motion (no pull to a centre line) and is turned along the new lane;
+  // the others keep their offset.
+  EXPECT_EQ(laneParameter(agentNamed(game, "car_1"), "weight_lateral"), 0.0);
+  EXPECT_GT(laneParameter(agentNamed(game, "car_1"), "weight_heading"), 0.0);
   EXPECT_NEAR(laneParameter(agentNamed(game, "car_2"), "offset"), 0.5, 1e-6);
   EXPECT_GT(laneParameter(agentNamed(game, "car_2"), "weight_lateral"), 0.0);
 }
@@ -160,7 +159,7 @@ TEST(CommonRoadRouteChoice, AfterTheFirstStepThePositionsBeforeT0TellTheLateralS
 
 TEST(CommonRoadRouteChoice, ACarChangingLanesSettlesInItsNewLane) {
   // Three lanes, 6 s: at its t0 velocity (1.5 m/s sideways) the car would cross the middle lane and leave the
-  // road on the left (9.5 m); the new lane's weak pull keeps it in the middle lane, nearly along it.
+  // road on the left (9.5 m); the new lane's heading weight turns it along the middle lane, in it.
   CommonRoadScenario s = straightRoad(3);
   addCar(s, 1, 20.0, 0.5, headingFor(1.5, 15.0), 15.0);
   const Game game = imported(s, 0, nullptr, 6.0);

@@ -18,9 +18,10 @@ enum class LaneIntent {
   kDetour,    // the neighbour it leaves its blocked lane to (detourSide)
 };
 
-// The lane term's weights of a car changing lanes: weak enough that the lane change is its own lateral motion,
-// strong enough that it does not drive on across the new lane at its t0 heading.
-constexpr double kChangingWeightLateral = 0.1, kChangingWeightHeading = 0.5;
+// The lane term's weights of a car changing lanes: no pull to a centre line, so that the lane change is its own
+// lateral motion (any pull there slowed it where NGSIM's cars go on), and a heading weight that turns it along
+// the new lane, so that it does not drive on across it at its t0 heading (docs/commonroad.md measures both).
+constexpr double kChangingWeightLateral = 0.0, kChangingWeightHeading = 2.0;
 
 struct LaneChoice {
   double nominal_speed = 0.0;  // m/s along the lane
@@ -31,9 +32,9 @@ struct LaneChoice {
 // x0 = (px, py, heading, speed); centre = the route's centre line as the
 // scenario's loader joins it (routeCentre). Keeping its lane: its t0 offset
 // and speed along the lane, so that alone it goes on as it does. Changing
-// lanes: its speed along the new lane and a weak pull to its centre line
+// lanes: its speed along the new lane and a pull to its heading only
 // (kChangingWeightLateral, kChangingWeightHeading), so that its t0 lateral
-// motion carries it over and the new lane then settles it there. Detouring:
+// motion carries it over and the new lane then turns it along. Detouring:
 // the new lane's centre line. Without a usable centre line: the speed as
 // nominal speed, offset 0.
 LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen::Vector4d& x0,
