@@ -51,7 +51,9 @@ TEST_P(ImportedLaneTerm, IsAtRestAtTheRecordedStart) {
       const AgentCostTerm* lane = laneTerm(agent);
       if (!lane || !agent.route) continue;
       const PolylineProjection p = Polyline(agent.route->centre).project(agent.x0.head<2>());
-      EXPECT_NEAR(parameter(*lane, "offset"), p.lateral, 1e-6) << agent.name << " t0 " << t0;
+      // A car routed into the lane it is moving into has no lateral weight there: its offset is not held.
+      if (parameter(*lane, "weight_lateral") > 0.0)
+        EXPECT_NEAR(parameter(*lane, "offset"), p.lateral, 1e-6) << agent.name << " t0 " << t0;
       EXPECT_NEAR(parameter(*lane, "nominal_speed"), agent.x0(3) * std::cos(agent.x0(2) - p.heading), 1e-6)
           << agent.name;
       off_centre += std::abs(p.lateral) > 0.1;

@@ -58,8 +58,8 @@ struct LateralState {
 enum class LaneChange { kNone, kLeft, kRight };
 
 // NGSIM's recorded headings scatter by 3-5 degrees about the direction the positions move in, so a car that keeps
-// its lane can point at its line 1.4-2.3 s ahead; its positions over half a second do not drift that way. With the
-// positions: a crossing within 1.5 s. With the heading alone (a scene's first step): only a clear signal, a
+// its lane can point at its line 1.4-2.3 s ahead, while its positions over the last half second reach the line
+// later, and those of a car changing lanes sooner. With the positions: a crossing within 1.5 s. With the heading alone (a scene's first step): only a clear signal, a
 // lateral speed of at least 0.5 m/s that crosses within 1 s.
 constexpr double kLaneChangeLookaheadS = 1.5;
 constexpr double kHeadingOnlyLookaheadS = 1.0, kHeadingOnlyMinLateralSpeed = 0.5;
