@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The lane term an imported road user gets (docs/commonroad.md, "The lane
-// term's values" and "Lane changes, detours and the ego's start"): its parameters chosen from the recorded state at t0 so
-// that an agent nobody interacts with keeps doing what it does (the
-// constant-velocity prediction, along its lane), and the equilibrium departs
-// from that only where the others make it.
+// term's values" and "Lane changes, detours and the ego's start"): its
+// parameters chosen from the recorded state at t0 so that an agent nobody
+// interacts with keeps doing what it does (the constant-velocity prediction,
+// along its lane), and the equilibrium departs from that only where the
+// others make it.
 #include <Eigen/Core>
 #include <vector>
 
@@ -59,8 +60,8 @@ enum class LaneChange { kNone, kLeft, kRight };
 
 // NGSIM's recorded headings scatter by 3-5 degrees about the direction the positions move in, so a car that keeps
 // its lane can point at its line 1.4-2.3 s ahead, while its positions over the last half second reach the line
-// later, and those of a car changing lanes sooner. With the positions: a crossing within 1.5 s. With the heading alone (a scene's first step): only a clear signal, a
-// lateral speed of at least 0.5 m/s that crosses within 1 s.
+// later, and those of a car changing lanes sooner. With the positions: a crossing within 1.5 s. With the heading
+// alone (a scene's first step): only a clear signal, a lateral speed of at least 0.5 m/s that crosses within 1 s.
 constexpr double kLaneChangeLookaheadS = 1.5;
 constexpr double kHeadingOnlyLookaheadS = 1.0, kHeadingOnlyMinLateralSpeed = 0.5;
 constexpr double kLateralSpeedWindowS = 0.5;  // s of recorded states before t0 the lateral speed is taken over
