@@ -20,6 +20,7 @@
 #include "pilqr/io/io_error.hpp"
 #include "pilqr/io/observations_reader.hpp"
 #include "pilqr/io/result_json.hpp"
+#include "pilqr/solver/deadline.hpp"
 
 namespace pilqr::cli {
 namespace {
@@ -31,6 +32,7 @@ struct FitFlags {
   bool positions_only = false, no_kkt_start = false, open_loop = false, quiet = false;
   std::optional<double> noise;
   int iterations = 30;
+  double time_budget = 0.0;
   std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
 };
 
@@ -78,9 +80,32 @@ Vector priorWidths(const Game& game, const ParameterSet& params, const std::vect
   return width;
 }
 
+// The progress line's source: where the fit is, and against --time-budget how much of it is left at most.
+Progress fitProgress(const FitProgress& at, int max_iterations, double budget_s, double elapsed_s) {
+  Progress p;
+  const int start = at.start.load(std::memory_order_relaxed);
+  if (start > 0)
+    p.detail = "start " + std::to_string(start) + ", iteration " +
+               std::to_string(at.iteration.load(std::memory_order_relaxed)) + " of at most " +
+               std::to_string(max_iterations) + ", ";
+  p.detail += std::to_string(at.solves.load(std::memory_order_relaxed)) + " solves, " +
+              std::to_string(at.continuations.load(std::memory_order_relaxed)) + " continuations";
+  if (const int d = at.differenced.load(std::memory_order_relaxed); d > 0)
+    p.detail += ", " + std::to_string(d) + " derivative columns by re-solves";
+  if (budget_s > 0.0) {
+    p.fraction = std::min(1.0, elapsed_s / budget_s);
+    p.fraction_is_bound = true;
+  }
+  return p;
+}
+
 void printSummary(const Game& game, const ParameterSet& params, const FitResult& fit, std::ostream& out) {
   out << game.name << ": fit " << fitStatusName(fit.status) << " after " << fit.iterations << " iterations ("
-      << fit.solves << " solves, " << fit.continuations << " by continuation; " << std::fixed << std::setprecision(1)
+      << fit.solves << " solves, " << fit.continuations << " by continuation"
+      << (fit.differenced_columns > 0
+              ? ", " + std::to_string(fit.differenced_columns) + " derivative columns by re-solves"
+              : std::string())
+      << "; " << std::fixed << std::setprecision(1)
       << fit.time_ms << " ms), start " << fit.start
       << (fit.starts > 1 ? " (the best of " + std::to_string(fit.starts) + " starts)" : std::string()) << "\n"
       << std::defaultfloat;
@@ -146,6 +171,14 @@ Command addFitCommand(CLI::App& app) {
                 "Fit the open-loop Nash equilibrium (iLQGames) even for a potential game");
   sub->add_flag("-q,--quiet", f->quiet, "Print nothing but errors");
   addSolverOptionFlags(*sub, f->solver_options);
+  // The solver's --time-budget would bound each solve; a fit's user means the whole fit (each solve stops at the
+  // fit's deadline too). A scenario's solver.time_budget still bounds each solve.
+  sub->remove_option(sub->get_option("--time-budget"));
+  f->solver_options->erase("time_budget");
+  sub->add_option("--time-budget", f->time_budget,
+                  "Seconds of wall time the whole fit may take; on expiry it writes the best point evaluated by then "
+                  "with status time_budget, exit 1 (default 0: no limit)")
+      ->check(flag_checks::nonNegativeNumber());
   return [f]() {
     f->scenario = resolveScenarioArgument(f->scenario);
     OutputPaths()
@@ -171,6 +204,9 @@ Command addFitCommand(CLI::App& app) {
     options.inverse_kkt_start = !f->no_kkt_start;
     options.open_loop_game = f->open_loop;
     options.noise = f->noise.value_or(0.0);
+    options.time_budget = f->time_budget;
+    FitProgress counters;
+    options.progress = &counters;
     if (f->prior || !f->prior_widths.empty()) {
       FitPrior prior;
       prior.width = priorWidths(game, params, f->prior_widths);
@@ -180,8 +216,12 @@ Command addFitCommand(CLI::App& app) {
     const bool to_stdout = toStdout(f->output);
     std::ostream& log = to_stdout || toStdout(f->report) ? std::cerr : std::cout;
     const FitResult fit = [&] {
+      const double started = monotonicSeconds();
       ProgressLine progress("fitting " + std::to_string(params.size()) + " parameter entries of " + game.name,
-                            !f->quiet);
+                            !f->quiet, [&counters, &f, started] {
+                              return fitProgress(counters, f->iterations, f->time_budget,
+                                                 monotonicSeconds() - started);
+                            });
       return fitGame(game, observations, params, options);
     }();
     if (fit.status == FitStatus::kFailed) {

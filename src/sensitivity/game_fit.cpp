@@ -9,6 +9,7 @@
 
 #include "pilqr/equilibria/position_guide.hpp"
 #include "pilqr/sensitivity/message_number.hpp"
+#include "pilqr/solver/deadline.hpp"
 #include "pilqr/solver/solver_common.hpp"
 
 namespace pilqr {
@@ -99,6 +100,8 @@ class Fitter {
     const Vector theta = params.values(game);
     for (int j = 0; j < params.size(); ++j) scale_(j) = std::max(1.0, std::abs(theta(j)));
     if (options.prior) setPrior(*options.prior, theta);
+    if (!(options.time_budget >= 0.0) || !std::isfinite(options.time_budget))
+      throw std::invalid_argument("the fit's time_budget must be a number of seconds >= 0 (0: no limit)");
   }
 
   // The prior's rows, appended to the observations' residual: sigma (theta_j - mean_j) / width_j for every entry
@@ -164,6 +167,19 @@ class Fitter {
     return own;
   }
 
+  // The equilibrium at theta by the solver from `warm` alone (the branch `warm` is on).
+  FitPoint followed(const Vector& theta, const std::vector<Vector>& warm) {
+    std::unique_ptr<Game> game;
+    try {
+      game = std::make_unique<Game>(params_.applied(game_, theta));
+    } catch (const std::invalid_argument&) {
+      FitPoint out_of_range;
+      out_of_range.theta = theta;
+      return out_of_range;
+    }
+    return solved(theta, std::move(game), warm);
+  }
+
   // Newton's method on the first-order conditions from the predicted controls.
   FitPoint continued(const Vector& theta, std::unique_ptr<Game> game, const std::vector<Vector>& predicted_controls) {
     FitPoint point;
@@ -174,6 +190,7 @@ class Fitter {
     predicted.x = rollout(*point.game, predicted_controls);
     point.sensitivity = std::make_unique<EquilibriumSensitivity>(*point.game, predicted, sensitivity_options_);
     ++result_.continuations;
+    tell(&FitProgress::continuations, result_.continuations);
     if (!point.sensitivity->report().usable()) return point;
     return finishPoint(std::move(point), point.sensitivity->trajectory());
   }
@@ -187,8 +204,9 @@ class Fitter {
     point.theta = theta;
     point.game = std::move(game);
     const EquilibriumSolution s = solveEquilibrium(*point.game, kind_, options_.solver, warm);
-    ++result_.solves;
-    if (!allFinite(s.result.trajectory)) return point;
+    countSolve();
+    // Stopped by the fit's deadline: its best iterate, not an equilibrium, so no point of the fit.
+    if (stoppedByDeadline(s.result.status) || !allFinite(s.result.trajectory)) return point;
     if (std::isfinite(polish_below)) {
       const double raw = 0.5 * observationResidual(*point.game, obs_, s.result.trajectory).squaredNorm() +
                          0.5 * priorResidual(theta).squaredNorm();
@@ -227,19 +245,28 @@ class Fitter {
         J(obs_.rows() + i, prior_entries_[i]) = prior_noise_ / prior_width_(prior_entries_[i]);
       return J;
     }
-    Matrix J(obs_.rows() + priorRows(), params_.size());
-    for (int j = 0; j < params_.size(); ++j) {
+    // Columns left when the time budget runs out stay zero: reported as not determined.
+    Matrix J = Matrix::Zero(obs_.rows() + priorRows(), params_.size());
+    for (int j = 0; j < params_.size() && !expired(); ++j) {
       const double h = 1e-6 * scale_(j);
       Vector theta = point.theta;
       theta(j) += h;
-      const FitPoint moved = evaluate(theta, point.controls);
-      J.col(j) = moved.ok ? Vector((moved.residual - point.residual) / h) : Vector::Zero(J.rows());
+      // The same branch from its controls, no search for another: a difference across branches is no derivative
+      // (and the search's second solve doubled every column's cost).
+      const FitPoint moved = followed(theta, point.controls);
+      tell(&FitProgress::differenced, ++result_.differenced_columns);
+      if (moved.ok) J.col(j) = (moved.residual - point.residual) / h;
     }
     return J;
   }
 
   FitResult run(const Vector* theta_given, const std::vector<Vector>& warm) {
     const double start_time = nowMs();
+    if (options_.time_budget > 0.0) {
+      // One deadline for the fit and every solve in it: a solve in flight stops at it too.
+      deadline_at_ = monotonicSeconds() + options_.time_budget;
+      options_.solver.deadline = std::min(options_.solver.deadline, deadline_at_);
+    }
     result_.theta_initial = params_.values(game_);
     for (int j = 0; j < params_.size(); ++j) result_.labels.push_back(params_.label(j));
     result_.observations = obs_.rows();
@@ -272,6 +299,7 @@ class Fitter {
         }
       }
     }
+    if (!current.ok && expired()) return outOfTimeAtTheStart(current.theta, start_time);
     if (!current.ok) {
       result_.status = FitStatus::kFailed;
       result_.message = "the game could not be solved at the start";
@@ -301,12 +329,12 @@ class Fitter {
       iterations += next.iterations;
       if (next.point.cost < best.point.cost) best = std::move(next);
     };
-    if (other.ok && far(best.point)) another(std::move(other), other_name, true);
-    if (far(best.point)) {
+    if (other.ok && far(best.point) && !expired()) another(std::move(other), other_name, true);
+    if (far(best.point) && !expired()) {
       FitPoint branch = observedBranch(result_.inverse_kkt.trajectory);
       if (branch.ok) another(std::move(branch), "observed_branch", false);
     }
-    if (best.stopped_early) {
+    if (best.stopped_early && !expired()) {
       Refinement resumed = refine(std::move(best.point), best.start, false, options_.max_iterations - best.iterations);
       iterations += resumed.iterations;
       resumed.theta_start = best.theta_start;
@@ -318,6 +346,12 @@ class Fitter {
     result_.rms_start = best.rms_start;
     result_.status = best.status;
     result_.message = best.message;
+    if (out_of_time_) {
+      // Work was cut (a solve stopped, a step or a start not tried): the best point so far, whatever its refinement said.
+      result_.status = FitStatus::kTimeBudget;
+      result_.message = "the time budget (" + messageNumber(options_.time_budget) +
+                        " s) ran out: the lowest objective evaluated by then";
+    }
     if (far(best.point)) {
       result_.far_from_observations = true;
       const std::string why = "the fitted equilibrium passes " + messageNumber(rms(best.point) / reachable_) +
@@ -361,8 +395,8 @@ class Fitter {
           std::make_shared<PositionGuide>(std::vector<double>(guided.horizon + 1, kGuideWeight), targets));
     }
     const EquilibriumSolution pulled = solveEquilibrium(guided, kind_, options_.solver, observed.u);
-    ++result_.solves;
-    if (!allFinite(pulled.result.trajectory)) return {};
+    countSolve();
+    if (stoppedByDeadline(pulled.result.status) || !allFinite(pulled.result.trajectory)) return {};
     return evaluate(result_.theta_initial, pulled.result.trajectory.u);
   }
 
@@ -386,18 +420,24 @@ class Fitter {
     FitStatus status = FitStatus::kMaxIterations;
     Matrix J;
     std::vector<bool> identifiable;
+    tell(&FitProgress::start, result_.starts);
     for (int iteration = 0;; ++iteration) {
+      tell(&FitProgress::iteration, iteration + 1);
       J = jacobian(current);
       identifiable = identifiableColumns(J);
       if (metToRounding(current.cost)) {
         status = FitStatus::kConverged;  // the observations are met to rounding
         break;
       }
+      if (expired()) {
+        status = FitStatus::kTimeBudget;
+        break;
+      }
       if (iteration >= max_iterations) break;
       const Vector g = J.transpose() * current.residual;
       const Matrix H = J.transpose() * J;
       bool accepted = false, converged = false;
-      for (int attempt = 0; attempt < 16 && !accepted; ++attempt) {
+      for (int attempt = 0; attempt < 16 && !accepted && !expired(); ++attempt) {
         // Entries the step would take past their bound while they are
         // already near it are held where they are (the step of the others
         // computed without them); the rest of the step is shortened to go at
@@ -443,6 +483,10 @@ class Fitter {
       }
       out.iterations = iteration + 1;
       if (out.stopped_early) break;  // status kMaxIterations: resumed if it is kept
+      if (!accepted && !converged && expired()) {
+        status = FitStatus::kTimeBudget;  // `current` (and J) as the iteration began: the best of this refinement
+        break;
+      }
       if (!accepted && !converged) {
         status = FitStatus::kStalled;
         out.message = "no step lowered the observation error (damping " + std::to_string(damping) + ")";
@@ -467,6 +511,48 @@ class Fitter {
   }
 
  private:
+  // The fit's deadline has passed (FitOptions::time_budget); once true, stays true (out_of_time_: work was cut).
+  bool expired() {
+    if (!out_of_time_ && monotonicSeconds() >= deadline_at_) out_of_time_ = true;
+    return out_of_time_;
+  }
+
+  bool stoppedByDeadline(SolverStatus status) { return status == SolverStatus::kTimeBudget && expired(); }
+
+  void tell(std::atomic<int> FitProgress::*counter, int value) const {
+    if (options_.progress) (options_.progress->*counter).store(value, std::memory_order_relaxed);
+  }
+
+  void countSolve() { tell(&FitProgress::solves, ++result_.solves); }
+
+  // The result when the budget ran out before the start's equilibrium was solved: the start's values, unsolved.
+  FitResult outOfTimeAtTheStart(const Vector& theta, double start_time) {
+    const int p = params_.size();
+    result_.status = FitStatus::kTimeBudget;
+    result_.message = "the time budget (" + messageNumber(options_.time_budget) +
+                      " s) ran out before the start's equilibrium was solved: the start's values, unfitted";
+    result_.theta = result_.theta_start = theta;
+    try {
+      result_.game = params_.applied(game_, theta);
+    } catch (const std::invalid_argument&) {
+      result_.game = game_;
+      result_.theta = result_.theta_start = result_.theta_initial;
+    }
+    result_.rms = result_.rms_start = NAN;
+    result_.sigma = NAN;
+    result_.identifiable.assign(p, false);
+    result_.standard_deviation = Vector::Constant(p, kInf);
+    result_.covariance = Matrix::Constant(p, p, kInf);
+    result_.has_prior = has_prior_;
+    if (has_prior_) {
+      result_.prior_mean = prior_mean_;
+      result_.prior_width = prior_width_;
+      result_.prior_noise = prior_noise_;
+    }
+    result_.time_ms = nowMs() - start_time;
+    return std::move(result_);
+  }
+
   // u + du/dtheta (theta' - theta): the first-order prediction of the equilibrium's controls.
   static std::vector<Vector> predictedControls(const FitPoint& point, const Vector& theta) {
     const Vector delta = theta - point.theta;
@@ -584,6 +670,8 @@ class Fitter {
   std::vector<int> prior_entries_;  // entries with a finite prior width
   double prior_noise_ = 0.0;
   double reachable_ = NAN;  // the reconstruction's rms (partial observations), which a fit should come near
+  double deadline_at_ = kInf;  // on monotonicSeconds()'s clock: FitOptions::time_budget from the start of run()
+  bool out_of_time_ = false;
   FitResult result_;
 };
 
@@ -605,6 +693,7 @@ std::string_view fitStatusName(FitStatus status) {
     case FitStatus::kMaxIterations: return "max_iterations";
     case FitStatus::kStalled: return "stalled";
     case FitStatus::kFailed: return "failed";
+    case FitStatus::kTimeBudget: return "time_budget";
   }
   return "?";
 }

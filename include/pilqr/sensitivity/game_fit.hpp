@@ -24,6 +24,7 @@
 // sigma the observation noise the prior is weighed against: observations too
 // short to determine an entry leave it near its prior instead of letting it
 // absorb the model's error, and the covariance is the posterior's.
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +55,16 @@ struct FitPrior {
 // and for an entry with a lower bound above it no more than its distance to the bound (a weight of 1 -> 0.5).
 Vector defaultPriorWidths(const Game& game, const ParameterSet& params);
 
+// How far a running fit is, for a display on another thread (pilqr fit's progress line): the fit updates
+// these as it goes; any thread may read them.
+struct FitProgress {
+  std::atomic<int> start{0};           // the refinement running: 1 from the first start, 2 from the next, ...
+  std::atomic<int> iteration{0};       // its Levenberg-Marquardt iteration
+  std::atomic<int> solves{0};          // FitResult's counters so far
+  std::atomic<int> continuations{0};
+  std::atomic<int> differenced{0};     // Jacobian columns taken by differences of re-solves (no derivative there)
+};
+
 struct FitOptions {
   SolverOptions solver = fitSolverOptions();
   // Fit an open-loop game's equilibrium (iLQGames) even for a potential game.
@@ -76,9 +87,16 @@ struct FitOptions {
   // The observation noise's standard deviation, for the covariance; <= 0: from the residual.
   double noise = 0.0;
   std::optional<FitPrior> prior;  // none: the maximum likelihood fit
+  // Seconds of wall time (the monotonic clock) the whole fit may take, its solves included (each solve stops at
+  // the fit's deadline too); on expiry the fit returns the best point it has evaluated with status kTimeBudget.
+  // 0: no limit.
+  double time_budget = 0.0;
+  FitProgress* progress = nullptr;  // not owned; null: none
 };
 
-enum class FitStatus { kConverged, kMaxIterations, kStalled, kFailed };
+// kTimeBudget: FitOptions::time_budget ran out first; the result is the lowest objective evaluated by then (the
+// start's values if not even the start's equilibrium was solved: rms NaN, no deviations).
+enum class FitStatus { kConverged, kMaxIterations, kStalled, kFailed, kTimeBudget };
 std::string_view fitStatusName(FitStatus status);
 
 struct FitResult {
@@ -109,6 +127,7 @@ struct FitResult {
   int solves = 0;                // equilibrium solves by the solver
   int continuations = 0;         // equilibria found by Newton's method from the first-order prediction instead
   int sensitivity_solves = 0;    // LQ / KKT solves for derivatives (one per parameter entry per iteration)
+  int differenced_columns = 0;   // Jacobian columns by differences of re-solves where the equilibrium has none
   double time_ms = 0.0;
   SensitivityReport sensitivity;  // at the fitted equilibrium
   // With a prior: its mean and width per entry (width infinity: none on that entry), the noise it is weighed
