@@ -15,7 +15,8 @@ from ._results import Result
 __all__ = ["sensitivity", "fit"]
 
 _SENSITIVITY_KEYWORDS = ("controls", "open_loop_game", "options")
-_FIT_KEYWORDS = ("noise", "open_loop_game", "inverse_kkt_start", "max_iterations", "options", "prior", "prior_width")
+_FIT_KEYWORDS = ("noise", "open_loop_game", "inverse_kkt_start", "max_iterations", "options", "prior", "prior_width",
+                 "time_budget")
 
 
 def _paths(params: Union[str, Sequence[str]]) -> list:
@@ -66,6 +67,7 @@ def fit(
     options: Optional[Mapping[str, Any]] = None,
     prior: bool = False,
     prior_width: Optional[Sequence[float]] = None,
+    time_budget: float = 0.0,
     **solver_options: Any,
 ):
     """Fit the parameters ``params`` so that the game's equilibrium matches
@@ -90,6 +92,11 @@ def fit(
     ``prior``) replaces the default widths (docs/inverse.md, "A prior"); the
     result's ``has_prior``, ``prior_mean``, ``prior_width``, ``prior_cost``
     and ``observation_cost`` report it.
+
+    ``time_budget`` (seconds, 0: none; ``pilqr fit --time-budget``) bounds
+    the whole fit, its solves included: on expiry it returns the lowest
+    objective evaluated by then with status ``"time_budget"`` (a solver
+    option ``time_budget`` for each solve goes in ``options``).
     """
     _check_keywords("fit", solver_options, _FIT_KEYWORDS)
     merged = dict(options) if options is not None else {}
@@ -99,5 +106,5 @@ def fit(
     y = np.asarray(observed, dtype=float)
     return _pilqr.fit(as_game(game), y, _paths(params), noise=float(noise), open_loop_game=bool(open_loop_game),
                       inverse_kkt_start=bool(inverse_kkt_start), max_iterations=int(max_iterations),
-                      options=merged or None, prior=bool(prior),
+                      options=merged or None, prior=bool(prior), time_budget=float(time_budget),
                       prior_width=None if prior_width is None else np.asarray(prior_width, dtype=float).ravel())

@@ -174,6 +174,8 @@ void registerInverse(py::module_& m) {
       .def_readonly("iterations", &FitResult::iterations)
       .def_readonly("solves", &FitResult::solves)
       .def_readonly("sensitivity_solves", &FitResult::sensitivity_solves)
+      .def_readonly("continuations", &FitResult::continuations)
+      .def_readonly("differenced_columns", &FitResult::differenced_columns)
       .def_readonly("time_ms", &FitResult::time_ms)
       .def_readonly("has_prior", &FitResult::has_prior)
       .def_readonly("prior_mean", &FitResult::prior_mean)
@@ -197,8 +199,10 @@ void registerInverse(py::module_& m) {
       "fit",
       [](const Game& game, const py::array_t<double>& observed, const std::vector<std::string>& params,
          double noise, bool open_loop_game, bool inverse_kkt_start, int max_iterations, const py::object& options,
-         bool prior, const std::optional<Vector>& prior_width) {
+         bool prior, const std::optional<Vector>& prior_width, double time_budget) {
         if (max_iterations < 1) throw std::invalid_argument("max_iterations must be at least 1");
+        if (!(time_budget >= 0.0) || !std::isfinite(time_budget))
+          throw std::invalid_argument("time_budget must be a number of seconds >= 0 (0: no limit)");
         const SolverOptions solver = solverOptions(game, std::nullopt, std::nullopt, options);
         const ParameterSet set(game, params);
         const ObservationSet obs = observationsOf(game, observed);
@@ -208,6 +212,7 @@ void registerInverse(py::module_& m) {
         o.open_loop_game = open_loop_game;
         o.inverse_kkt_start = inverse_kkt_start;
         o.max_iterations = max_iterations;
+        o.time_budget = time_budget;
         if (prior || prior_width) {
           // As pilqr fit --prior: centred on the game's values, weighed against the observations' noise.
           FitPrior p;
@@ -230,7 +235,7 @@ void registerInverse(py::module_& m) {
       },
       py::arg("game"), py::arg("observed"), py::arg("params"), py::arg("noise"), py::arg("open_loop_game"),
       py::arg("inverse_kkt_start"), py::arg("max_iterations"), py::arg("options"), py::arg("prior") = false,
-      py::arg("prior_width") = py::none());
+      py::arg("prior_width") = py::none(), py::arg("time_budget") = 0.0);
 }
 
 }  // namespace pilqr::python

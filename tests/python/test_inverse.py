@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import pilqr
-from pilqr_support import PYTHON_PATH, ROOT, scenario
+from pilqr_support import PYTHON_PATH, ROOT, cli_path, run_cli, scenario
 
 UNSEEN = ROOT / "tests" / "data" / "intersection3_unseen.yaml"
 PARAMS = ["agents[car2].goal[0,1]", "couplings[0].weight"]
@@ -185,3 +185,35 @@ def test_a_prior_pulls_a_fitted_entry_to_the_games_value():
         pilqr.fit(game, observed, params, prior_width=[1.0])
     with pytest.raises(ValueError, match=r"prior_width\[0\]"):
         pilqr.fit(game, observed, params, prior_width=[0.0, 1.0])
+
+
+def test_a_fit_out_of_time_returns_its_start_with_status_time_budget(tmp_path):
+    """pilqr.fit(time_budget=...) and pilqr fit --time-budget bound the whole fit: a budget over before the first
+    solve ends returns the start's values, status time_budget (CLI: exit 1, the fitted scenario and the report
+    written); a long fit's progress line on a pipe names its counters."""
+    game = pilqr.load_scenario(scenario("intersection3"))
+    truth_result = pilqr.solve(pilqr.load_scenario(UNSEEN))
+    r = pilqr.fit(game, truth_result, UNSEEN_PARAMS, time_budget=1e-9)
+    assert r.status == "time_budget" and "time budget" in r.message
+    assert np.all(np.isfinite(r.theta)) and np.isnan(r.rms)
+    np.testing.assert_array_equal(r.theta, r.theta_start)
+    full = pilqr.fit(game, truth_result, UNSEEN_PARAMS)
+    assert full.status == "converged" and full.solves + full.continuations > r.solves + r.continuations
+    with pytest.raises(ValueError, match="time_budget"):
+        pilqr.fit(game, truth_result, UNSEEN_PARAMS, time_budget=-1.0)
+
+    observed = tmp_path / "unseen.json"
+    assert run_cli("solve", UNSEEN, "-o", observed, "-q").returncode == 0
+    params = [a for p in UNSEEN_PARAMS for a in ("--param", p)]
+    fitted, report = tmp_path / "fitted.yaml", tmp_path / "fit.json"
+    env = dict(os.environ, PILQR_PROGRESS_INTERVAL="0")  # a line at once, as a batch log shows one every 10 s
+    done = subprocess.run([cli_path(), "fit", scenario("intersection3"), observed, *params, "-o", fitted,
+                           "--report", report, "--time-budget", "1e-9"], capture_output=True, text=True, env=env)
+    assert done.returncode == 1, done.stderr
+    doc = json.loads(report.read_text())
+    assert doc["status"] == "time_budget" and doc["rms"] is None
+    assert fitted.exists()
+    assert "fit time_budget" in done.stdout
+    assert "fitting 10 parameter entries of" in done.stderr and " solves, " in done.stderr
+    bad = run_cli("fit", scenario("intersection3"), observed, *params, "-o", fitted, "--time-budget", "-1")
+    assert bad.returncode == 2 and "--time-budget" in bad.stderr
