@@ -89,5 +89,21 @@ TEST(FitTimeBudget, RefusesANegativeBudget) {
   EXPECT_THROW(fitGame(c.scenario, c.obs, c.params, options), std::invalid_argument);
 }
 
+// Where the equilibrium has no derivative (here: solves stopped after one iteration, which Newton's method cannot
+// polish into an equilibrium), the fit differences re-solves, each from the point's own controls: one solve per
+// column (the branch the point is on), not a second one from zero controls that may land on another branch.
+TEST(FitDifferences, OneWarmSolvePerColumnWhereTheEquilibriumHasNoDerivative) {
+  const NoisyIntersection c;
+  FitOptions options;
+  options.solver.max_iterations = 1;
+  options.inverse_kkt_start = false;  // the start: one solve of the scenario
+  options.max_iterations = 0;         // then one Jacobian, no step
+  const FitResult fit = fitGame(c.scenario, c.obs, c.params, options);
+  ASSERT_NE(fit.status, FitStatus::kFailed) << fit.message;
+  ASSERT_EQ(fit.sensitivity.status, SensitivityStatus::kNotStationary) << fit.sensitivity.message;
+  EXPECT_EQ(fit.differenced_columns, c.params.size());
+  EXPECT_EQ(fit.solves, 1 + fit.differenced_columns);
+}
+
 }  // namespace
 }  // namespace pilqr
