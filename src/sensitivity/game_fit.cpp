@@ -347,7 +347,8 @@ class Fitter {
     result_.status = best.status;
     result_.message = best.message;
     if (out_of_time_) {
-      // Work was cut (a solve stopped, a step or a start not tried): the best point so far, whatever its refinement said.
+      // Work was cut (a solve stopped, a step or a start not tried): the best point so far, whatever the refinement
+      // it came from said.
       result_.status = FitStatus::kTimeBudget;
       result_.message = "the time budget (" + messageNumber(options_.time_budget) +
                         " s) ran out: the lowest objective evaluated by then";
