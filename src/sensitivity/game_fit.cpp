@@ -137,19 +137,27 @@ class Fitter {
     return r;
   }
 
+  // The game with theta applied; null where theta is outside what the scenario accepts.
+  std::unique_ptr<Game> appliedGame(const Vector& theta) const {
+    try {
+      return std::make_unique<Game>(params_.applied(game_, theta));
+    } catch (const std::invalid_argument&) {
+      return nullptr;
+    }
+  }
+  static FitPoint outOfRange(const Vector& theta) {
+    FitPoint out;
+    out.theta = theta;
+    return out;
+  }
+
   // The equilibrium at theta: from `warm` controls by Newton's method on the
   // first-order conditions alone when `continuation` (the branch of the
   // equilibrium the fit follows: `warm` is then the first-order prediction),
   // else (or where that does not reach an equilibrium) by the solver.
   FitPoint evaluate(const Vector& theta, const std::vector<Vector>& warm, bool continuation = false) {
-    std::unique_ptr<Game> game;
-    try {
-      game = std::make_unique<Game>(params_.applied(game_, theta));
-    } catch (const std::invalid_argument&) {
-      FitPoint out_of_range;
-      out_of_range.theta = theta;
-      return out_of_range;
-    }
+    std::unique_ptr<Game> game = appliedGame(theta);
+    if (!game) return outOfRange(theta);
     FitPoint followed;
     if (continuation && kind_ != EquilibriumKind::kConstrainedPotential) {
       followed = continued(theta, std::make_unique<Game>(*game), warm);
@@ -169,14 +177,8 @@ class Fitter {
 
   // The equilibrium at theta by the solver from `warm` alone (the branch `warm` is on).
   FitPoint followed(const Vector& theta, const std::vector<Vector>& warm) {
-    std::unique_ptr<Game> game;
-    try {
-      game = std::make_unique<Game>(params_.applied(game_, theta));
-    } catch (const std::invalid_argument&) {
-      FitPoint out_of_range;
-      out_of_range.theta = theta;
-      return out_of_range;
-    }
+    std::unique_ptr<Game> game = appliedGame(theta);
+    if (!game) return outOfRange(theta);
     return solved(theta, std::move(game), warm);
   }
 
