@@ -23,6 +23,12 @@ Trajectory equilibriumOf(const Game& game) {
   return polished.trajectory();
 }
 
+// Every entry of `theta` within `relative` of the truth (relative to max(1, |truth|)).
+void expectValuesNear(const Vector& theta, const Vector& truth_values, const ParameterSet& params, double relative) {
+  for (int j = 0; j < params.size(); ++j)
+    EXPECT_NEAR(theta(j), truth_values(j), relative * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
+}
+
 // A bicycle that steers hard at speed 1.8 m/s while it accelerates at 9.8 m/s^2: from zero controls the
 // first Gauss-Newton step on its motion goes to delta = 2.29 (past the pole of tan at pi/2), and undamped
 // steps then converged to 1.06 + pi, the same motion with another control cost.
@@ -76,14 +82,12 @@ TEST(InverseKkt, ExactForAGameWithControlBounds) {
   const InverseKktResult start = inverseKktStart(scenario, observe(truth, observed), params);
   ASSERT_TRUE(start.applicable) << start.why_not;
   EXPECT_LT(start.residual, 1e-8 * start.residual_initial);
-  for (int j = 0; j < params.size(); ++j)
-    EXPECT_NEAR(start.theta(j), truth_values(j), 1e-6 * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
+  expectValuesNear(start.theta, truth_values, params, 1e-6);
 
   const FitResult fit = fitGame(scenario, observe(truth, observed), params);
   EXPECT_EQ(fit.start, "inverse_kkt");
   EXPECT_EQ(fit.status, FitStatus::kConverged) << fit.message;
-  for (int j = 0; j < params.size(); ++j)
-    EXPECT_NEAR(fit.theta(j), truth_values(j), 1e-5 * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
+  expectValuesNear(fit.theta, truth_values, params, 1e-5);
 }
 
 // The start is exact from complete observations of `truth` (whose constraints must bind: the multipliers are
@@ -98,14 +102,12 @@ void expectExactStart(const Game& scenario, const ParameterSet& params, const Ve
   ASSERT_TRUE(start.applicable) << start.why_not;
   EXPECT_GE(start.active_rows, at_truth.report().active_rows);
   EXPECT_LT(start.residual, 1e-7 * start.residual_initial);
-  for (int j = 0; j < params.size(); ++j)
-    EXPECT_NEAR(start.theta(j), truth_values(j), 1e-5 * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
+  expectValuesNear(start.theta, truth_values, params, 1e-5);
 
   const FitResult fit = fitGame(scenario, observe(truth, observed), params);
   EXPECT_EQ(fit.start, "inverse_kkt");
   EXPECT_EQ(fit.status, FitStatus::kConverged) << fit.message;
-  for (int j = 0; j < params.size(); ++j)
-    EXPECT_NEAR(fit.theta(j), truth_values(j), 1e-5 * std::max(1.0, std::abs(truth_values(j)))) << params.label(j);
+  expectValuesNear(fit.theta, truth_values, params, 1e-5);
 }
 
 // intersection3 with a speed limit that every car reaches before it brakes for its goal: the bound's rows enter with
