@@ -17,7 +17,7 @@
 namespace pilqr {
 namespace {
 
-SolverOptions tight() {
+SolverOptions bestResponseTolerances() {
   SolverOptions o;
   o.tolerance = 1e-12;
   return o;
@@ -25,10 +25,10 @@ SolverOptions tight() {
 
 TEST(BestResponse, PotentialMinimizerCertifies) {
   const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
-  PotentialIlqr solver(game, tight());
+  PotentialIlqr solver(game, bestResponseTolerances());
   const SolveResult& result = solver.solve();
   ASSERT_TRUE(result.converged());
-  const NashCertificate c = certifyNash(game, result.trajectory, tight());
+  const NashCertificate c = certifyNash(game, result.trajectory, bestResponseTolerances());
   ASSERT_EQ(c.agents.size(), 2u);
   for (const auto& a : c.agents) {
     EXPECT_LE(a.gap, 1e-8);
@@ -40,13 +40,13 @@ TEST(BestResponse, PotentialMinimizerCertifies) {
 // out of range) with a profitable deviation: the certificate must see it.
 TEST(BestResponse, PerturbedControlsDoNotCertify) {
   const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
-  PotentialIlqr solver(game, tight());
+  PotentialIlqr solver(game, bestResponseTolerances());
   Trajectory perturbed = solver.solve().trajectory;
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.3);
   for (auto& u : perturbed.u) u(0) += noise(rng);  // east's turn rate
   perturbed.x = rollout(game, perturbed.u);
-  const NashCertificate c = certifyNash(game, perturbed, tight());
+  const NashCertificate c = certifyNash(game, perturbed, bestResponseTolerances());
   EXPECT_GT(c.agents[0].gap, 1e-3);
   EXPECT_GT(c.agents[0].gradient_norm, 1e-1);
   EXPECT_LT(c.agents[0].best_response_cost, c.agents[0].cost);
@@ -57,13 +57,13 @@ TEST(BestResponse, PerturbedControlsDoNotCertify) {
 // (here an equilibrium's states with zero controls) cannot fake a zero gap.
 TEST(BestResponse, CertifiesTheRolloutNotTheHandedStates) {
   const Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
-  PotentialIlqr solver(game, tight());
+  PotentialIlqr solver(game, bestResponseTolerances());
   Trajectory mismatched = solver.solve().trajectory;
   for (auto& u : mismatched.u) u.setZero();
   Trajectory honest = mismatched;
   honest.x = rollout(game, honest.u);
-  const NashCertificate faked = certifyNash(game, mismatched, tight());
-  const NashCertificate real = certifyNash(game, honest, tight());
+  const NashCertificate faked = certifyNash(game, mismatched, bestResponseTolerances());
+  const NashCertificate real = certifyNash(game, honest, bestResponseTolerances());
   EXPECT_GT(faked.max_gap, 1e-3);
   for (int i = 0; i < game.agentCount(); ++i) {
     EXPECT_DOUBLE_EQ(faked.agents[i].cost, real.agents[i].cost);
@@ -79,7 +79,7 @@ TEST(BestResponse, AbnormalBestResponseFailsTheVerdict) {
   Trajectory zero;
   zero.u.assign(game.horizon, Vector::Zero(game.controlDim()));
   zero.x = rollout(game, zero.u);
-  SolverOptions crippled = tight();
+  SolverOptions crippled = bestResponseTolerances();
   crippled.max_line_search_steps = 1;
   crippled.armijo = 1e9;  // no step can decrease the cost this much more than predicted
   crippled.regularization_max = 1e-4;
@@ -111,7 +111,7 @@ TEST(BestResponse, AbnormalBestResponseFailsTheVerdict) {
   EXPECT_FALSE(doc["nash"]["best_response_ok"][0].get<bool>());
   EXPECT_EQ(certifyNashLocally(game, zero, crippled).max_gap, kInf);
   // The same controls with a working best response: normal stops, real gaps.
-  const NashCertificate working = certifyNash(game, zero, tight());
+  const NashCertificate working = certifyNash(game, zero, bestResponseTolerances());
   for (const auto& a : working.agents) {
     EXPECT_TRUE(a.best_response_ok);
     EXPECT_GT(a.gap, 1e-3);
@@ -153,16 +153,16 @@ TEST(BestResponse, AsymmetricGamePotentialMinimizerIsNotAnEquilibrium) {
   Game game = loadScenarioFile(test::dataPath("head_on2.yaml"));
   game.couplings[0].weight_first = 400.0;
   game.couplings[0].weight_second = 10.0;
-  IlqrSolver solver(game, Objective::potential(game), tight());
+  IlqrSolver solver(game, Objective::potential(game), bestResponseTolerances());
   const SolveResult& result = solver.solve();
   ASSERT_TRUE(result.converged());
-  const NashCertificate c = certifyNash(game, result.trajectory, tight());
+  const NashCertificate c = certifyNash(game, result.trajectory, bestResponseTolerances());
   EXPECT_GT(c.max_gap, 1e-4);
 }
 
 TEST(BestResponse, FrozenAgentsKeepTheirControls) {
   const Game game = loadScenarioFile(test::dataPath("t_junction3.yaml"));
-  IlqrSolver solver(game, Objective::agentCost(game, 1), tight());
+  IlqrSolver solver(game, Objective::agentCost(game, 1), bestResponseTolerances());
   solver.setControlledAgents({false, true, false});
   std::vector<Vector> start(game.horizon, Vector::Constant(game.controlDim(), 0.1));
   const SolveResult& result = solver.solve(start);

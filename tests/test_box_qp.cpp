@@ -13,11 +13,12 @@
 #include <Eigen/Cholesky>
 
 #include "pilqr/kernels/box_qp.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::kInf;
 
 struct Problem {
   Matrix H;

@@ -11,11 +11,12 @@
 #include "pilqr/dynamics/registry.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/mpc/fallback_plan.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::kInf;
 
 // A car (unicycle) at 10 m/s on y = 0 towards a post of radius 1 m at x = 5; it keeps its speed and its line
 // (its goal along x is 100 m on, weighed as a marker only). It brakes at up to 4 m/s^2 and cannot reverse:

@@ -19,7 +19,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string shipped(const std::string& name) { return test::dataPath("commonroad/" + name); }
 
 // A unicycle agent named <type>_<id> driving obstacle o's recording from
 // step t0, one knot every `every` steps, `knots` knots after the first.
@@ -36,7 +35,7 @@ json recordedAgent(const CommonRoadDynamicObstacle& o, int t0, int every, int kn
 PlannedScene sceneOf(const json& result) { return readPlannedSceneString(result.dump(), "result.json"); }
 
 TEST(CommonRoadEvaluation, TheRecordingItselfHasNoError) {
-  const CommonRoadScenario s = readCommonRoadFile(shipped("USA_US101-3_3_T-1.xml"));
+  const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath("USA_US101-3_3_T-1.xml"));
   json result = {{"dt", 0.1}, {"agents", json::array()}};
   for (const auto& o : s.dynamic_obstacles) result["agents"].push_back(recordedAgent(o, 0, 1, 30));
   const CommonRoadEvaluation ev = evaluateAgainstRecording(s, sceneOf(result));
@@ -58,7 +57,7 @@ TEST(CommonRoadEvaluation, TheRecordingItselfHasNoError) {
 }
 
 TEST(CommonRoadEvaluation, ConstantVelocityEqualsTheBaseline) {
-  const CommonRoadScenario s = readCommonRoadFile(shipped("FRA_Anglet-1_1_T-1.xml"));
+  const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath("FRA_Anglet-1_1_T-1.xml"));
   json result = {{"dt", 0.1}, {"agents", json::array()}};
   for (const auto& o : s.dynamic_obstacles) {
     const CommonRoadState& x0 = o.initial_state;
@@ -122,7 +121,7 @@ TEST(CommonRoadEvaluation, ErrorsAverageOverTheKnotsUpToEachHorizon) {
 }
 
 TEST(CommonRoadEvaluation, KnotsMeetTheRecordingByTime) {
-  const CommonRoadScenario s = readCommonRoadFile(shipped("USA_US101-3_3_T-1.xml"));
+  const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath("USA_US101-3_3_T-1.xml"));
   const CommonRoadDynamicObstacle& o = s.dynamic_obstacles.front();
   // Every other step (dt 0.2 s), from step 4 given by the flag and by the result's commonroad block.
   json result = {{"dt", 0.2}, {"agents", {recordedAgent(o, 4, 2, 10)}}};
@@ -169,7 +168,7 @@ TEST(CommonRoadEvaluation, KnotsMeetTheRecordingByTime) {
 }
 
 TEST(CommonRoadEvaluation, AgentsWithoutARecordingAreNamed) {
-  const CommonRoadScenario s = readCommonRoadFile(shipped("USA_US101-3_3_T-1.xml"));
+  const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath("USA_US101-3_3_T-1.xml"));
   const json rows = json::array({{0, 0, 0, 0}, {1, 0, 0, 0}});
   const json result = {{"dt", 0.1},
                        {"agents",
@@ -189,7 +188,7 @@ TEST(CommonRoadEvaluation, AgentsWithoutARecordingAreNamed) {
 }
 
 TEST(CommonRoadEvaluation, OverlapsNewAndPreExisting) {
-  const CommonRoadScenario s = readCommonRoadFile(shipped("ZAM_Tutorial-1_2_T-1.xml"));
+  const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath("ZAM_Tutorial-1_2_T-1.xml"));
   ASSERT_EQ(s.dynamic_obstacles.size(), 2u);
   const CommonRoadDynamicObstacle &a = s.dynamic_obstacles[0], &b = s.dynamic_obstacles[1];
   json result = {{"dt", 0.1}, {"agents", {recordedAgent(a, 0, 1, 10), recordedAgent(b, 0, 1, 10)}}};
@@ -242,7 +241,7 @@ TEST(CommonRoadEvaluation, OverlapsAlsoInTheRecordingArePreExisting) {
 }
 
 TEST(CommonRoadEvaluation, OffRoadIsOutsideEveryLanelet) {
-  const CommonRoadScenario s = readCommonRoadFile(shipped("ZAM_Tutorial-1_2_T-1.xml"));
+  const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath("ZAM_Tutorial-1_2_T-1.xml"));
   // Three lanes between y = -1.75 and 8.75 (ZAM_Tutorial's bounds), x from 0 to 199.
   EXPECT_TRUE(onRoad(s, Eigen::Vector2d(10, 0)));
   EXPECT_TRUE(onRoad(s, Eigen::Vector2d(10, 1.75)));  // the shared bound of two lanes
@@ -288,9 +287,9 @@ TEST(CommonRoadEvaluation, ResultErrorsNameTheJsonPath) {
 
 TEST(CommonRoadEvaluation, CommandWritesJsonAndRejectsBadInput) {
   const std::string out = testing::TempDir() + "/cr_eval.json", result = testing::TempDir() + "/cr_result.json";
-  const CommonRoadScenario s = readCommonRoadFile(shipped("ZAM_Tutorial-1_2_T-1.xml"));
+  const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath("ZAM_Tutorial-1_2_T-1.xml"));
   std::ofstream(result) << json{{"dt", 0.1}, {"agents", {recordedAgent(s.dynamic_obstacles[0], 0, 1, 30)}}}.dump();
-  const test::CliRun ok = test::runCli("evaluate commonroad " + shipped("ZAM_Tutorial-1_2_T-1.xml") + " " + result +
+  const test::CliRun ok = test::runCli("evaluate commonroad " + test::commonRoadPath("ZAM_Tutorial-1_2_T-1.xml") + " " + result +
                                        " -o " + out);
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_NE(ok.output.find("car_42 plan      0.000"), std::string::npos) << ok.output;
@@ -310,10 +309,10 @@ TEST(CommonRoadEvaluation, CommandWritesJsonAndRejectsBadInput) {
   EXPECT_NE(bad.output.find(broken + ":3: lanelet[id=1]/leftBound: a bound needs at least 2 points, got 0"),
             std::string::npos)
       << bad.output;
-  EXPECT_EQ(test::runCli("evaluate commonroad " + shipped("ZAM_Tutorial-1_2_T-1.xml") + " " + result + " --t0 -1")
+  EXPECT_EQ(test::runCli("evaluate commonroad " + test::commonRoadPath("ZAM_Tutorial-1_2_T-1.xml") + " " + result + " --t0 -1")
                 .exit_code,
             2);
-  EXPECT_EQ(test::runCli("evaluate commonroad " + shipped("ZAM_Tutorial-1_2_T-1.xml") + " " + result +
+  EXPECT_EQ(test::runCli("evaluate commonroad " + test::commonRoadPath("ZAM_Tutorial-1_2_T-1.xml") + " " + result +
                          " -o /nonexistent/dir/e.json")
                 .exit_code,
             3);

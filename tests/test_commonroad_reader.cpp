@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The CommonRoad reader: the three shipped scenarios (counts against the raw
+// The CommonRoad reader: the three test::commonRoadPath scenarios (counts against the raw
 // text, not the parser), both format versions of one scene, and malformed
 // inputs (file, line and element path in the message).
 #include <gtest/gtest.h>
@@ -15,19 +15,11 @@
 namespace pilqr {
 namespace {
 
-std::string fileText(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 int occurrences(const std::string& text, const std::string& pattern) {
   const std::regex re(pattern);
   return static_cast<int>(std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
 }
 
-std::string shipped(const std::string& name) { return test::dataPath("commonroad/" + name); }
 
 // The error message of reading `xml`, or "" when it reads.
 std::string readError(const std::string& xml) {
@@ -42,9 +34,9 @@ std::string readError(const std::string& xml) {
 TEST(CommonRoadReader, ShippedScenariosHaveWhatTheirTextHolds) {
   for (const char* name : {"USA_US101-3_3_T-1.xml", "FRA_Anglet-1_1_T-1.xml", "ZAM_Tutorial-1_2_T-1.xml"}) {
     SCOPED_TRACE(name);
-    const std::string text = fileText(shipped(name));
-    const CommonRoadScenario s = readCommonRoadFile(shipped(name));
-    EXPECT_EQ(s.source, shipped(name));
+    const std::string text = test::readText(test::commonRoadPath(name));
+    const CommonRoadScenario s = readCommonRoadFile(test::commonRoadPath(name));
+    EXPECT_EQ(s.source, test::commonRoadPath(name));
     EXPECT_DOUBLE_EQ(s.dt, 0.1);
     EXPECT_EQ(static_cast<int>(s.lanelets.size()), occurrences(text, "<lanelet id="));
     EXPECT_EQ(static_cast<int>(s.dynamic_obstacles.size()),
@@ -73,7 +65,7 @@ TEST(CommonRoadReader, ShippedScenariosHaveWhatTheirTextHolds) {
 }
 
 TEST(CommonRoadReader, VersionsTypesAndStatesOfTheShippedFiles) {
-  const CommonRoadScenario us101 = readCommonRoadFile(shipped("USA_US101-3_3_T-1.xml"));
+  const CommonRoadScenario us101 = readCommonRoadFile(test::commonRoadPath("USA_US101-3_3_T-1.xml"));
   EXPECT_EQ(us101.version, "2018b");
   EXPECT_EQ(us101.benchmark_id, "USA_US101-3_3_T-1");
   const CommonRoadDynamicObstacle* car = us101.dynamicObstacle(363);
@@ -100,7 +92,7 @@ TEST(CommonRoadReader, VersionsTypesAndStatesOfTheShippedFiles) {
   EXPECT_EQ(lane->adjacent_left->id, 31);
   EXPECT_TRUE(lane->adjacent_right->same_direction);
 
-  const CommonRoadScenario anglet = readCommonRoadFile(shipped("FRA_Anglet-1_1_T-1.xml"));
+  const CommonRoadScenario anglet = readCommonRoadFile(test::commonRoadPath("FRA_Anglet-1_1_T-1.xml"));
   EXPECT_EQ(anglet.version, "2020a");
   const CommonRoadDynamicObstacle* truck = anglet.dynamicObstacle(30);
   ASSERT_NE(truck, nullptr);
@@ -109,7 +101,7 @@ TEST(CommonRoadReader, VersionsTypesAndStatesOfTheShippedFiles) {
   EXPECT_FALSE(anglet.lanelet(86824)->adjacent_left->same_direction);  // drivingDir="opposite"
   EXPECT_EQ(anglet.lanelet(86824)->types, std::vector<std::string>{"urban"});
   // Max-speed signs: every lanelet referring to one has its value, the others none.
-  const std::string text = fileText(shipped("FRA_Anglet-1_1_T-1.xml"));
+  const std::string text = test::readText(test::commonRoadPath("FRA_Anglet-1_1_T-1.xml"));
   int limited = 0;
   for (const auto& l : anglet.lanelets) {
     EXPECT_EQ(l.speed_limit.has_value(), !l.traffic_signs.empty()) << l.id;
@@ -118,7 +110,7 @@ TEST(CommonRoadReader, VersionsTypesAndStatesOfTheShippedFiles) {
   }
   EXPECT_EQ(limited, occurrences(text, "<trafficSignRef "));
 
-  const CommonRoadScenario tutorial = readCommonRoadFile(shipped("ZAM_Tutorial-1_2_T-1.xml"));
+  const CommonRoadScenario tutorial = readCommonRoadFile(test::commonRoadPath("ZAM_Tutorial-1_2_T-1.xml"));
   ASSERT_EQ(tutorial.static_obstacles.size(), 1u);
   const CommonRoadStaticObstacle& parked = tutorial.static_obstacles[0];
   EXPECT_EQ(parked.type, "parkedVehicle");
@@ -196,62 +188,56 @@ TEST(CommonRoadReader, BothFormatsGiveTheSameScene) {
   EXPECT_FALSE(now.lanelets[0].speed_limit.has_value());
 }
 
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
-}
-
 TEST(CommonRoadReader, MalformedInputsNameFileLineAndElement) {
   const std::string good = scene("2020a", false);
   ASSERT_EQ(readError(good), "");
-  EXPECT_EQ(readError(replaced(good, "<x>50</x><y>2</y>", "<x>5O</x><y>2</y>")),
+  EXPECT_EQ(readError(test::replaced(good, "<x>50</x><y>2</y>", "<x>5O</x><y>2</y>")),
             "scene.xml:4: lanelet[id=1]/leftBound/point[1]/x: not a number: '5O'");
   // XML Schema numbers: a leading + is one, hexadecimal or a digit separator is not.
-  EXPECT_EQ(readCommonRoadString(replaced(good, "<x>50</x><y>2</y>", "<x>+50.5e0</x><y>2</y>"))
+  EXPECT_EQ(readCommonRoadString(test::replaced(good, "<x>50</x><y>2</y>", "<x>+50.5e0</x><y>2</y>"))
                 .lanelets[0].left.points[1].x(),
             50.5);
-  EXPECT_EQ(readError(replaced(good, "<x>50</x><y>2</y>", "<x>0x32</x><y>2</y>")),
+  EXPECT_EQ(readError(test::replaced(good, "<x>50</x><y>2</y>", "<x>0x32</x><y>2</y>")),
             "scene.xml:4: lanelet[id=1]/leftBound/point[1]/x: not a number: '0x32'");
-  EXPECT_EQ(readError(replaced(good, "<x>50</x><y>2</y>", "<x>inf</x><y>2</y>")),
+  EXPECT_EQ(readError(test::replaced(good, "<x>50</x><y>2</y>", "<x>inf</x><y>2</y>")),
             "scene.xml:4: lanelet[id=1]/leftBound/point[1]/x: not a number: 'inf'");
-  EXPECT_EQ(readError(replaced(good, "commonRoadVersion=\"2020a\"", "commonRoadVersion=\"2017a\"")),
+  EXPECT_EQ(readError(test::replaced(good, "commonRoadVersion=\"2020a\"", "commonRoadVersion=\"2017a\"")),
             "scene.xml:2: commonRoad/@commonRoadVersion: unknown format version '2017a' (read: 2018b, 2020a)");
-  EXPECT_EQ(readError(replaced(good, " commonRoadVersion=\"2020a\"", "")),
+  EXPECT_EQ(readError(test::replaced(good, " commonRoadVersion=\"2020a\"", "")),
             "scene.xml:2: commonRoad: missing attribute commonRoadVersion");
-  EXPECT_EQ(readError(replaced(good, "timeStepSize=\"0.2\"", "timeStepSize=\"-1\"")),
+  EXPECT_EQ(readError(test::replaced(good, "timeStepSize=\"0.2\"", "timeStepSize=\"-1\"")),
             "scene.xml:2: commonRoad/@timeStepSize: must be > 0");
-  EXPECT_EQ(readError(replaced(good, "timeStepSize=\"0.2\"", "timeStepSize=\"0.2s\"")),
+  EXPECT_EQ(readError(test::replaced(good, "timeStepSize=\"0.2\"", "timeStepSize=\"0.2s\"")),
             "scene.xml:2: commonRoad/@timeStepSize: not a number: '0.2s'");
-  EXPECT_EQ(readError(replaced(good, "<rightBound><point><x>0</x><y>-2</y></point>", "<rightBound>")),
+  EXPECT_EQ(readError(test::replaced(good, "<rightBound><point><x>0</x><y>-2</y></point>", "<rightBound>")),
             "scene.xml:5: lanelet[id=1]/rightBound: a bound needs at least 2 points, got 1");
-  EXPECT_EQ(readError(replaced(good, "<point><x>50</x><y>-2</y></point></rightBound>",
+  EXPECT_EQ(readError(test::replaced(good, "<point><x>50</x><y>-2</y></point></rightBound>",
                                "<point><x>50</x><y>-2</y></point><point><x>60</x><y>-2</y></point></rightBound>")),
             "scene.xml:3: lanelet[id=1]: leftBound has 2 points and rightBound 3: CommonRoad pairs them, they must "
             "be as many");
-  EXPECT_EQ(readError(replaced(good, "    <type>car</type>\n", "")), "scene.xml:7: dynamicObstacle[id=7]: missing <type>");
-  EXPECT_EQ(readError(replaced(good, "<shape><rectangle><length>4.5</length>", "<shape><rectangle><length>0</length>")),
+  EXPECT_EQ(readError(test::replaced(good, "    <type>car</type>\n", "")), "scene.xml:7: dynamicObstacle[id=7]: missing <type>");
+  EXPECT_EQ(readError(test::replaced(good, "<shape><rectangle><length>4.5</length>", "<shape><rectangle><length>0</length>")),
             "scene.xml:9: dynamicObstacle[id=7]/shape/rectangle[0]/length: must be > 0");
-  EXPECT_EQ(readError(replaced(good, "<time><exact>1</exact>", "<time><exact>0</exact>")),
+  EXPECT_EQ(readError(test::replaced(good, "<time><exact>1</exact>", "<time><exact>0</exact>")),
             "scene.xml:12: dynamicObstacle[id=7]/trajectory/state[0]/time: time step 0 does not follow 0: states "
             "must be in increasing time");
-  EXPECT_EQ(readError(replaced(good, "<velocity><exact>5</exact></velocity></state>",
+  EXPECT_EQ(readError(test::replaced(good, "<velocity><exact>5</exact></velocity></state>",
                                "<velocity><exact>fast</exact></velocity></state>")),
             "scene.xml:12: dynamicObstacle[id=7]/trajectory/state[0]/velocity/exact: not a number: 'fast'");
-  EXPECT_EQ(readError(replaced(good, "<state><position><point><x>2</x><y>0</y></point></position>",
+  EXPECT_EQ(readError(test::replaced(good, "<state><position><point><x>2</x><y>0</y></point></position>",
                                "<state><position><circle><radius>1</radius></circle></position>")),
             "scene.xml:12: dynamicObstacle[id=7]/trajectory/state[0]/position: missing <point>: only exact positions "
             "are read for states (shapes are read in goal states)");
-  EXPECT_EQ(readError(replaced(good, "<dynamicObstacle id=\"7\">", "<dynamicObstacle id=\"seven\">")),
+  EXPECT_EQ(readError(test::replaced(good, "<dynamicObstacle id=\"7\">", "<dynamicObstacle id=\"seven\">")),
             "scene.xml:7: dynamicObstacle/@id: not an integer: 'seven'");
-  EXPECT_EQ(readError(replaced(good, "</commonRoad>", "</commonroad>")).rfind("scene.xml:19: not well-formed XML", 0),
+  EXPECT_EQ(readError(test::replaced(good, "</commonRoad>", "</commonroad>")).rfind("scene.xml:19: not well-formed XML", 0),
             0u);
   EXPECT_EQ(readError("<scenario/>"), "scene.xml:1: the root element is <scenario>, not <commonRoad>: not a "
                                       "CommonRoad scenario");
   const std::string old = scene("2018b", true);
-  EXPECT_EQ(readError(replaced(old, "<role>dynamic</role>", "<role>moving</role>")),
+  EXPECT_EQ(readError(test::replaced(old, "<role>dynamic</role>", "<role>moving</role>")),
             "scene.xml:9: obstacle[id=7]/role: must be 'dynamic' or 'static', got 'moving'");
-  EXPECT_EQ(readError(replaced(old, "<speedLimit>20</speedLimit>", "<speedLimit>20 km/h</speedLimit>")),
+  EXPECT_EQ(readError(test::replaced(old, "<speedLimit>20</speedLimit>", "<speedLimit>20 km/h</speedLimit>")),
             "scene.xml:6: lanelet[id=1]/speedLimit: not a number: '20 km/h'");
   try {
     readCommonRoadFile("/nonexistent/scene.xml");
@@ -262,8 +248,8 @@ TEST(CommonRoadReader, MalformedInputsNameFileLineAndElement) {
 }
 
 TEST(CommonRoadReader, OdditiesAreWarnings) {
-  std::string xml = replaced(scene("2020a", false), "  </lanelet>", "    <successor ref=\"99\"/>\n  </lanelet>");
-  xml = replaced(xml, "<orientation><exact>0</exact></orientation><time><exact>1</exact>",
+  std::string xml = test::replaced(scene("2020a", false), "  </lanelet>", "    <successor ref=\"99\"/>\n  </lanelet>");
+  xml = test::replaced(xml, "<orientation><exact>0</exact></orientation><time><exact>1</exact>",
                  "<orientation><intervalStart>0</intervalStart><intervalEnd>0.2</intervalEnd></orientation>"
                  "<time><exact>1</exact>");
   const CommonRoadScenario s = readCommonRoadString(xml, "scene.xml");

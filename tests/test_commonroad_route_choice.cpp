@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The lane an imported road user is routed along (docs/commonroad.md, "Lane
+// The lane an importedWithRoutes road user is routed along (docs/commonroad.md, "Lane
 // changes, detours and the ego's start"), on synthetic straight roads where
 // the answer is known: a car whose lateral speed (from its positions before
 // t0, else a clear one from its heading) carries it over its lane's line soon
 // is routed into that neighbour and settles there; one whose lane a parked car
-// blocks detours into a free neighbour; the ego imported after its planning
+// blocks detours into a free neighbour; the ego importedWithRoutes after its planning
 // problem's step stays behind the road user ahead of it in its lane.
 #include <gtest/gtest.h>
 
@@ -93,7 +93,7 @@ void addParkedCar(CommonRoadScenario& s, int id, double x, double y) {
   s.static_obstacles.push_back(o);
 }
 
-Game imported(const CommonRoadScenario& s, int t0 = 0, std::vector<std::string>* warnings = nullptr,
+Game importedWithRoutes(const CommonRoadScenario& s, int t0 = 0, std::vector<std::string>* warnings = nullptr,
               double horizon_s = 3.0) {
   CommonRoadImportOptions options;
   options.t0 = t0;
@@ -103,7 +103,7 @@ Game imported(const CommonRoadScenario& s, int t0 = 0, std::vector<std::string>*
   return loadScenarioString(out.yaml, s.source);
 }
 
-const Agent& agentNamed(const Game& game, const std::string& name) {
+const Agent& agentByName(const Game& game, const std::string& name) {
   for (const Agent& a : game.agents)
     if (a.name == name) return a;
   throw std::runtime_error("no agent " + name);
@@ -132,17 +132,17 @@ TEST(CommonRoadRouteChoice, AtTheFirstStepOnlyAClearHeadingIntoTheLeftLaneRoutes
   addCar(s, 2, 80.0, 0.5, headingFor(1.0, 15.0), 15.0);
   addCar(s, 3, 140.0, 1.4, headingFor(0.4, 15.0), 15.0);
   addCar(s, 4, 200.0, 0.5, headingFor(-1.5, 15.0), 15.0);  // towards the right: there is no lane there
-  const Game game = imported(s);
-  EXPECT_EQ(firstLane(agentNamed(game, "car_1")), "2");
-  EXPECT_EQ(firstLane(agentNamed(game, "car_2")), "1");
-  EXPECT_EQ(firstLane(agentNamed(game, "car_3")), "1");
-  EXPECT_EQ(firstLane(agentNamed(game, "car_4")), "1");
+  const Game game = importedWithRoutes(s);
+  EXPECT_EQ(firstLane(agentByName(game, "car_1")), "2");
+  EXPECT_EQ(firstLane(agentByName(game, "car_2")), "1");
+  EXPECT_EQ(firstLane(agentByName(game, "car_3")), "1");
+  EXPECT_EQ(firstLane(agentByName(game, "car_4")), "1");
   // The car changing lanes keeps its lateral motion (no pull to a centre line) and is turned along the new lane;
   // the others keep their offset.
-  EXPECT_EQ(laneParameter(agentNamed(game, "car_1"), "weight_lateral"), 0.0);
-  EXPECT_GT(laneParameter(agentNamed(game, "car_1"), "weight_heading"), 0.0);
-  EXPECT_NEAR(laneParameter(agentNamed(game, "car_2"), "offset"), 0.5, 1e-6);
-  EXPECT_GT(laneParameter(agentNamed(game, "car_2"), "weight_lateral"), 0.0);
+  EXPECT_EQ(laneParameter(agentByName(game, "car_1"), "weight_lateral"), 0.0);
+  EXPECT_GT(laneParameter(agentByName(game, "car_1"), "weight_heading"), 0.0);
+  EXPECT_NEAR(laneParameter(agentByName(game, "car_2"), "offset"), 0.5, 1e-6);
+  EXPECT_GT(laneParameter(agentByName(game, "car_2"), "weight_lateral"), 0.0);
 }
 
 TEST(CommonRoadRouteChoice, AfterTheFirstStepThePositionsBeforeT0TellTheLateralSpeedNotTheHeading) {
@@ -152,9 +152,9 @@ TEST(CommonRoadRouteChoice, AfterTheFirstStepThePositionsBeforeT0TellTheLateralS
   CommonRoadScenario s = straightRoad(2);
   addCar(s, 1, 20.0, 0.0, headingFor(1.0, 15.0), 15.0, 0.0);
   addCar(s, 2, 100.0, 1.0, 0.0, 15.0, headingFor(1.0, 15.0));
-  const Game game = imported(s, 5);
-  EXPECT_EQ(firstLane(agentNamed(game, "car_1")), "2");
-  EXPECT_EQ(firstLane(agentNamed(game, "car_2")), "1");
+  const Game game = importedWithRoutes(s, 5);
+  EXPECT_EQ(firstLane(agentByName(game, "car_1")), "2");
+  EXPECT_EQ(firstLane(agentByName(game, "car_2")), "1");
 }
 
 TEST(CommonRoadRouteChoice, ACarChangingLanesSettlesInItsNewLane) {
@@ -162,8 +162,8 @@ TEST(CommonRoadRouteChoice, ACarChangingLanesSettlesInItsNewLane) {
   // road on the left (9.5 m); the new lane's heading weight turns it along the middle lane, in it.
   CommonRoadScenario s = straightRoad(3);
   addCar(s, 1, 20.0, 0.5, headingFor(1.5, 15.0), 15.0);
-  const Game game = imported(s, 0, nullptr, 6.0);
-  ASSERT_EQ(firstLane(agentNamed(game, "car_1")), "2");
+  const Game game = importedWithRoutes(s, 0, nullptr, 6.0);
+  ASSERT_EQ(firstLane(agentByName(game, "car_1")), "2");
   const GameSolution solution = solveGame(game, SolveRequest{});
   ASSERT_TRUE(solution.result.converged());
   const Vector& last = solution.result.trajectory.x.back();
@@ -178,27 +178,27 @@ TEST(CommonRoadRouteChoice, ACarWhoseLaneAParkedCarBlocksDetoursIntoAFreeNeighbo
   CommonRoadScenario s = straightRoad(3);
   addCar(s, 1, 0.0, kLaneWidth, 0.0, 20.0);
   addParkedCar(s, 9, 30.0, kLaneWidth);
-  EXPECT_EQ(firstLane(agentNamed(imported(s), "car_1")), "1");
+  EXPECT_EQ(firstLane(agentByName(importedWithRoutes(s), "car_1")), "1");
   // Detouring, it is pulled to the new lane's centre line (not kept at its offset from it).
-  EXPECT_NEAR(laneParameter(agentNamed(imported(s), "car_1"), "offset"), 0.0, 1e-9);
+  EXPECT_NEAR(laneParameter(agentByName(importedWithRoutes(s), "car_1"), "offset"), 0.0, 1e-9);
 
   CommonRoadScenario leaning = straightRoad(3);
   addCar(leaning, 1, 0.0, kLaneWidth, headingFor(0.2, 20.0), 20.0);
   addParkedCar(leaning, 9, 30.0, kLaneWidth);
-  EXPECT_EQ(firstLane(agentNamed(imported(leaning), "car_1")), "3");
+  EXPECT_EQ(firstLane(agentByName(importedWithRoutes(leaning), "car_1")), "3");
 
   CommonRoadScenario right_blocked = straightRoad(3);
   addCar(right_blocked, 1, 0.0, kLaneWidth, 0.0, 20.0);
   addParkedCar(right_blocked, 9, 30.0, kLaneWidth);
   addParkedCar(right_blocked, 10, 40.0, 0.0);
-  EXPECT_EQ(firstLane(agentNamed(imported(right_blocked), "car_1")), "3");
+  EXPECT_EQ(firstLane(agentByName(importedWithRoutes(right_blocked), "car_1")), "3");
 
   // A parked car beyond its reach (20 m/s x 3 s + 30 m) or behind it does not move it.
   CommonRoadScenario far = straightRoad(3);
   addCar(far, 1, 0.0, kLaneWidth, 0.0, 20.0);
   addParkedCar(far, 9, 120.0, kLaneWidth);
   addParkedCar(far, 10, -20.0, kLaneWidth);
-  EXPECT_EQ(firstLane(agentNamed(imported(far), "car_1")), "2");
+  EXPECT_EQ(firstLane(agentByName(importedWithRoutes(far), "car_1")), "2");
 }
 
 TEST(CommonRoadRouteChoice, AParkedCarInTheNextLaneletOfTheLaneBlocksItToo) {
@@ -207,19 +207,19 @@ TEST(CommonRoadRouteChoice, AParkedCarInTheNextLaneletOfTheLaneBlocksItToo) {
   CommonRoadScenario s = straightRoad(3, 150.0);
   addCar(s, 1, 100.0, kLaneWidth, 0.0, 20.0);
   addParkedCar(s, 9, 160.0, kLaneWidth);
-  EXPECT_EQ(firstLane(agentNamed(imported(s), "car_1")), "1");
+  EXPECT_EQ(firstLane(agentByName(importedWithRoutes(s), "car_1")), "1");
 
   CommonRoadScenario beyond = straightRoad(3, 150.0);
   addCar(beyond, 1, 100.0, kLaneWidth, 0.0, 20.0);
   addParkedCar(beyond, 9, 200.0, kLaneWidth);
-  EXPECT_EQ(firstLane(agentNamed(imported(beyond), "car_1")), "2");
+  EXPECT_EQ(firstLane(agentByName(importedWithRoutes(beyond), "car_1")), "2");
 }
 
 TEST(CommonRoadRouteChoice, TheDetouringCarPassesTheParkedCarInItsNewLane) {
   CommonRoadScenario s = straightRoad(3);
   addCar(s, 1, 0.0, kLaneWidth, 0.0, 20.0);
   addParkedCar(s, 9, 30.0, kLaneWidth);
-  const Game game = imported(s);
+  const Game game = importedWithRoutes(s);
   const GameSolution solution = solveGame(game, SolveRequest{});
   ASSERT_TRUE(solution.result.converged());
   for (const Vector& x : solution.result.trajectory.x)
@@ -251,7 +251,7 @@ TEST(CommonRoadRouteChoice, OnTheZamRoadCar42PassesTheParkedCarInTheLaneItIsReco
   ASSERT_FALSE(recorded_lane.empty());
   ASSERT_NE(recorded_lane, parked_lane);
 
-  const Game game = imported(scene);
+  const Game game = importedWithRoutes(scene);
   int car = -1;
   for (int i = 0; i < game.agentCount(); ++i)
     if (game.agents[i].name == "car_42") car = i;
@@ -287,17 +287,17 @@ TEST(CommonRoadRouteChoice, TheEgoMovedOnToT0StaysBehindTheRoadUserAheadOfIt) {
   // 12 m behind a car at 6 m/s, at 10 m/s: moved on at its own speed for 1.5 s it would stand 6 m behind that
   // car's centre, 1.5 m from its bumper, closing at 4 m/s. It keeps its gap of 12 m and drives at 6 m/s.
   std::vector<std::string> warnings;
-  const Agent close = agentNamed(imported(egoBehind(12.0, 10.0, 6.0), 15, &warnings), "ego");
+  const Agent close = agentByName(importedWithRoutes(egoBehind(12.0, 10.0, 6.0), 15, &warnings), "ego");
   EXPECT_NEAR(close.x0(0), 20.0 + 6.0 * 1.5, 1e-6);
   EXPECT_NEAR(close.x0(3), 6.0, 1e-9);
   ASSERT_FALSE(warnings.empty());
   EXPECT_NE(warnings.front().find("kept behind car_1"), std::string::npos) << warnings.front();
   // 60 m behind, more than 2 s at its speed: it drives on at its own speed (15 m), and keeps that speed.
-  const Agent far = agentNamed(imported(egoBehind(60.0, 10.0, 6.0), 15), "ego");
+  const Agent far = agentByName(importedWithRoutes(egoBehind(60.0, 10.0, 6.0), 15), "ego");
   EXPECT_NEAR(far.x0(0), 20.0 + 10.0 * 1.5, 1e-6);
   EXPECT_NEAR(far.x0(3), 10.0, 1e-9);
   // 30 m behind: it may close in to 2 s at 10 m/s (20 m between the bumpers), no further.
-  const Agent mid = agentNamed(imported(egoBehind(30.0, 10.0, 6.0), 15), "ego");
+  const Agent mid = agentByName(importedWithRoutes(egoBehind(30.0, 10.0, 6.0), 15), "ego");
   const double leader_at_t0 = 20.0 + 30.0 + 6.0 * 1.5, bumpers = 0.5 * (4.5 + 4.508);
   EXPECT_NEAR(leader_at_t0 - mid.x0(0) - bumpers, 20.0, 1e-6);
   EXPECT_NEAR(mid.x0(3), 6.0, 1e-9);
@@ -311,7 +311,7 @@ TEST(CommonRoadRouteChoice, TheEgoMovedOnToT0IsNotHeldBackByACarThatLeftItsLane)
   s.dynamic_obstacles.clear();
   addCar(s, 1, 32.0, 0.0, headingFor(2.5, 6.0), 6.0);
   std::vector<std::string> warnings;
-  const Agent ego = agentNamed(imported(s, 15, &warnings), "ego");
+  const Agent ego = agentByName(importedWithRoutes(s, 15, &warnings), "ego");
   EXPECT_NEAR(ego.x0(0), 20.0 + 10.0 * 1.5, 1e-6);
   EXPECT_NEAR(ego.x0(3), 10.0, 1e-9);
   for (const std::string& w : warnings) EXPECT_EQ(w.find("kept behind"), std::string::npos) << w;
@@ -320,7 +320,7 @@ TEST(CommonRoadRouteChoice, TheEgoMovedOnToT0IsNotHeldBackByACarThatLeftItsLane)
 TEST(CommonRoadRouteChoice, TheEgoMovedOnToT0BehindACarItOverlapsAtItsStepEndsBumperToBumper) {
   // A planning problem 3 m (centre to centre) behind a car: the two overlap at step 0. Moved on, the ego comes
   // no closer than bumper to bumper, not the overlap again.
-  const Agent ego = agentNamed(imported(egoBehind(3.0, 10.0, 6.0), 15), "ego");
+  const Agent ego = agentByName(importedWithRoutes(egoBehind(3.0, 10.0, 6.0), 15), "ego");
   const double leader_at_t0 = 20.0 + 3.0 + 6.0 * 1.5, bumpers = 0.5 * (4.5 + 4.508);
   EXPECT_NEAR(leader_at_t0 - ego.x0(0), bumpers, 1e-6);
 }

@@ -19,7 +19,7 @@ namespace {
 
 using pilqr::Matrix;
 using pilqr::Vector;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::kInf;
 
 pilqr::Agent doubleIntegrator(const std::string& name, Eigen::Vector4d x0, Eigen::Vector4d goal) {
   pilqr::Agent a;

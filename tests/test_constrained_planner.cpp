@@ -112,10 +112,10 @@ TEST(ConstrainedPlanner, UnmeetableReplanKeepsTheShiftedPlanOrBrakes) {
 // path, planned at dt 0.2 s and replanned at 20 Hz: between two knots it
 // moves up to 0.28 m in the plane, and a plan whose knots just clear the
 // radius cuts into it between them.
-Game quadPastCylinder() { return test::quadPastCylinder(0.2, 0.25); }
+Game constrainedQuadPastCylinder() { return test::quadPastCylinder(0.2, 0.25); }
 
 TEST(ConstrainedPlanner, ObstaclesArePlannedWiderByHalfAStepSoTheMotionBetweenKnotsClearsThem) {
-  const Game game = quadPastCylinder();
+  const Game game = constrainedQuadPastCylinder();
   PlannerOptions options;
   options.plan_horizon = 10;
   const Planner planner(game, options);

@@ -21,7 +21,7 @@
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::kInf;
 
 // Three agents (two unicycles, one quadrotor) with every new field; each case
 // below breaks one thing in it. Line numbers are part of the cases.
@@ -70,7 +70,7 @@ constraints:
     agents: all
 )";
 
-std::string replaced(const std::string& from, const std::string& to) {
+std::string constrainedWith(const std::string& from, const std::string& to) {
   const auto at = kConstrained.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   std::string text = kConstrained;
@@ -144,21 +144,21 @@ TEST(ConstraintLoader, UnconstrainedScenariosStayUnconstrained) {
   EXPECT_FALSE(game.agents[0].hasControlBounds());
 }
 
-// The scenario with its `constraints:` value replaced by `tail`.
+// The scenario with its `constraints:` value constrainedWith by `tail`.
 std::string withConstraints(const std::string& tail) {
   return kConstrained.substr(0, kConstrained.find("constraints:") + 12) + tail;
 }
 
-struct BrokenCase {
+struct BrokenConstraintCase {
   std::string label, text, field, message;
   int line;
 };
-void PrintTo(const BrokenCase& c, std::ostream* os) { *os << c.label; }
+void PrintTo(const BrokenConstraintCase& c, std::ostream* os) { *os << c.label; }
 
-class BrokenConstraint : public ::testing::TestWithParam<BrokenCase> {};
+class BrokenConstraint : public ::testing::TestWithParam<BrokenConstraintCase> {};
 
 TEST_P(BrokenConstraint, NamesTheFieldAndLine) {
-  const BrokenCase& c = GetParam();
+  const BrokenConstraintCase& c = GetParam();
   try {
     loadScenarioString(c.text, "broken.yaml");
     FAIL() << "no error for " << c.label;
@@ -172,55 +172,55 @@ TEST_P(BrokenConstraint, NamesTheFieldAndLine) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BrokenConstraint,
     ::testing::Values(
-        BrokenCase{"short u_min", replaced("u_min: [-1.0, -2.0]", "u_min: [-1.0]"), "agents[0].u_min",
+        BrokenConstraintCase{"short u_min", constrainedWith("u_min: [-1.0, -2.0]", "u_min: [-1.0]"), "agents[0].u_min",
                    "has 1 entries, but dynamics 'unicycle' control has 2", 11},
-        BrokenCase{"long x_max", replaced("x_max: [.inf, .inf, .inf, 4.0]", "x_max: [.inf, .inf, .inf, 4.0, 1.0]"),
+        BrokenConstraintCase{"long x_max", constrainedWith("x_max: [.inf, .inf, .inf, 4.0]", "x_max: [.inf, .inf, .inf, 4.0, 1.0]"),
                    "agents[0].x_max", "has 5 entries, but dynamics 'unicycle' state has 4", 14},
-        BrokenCase{"u_min above u_max", replaced("u_min: [-1.0, -2.0]", "u_min: [-1.0, 3.0]"), "agents[0].u_min[1]",
+        BrokenConstraintCase{"u_min above u_max", constrainedWith("u_min: [-1.0, -2.0]", "u_min: [-1.0, 3.0]"), "agents[0].u_min[1]",
                    "u_min[1] = 3 is above u_max[1] = 2", 11},
-        BrokenCase{"x_min above x_max", replaced("x_min: [-.inf, -.inf, -.inf, 0.0]", "x_min: [-.inf, -.inf, -.inf, 5.0]"),
+        BrokenConstraintCase{"x_min above x_max", constrainedWith("x_min: [-.inf, -.inf, -.inf, 0.0]", "x_min: [-.inf, -.inf, -.inf, 5.0]"),
                    "agents[0].x_min[3]", "x_min[3] = 5 is above x_max[3] = 4", 13},
-        BrokenCase{"lower bound +inf", replaced("u_min: [-1.0, -2.0]", "u_min: [.inf, -2.0]"), "agents[0].u_min[0]",
+        BrokenConstraintCase{"lower bound +inf", constrainedWith("u_min: [-1.0, -2.0]", "u_min: [.inf, -2.0]"), "agents[0].u_min[0]",
                    "admits no value", 11},
-        BrokenCase{"nan bound", replaced("u_min: [-1.0, -2.0]", "u_min: [.nan, -2.0]"), "agents[0].u_min[0]",
+        BrokenConstraintCase{"nan bound", constrainedWith("u_min: [-1.0, -2.0]", "u_min: [.nan, -2.0]"), "agents[0].u_min[0]",
                    "must be a finite number", 11},
-        BrokenCase{"inf outside bounds", replaced("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [0.0, .inf, 0.0, 1.0]"),
+        BrokenConstraintCase{"inf outside bounds", constrainedWith("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [0.0, .inf, 0.0, 1.0]"),
                    "agents[0].x0[1]", "allowed in u_min, u_max, x_min and x_max only", 7},
-        BrokenCase{"inf radius", replaced("radius: 1.0", "radius: .inf"), "constraints[1].radius",
+        BrokenConstraintCase{"inf radius", constrainedWith("radius: 1.0", "radius: .inf"), "constraints[1].radius",
                    "must be a finite number", 34},
-        BrokenCase{"bound not a list", replaced("u_max: [1.0, .inf]", "u_max: 1.0"), "agents[1].u_max",
+        BrokenConstraintCase{"bound not a list", constrainedWith("u_max: [1.0, .inf]", "u_max: 1.0"), "agents[1].u_max",
                    "expected a list", 21},
-        BrokenCase{"unknown type", replaced("type: obstacle\n    center: [2.5, 2.5]", "type: obstacel\n    center: [2.5, 2.5]"),
+        BrokenConstraintCase{"unknown type", constrainedWith("type: obstacle\n    center: [2.5, 2.5]", "type: obstacel\n    center: [2.5, 2.5]"),
                    "constraints[1].type", "unknown constraint type 'obstacel' (did you mean 'obstacle'?)", 32},
-        BrokenCase{"unknown key", replaced("distance: 2.0", "distance: 2.0\n    weight: 1.0"),
+        BrokenConstraintCase{"unknown key", constrainedWith("distance: 2.0", "distance: 2.0\n    weight: 1.0"),
                    "constraints[0].weight", "unknown field 'weight'", 32},
-        BrokenCase{"missing distance", replaced("    distance: 2.0\n", ""), "constraints[0]",
+        BrokenConstraintCase{"missing distance", constrainedWith("    distance: 2.0\n", ""), "constraints[0]",
                    "missing required field 'distance'", 29},
-        BrokenCase{"zero distance", replaced("distance: 2.0", "distance: 0.0"), "constraints[0].distance",
+        BrokenConstraintCase{"zero distance", constrainedWith("distance: 2.0", "distance: 0.0"), "constraints[0].distance",
                    "must be positive", 31},
-        BrokenCase{"negative radius", replaced("radius: 1.0", "radius: -1.0"), "constraints[1].radius",
+        BrokenConstraintCase{"negative radius", constrainedWith("radius: 1.0", "radius: -1.0"), "constraints[1].radius",
                    "must be positive", 34},
-        BrokenCase{"center of 4", replaced("center: [2.5, 2.5]", "center: [2.5, 2.5, 0.0, 1.0]"),
+        BrokenConstraintCase{"center of 4", constrainedWith("center: [2.5, 2.5]", "center: [2.5, 2.5, 0.0, 1.0]"),
                    "constraints[1].center", "has 4 entries, expected 2 (xy) or 3 (xyz)", 33},
-        BrokenCase{"normal of 1", replaced("normal: [0.0, 3.0]", "normal: [1.0]"), "constraints[2].normal",
+        BrokenConstraintCase{"normal of 1", constrainedWith("normal: [0.0, 3.0]", "normal: [1.0]"), "constraints[2].normal",
                    "has 1 entries", 37},
-        BrokenCase{"zero normal", replaced("normal: [0.0, 3.0]", "normal: [0.0, 0.0]"), "constraints[2].normal",
+        BrokenConstraintCase{"zero normal", constrainedWith("normal: [0.0, 3.0]", "normal: [0.0, 0.0]"), "constraints[2].normal",
                    "must not be the zero vector", 37},
-        BrokenCase{"missing offset", replaced("    offset: -8.0\n", ""), "constraints[2]",
+        BrokenConstraintCase{"missing offset", constrainedWith("    offset: -8.0\n", ""), "constraints[2]",
                    "missing required field 'offset'", 36},
-        BrokenCase{"unknown agent", replaced("agents: [b, a]", "agents: [b, aa]"), "constraints[1].agents[1]",
+        BrokenConstraintCase{"unknown agent", constrainedWith("agents: [b, a]", "agents: [b, aa]"), "constraints[1].agents[1]",
                    "unknown agent 'aa' (did you mean 'a'?)", 35},
-        BrokenCase{"agent twice", replaced("agents: [b, a]", "agents: [b, b]"), "constraints[1].agents[1]",
+        BrokenConstraintCase{"agent twice", constrainedWith("agents: [b, a]", "agents: [b, b]"), "constraints[1].agents[1]",
                    "agent 'b' is listed twice", 35},
-        BrokenCase{"agents not all", replaced("agents: [q]", "agents: every"), "constraints[2].agents",
+        BrokenConstraintCase{"agents not all", constrainedWith("agents: [q]", "agents: every"), "constraints[2].agents",
                    "expected 'all' or a list of agent names", 39},
-        BrokenCase{"min_distance of one", replaced("    agents: all\n    distance: 2.0", "    agents: [a]\n    distance: 2.0"),
+        BrokenConstraintCase{"min_distance of one", constrainedWith("    agents: all\n    distance: 2.0", "    agents: [a]\n    distance: 2.0"),
                    "constraints[0].agents", "needs at least two agents", 30},
-        BrokenCase{"obstacle of none", replaced("agents: [b, a]", "agents: []"), "constraints[1].agents",
+        BrokenConstraintCase{"obstacle of none", constrainedWith("agents: [b, a]", "agents: []"), "constraints[1].agents",
                    "needs at least one agent", 35},
-        BrokenCase{"constraints not a list", withConstraints(" {type: min_distance}\n"), "constraints",
+        BrokenConstraintCase{"constraints not a list", withConstraints(" {type: min_distance}\n"), "constraints",
                    "expected a list", 28},
-        BrokenCase{"entry not a map", replaced("  - type: min_distance\n    agents: all\n    distance: 2.0\n", "  - min_distance\n"),
+        BrokenConstraintCase{"entry not a map", constrainedWith("  - type: min_distance\n    agents: all\n    distance: 2.0\n", "  - min_distance\n"),
                    "constraints[0]", "expected a mapping", 29}));
 
 bool mentions(const std::vector<std::string>& lines, const std::vector<std::string>& words) {
@@ -234,7 +234,7 @@ bool mentions(const std::vector<std::string>& lines, const std::vector<std::stri
 
 TEST(ConstraintWarnings, StartOutsideItsBounds) {
   std::vector<std::string> warnings;
-  loadScenarioString(replaced("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [0.0, 0.0, 0.0, 4.5]"), "w.yaml", &warnings);
+  loadScenarioString(constrainedWith("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [0.0, 0.0, 0.0, 4.5]"), "w.yaml", &warnings);
   // The start's 4.5 m/s also takes 2.25 s to brake from at 2 m/s^2, longer than the 1 s plan: a second warning.
   ASSERT_EQ(warnings.size(), 2u);
   EXPECT_TRUE(mentions(warnings, {"agent 'a'", "x0[3] = 4.5", "above x_max[3] = 4"})) << warnings[0];
@@ -244,14 +244,14 @@ TEST(ConstraintWarnings, StartOutsideItsBounds) {
 TEST(ConstraintWarnings, StartsCloserThanAMinDistance) {
   std::vector<std::string> warnings;
   // b starts 1.5 m from a, q far away.
-  loadScenarioString(replaced("x0: [0.0, 5.0, 0.0, 1.0]", "x0: [0.0, 1.5, 0.0, 1.0]"), "w.yaml", &warnings);
+  loadScenarioString(constrainedWith("x0: [0.0, 5.0, 0.0, 1.0]", "x0: [0.0, 1.5, 0.0, 1.0]"), "w.yaml", &warnings);
   ASSERT_EQ(warnings.size(), 1u) << warnings.front();
   EXPECT_TRUE(mentions(warnings, {"constraints[0] (min_distance)", "'a' and 'b'", "1.5 m apart", "2 m"})) << warnings[0];
 }
 
 TEST(ConstraintWarnings, StartInsideAnObstacle) {
   std::vector<std::string> warnings;
-  loadScenarioString(replaced("x0: [0.0, 5.0, 0.0, 1.0]", "x0: [2.0, 2.5, 0.0, 1.0]"), "w.yaml", &warnings);
+  loadScenarioString(constrainedWith("x0: [0.0, 5.0, 0.0, 1.0]", "x0: [2.0, 2.5, 0.0, 1.0]"), "w.yaml", &warnings);
   ASSERT_EQ(warnings.size(), 1u) << warnings.front();
   EXPECT_TRUE(mentions(warnings, {"constraints[1] (obstacle)", "agent 'b'", "inside", "0.5 m from its center"}))
       << warnings[0];
@@ -261,17 +261,17 @@ TEST(ConstraintWarnings, SphereUsesXyzForAQuadrotorAndXyForACar) {
   std::vector<std::string> warnings;
   // The sphere at (2.5, -5, 4), r 0.5: q at z = 1 is outside (3 m above its
   // center is not inside); a car at its xy is inside (planar agents use xy).
-  loadScenarioString(replaced("x0: [0.0, -5.0, 1.0, 0.0, 0.0, 0.0]", "x0: [2.5, -5.0, 1.0, 0.0, 0.0, 0.0]"),
+  loadScenarioString(constrainedWith("x0: [0.0, -5.0, 1.0, 0.0, 0.0, 0.0]", "x0: [2.5, -5.0, 1.0, 0.0, 0.0, 0.0]"),
                      "w.yaml", &warnings);
   EXPECT_TRUE(warnings.empty()) << warnings.front();
-  loadScenarioString(replaced("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [2.5, -5.2, 0.0, 1.0]"), "w.yaml", &warnings);
+  loadScenarioString(constrainedWith("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [2.5, -5.2, 0.0, 1.0]"), "w.yaml", &warnings);
   EXPECT_TRUE(mentions(warnings, {"constraints[3] (obstacle)", "agent 'a'", "inside"}));
 }
 
 TEST(ConstraintWarnings, StartBehindAWall) {
   std::vector<std::string> warnings;
   // The wall: y >= -8 for q (normal [0, 3] normalized, offset -8 m).
-  loadScenarioString(replaced("x0: [0.0, -5.0, 1.0, 0.0, 0.0, 0.0]", "x0: [0.0, -9.0, 1.0, 0.0, 0.0, 0.0]"),
+  loadScenarioString(constrainedWith("x0: [0.0, -5.0, 1.0, 0.0, 0.0, 0.0]", "x0: [0.0, -9.0, 1.0, 0.0, 0.0, 0.0]"),
                      "w.yaml", &warnings);
   ASSERT_EQ(warnings.size(), 1u) << warnings.front();
   EXPECT_TRUE(mentions(warnings, {"constraints[2] (halfplane)", "agent 'q'", "behind the wall", "-9", "-8"}))

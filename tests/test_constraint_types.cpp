@@ -18,6 +18,7 @@
 
 #include "pilqr/constraints/constraint_registry.hpp"
 #include "pilqr/io/scenario_loader.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
@@ -74,11 +75,6 @@ agents:
   return loadScenarioString(text, "example.yaml");
 }
 
-Vector randomVector(int n, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-2.0, 2.0);
-  return Vector::NullaryExpr(n, [&](Eigen::Index) { return u(rng); });
-}
-
 // A row's states and its derivative storage, as ConstraintSet lays them out.
 struct RowCase {
   Vector xa, xb;
@@ -89,8 +85,8 @@ RowCase randomRow(const Game& game, const RowAgents& agents, std::mt19937& rng) 
   RowCase c;
   c.na = game.agents[agents.a].dynamics->stateDim();
   c.nb = agents.pair() ? game.agents[agents.b].dynamics->stateDim() : 0;
-  c.xa = randomVector(c.na, rng);
-  c.xb = randomVector(c.nb, rng);
+  c.xa = test::randomVector(c.na, rng, -2.0, 2.0);
+  c.xb = test::randomVector(c.nb, rng, -2.0, 2.0);
   return c;
 }
 
@@ -208,7 +204,7 @@ TEST_P(ConstraintTypeTest, RestrictsToSubGamesAndRebuildsFromItsArguments) {
   const Constraint& c = *constraint_;
   std::mt19937 rng(9);
   std::vector<Vector> x;
-  for (const auto& a : game_.agents) x.push_back(randomVector(a.dynamics->stateDim(), rng));
+  for (const auto& a : game_.agents) x.push_back(test::randomVector(a.dynamics->stateDim(), rng, -2.0, 2.0));
   const std::vector<int> identity = {0, 1, 2, 3};
   const auto all = valuesByAgents(c, x, identity);
 

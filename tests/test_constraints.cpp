@@ -38,7 +38,7 @@ pilqr::Agent agent(const std::string& name, const std::string& dynamics, std::mt
 }
 
 // Two quadrotors, a unicycle and a double integrator, with every kind of row.
-pilqr::Game mixedGame() {
+pilqr::Game mixedConstraintGame() {
   std::mt19937 rng(7);
   pilqr::Game game;
   game.horizon = 5;
@@ -70,7 +70,7 @@ Vector randomState(const pilqr::Game& game, std::mt19937& rng) {
 }
 
 TEST(ConstraintSet, RowsFollowTheDocumentedLayout) {
-  const pilqr::Game game = mixedGame();
+  const pilqr::Game game = mixedConstraintGame();
   const pilqr::ConstraintSet set(game);
   // 3 state-bound entries, 6 pairs, 2 + 2 obstacle rows, 2 + 2 halfplane rows.
   EXPECT_EQ(set.rowCount(), 3 + 6 + 4 + 4);
@@ -84,7 +84,7 @@ TEST(ConstraintSet, RowsFollowTheDocumentedLayout) {
 }
 
 TEST(ConstraintSet, DistancesUseTheProximityCostsPositions) {
-  const pilqr::Game game = mixedGame();
+  const pilqr::Game game = mixedConstraintGame();
   const pilqr::ConstraintSet set(game);
   Vector x = Vector::Zero(game.stateDim());
   const int o0 = game.stateOffset(0), o1 = game.stateOffset(1), o2 = game.stateOffset(2);
@@ -107,7 +107,7 @@ TEST(ConstraintSet, DistancesUseTheProximityCostsPositions) {
 // differences of the joint value (each type's own derivatives:
 // test_constraint_types.cpp).
 TEST(ConstraintSet, GradientsAndExactHessiansMatchFiniteDifferences) {
-  const pilqr::Game game = mixedGame();
+  const pilqr::Game game = mixedConstraintGame();
   const pilqr::ConstraintSet set(game);
   std::mt19937 rng(3);
   const int n = game.stateDim();
@@ -148,7 +148,7 @@ TEST(ConstraintSet, GradientsAndExactHessiansMatchFiniteDifferences) {
 }
 
 TEST(AugmentedLagrangian, TermsMatchTheirDefinitionAndFiniteDifferences) {
-  const pilqr::Game game = mixedGame();
+  const pilqr::Game game = mixedConstraintGame();
   const pilqr::ConstraintSet set(game);
   pilqr::AugmentedLagrangian al(set, game.horizon);
   al.setPenalty(7.0);
@@ -190,7 +190,7 @@ TEST(AugmentedLagrangian, TermsMatchTheirDefinitionAndFiniteDifferences) {
 }
 
 TEST(ConstraintReport, NamesTheWorstAndCoversEveryType) {
-  pilqr::Game game = mixedGame();
+  pilqr::Game game = mixedConstraintGame();
   const double inf = std::numeric_limits<double>::infinity();
   game.agents[3].u_min = Vector::Constant(2, -1.0);
   game.agents[3].u_max = Vector::Constant(2, inf);

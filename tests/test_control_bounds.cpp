@@ -16,7 +16,7 @@
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::kInf;
 
 Game headOn() { return loadScenarioFile(test::dataPath("head_on2.yaml")); }
 

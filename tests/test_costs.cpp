@@ -19,41 +19,19 @@
 #include "pilqr/game/game.hpp"
 #include "pilqr/game/objective.hpp"
 #include "pilqr/game/trajectory.hpp"
+#include "test_support.hpp"
 
 namespace {
 
 using pilqr::Matrix;
 using pilqr::Vector;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-::testing::AssertionResult nearMatrix(const Matrix& actual, const Matrix& expected, double tol) {
-  if (actual.rows() != expected.rows() || actual.cols() != expected.cols())
-    return ::testing::AssertionFailure() << "size " << actual.rows() << "x" << actual.cols()
-                                         << " vs " << expected.rows() << "x" << expected.cols();
-  if (!actual.allFinite()) return ::testing::AssertionFailure() << "non-finite entries:\n" << actual;
-  const double scale = 1.0 + expected.cwiseAbs().maxCoeff();
-  const double err = (actual - expected).cwiseAbs().maxCoeff();
-  if (err <= tol * scale) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "max error " << err << " > " << tol * scale << "\nactual:\n"
-                                       << actual << "\nexpected:\n"
-                                       << expected;
-}
-
-Vector randomVector(int n, std::mt19937& rng, double lo = -1.0, double hi = 1.0) {
-  std::uniform_real_distribution<double> dist(lo, hi);
-  Vector v(n);
-  for (int i = 0; i < n; ++i) v(i) = dist(rng);
-  return v;
-}
+using pilqr::kInf;
+using pilqr::test::nearMatrix;
+using pilqr::test::randomSpd;
+using pilqr::test::randomVector;
 
 // A full (non-diagonal) symmetric positive definite matrix.
-Matrix randomSpd(int n, std::mt19937& rng) {
-  Matrix M(n, n);
-  for (int i = 0; i < n; ++i) M.col(i) = randomVector(n, rng);
-  return M * M.transpose() + 0.5 * Matrix::Identity(n, n);
-}
-
 double quadratic(const Matrix& M, const Vector& z) { return z.dot(M * z); }
 
 // Central-difference gradient of a scalar function.
@@ -107,9 +85,9 @@ class TrackingCostTest : public ::testing::Test {
     std::mt19937 rng(7);
     cost_.goal = randomVector(4, rng, -3, 3);
     cost_.u_ref = randomVector(2, rng);
-    cost_.Q = randomSpd(4, rng);
-    cost_.R = randomSpd(2, rng);
-    cost_.Qf = randomSpd(4, rng);
+    cost_.Q = randomSpd(4, rng, 0.5);
+    cost_.R = randomSpd(2, rng, 0.5);
+    cost_.Qf = randomSpd(4, rng, 0.5);
     for (int s = 0; s < 5; ++s) points_.push_back({randomVector(4, rng, -4, 4), randomVector(2, rng, -2, 2)});
     // One point sharing some coordinates with the references (zero residual entries).
     Vector x = randomVector(4, rng);
@@ -293,9 +271,9 @@ pilqr::Agent makeAgent(const std::string& name, const std::string& dynamics, std
   a.x0.head(position.size()) = position;
   a.tracking.goal = randomVector(nx, rng, -3, 3);
   a.tracking.u_ref = randomVector(nu, rng, -0.5, 0.5);
-  a.tracking.Q = randomSpd(nx, rng);
-  a.tracking.R = randomSpd(nu, rng);
-  a.tracking.Qf = randomSpd(nx, rng);
+  a.tracking.Q = randomSpd(nx, rng, 0.5);
+  a.tracking.R = randomSpd(nu, rng, 0.5);
+  a.tracking.Qf = randomSpd(nx, rng, 0.5);
   return a;
 }
 

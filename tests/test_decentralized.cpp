@@ -38,7 +38,7 @@ Game offsetPassing() {
   return g;
 }
 
-SolverOptions tight() {
+SolverOptions decentralizedTolerances() {
   SolverOptions o;
   o.tolerance = 1e-7;
   o.max_iterations = 200;
@@ -124,14 +124,14 @@ TEST(Decentralized, ThreadsGiveTheSameIterates) {
 
 void expectCertified(const DecentralizedOptions& d) {
   const Game game = smallCrossingField(2, 3);
-  const DecentralizedResult r = solveDecentralized(game, tight(), d);
+  const DecentralizedResult r = solveDecentralized(game, decentralizedTolerances(), d);
   ASSERT_EQ(r.result.status, SolverStatus::kConverged);
   EXPECT_TRUE(r.potential_monotone);
   // Some agents' neighbourhoods are proper subsets of the field.
   int smallest = game.agentCount();
   for (const auto& s : r.sweeps) smallest = std::min(smallest, s.largest_neighbourhood);
   EXPECT_LT(smallest, game.agentCount());
-  SolverOptions certify = tight();
+  SolverOptions certify = decentralizedTolerances();
   certify.tolerance = 1e-9;
   const NashCertificate nash = certifyNash(game, r.result.trajectory, certify);
   EXPECT_TRUE(nash.holds(1e-4)) << "max gap " << nash.max_gap;
@@ -150,9 +150,9 @@ TEST(Decentralized, SamePotentialAsCentralizedInOneBasin) {
   const Game game = offsetPassing();
   DecentralizedOptions alone;
   alone.max_cluster_size = 1;  // each agent best-responds to the other (a pair in contact would otherwise plan jointly)
-  const DecentralizedResult d = solveDecentralized(game, tight(), alone);
+  const DecentralizedResult d = solveDecentralized(game, decentralizedTolerances(), alone);
   ASSERT_EQ(d.result.status, SolverStatus::kConverged);
-  PotentialIlqr central(game, tight());
+  PotentialIlqr central(game, decentralizedTolerances());
   const SolveResult& c = central.solve();
   ASSERT_TRUE(c.converged());
   // The pass does interact: the proximity term is active somewhere.
@@ -263,7 +263,7 @@ TEST(DecentralizedNeighbours, BroadPhaseFindsTheBruteForceNeighbours) {
   }
 }
 
-int runCli(const std::string& args, std::string* output = nullptr) {
+int runDecentralizedCli(const std::string& args, std::string* output = nullptr) {
   const std::string command = std::string(PILQR_CLI) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string text;
@@ -277,22 +277,22 @@ int runCli(const std::string& args, std::string* output = nullptr) {
 TEST(DecentralizedCli, BadFlagValuesNameTheFlag) {
   const std::string scenario = std::string(PILQR_SCENARIO_DIR) + "/intersection3.yaml";
   std::string out;
-  EXPECT_EQ(runCli("solve " + scenario + " --mode sideways -q", &out), 2);
+  EXPECT_EQ(runDecentralizedCli("solve " + scenario + " --mode sideways -q", &out), 2);
   EXPECT_NE(out.find("--mode"), std::string::npos) << out;
-  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --communication-radius -3 -q", &out), 2);
+  EXPECT_EQ(runDecentralizedCli("solve " + scenario + " --mode decentralized --communication-radius -3 -q", &out), 2);
   EXPECT_NE(out.find("--communication-radius"), std::string::npos) << out;
-  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --max-sweeps 0 -q", &out), 2);
+  EXPECT_EQ(runDecentralizedCli("solve " + scenario + " --mode decentralized --max-sweeps 0 -q", &out), 2);
   EXPECT_NE(out.find("--max-sweeps"), std::string::npos) << out;
-  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --max-cluster-size 0 -q", &out), 2);
+  EXPECT_EQ(runDecentralizedCli("solve " + scenario + " --mode decentralized --max-cluster-size 0 -q", &out), 2);
   EXPECT_NE(out.find("--max-cluster-size"), std::string::npos) << out;
-  EXPECT_EQ(runCli("solve " + scenario + " --mode decentralized --sweep-threads x -q", &out), 2);
+  EXPECT_EQ(runDecentralizedCli("solve " + scenario + " --mode decentralized --sweep-threads x -q", &out), 2);
   EXPECT_NE(out.find("--sweep-threads"), std::string::npos) << out;
 }
 
 TEST(DecentralizedCli, SolvesAndReportsSweeps) {
   const std::string scenario = std::string(PILQR_SCENARIO_DIR) + "/intersection3.yaml";
   std::string out;
-  const int code = runCli("solve " + scenario + " --mode decentralized --sweep-threads 2", &out);
+  const int code = runDecentralizedCli("solve " + scenario + " --mode decentralized --sweep-threads 2", &out);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("decentralized"), std::string::npos) << out;
   EXPECT_NE(out.find("potential after each sweep:"), std::string::npos) << out;

@@ -37,7 +37,7 @@ Game threeCrossings() {
   return g;
 }
 
-SolverOptions tightOptions() {
+SolverOptions decomposedPlannerTolerances() {
   SolverOptions o;
   o.tolerance = 1e-10;
   o.stationarity_tolerance = 1e-7;
@@ -55,7 +55,7 @@ TEST(DecomposedPlanner, EqualsTheJointPlannerWhileGroupsStayApart) {
   const Game g = threeCrossings();
   PlannerOptions options;
   options.plan_horizon = 20;
-  options.solver = tightOptions();
+  options.solver = decomposedPlannerTolerances();
   PlannerOptions joint_options = options;
   joint_options.decompose = false;
   PlannerOptions sparse_options = options;
@@ -124,7 +124,7 @@ TEST(DecomposedPlanner, MergesWhenGroupsMeetAndStaysAnEquilibrium) {
   const Game g = twoPairsHeadOn();
   PlannerOptions options;
   options.plan_horizon = 10;
-  options.solver = tightOptions();
+  options.solver = decomposedPlannerTolerances();
   options.decomposition.min_agents = 2;  // decompose this small game
   options.decomposition.threads = 2;
   Planner planner(g, options);

@@ -17,12 +17,13 @@
 #include "pilqr/ilqr/ilqr.hpp"
 #include "pilqr/solve/solve_game.hpp"
 #include "field_fixture.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::test::kNaN;
+using pilqr::kInf;
 
 // Two crossings 30 m apart (four agents, two components), and eight agents as
 // four such crossings so that solveDecomposedIfSplit takes the game.

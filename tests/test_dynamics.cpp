@@ -20,6 +20,7 @@
 
 #include "pilqr/dynamics/discrete_dynamics.hpp"
 #include "pilqr/dynamics/registry.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -30,22 +31,10 @@ using pilqr::Matrix;
 using pilqr::Vector;
 
 constexpr double kDt = 0.1;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using pilqr::test::kNaN;
+using pilqr::test::nearMatrix;
 
 // |a - b| <= tol * (1 + max|entry|), entry by entry: absolute near zero, relative for large entries.
-::testing::AssertionResult nearMatrix(const Matrix& actual, const Matrix& expected, double tol) {
-  if (actual.rows() != expected.rows() || actual.cols() != expected.cols())
-    return ::testing::AssertionFailure() << "size " << actual.rows() << "x" << actual.cols()
-                                         << " vs " << expected.rows() << "x" << expected.cols();
-  if (!actual.allFinite()) return ::testing::AssertionFailure() << "non-finite entries:\n" << actual;
-  const double scale = 1.0 + expected.cwiseAbs().maxCoeff();
-  const double err = (actual - expected).cwiseAbs().maxCoeff();
-  if (err <= tol * scale) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "max error " << err << " > " << tol * scale << "\nactual:\n"
-                                       << actual << "\nexpected:\n"
-                                       << expected;
-}
-
 // Random state / control for a model. The quadrotor pitch stays within +-1 rad
 // (its Euler-angle kinematics are singular at +-pi/2).
 struct Sample {

@@ -28,13 +28,13 @@
 namespace pilqr {
 namespace {
 
-SolverOptions scenarioOptions(const Game& game) {
+SolverOptions equilibriaOptions(const Game& game) {
   SolverOptions options;
   applySolverSettings(game.solver_defaults.settings, options);
   return options;
 }
 
-Game intersection() { return loadScenarioFile(test::scenarioPath("intersection3.yaml")); }
+using test::intersection;
 
 // A found equilibrium of the intersection's shape whose positions are offset by `shift` m.
 FoundEquilibrium offsetCopy(const Game& game, const SolveResult& base, double shift, double potential) {
@@ -49,7 +49,7 @@ FoundEquilibrium offsetCopy(const Game& game, const SolveResult& base, double sh
 
 TEST(MergeDuplicates, SamePotentialAndPathsMergeOthersStay) {
   const Game game = intersection();
-  PotentialIlqr solver(game, scenarioOptions(game));
+  PotentialIlqr solver(game, equilibriaOptions(game));
   const SolveResult base = solver.solve();
   DuplicateTolerance tolerance;  // 1e-5 relative, 0.05 m
   std::vector<FoundEquilibrium> candidates = {
@@ -74,7 +74,7 @@ TEST(MergeDuplicates, SamePotentialAndPathsMergeOthersStay) {
 
 TEST(SelectEquilibrium, EachRulePicksItsOwn) {
   const Game game = intersection();
-  PotentialIlqr solver(game, scenarioOptions(game));
+  PotentialIlqr solver(game, equilibriaOptions(game));
   const SolveResult base = solver.solve();
   std::vector<FoundEquilibrium> list = {offsetCopy(game, base, 0.0, 100.0), offsetCopy(game, base, 0.5, 110.0),
                                         offsetCopy(game, base, 2.0, 120.0)};
@@ -147,7 +147,7 @@ TEST(GuidedGame, AShortGuidedSolveRealizesEveryClassOfTheIntersection) {
   const Game game = intersection();
   Game relaxed = game;
   relaxed.couplings.clear();
-  SolverOptions options = scenarioOptions(game);
+  SolverOptions options = equilibriaOptions(game);
   PotentialIlqr free_solver(relaxed, options);
   const SolveResult free_paths = free_solver.solve();
   const InteractionIndex index(game);
@@ -170,7 +170,7 @@ TEST(GuidedGame, AShortGuidedSolveRealizesEveryClassOfTheIntersection) {
 TEST(GuidedStartSolver, ReusedForEveryClassItSolvesAsAFreshGuidedGame) {
   const Game game = intersection();
   const Game relaxed = withoutInteraction(game);
-  SolverOptions options = scenarioOptions(game);
+  SolverOptions options = equilibriaOptions(game);
   PotentialIlqr free_solver(relaxed, options);
   const SolveResult free_paths = free_solver.solve();
   const auto conflicts = findConflicts(InteractionIndex(game), free_paths.trajectory.x, 1.25);
@@ -204,7 +204,7 @@ TEST(NashCertifier, ReusedItCertifiesEachTrajectoryAsAFreshCertificate) {
     EnumerationOptions enumeration;
     enumeration.count = 3;
     enumeration.certify = false;
-    const EquilibriumSet set = enumerateEquilibria(game, scenarioOptions(game), enumeration);
+    const EquilibriumSet set = enumerateEquilibria(game, equilibriaOptions(game), enumeration);
     ASSERT_GE(set.equilibria.size(), 2u) << scenario;
     std::vector<Trajectory> trajectories;
     for (const FoundEquilibrium& e : set.equilibria) trajectories.push_back(e.result.trajectory);
@@ -257,7 +257,7 @@ void expectDistinctCertified(const Game& game, const EquilibriumSet& set) {
 
 TEST(EnumerateEquilibria, TheIntersectionHasManyAndTheLowestIsTheRestartsBest) {
   const Game game = intersection();
-  const SolverOptions options = scenarioOptions(game);
+  const SolverOptions options = equilibriaOptions(game);
   EnumerationOptions enumeration;
   enumeration.count = 8;
   enumeration.threads = 2;
@@ -300,7 +300,7 @@ TEST(EnumerateEquilibria, TheIntersectionHasManyAndTheLowestIsTheRestartsBest) {
 // class lies far from the default start's, docs/equilibria.md).
 TEST(EnumerateEquilibria, RoundsNearTheBestReachWhatSeedingEveryClassReaches) {
   const Game game = crossingGame(5, 6);
-  const SolverOptions options = scenarioOptions(game);
+  const SolverOptions options = equilibriaOptions(game);
   EnumerationOptions every;
   every.count = 2;
   every.threads = 2;
@@ -323,7 +323,7 @@ TEST(EnumerateEquilibria, RoundsNearTheBestReachWhatSeedingEveryClassReaches) {
 TEST(EnumerateEquilibria, SolveGameReturnsTheSelectedOneAsTheResult) {
   const Game game = intersection();
   SolveRequest request;
-  request.options = scenarioOptions(game);
+  request.options = equilibriaOptions(game);
   request.equilibria = 4;
   request.threads = 2;
   const GameSolution lowest = solveGame(game, request);
@@ -348,12 +348,12 @@ TEST(EnumerateEquilibria, ConstrainedGamesGiveGeneralizedEquilibria) {
   EnumerationOptions enumeration;
   enumeration.count = 3;
   enumeration.threads = 2;
-  const EquilibriumSet set = enumerateEquilibria(game, scenarioOptions(game), enumeration);
+  const EquilibriumSet set = enumerateEquilibria(game, equilibriaOptions(game), enumeration);
   ASSERT_GE(set.equilibria.size(), 2u);
   expectDistinctCertified(game, set);
   for (const auto& q : set.equilibria) {
     EXPECT_TRUE(q.result.constraints.present);
-    EXPECT_LE(q.result.constraints.max_violation, scenarioOptions(game).constraint_tolerance);
+    EXPECT_LE(q.result.constraints.max_violation, equilibriaOptions(game).constraint_tolerance);
   }
 }
 
@@ -374,7 +374,7 @@ TEST(EnumerateEquilibria, IndependentGroupsAreEnumeratedApartAndCombined) {
     }
   for (int i = 0; i < game.agentCount(); ++i)
     for (int j = i + 1; j < game.agentCount(); ++j) game.couplings.push_back(proximityCoupling(i, j, 2.4, 100.0, 100.0));
-  const SolverOptions options = scenarioOptions(one);
+  const SolverOptions options = equilibriaOptions(one);
   EnumerationOptions enumeration;
   enumeration.count = 4;
   enumeration.threads = 2;
@@ -443,9 +443,9 @@ TEST(ObstacleSides, TheEnumerationFindsTheLowerEquilibriumRoundTheObstaclesOther
   EnumerationOptions enumeration;
   enumeration.threads = 2;
   enumeration.obstacle_sides = false;
-  const EquilibriumSet without = enumerateEquilibria(game, scenarioOptions(game), enumeration);
+  const EquilibriumSet without = enumerateEquilibria(game, equilibriaOptions(game), enumeration);
   enumeration.obstacle_sides = true;
-  const EquilibriumSet with = enumerateEquilibria(game, scenarioOptions(game), enumeration);
+  const EquilibriumSet with = enumerateEquilibria(game, equilibriaOptions(game), enumeration);
   ASSERT_FALSE(without.equilibria.empty());
   ASSERT_FALSE(with.equilibria.empty());
   expectDistinctCertified(game, with);

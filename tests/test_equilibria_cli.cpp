@@ -22,7 +22,7 @@ using nlohmann::json;
 using test::CliRun;
 using test::runCli;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using pilqr::test::contains;
 
 class EquilibriaCli : public ::testing::Test {
  protected:

@@ -23,7 +23,7 @@ namespace {
 
 using namespace pilqr;
 
-SolverOptions tight() {
+SolverOptions certificateTolerances() {
   SolverOptions o;
   o.tolerance = 1e-10;
   o.max_iterations = 200;
@@ -151,10 +151,10 @@ TEST(FeedbackCertificate, LqFeedbackNashPassesAndOpenLoopNashPassesOnlyOpenLoop)
     const auto none = zeroGains(LqGame::K, LqGame::m, LqGame::n);
     // Feedback certificate (the others keep their gains) and, with zero
     // gains, the open-loop one (the others keep their controls).
-    const NashCertificate fb_feedback = certifyFeedbackNash(game, fb, fb_gains, tight());
-    const NashCertificate fb_open_loop = certifyFeedbackNash(game, fb, none, tight());
-    const NashCertificate ol_open_loop = certifyFeedbackNash(game, ol, none, tight());
-    const NashCertificate ol_feedback = certifyFeedbackNash(game, ol, fb_gains, tight());
+    const NashCertificate fb_feedback = certifyFeedbackNash(game, fb, fb_gains, certificateTolerances());
+    const NashCertificate fb_open_loop = certifyFeedbackNash(game, fb, none, certificateTolerances());
+    const NashCertificate ol_open_loop = certifyFeedbackNash(game, ol, none, certificateTolerances());
+    const NashCertificate ol_feedback = certifyFeedbackNash(game, ol, fb_gains, certificateTolerances());
     EXPECT_LT(fb_feedback.max_gap, 1e-9) << "seed " << seed;
     EXPECT_LT(ol_open_loop.max_gap, 1e-9) << "seed " << seed;
     EXPECT_GT(fb_open_loop.max_gap, 1e-4) << "seed " << seed;
@@ -178,10 +178,10 @@ TEST(FeedbackCertificate, CrossTermLqEquilibriaPassAndThoseWithoutTheTermFail) {
     plain.realize(plain.solve(true), plain_fb, plain_fb_gains);
     plain.realize(plain.solve(false), plain_ol, plain_ol_gains);
     const auto none = zeroGains(LqGame::K, LqGame::m, LqGame::n);
-    EXPECT_LT(certifyFeedbackNash(game, fb, fb_gains, tight()).max_gap, 1e-9) << "seed " << seed;
-    EXPECT_LT(certifyFeedbackNash(game, ol, none, tight()).max_gap, 1e-9) << "seed " << seed;
-    EXPECT_GT(certifyFeedbackNash(game, plain_fb, plain_fb_gains, tight()).max_gap, 1e-4) << "seed " << seed;
-    EXPECT_GT(certifyFeedbackNash(game, plain_ol, none, tight()).max_gap, 1e-4) << "seed " << seed;
+    EXPECT_LT(certifyFeedbackNash(game, fb, fb_gains, certificateTolerances()).max_gap, 1e-9) << "seed " << seed;
+    EXPECT_LT(certifyFeedbackNash(game, ol, none, certificateTolerances()).max_gap, 1e-9) << "seed " << seed;
+    EXPECT_GT(certifyFeedbackNash(game, plain_fb, plain_fb_gains, certificateTolerances()).max_gap, 1e-4) << "seed " << seed;
+    EXPECT_GT(certifyFeedbackNash(game, plain_ol, none, certificateTolerances()).max_gap, 1e-4) << "seed " << seed;
   }
 }
 
@@ -193,7 +193,7 @@ TEST(FeedbackCertificate, DivergingPolicyFailsTheVerdict) {
   game.realize(game.solve(true), fb, gains);
   for (auto& K : gains) K *= 1e4;
   fb.x[0](0) += 1.0;  // the closed loop is driven away from the nominal from the start
-  const NashCertificate c = certifyFeedbackNash(game, fb, gains, tight());
+  const NashCertificate c = certifyFeedbackNash(game, fb, gains, certificateTolerances());
   EXPECT_TRUE(std::isinf(c.max_gap));
   EXPECT_EQ(c.agents[0].best_response_status, SolverStatus::kDiverged);
 }
@@ -220,7 +220,7 @@ TEST(FeedbackCertificate, PerturbedPolicyGapMatchesBruteForceMinimum) {
   game.realize(game.solve(true), fb, gains);
   Trajectory perturbed = fb;
   for (int k = 0; k < LqGame::K; k += 2) perturbed.u[k](0) += 0.5;  // agent 0's feedforward only
-  const NashCertificate c = certifyFeedbackNash(game, perturbed, gains, tight());
+  const NashCertificate c = certifyFeedbackNash(game, perturbed, gains, certificateTolerances());
   EXPECT_GT(c.agents[0].gap, 1e-3);
 
   // The cost is quadratic in v: central differences (step 1) give its exact
@@ -263,10 +263,10 @@ TEST(FeedbackCertificate, ConvergedFeedbackIlqGamesOnTheIntersection) {
   IlqGamesSolver solver(game, Equilibrium::kFeedback, options);
   const SolveResult& result = solver.solve();
   ASSERT_EQ(result.status, SolverStatus::kConverged);
-  const NashCertificate c = certifyFeedbackNash(game, result.trajectory, result.gains, tight());
+  const NashCertificate c = certifyFeedbackNash(game, result.trajectory, result.gains, certificateTolerances());
   EXPECT_LT(c.max_gap, 1e-6);
   // The same solution is no open-loop equilibrium: the certificates differ.
-  EXPECT_GT(certifyNash(game, result.trajectory, tight()).max_gap, 100.0 * std::max(c.max_gap, 1e-10));
+  EXPECT_GT(certifyNash(game, result.trajectory, certificateTolerances()).max_gap, 100.0 * std::max(c.max_gap, 1e-10));
   for (const auto& a : c.agents) EXPECT_TRUE(std::isfinite(a.cost));
 }
 
@@ -279,7 +279,7 @@ TEST(FeedbackCertificate, BenchmarkGapUsesTheGainsTheSolverReports) {
   IlqGamesSolver solver(game, Equilibrium::kFeedback, options);
   const SolveResult& result = solver.solve();
   ASSERT_EQ(result.status, SolverStatus::kMaxIterations);
-  const double reported = certifyFeedbackNash(game, result.trajectory, result.gains, tight()).max_gap;
+  const double reported = certifyFeedbackNash(game, result.trajectory, result.gains, certificateTolerances()).max_gap;
   EXPECT_GT(reported, 1e-6);
   EXPECT_NEAR(feedbackGap(game)(result.trajectory), reported, 1e-12 * std::max(1.0, reported));
 }
@@ -288,13 +288,13 @@ TEST(FeedbackCertificate, BenchmarkGapUsesTheGainsTheSolverReports) {
 // potential minimizer both find the same (tiny) gaps and best-response costs.
 TEST(FeedbackCertificate, ZeroGainsReduceToTheOpenLoopCertificate) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  PotentialIlqr potential(game, tight());
+  PotentialIlqr potential(game, certificateTolerances());
   Trajectory t = potential.solve().trajectory;
   for (int k = 0; k < game.horizon; k += 5) t.u[k](0) += 0.2;  // off the equilibrium
   t.x = rollout(game, t.u);
   const auto none = zeroGains(game.horizon, game.controlDim(), game.stateDim());
-  const NashCertificate feedback = certifyFeedbackNash(game, t, none, tight());
-  const NashCertificate open_loop = certifyNash(game, t, tight());
+  const NashCertificate feedback = certifyFeedbackNash(game, t, none, certificateTolerances());
+  const NashCertificate open_loop = certifyNash(game, t, certificateTolerances());
   EXPECT_GT(open_loop.max_gap, 1e-6);
   for (int i = 0; i < game.agentCount(); ++i) {
     EXPECT_NEAR(feedback.agents[i].cost, open_loop.agents[i].cost, 1e-9 * std::abs(open_loop.agents[i].cost));

@@ -22,13 +22,7 @@ namespace fs = std::filesystem;
 using test::CliRun;
 using test::runCli;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
-}
+using pilqr::test::contains;
 
 class FitCli : public ::testing::Test {
  protected:
@@ -40,10 +34,10 @@ class FitCli : public ::testing::Test {
     std::ostringstream text;
     text << in.rdbuf();
     // The unseen game: other goals (positions and speeds) and coupling weight.
-    std::string truth = replaced(text.str(), "goal: [0.0,  8.0, 1.5708, 0.0]", "goal: [0.8, 7.0, 1.5708, 0.5]");
-    truth = replaced(truth, "goal: [-8.0, 0.0, 3.1416, 0.0]", "goal: [-7.0, 0.6, 3.1416, 0.8]");
-    truth = replaced(truth, "goal: [5.66, 5.66, 0.7854, 0.0]", "goal: [6.0, 5.2, 0.7854, 0.3]");
-    truth = replaced(truth, "weight: 100.0", "weight: 140.0");
+    std::string truth = test::replaced(text.str(), "goal: [0.0,  8.0, 1.5708, 0.0]", "goal: [0.8, 7.0, 1.5708, 0.5]");
+    truth = test::replaced(truth, "goal: [-8.0, 0.0, 3.1416, 0.0]", "goal: [-7.0, 0.6, 3.1416, 0.8]");
+    truth = test::replaced(truth, "goal: [5.66, 5.66, 0.7854, 0.0]", "goal: [6.0, 5.2, 0.7854, 0.3]");
+    truth = test::replaced(truth, "weight: 100.0", "weight: 140.0");
     std::ofstream(path("truth.yaml")) << truth;
     const CliRun solve = runCli("solve " + path("truth.yaml") + " -q -o " + path("obs.json"));
     ASSERT_EQ(solve.exit_code, 0) << solve.output;

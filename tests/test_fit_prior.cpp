@@ -10,6 +10,7 @@
 
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/sensitivity/game_fit.hpp"
+#include "polished_equilibrium.hpp"
 
 namespace pilqr {
 namespace {
@@ -33,12 +34,7 @@ agents:
                             "two_lane_terms.yaml");
 }
 
-Trajectory equilibriumOf(const Game& game) {
-  const EquilibriumSolution s = solveEquilibrium(game, equilibriumKindOf(game), SolverOptions{});
-  const EquilibriumSensitivity polished(game, s.result.trajectory, {}, s.multipliers);
-  EXPECT_TRUE(polished.report().usable()) << polished.report().message;
-  return polished.trajectory();
-}
+using test::polishedEquilibrium;
 
 const std::vector<std::string> kPaths = {"agents[a].costs[0].nominal_speed", "agents[a].costs[0].offset",
                                          "agents[a].costs[1].offset", "agents[a].goal[2]"};
@@ -47,7 +43,7 @@ TEST(FitPrior, KeepsTheUnseenAtItsPriorSplitsTheConfoundedAndRecoversTheRest) {
   // Truth: speed 4 (not 3), offsets summing to -0.8 (the scenario's: 0).
   const Game scenario = twoLaneTerms(3.0, 0.0, 0.0), truth = twoLaneTerms(4.0, -0.3, -0.5);
   const ParameterSet params(scenario, kPaths);
-  const ObservationSet obs = observe(truth, equilibriumOf(truth));
+  const ObservationSet obs = observe(truth, polishedEquilibrium(truth));
   FitOptions options;
   options.inverse_kkt_start = false;
   FitPrior prior;
@@ -90,7 +86,7 @@ TEST(FitPrior, WithoutThePriorTheSplitIsLeftToTheStart) {
   FitOptions options;
   options.inverse_kkt_start = false;
   options.noise = 1e-3;
-  const FitResult fit = fitGame(scenario, observe(truth, equilibriumOf(truth)), params, options);
+  const FitResult fit = fitGame(scenario, observe(truth, polishedEquilibrium(truth)), params, options);
   EXPECT_FALSE(fit.has_prior);
   EXPECT_NEAR(fit.theta(0), 4.0, 1e-5);
   EXPECT_NEAR(fit.theta(1) + fit.theta(2), -0.8, 1e-4);
@@ -104,7 +100,7 @@ TEST(FitPrior, AShortNoisyObservationCannotDriveAnOffsetAway) {
   // the noise with the offset; the prior (width 0.5 m) holds it nearer.
   const Game scenario = twoLaneTerms(3.0, 0.0, 0.0), truth = twoLaneTerms(3.5, -0.4, -0.4);
   const ParameterSet params(scenario, {kPaths[0], kPaths[1]});
-  ObservationSet obs = observe(truth, equilibriumOf(truth), {}, {0, 1, 2, 3, 4, 5}, true);
+  ObservationSet obs = observe(truth, polishedEquilibrium(truth), {}, {0, 1, 2, 3, 4, 5}, true);
   for (std::size_t i = 0; i < obs.items.size(); ++i) obs.items[i].value(1) += i % 2 ? 0.05 : -0.05;
   FitOptions options;
   options.inverse_kkt_start = false;
@@ -140,7 +136,7 @@ agents:
 TEST(FitPrior, RefusesABadPrior) {
   const Game game = twoLaneTerms(3.0, 0.0, 0.0);
   const ParameterSet params(game, {kPaths[0], kPaths[1]});
-  const ObservationSet obs = observe(game, equilibriumOf(game));
+  const ObservationSet obs = observe(game, polishedEquilibrium(game));
   FitOptions options;
   FitPrior prior;
   prior.width = Eigen::Vector2d(1.0, 0.0);

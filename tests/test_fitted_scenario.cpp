@@ -14,13 +14,6 @@
 namespace pilqr {
 namespace {
 
-std::string fileText(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 void expectSameAgents(const Game& a, const Game& b) {
   ASSERT_EQ(a.agentCount(), b.agentCount());
   for (int i = 0; i < a.agentCount(); ++i) {
@@ -46,7 +39,7 @@ void expectSameAgents(const Game& a, const Game& b) {
 
 TEST(FittedScenario, ReadsBackAsTheFittedGame) {
   const std::string path = test::scenarioPath("mixed_crossing.yaml");
-  const std::string text = fileText(path);
+  const std::string text = test::readText(path);
   const Game game = loadScenarioFile(path);
   const ParameterSet params(game, {"agents[car].goal[0,3]", "agents[robot].Q", "agents[walker_south].R",
                                    "couplings[2].d_prox", "couplings[1].weight"});

@@ -12,11 +12,12 @@
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/sensitivity/game_fit.hpp"
 #include "test_support.hpp"
+#include "polished_equilibrium.hpp"
 
 namespace pilqr {
 namespace {
 
-Game intersection() { return loadScenarioFile(test::scenarioPath("intersection3.yaml")); }
+using test::intersection;
 
 // The scenario with other goals (position and speed) and coupling weight.
 Game unseenIntersection() {
@@ -29,13 +30,7 @@ Game unseenIntersection() {
 }
 
 // The equilibrium polished to rounding (a solver's answer is ~1e-5 off).
-Trajectory equilibriumOf(const Game& game) {
-  const EquilibriumKind kind = equilibriumKindOf(game);
-  const EquilibriumSolution s = solveEquilibrium(game, kind, SolverOptions{});
-  const EquilibriumSensitivity polished(game, s.result.trajectory, {}, s.multipliers);
-  EXPECT_TRUE(polished.report().usable()) << polished.report().message;
-  return polished.trajectory();
-}
+using test::polishedEquilibrium;
 
 const std::vector<std::string> kGoalsAndWeight = {"agents[car1].goal", "agents[car2].goal", "agents[car3].goal",
                                                   "couplings[0].weight"};
@@ -43,7 +38,7 @@ const std::vector<std::string> kGoalsAndWeight = {"agents[car1].goal", "agents[c
 TEST(GameFit, RecoversGoalsSpeedsAndWeightFromCompleteObservations) {
   const Game scenario = intersection(), truth = unseenIntersection();
   const ParameterSet params(scenario, kGoalsAndWeight);
-  const ObservationSet obs = observe(truth, equilibriumOf(truth));
+  const ObservationSet obs = observe(truth, polishedEquilibrium(truth));
   ASSERT_TRUE(obs.complete(scenario));
   const FitResult fit = fitGame(scenario, obs, params);
   ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
@@ -87,7 +82,7 @@ couplings:
   };
   const Game start = scenario(0.0, 0.0), truth = scenario(2.0, -0.4);
   const ParameterSet params(start, {"agents[a].costs[0].weight_speed", "agents[a].costs[0].offset"});
-  const FitResult fit = fitGame(start, observe(truth, equilibriumOf(truth)), params);
+  const FitResult fit = fitGame(start, observe(truth, polishedEquilibrium(truth)), params);
   ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
   EXPECT_NEAR(fit.theta(0), 2.0, 1e-4);
   EXPECT_NEAR(fit.theta(1), -0.4, 1e-5);
@@ -96,7 +91,7 @@ couplings:
 TEST(GameFit, InverseKktStartIsExactForCompleteObservations) {
   const Game scenario = intersection(), truth = unseenIntersection();
   const ParameterSet params(scenario, kGoalsAndWeight);
-  const InverseKktResult start = inverseKktStart(scenario, observe(truth, equilibriumOf(truth)), params);
+  const InverseKktResult start = inverseKktStart(scenario, observe(truth, polishedEquilibrium(truth)), params);
   ASSERT_TRUE(start.applicable);
   EXPECT_EQ(start.rank, 10);  // 13 entries, 3 heading goals without weight
   EXPECT_LT(start.residual, 1e-8 * start.residual_initial);
@@ -116,7 +111,7 @@ TEST(GameFit, InverseKktNormalizesAScaleFreeFit) {
   Vector theta = params.values(scenario);
   for (int j = 0; j < theta.size(); ++j) theta(j) *= 1.0 + 0.3 * std::sin(1.7 * j);
   params.apply(truth, theta);
-  const InverseKktResult start = inverseKktStart(scenario, observe(truth, equilibriumOf(truth)), params);
+  const InverseKktResult start = inverseKktStart(scenario, observe(truth, polishedEquilibrium(truth)), params);
   ASSERT_TRUE(start.applicable);
   EXPECT_EQ(start.rank, params.size() - 1);  // every direction but the scale
   const double cosine = start.theta.dot(theta) / (start.theta.norm() * theta.norm());
@@ -130,7 +125,7 @@ TEST(GameFit, RecoversFromThePositionsAtHalfTheKnots) {
                                        "agents[car3].goal[0,1,3]", "couplings[0].weight"});
   std::vector<int> knots;
   for (int k = 0; k <= scenario.horizon; k += 2) knots.push_back(k);
-  const ObservationSet obs = observe(truth, equilibriumOf(truth), {}, knots, true);
+  const ObservationSet obs = observe(truth, polishedEquilibrium(truth), {}, knots, true);
   EXPECT_FALSE(obs.complete(scenario));
   const FitResult fit = fitGame(scenario, obs, params);
   ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
@@ -148,7 +143,7 @@ TEST(GameFit, RecoversTheObservedAgentsGoals) {
   const ParameterSet params(scenario, {"agents[car1].goal[0,1]", "agents[car2].goal[0,1]"});
   Game truth = scenario;
   params.apply(truth, Eigen::Vector4d(0.4, 7.5, -7.5, 0.3));
-  const ObservationSet obs = observe(truth, equilibriumOf(truth), {0, 1}, {}, true);
+  const ObservationSet obs = observe(truth, polishedEquilibrium(truth), {0, 1}, {}, true);
   const FitResult fit = fitGame(scenario, obs, params);
   ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
   EXPECT_LT(fit.rms, 1e-6);
@@ -164,7 +159,7 @@ TEST(GameFit, NoisyPartialObservationsWithinTheirUncertainty) {
                                        "agents[car3].goal[0,1,3]", "couplings[0].weight"});
   std::vector<int> knots;
   for (int k = 0; k <= scenario.horizon; k += 2) knots.push_back(k);
-  ObservationSet obs = observe(truth, equilibriumOf(truth), {}, knots, true);
+  ObservationSet obs = observe(truth, polishedEquilibrium(truth), {}, knots, true);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.1);
   for (auto& o : obs.items)
@@ -191,7 +186,7 @@ TEST(GameFit, SaysWhenItEndsFarFromTheObservations) {
   const ParameterSet params(scenario, {"couplings[0].weight"});
   std::vector<int> knots;
   for (int k = 0; k <= scenario.horizon; k += 2) knots.push_back(k);
-  ObservationSet obs = observe(truth, equilibriumOf(truth), {}, knots, true);
+  ObservationSet obs = observe(truth, polishedEquilibrium(truth), {}, knots, true);
   std::mt19937 rng(11);
   std::normal_distribution<double> noise(0.0, 0.1);
   for (auto& o : obs.items)
@@ -210,7 +205,7 @@ TEST(GameFit, OneAgentsWeightOfANonPotentialGame) {
   const ParameterSet params(scenario, {"couplings[0].weight.car", "agents[truck].goal[1]"});
   Game truth = scenario;
   params.apply(truth, Eigen::Vector2d(70.0, 0.6));
-  const FitResult fit = fitGame(scenario, observe(truth, equilibriumOf(truth)), params);
+  const FitResult fit = fitGame(scenario, observe(truth, polishedEquilibrium(truth)), params);
   ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
   EXPECT_EQ(fit.sensitivity.kind, EquilibriumKind::kOpenLoopGame);
   EXPECT_NEAR(fit.theta(0), 70.0, 0.01);
@@ -224,7 +219,7 @@ TEST(GameFit, ConstrainedGameFromPositions) {
   const ParameterSet params(scenario, {"agents[car2].goal[0,1]", "agents[car3].Q[3]"});
   Game truth = scenario;
   params.apply(truth, Eigen::Vector3d(-7.5, 0.3, 1.3));
-  const FitResult fit = fitGame(scenario, observe(truth, equilibriumOf(truth), {}, {}, true), params);
+  const FitResult fit = fitGame(scenario, observe(truth, polishedEquilibrium(truth), {}, {}, true), params);
   ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
   EXPECT_EQ(fit.sensitivity.kind, EquilibriumKind::kConstrainedPotential);
   EXPECT_GT(fit.sensitivity.active_rows, 0);  // derivatives through the active constraints

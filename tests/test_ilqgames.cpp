@@ -16,7 +16,7 @@
 namespace pilqr {
 namespace {
 
-SolverOptions tight() {
+SolverOptions ilqgamesTolerances() {
   SolverOptions o;
   o.tolerance = 1e-12;
   return o;
@@ -32,7 +32,7 @@ Game asymmetric(Game game, double ratio) {
 TEST(IlqGames, UncoupledGameEqualsEachAgentsOptimum) {
   Game game = loadScenarioFile(test::dataPath("t_junction3.yaml"));
   game.couplings.clear();
-  PotentialIlqr reference(game, tight());
+  PotentialIlqr reference(game, ilqgamesTolerances());
   const Trajectory expected = reference.solve().trajectory;
   for (Equilibrium e : {Equilibrium::kOpenLoop, Equilibrium::kFeedback}) {
     // Without the dynamics-curvature term iLQGames converges linearly: a
@@ -52,7 +52,7 @@ TEST(IlqGames, UncoupledGameEqualsEachAgentsOptimum) {
 // started there stays there.
 TEST(IlqGames, OpenLoopFixedPointAtThePotentialMinimizer) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  PotentialIlqr potential(game, tight());
+  PotentialIlqr potential(game, ilqgamesTolerances());
   const Trajectory minimizer = potential.solve().trajectory;
   IlqGamesSolver solver(game, Equilibrium::kOpenLoop);
   const SolveResult& result = solver.solve(minimizer.u);
@@ -81,7 +81,7 @@ TEST_P(AsymmetricGame, OpenLoopIlqGamesCertifies) {
   // pilqr's best-response routine (which open-loop iLQGames uses inside) by
   // tests/python/test_results_independent.py on these games (asymmetric_*).
   const GameSolution start = solveGame(game, {SolverChoice::kPotentialIlqr, Equilibrium::kOpenLoop, true, {}, {}});
-  EXPECT_GT(certifyNash(game, start.result.trajectory, tight()).max_gap, 1e-5);
+  EXPECT_GT(certifyNash(game, start.result.trajectory, ilqgamesTolerances()).max_gap, 1e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, AsymmetricGame,

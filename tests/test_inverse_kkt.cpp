@@ -11,17 +11,13 @@
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/sensitivity/game_fit.hpp"
 #include "test_support.hpp"
+#include "polished_equilibrium.hpp"
 
 namespace pilqr {
 namespace {
 
 // The equilibrium polished to rounding.
-Trajectory equilibriumOf(const Game& game) {
-  const EquilibriumSolution s = solveEquilibrium(game, equilibriumKindOf(game), SolverOptions{});
-  const EquilibriumSensitivity polished(game, s.result.trajectory, {}, s.multipliers);
-  EXPECT_TRUE(polished.report().usable()) << polished.report().message;
-  return polished.trajectory();
-}
+using test::polishedEquilibrium;
 
 // Every entry of `theta` within `relative` of the truth (relative to max(1, |truth|)).
 void expectValuesNear(const Vector& theta, const Vector& truth_values, const ParameterSet& params, double relative) {
@@ -75,7 +71,7 @@ TEST(InverseKkt, ExactForAGameWithControlBounds) {
   Vector truth_values = params.values(scenario);
   truth_values << -7.2, 0.5, 0.4, 6.1, 5.0, 130.0;
   const Game truth = params.applied(scenario, truth_values);
-  const Trajectory observed = equilibriumOf(truth);
+  const Trajectory observed = polishedEquilibrium(truth);
   const EquilibriumSensitivity at_truth(truth, observed);
   ASSERT_GT(at_truth.report().clamped_controls, 0) << "the bounds do not bind: the test tests nothing";
 
@@ -94,7 +90,7 @@ TEST(InverseKkt, ExactForAGameWithControlBounds) {
 // part of the start), and the fit from it ends there.
 void expectExactStart(const Game& scenario, const ParameterSet& params, const Vector& truth_values) {
   const Game truth = params.applied(scenario, truth_values);
-  const Trajectory observed = equilibriumOf(truth);
+  const Trajectory observed = polishedEquilibrium(truth);
   const EquilibriumSensitivity at_truth(truth, observed);
   ASSERT_GT(at_truth.report().active_rows, 0) << "no constraint binds: the test tests nothing";
 

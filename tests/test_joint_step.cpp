@@ -37,7 +37,7 @@ class RecordingBlocks final : public AgentPartitioner {
   InteractionBlocks blocks_;
 };
 
-SolverOptions tightOptions() {
+SolverOptions jointStepTolerances() {
   SolverOptions o;
   o.tolerance = 1e-10;
   o.stationarity_tolerance = 1e-6;
@@ -62,7 +62,7 @@ void expectSameIterates(const SolveResult& dense, const SolveResult& blocks) {
 
 TEST(JointStep, ReproducesTheDenseSolveOnAField) {
   const Game g = scalingGame(12, 40, ScalingVariant::kField, 3);
-  const SolverOptions options = tightOptions();
+  const SolverOptions options = jointStepTolerances();
   PotentialIlqr dense(g, options);
   const SolveResult reference = dense.solve();
   ASSERT_TRUE(reference.converged());
@@ -81,7 +81,7 @@ TEST(JointStep, ReproducesTheDenseSolveWhenComponentsMerge) {
   // Apart under zero controls, the third agent's path runs into the crossing
   // pair's: the partition changes during the solve.
   const Game g = test::mergingCrossing();
-  const SolverOptions options = tightOptions();
+  const SolverOptions options = jointStepTolerances();
   PotentialIlqr dense(g, options);
   const SolveResult reference = dense.solve();
   RecordingBlocks blocks(g);
@@ -97,7 +97,7 @@ TEST(JointStep, ReproducesTheDenseSolveWhenComponentsMerge) {
 
 TEST(JointStep, IsTheDecomposedSolvesJointStepOption) {
   const Game g = scalingGame(12, 40, ScalingVariant::kField, 2);
-  const SolverOptions options = tightOptions();
+  const SolverOptions options = jointStepTolerances();
   DecompositionOptions joint_step;
   joint_step.joint_step = true;
   const DecomposedSolution decomposed = solveDecomposed(g, options, joint_step);

@@ -16,6 +16,7 @@
 #include "pilqr/game/objective.hpp"
 #include "pilqr/ilqr/ilqr.hpp"
 #include "pilqr/game/trajectory.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -25,20 +26,7 @@ using pilqr::Vector;
 constexpr int kAgents = 2;
 constexpr int kNx = 4, kNu = 2;  // double integrator: (px, py, vx, vy), (ax, ay)
 
-Vector randomVector(int n, std::mt19937& rng, double lo, double hi) {
-  std::uniform_real_distribution<double> dist(lo, hi);
-  Vector v(n);
-  for (int i = 0; i < n; ++i) v(i) = dist(rng);
-  return v;
-}
-
 // Full symmetric positive definite, condition number moderate.
-Matrix randomSpd(int n, std::mt19937& rng, double shift) {
-  Matrix M(n, n);
-  for (int i = 0; i < n; ++i) M.col(i) = randomVector(n, rng, -1.0, 1.0);
-  return M * M.transpose() + shift * Matrix::Identity(n, n);
-}
-
 // Two double integrators, Euler, no couplings: a linear-quadratic game whose
 // potential is the sum of the two tracking costs.
 pilqr::Game lqGame() {
@@ -53,12 +41,12 @@ pilqr::Game lqGame() {
     a.name = "agent" + std::to_string(i);
     a.dynamics_name = "double_integrator";
     a.dynamics = pilqr::makeDynamics(a.dynamics_name);
-    a.x0 = randomVector(kNx, rng, -5.0, 5.0);
-    a.tracking.goal = randomVector(kNx, rng, -5.0, 5.0);
-    a.tracking.u_ref = randomVector(kNu, rng, -0.5, 0.5);  // nonzero: tests the affine offset
-    a.tracking.Q = randomSpd(kNx, rng, 0.2);
-    a.tracking.R = randomSpd(kNu, rng, 0.3);
-    a.tracking.Qf = 10.0 * randomSpd(kNx, rng, 0.5);
+    a.x0 = pilqr::test::randomVector(kNx, rng, -5.0, 5.0);
+    a.tracking.goal = pilqr::test::randomVector(kNx, rng, -5.0, 5.0);
+    a.tracking.u_ref = pilqr::test::randomVector(kNu, rng, -0.5, 0.5);  // nonzero: tests the affine offset
+    a.tracking.Q = pilqr::test::randomSpd(kNx, rng, 0.2);
+    a.tracking.R = pilqr::test::randomSpd(kNu, rng, 0.3);
+    a.tracking.Qf = 10.0 * pilqr::test::randomSpd(kNx, rng, 0.5);
     game.agents.push_back(a);
   }
   return game;
@@ -170,7 +158,7 @@ TEST_F(LqExactness, ReferenceLqrIsConsistent) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 5; ++trial) {
     auto u = lqr_.u;
-    for (auto& uk : u) uk += randomVector(uk.size(), rng, -1e-2, 1e-2);
+    for (auto& uk : u) uk += pilqr::test::randomVector(uk.size(), rng, -1e-2, 1e-2);
     EXPECT_GT(potential.total(pilqr::rollout(game_, u), u), lqr_.cost);
   }
 }
@@ -212,7 +200,7 @@ TEST_F(LqExactness, OneIterationFromAnyWarmStartIsTheLqrSolution) {
   pilqr::PotentialIlqr solver(game_, options);
   std::mt19937 rng(17);
   std::vector<Vector> warm;
-  for (int k = 0; k < game_.horizon; ++k) warm.push_back(randomVector(game_.controlDim(), rng, -2.0, 2.0));
+  for (int k = 0; k < game_.horizon; ++k) warm.push_back(pilqr::test::randomVector(game_.controlDim(), rng, -2.0, 2.0));
   const auto& result = solver.solve(warm);
   EXPECT_LT(maxDifference(result.trajectory.u, lqr_.u), 1e-9 * (1.0 + maxAbs(lqr_.u)));
   EXPECT_NEAR(result.cost, lqr_.cost, 1e-9 * lqr_.cost);

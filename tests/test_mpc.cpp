@@ -9,7 +9,7 @@
 namespace pilqr {
 namespace {
 
-MpcOptions scenarioOptions(const Game& game) {
+MpcOptions mpcOptionsFor(const Game& game) {
   MpcOptions o;
   o.plan_horizon = game.mpc_defaults.horizon_steps.value_or(game.horizon);
   o.rate = game.mpc_defaults.rate;
@@ -24,7 +24,7 @@ bool allReached(const MpcRun& run) {
 
 TEST(Mpc, IntersectionReachesGoalsKeepingApartAndReplaysExactly) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  const MpcOptions options = scenarioOptions(game);
+  const MpcOptions options = mpcOptionsFor(game);
   ASSERT_EQ(options.plan_horizon, 10);  // the paper's 1 s at dt 0.1 s
   const MpcRun run = runClosedLoop(game, options);
   EXPECT_TRUE(allReached(run));
@@ -52,7 +52,7 @@ agents:
 mpc: {horizon_steps: 20}
 )";
   const Game game = loadScenarioString(scenario);
-  MpcOptions options = scenarioOptions(game);
+  MpcOptions options = mpcOptionsFor(game);
   options.duration = 6.0;
   const MpcRun run = runClosedLoop(game, options);
   ASSERT_TRUE(allReached(run));
@@ -76,7 +76,7 @@ class QuadExperiment : public ::testing::TestWithParam<std::string> {};
 // and pass each other at different altitudes, as on the Crazyflies.
 TEST_P(QuadExperiment, SeparatesInAltitude) {
   const Game game = loadScenarioFile(test::scenarioPath(GetParam()));
-  const MpcOptions options = scenarioOptions(game);
+  const MpcOptions options = mpcOptionsFor(game);
   ASSERT_TRUE(options.rate.has_value());
   EXPECT_DOUBLE_EQ(*options.rate, 20.0);
   const MpcRun run = runClosedLoop(game, options);
@@ -100,7 +100,7 @@ INSTANTIATE_TEST_SUITE_P(Paper, QuadExperiment, ::testing::Values("quad_swap.yam
 TEST(Mpc, NoCollisionUnderProcessNoise) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
   for (unsigned seed : {1u, 2u, 3u, 4u}) {
-    MpcOptions options = scenarioOptions(game);
+    MpcOptions options = mpcOptionsFor(game);
     options.noise = 0.02;
     options.seed = seed;
     options.goal_tolerance = 0.3;
@@ -113,7 +113,7 @@ TEST(Mpc, NoCollisionUnderProcessNoise) {
 
 TEST(Mpc, WarmStartNeedsFewerIterations) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  MpcOptions warm = scenarioOptions(game), cold = warm;
+  MpcOptions warm = mpcOptionsFor(game), cold = warm;
   cold.warm_start = false;
   warm.duration = cold.duration = 3.0;  // same number of replans for both
   warm.goal_tolerance = cold.goal_tolerance = 1e-6;
@@ -130,7 +130,7 @@ TEST(Mpc, WarmStartNeedsFewerIterations) {
 TEST(Mpc, WaypointsAreTheFirstPlannedStates) {
   const Game game = loadScenarioFile(test::scenarioPath("quad_swap.yaml"));
   std::vector<Waypoint> waypoints;
-  const MpcRun run = runClosedLoop(game, scenarioOptions(game), [&](const Waypoint& w) { waypoints.push_back(w); });
+  const MpcRun run = runClosedLoop(game, mpcOptionsFor(game), [&](const Waypoint& w) { waypoints.push_back(w); });
   ASSERT_EQ(waypoints.size(), run.plans.size() * 2);
   for (size_t r = 0; r < run.plans.size(); ++r)
     for (int i = 0; i < 2; ++i) {
@@ -152,7 +152,7 @@ TEST(Mpc, WaypointsAreTheFirstPlannedStates) {
 // iteration, no initial plan) a fallback is flown and each one counts.
 TEST(Mpc, FailedSolvesKeepFiniteCommands) {
   const Game plain = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  MpcOptions options = scenarioOptions(plain);
+  MpcOptions options = mpcOptionsFor(plain);
   options.solver.max_iterations = 1;
   options.duration = 2.0;
   const MpcRun capped = runClosedLoop(plain, options);
@@ -160,7 +160,7 @@ TEST(Mpc, FailedSolvesKeepFiniteCommands) {
   EXPECT_EQ(capped.fallbacks[static_cast<int>(PlanFallback::kNone)], static_cast<int>(capped.plans.size()));
 
   const Game game = loadScenarioFile(test::scenarioPath("intersection3_limits.yaml"));
-  options = scenarioOptions(game);
+  options = mpcOptionsFor(game);
   options.solver.max_iterations = 1;
   options.solver.max_outer_iterations = 1;
   options.initial_plan = false;

@@ -18,11 +18,12 @@
 #include "pilqr/mpc/plant_report.hpp"
 #include "pilqr/mpc/planner.hpp"
 #include "pilqr/mpc/topology_consistency.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using pilqr::test::kNaN;
 
 // The message runClosedLoop throws for options changed by `change` ("" when it runs).
 std::string refusal(const std::function<void(MpcOptions&)>& change) {

@@ -13,7 +13,7 @@
 namespace pilqr {
 namespace {
 
-Game intersection() { return loadScenarioFile(test::scenarioPath("intersection3.yaml")); }
+using test::intersection;
 
 std::string errorOf(const std::string& text, const Game& game) {
   try {

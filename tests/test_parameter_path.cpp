@@ -10,7 +10,7 @@
 namespace pilqr {
 namespace {
 
-Game intersection() { return loadScenarioFile(test::scenarioPath("intersection3.yaml")); }
+using test::intersection;
 
 std::string errorOf(const Game& game, const std::string& path) {
   try {

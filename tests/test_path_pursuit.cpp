@@ -10,11 +10,12 @@
 #include "pilqr/dynamics/registry.hpp"
 #include "pilqr/mpc/fallback_plan.hpp"
 #include "pilqr/mpc/path_pursuit.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::kInf;
 constexpr double kRadius = 60.0;  // m: the lane's arc, centred at (0, kRadius), turning left from the origin
 
 // One vehicle at the origin heading along +x at 15 m/s: stopping at 4 m/s^2 takes 28 m, 0.47 rad of the arc.

@@ -16,7 +16,7 @@
 namespace pilqr {
 namespace {
 
-PlannerOptions scenarioOptions(const Game& game) {
+PlannerOptions plannerOptionsFor(const Game& game) {
   PlannerOptions o;
   o.plan_horizon = game.mpc_defaults.horizon_steps.value_or(game.horizon);
   o.rate = game.mpc_defaults.rate;
@@ -53,7 +53,7 @@ struct Plant {
 
 TEST(Planner, PlansFromAMeasurementThatJumpsAwayFromThePlan) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  Planner planner(game, scenarioOptions(game));
+  Planner planner(game, plannerOptionsFor(game));
   const Plan& first = planner.update(0.0, game.jointInitialState());
   ASSERT_TRUE(first.replanned);
   const Vector predicted = first.states[1];
@@ -96,7 +96,7 @@ TEST(Planner, ReplaysTheClosedLoopOfMpc) {
 
 TEST(Planner, ReturnsPerAgentPlansGainsAndCommands) {
   const Game game = loadScenarioFile(test::scenarioPath("quad_swap.yaml"));
-  const PlannerOptions options = scenarioOptions(game);
+  const PlannerOptions options = plannerOptionsFor(game);
   Planner planner(game, options);
   const Plan& plan = planner.update(0.0, game.jointInitialState());
   ASSERT_TRUE(plan.replanned);
@@ -120,7 +120,7 @@ TEST(Planner, ReturnsPerAgentPlansGainsAndCommands) {
 
 TEST(Planner, StateAheadInterpolatesThePlan) {
   const Game game = loadScenarioFile(test::scenarioPath("quad_swap.yaml"));
-  Planner planner(game, scenarioOptions(game));  // 20 Hz, dt 0.1 s
+  Planner planner(game, plannerOptionsFor(game));  // 20 Hz, dt 0.1 s
   const Plan& plan = planner.update(0.0, game.jointInitialState());
   Vector out(game.stateDim());
   planner.stateAhead(0.0, out);
@@ -138,7 +138,7 @@ TEST(Planner, StateAheadInterpolatesThePlan) {
 // changed at run time is reached, and the replans stay warm (few iterations).
 TEST(Planner, FollowsAGoalChangedAtRunTime) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  Planner planner(game, scenarioOptions(game));
+  Planner planner(game, plannerOptionsFor(game));
   Plant plant(game, game.dt);
   Vector x = game.jointInitialState();
   const Vector new_goal = (Vector(4) << 4.0, 8.0, 1.5708, 0.0).finished();  // car1: 4 m east of its goal
@@ -163,7 +163,7 @@ TEST(Planner, FollowsAGoalChangedAtRunTime) {
 
 TEST(Planner, AnInactiveAgentGetsZeroCommandsAndNoCoupling) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  Planner planner(game, scenarioOptions(game));
+  Planner planner(game, plannerOptionsFor(game));
   Vector x0 = game.jointInitialState();
   x0.segment(4, 2) << 0.8, -7.0;  // car2 within d_prox of car1: their coupling is active
   const Plan& before = planner.update(0.0, x0);
@@ -188,7 +188,7 @@ TEST(Planner, AnInactiveAgentGetsZeroCommandsAndNoCoupling) {
       kept.first = c.first > 1 ? c.first - 1 : c.first;
       pair.couplings.push_back(kept);
     }
-  Planner two(pair, scenarioOptions(game));
+  Planner two(pair, plannerOptionsFor(game));
   Vector x_pair(8);
   x_pair << x0.segment(0, 4), x0.segment(8, 4);
   two.update(0.0, x_pair);
@@ -204,7 +204,7 @@ TEST(Planner, AnInactiveAgentGetsZeroCommandsAndNoCoupling) {
 
 TEST(Planner, AFailedSolveKeepsTheShiftedPreviousPlan) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  const PlannerOptions options = scenarioOptions(game);
+  const PlannerOptions options = plannerOptionsFor(game);
   Planner planner(game, options);
   const std::vector<Vector> controls = planner.update(0.0, game.jointInitialState()).controls;
   const std::vector<Vector> states = planner.plan().states;
@@ -221,7 +221,7 @@ TEST(Planner, AFailedSolveKeepsTheShiftedPreviousPlan) {
 
 TEST(Planner, RejectsBadInputNamingIt) {
   const Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
-  Planner planner(game, scenarioOptions(game));
+  Planner planner(game, plannerOptionsFor(game));
   expectInvalid([&] { planner.update(0.0, Vector::Zero(5)); }, "measured state has 5 entries");
   Vector x = game.jointInitialState();
   x(6) = std::nan("");
@@ -242,7 +242,7 @@ TEST(Planner, RejectsBadInputNamingIt) {
 TEST(Planner, SetActiveNeedsAPotentialGame) {
   Game game = loadScenarioFile(test::scenarioPath("intersection3.yaml"));
   game.couplings[0].weight_second *= 2.0;  // no longer symmetric: iLQGames plans
-  PlannerOptions options = scenarioOptions(game);
+  PlannerOptions options = plannerOptionsFor(game);
   options.solver.max_iterations = 5;
   Planner planner(game, options);
   expectInvalid([&] { planner.setActive(0, false); }, "potential game");

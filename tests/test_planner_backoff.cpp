@@ -27,7 +27,7 @@ double argument(const Planner& planner, const std::string& type, const std::stri
 
 // The quadrotor past a cylinder of radius 0.3 m just off its straight path,
 // dt 0.1 s, with a wall below the path.
-Game quadPastCylinder(double wall_offset = -10.0) {
+Game quadPastCylinderAndWall(double wall_offset = -10.0) {
   Game game = test::quadPastCylinder(0.1, 0.3);
   // y >= wall_offset: a wall below the path.
   game.constraints.push_back(makeConstraint(
@@ -55,7 +55,7 @@ TEST(PlannerBackoff, ObstaclesWallsAndPairDistancesArePlannedTighterByTheBackoff
 
 TEST(PlannerBackoff, TheBackoffStopsAtTheStart) {
   // The quadrotor starts 0.03 m above the wall: the wall moves up by that, not by the whole back-off.
-  const Game game = quadPastCylinder(0.02);
+  const Game game = quadPastCylinderAndWall(0.02);
   PlannerOptions options;
   options.plan_horizon = 5;
   options.constraint_backoff = 0.06;
@@ -81,7 +81,7 @@ double clearance(const MpcRun& run) {
 // clearance alone (0.07 m here) is used up and the executed motion cuts into
 // the cylinder; with the default back-off (3 x noise) it does not.
 TEST(PlannerBackoff, WithNoiseTheBackoffKeepsTheExecutedMotionOutOfTheObstacle) {
-  const Game game = quadPastCylinder();
+  const Game game = quadPastCylinderAndWall();
   MpcOptions loop;
   loop.plan_horizon = 10;
   loop.rate = 20.0;
@@ -107,7 +107,7 @@ TEST(PlannerBackoff, WithNoiseTheBackoffKeepsTheExecutedMotionOutOfTheObstacle) 
 // scenario's radius, so it is flown (from where the robot is). Without a
 // back-off the same cut makes it infeasible, and the kept plan is flown.
 TEST(PlannerBackoff, AReplanOutOfTimeWithinTheBackoffIsFlown) {
-  Game game = quadPastCylinder();
+  Game game = quadPastCylinderAndWall();
   game.agents[0].x0(0) = -0.7;  // the cylinder within the plan's 1 s
   for (const double backoff : {0.06, 0.0}) {
     PlannerOptions options;

@@ -12,7 +12,7 @@
 namespace pilqr {
 namespace {
 
-Game intersection() { return loadScenarioFile(test::scenarioPath("intersection3.yaml")); }
+using test::intersection;
 
 Game hiddenTruth() {
   Game truth = intersection();

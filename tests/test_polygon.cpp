@@ -16,7 +16,7 @@ namespace {
 
 using Eigen::Vector2d;
 
-std::string constructionError(std::vector<Vector2d> points) {
+std::string polygonError(std::vector<Vector2d> points) {
   try {
     Polygon polygon(std::move(points));
   } catch (const std::invalid_argument& e) {
@@ -37,18 +37,18 @@ bool inL(const Vector2d& p) {
 }
 
 TEST(Polygon, RejectsDegenerateAndSelfCrossingOutlines) {
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(1, 0)}).find("at least 3"), std::string::npos);
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(1, 0), Vector2d(1, 0), Vector2d(0, 1)})
+  EXPECT_NE(polygonError({Vector2d(0, 0), Vector2d(1, 0)}).find("at least 3"), std::string::npos);
+  EXPECT_NE(polygonError({Vector2d(0, 0), Vector2d(1, 0), Vector2d(1, 0), Vector2d(0, 1)})
                 .find("point 2 repeats point 1"),
             std::string::npos);
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(INFINITY, 0), Vector2d(0, 1)}).find("point 1 is not finite"),
+  EXPECT_NE(polygonError({Vector2d(0, 0), Vector2d(INFINITY, 0), Vector2d(0, 1)}).find("point 1 is not finite"),
             std::string::npos);
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(1, 1), Vector2d(2, 2)}).find("not a simple polygon"),
+  EXPECT_NE(polygonError({Vector2d(0, 0), Vector2d(1, 1), Vector2d(2, 2)}).find("not a simple polygon"),
             std::string::npos);
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(2, 2), Vector2d(2, 0), Vector2d(0, 2)})
+  EXPECT_NE(polygonError({Vector2d(0, 0), Vector2d(2, 2), Vector2d(2, 0), Vector2d(0, 2)})
                 .find("edge 0 (points 0-1) meets edge 2 (points 2-3)"),
             std::string::npos);  // a bow tie
-  EXPECT_EQ(constructionError(lShape()), "");
+  EXPECT_EQ(polygonError(lShape()), "");
   // A closing point equal to the first is not a repeat.
   std::vector<Vector2d> closed = lShape();
   closed.push_back(closed.front());

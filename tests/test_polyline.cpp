@@ -16,7 +16,7 @@ namespace {
 
 using Eigen::Vector2d;
 
-std::string constructionError(std::vector<Vector2d> points, PolylineOptions options = {}) {
+std::string polylineError(std::vector<Vector2d> points, PolylineOptions options = {}) {
   try {
     Polyline line(std::move(points), options);
   } catch (const std::invalid_argument& e) {
@@ -50,17 +50,17 @@ std::vector<Vector2d> randomLane(std::mt19937& rng, int points) {
 }
 
 TEST(Polyline, RejectsTooFewRepeatedNonFiniteAndSpikes) {
-  EXPECT_NE(constructionError({Vector2d(0, 0)}).find("at least 2 points, got 1"), std::string::npos);
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(1, 0), Vector2d(1, 0), Vector2d(2, 0)})
+  EXPECT_NE(polylineError({Vector2d(0, 0)}).find("at least 2 points, got 1"), std::string::npos);
+  EXPECT_NE(polylineError({Vector2d(0, 0), Vector2d(1, 0), Vector2d(1, 0), Vector2d(2, 0)})
                 .find("point 2 repeats point 1"),
             std::string::npos);
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(NAN, 0)}).find("point 1 is not finite"), std::string::npos);
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(5, 0), Vector2d(0, 0.01)}).find("turns back"),
+  EXPECT_NE(polylineError({Vector2d(0, 0), Vector2d(NAN, 0)}).find("point 1 is not finite"), std::string::npos);
+  EXPECT_NE(polylineError({Vector2d(0, 0), Vector2d(5, 0), Vector2d(0, 0.01)}).find("turns back"),
             std::string::npos);
   PolylineOptions bad;
   bad.blend_radius = -1;
-  EXPECT_NE(constructionError({Vector2d(0, 0), Vector2d(1, 0)}, bad).find("blend_radius"), std::string::npos);
-  EXPECT_EQ(constructionError({Vector2d(0, 0), Vector2d(1, 0), Vector2d(1, 1)}), "");
+  EXPECT_NE(polylineError({Vector2d(0, 0), Vector2d(1, 0)}, bad).find("blend_radius"), std::string::npos);
+  EXPECT_EQ(polylineError({Vector2d(0, 0), Vector2d(1, 0), Vector2d(1, 1)}), "");
 }
 
 TEST(Polyline, StraightLineAndItsExtensions) {

@@ -18,24 +18,12 @@
 #include "pilqr/game/objective.hpp"
 #include "pilqr/ilqr/ilqr.hpp"
 #include "pilqr/game/trajectory.hpp"
+#include "test_support.hpp"
 
 namespace {
 
 using pilqr::Matrix;
 using pilqr::Vector;
-
-Vector randomVector(int n, std::mt19937& rng, double lo, double hi) {
-  std::uniform_real_distribution<double> dist(lo, hi);
-  Vector v(n);
-  for (int i = 0; i < n; ++i) v(i) = dist(rng);
-  return v;
-}
-
-Matrix randomSpd(int n, std::mt19937& rng) {
-  Matrix M(n, n);
-  for (int i = 0; i < n; ++i) M.col(i) = randomVector(n, rng, -1.0, 1.0);
-  return M * M.transpose() + 0.3 * Matrix::Identity(n, n);
-}
 
 // Four agents with mixed dynamics, all within a few metres, every pair coupled
 // with its own (symmetric) weight and a d_prox large enough to be active.
@@ -55,13 +43,13 @@ pilqr::Game mixedGame() {
     a.dynamics_name = roster[i].second;
     a.dynamics = pilqr::makeDynamics(a.dynamics_name);
     const int nx = a.dynamics->stateDim(), nu = a.dynamics->controlDim();
-    a.x0 = randomVector(nx, rng, -0.5, 0.5);
+    a.x0 = pilqr::test::randomVector(nx, rng, -0.5, 0.5);
     a.x0.head<2>() = positions[i];
-    a.tracking.goal = randomVector(nx, rng, -4.0, 4.0);
-    a.tracking.u_ref = randomVector(nu, rng, -0.3, 0.3);
-    a.tracking.Q = randomSpd(nx, rng);
-    a.tracking.R = randomSpd(nu, rng);
-    a.tracking.Qf = randomSpd(nx, rng);
+    a.tracking.goal = pilqr::test::randomVector(nx, rng, -4.0, 4.0);
+    a.tracking.u_ref = pilqr::test::randomVector(nu, rng, -0.3, 0.3);
+    a.tracking.Q = pilqr::test::randomSpd(nx, rng, 0.3);
+    a.tracking.R = pilqr::test::randomSpd(nu, rng, 0.3);
+    a.tracking.Qf = pilqr::test::randomSpd(nx, rng, 0.3);
     game.agents.push_back(a);
   }
   int c = 0;
@@ -87,14 +75,14 @@ bool allPairsActive(const pilqr::Game& game, const Vector& x) {
 // Joint point near the initial state with every pair inside d_prox.
 std::pair<Vector, Vector> activePoint(const pilqr::Game& game, std::mt19937& rng) {
   for (;;) {
-    Vector x = game.jointInitialState() + randomVector(game.stateDim(), rng, -0.5, 0.5);
-    if (allPairsActive(game, x)) return {x, randomVector(game.controlDim(), rng, -1.0, 1.0)};
+    Vector x = game.jointInitialState() + pilqr::test::randomVector(game.stateDim(), rng, -0.5, 0.5);
+    if (allPairsActive(game, x)) return {x, pilqr::test::randomVector(game.controlDim(), rng, -1.0, 1.0)};
   }
 }
 
 // Adds a random offset to one agent's block of a joint vector.
 void perturbAgent(Vector& joint, int offset, int size, std::mt19937& rng, double radius) {
-  joint.segment(offset, size) += randomVector(size, rng, -radius, radius);
+  joint.segment(offset, size) += pilqr::test::randomVector(size, rng, -radius, radius);
 }
 
 double relTol(double a, double b) { return 1e-9 * (1.0 + std::abs(a) + std::abs(b)); }
@@ -184,7 +172,7 @@ TEST_F(PotentialIdentity, TrajectoryDifferenceIndependentOfOwnControls) {
   const auto P = potential();
   std::mt19937 rng(4);
   std::vector<Vector> base;
-  for (int k = 0; k < game_.horizon; ++k) base.push_back(randomVector(game_.controlDim(), rng, -0.5, 0.5));
+  for (int k = 0; k < game_.horizon; ++k) base.push_back(pilqr::test::randomVector(game_.controlDim(), rng, -0.5, 0.5));
   for (int i = 0; i < game_.agentCount(); ++i) {
     SCOPED_TRACE("agent " + game_.agents[i].name);
     const auto Ji = agentCost(i);

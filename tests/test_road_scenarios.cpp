@@ -52,7 +52,7 @@ agents:
       - {type: acceleration_limits, longitudinal_max: 4, lateral_max: 4, speed_min: 0}
 )";
 
-std::string replaced(const std::string& from, const std::string& to) {
+std::string roadScenarioWith(const std::string& from, const std::string& to) {
   std::string s = kRoad;
   const auto at = s.find(from);
   EXPECT_NE(at, std::string::npos) << from;
@@ -77,14 +77,14 @@ TEST(RoadScenarios, MapAndRouteLoad) {
 }
 
 TEST(RoadScenarios, LoaderNamesTheBadField) {
-  EXPECT_NE(loadError(replaced("route: [1, 2]", "route: [2, 1]")).find("agents[0].route[1]: lane '1' does not follow lane '2'"),
+  EXPECT_NE(loadError(roadScenarioWith("route: [1, 2]", "route: [2, 1]")).find("agents[0].route[1]: lane '1' does not follow lane '2'"),
             std::string::npos);
-  EXPECT_NE(loadError(replaced("[[-30, 0], [0, 0]]", "[[-30, 0], [-30, 0], [0, 0]]")).find("map.lanes[0].centre[1]"),
+  EXPECT_NE(loadError(roadScenarioWith("[[-30, 0], [0, 0]]", "[[-30, 0], [-30, 0], [0, 0]]")).find("map.lanes[0].centre[1]"),
             std::string::npos);
-  EXPECT_NE(loadError(replaced("successors: [2]", "successors: [7]")).find("map.lanes[0].successors[0]: no lane '7'"),
+  EXPECT_NE(loadError(roadScenarioWith("successors: [2]", "successors: [7]")).find("map.lanes[0].successors[0]: no lane '7'"),
             std::string::npos);
-  EXPECT_NE(loadError(replaced("route: [1, 2]", "route: [1, 9]")).find("no lane '9'"), std::string::npos);
-  EXPECT_NE(loadError(replaced("weight_heading: 4", "weight_heading: -4")).find("weight_heading"), std::string::npos);
+  EXPECT_NE(loadError(roadScenarioWith("route: [1, 2]", "route: [1, 9]")).find("no lane '9'"), std::string::npos);
+  EXPECT_NE(loadError(roadScenarioWith("weight_heading: 4", "weight_heading: -4")).find("weight_heading"), std::string::npos);
 }
 
 TEST(RoadScenarios, CarFollowsTheBendOnTheRoadWithinItsLimits) {
@@ -171,7 +171,7 @@ double smallestClearance(const nlohmann::json& states, const pilqr::AgentRoute& 
 // A goal inside the bend pulls the car to cut the corner; the hard road constraint keeps its footprint on the
 // road (where the soft term alone lets it off).
 TEST(RoadConstraint, KeepsTheFootprintOnTheRoadWhereTheGoalPullsOff) {
-  std::string text = replaced("goal: [0, 0, 0, 8]\n    Q: [0, 0, 0, 0]", "goal: [18, 22, 0, 8]\n    Q: [2, 2, 0, 0]");
+  std::string text = roadScenarioWith("goal: [0, 0, 0, 8]\n    Q: [0, 0, 0, 0]", "goal: [18, 22, 0, 8]\n    Q: [2, 2, 0, 0]");
   const std::string soft_road = "      - {type: road, length: 4.5, width: 1.8, margin: 0.1, weight: 50}\n";
   text.replace(text.find(soft_road), soft_road.size(), "");
   const std::string hard =

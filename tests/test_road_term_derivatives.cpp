@@ -47,7 +47,7 @@ std::vector<std::vector<double>> curve(double radius_offset) {
   return p;
 }
 
-struct Example {
+struct RoadExample {
   TermArguments args;
   AgentTermContext context;
   double position_spread = 1.5;  // m around a point of the lane
@@ -70,11 +70,11 @@ AgentTermContext bicycle() {
 }
 
 // One example per registered agent term type.
-std::map<std::string, std::function<Example()>> agentExamples() {
+std::map<std::string, std::function<RoadExample()>> roadAgentExamples() {
   return {
       {"tracking",
        [] {
-         Example e{{}, unicycle()};
+         RoadExample e{{}, unicycle()};
          e.args.set("goal", list({1, 2, 0.3, 5}));
          e.args.set("Q", list({1, 2, 0.5, 1}));
          e.args.set("R", list({0.2, 0.1}));
@@ -82,7 +82,7 @@ std::map<std::string, std::function<Example()>> agentExamples() {
        }},
       {"lane",
        [] {
-         Example e{{}, unicycle()};
+         RoadExample e{{}, unicycle()};
          e.args.set("centre", rows(curve(0.0)));
          e.args.set("nominal_speed", num(8));
          e.args.set("weight_lateral", num(2));
@@ -92,7 +92,7 @@ std::map<std::string, std::function<Example()>> agentExamples() {
        }},
       {"road",
        [] {
-         Example e{{}, unicycle()};
+         RoadExample e{{}, unicycle()};
          e.args.set("left", rows(curve(-1.0)));
          e.args.set("right", rows(curve(1.0)));
          e.args.set("length", num(4.5));
@@ -103,14 +103,14 @@ std::map<std::string, std::function<Example()>> agentExamples() {
        }},
       {"reference",
        [] {
-         Example e{{}, unicycle()};
+         RoadExample e{{}, unicycle()};
          e.args.set("states", rows({{0, 0, 0, 5}, {0.5, 0, 0.1, 5}, {1, 0.1, 0.2, 6}}));
          e.args.set("Q", list({1, 1, 0.5, 0.2}));
          return e;
        }},
       {"acceleration_limits",
        [] {
-         Example e{{}, bicycle()};
+         RoadExample e{{}, bicycle()};
          e.args.set("longitudinal_max", num(0.3));
          e.args.set("lateral_max", num(0.5));
          e.args.set("speed_min", num(10));
@@ -118,7 +118,7 @@ std::map<std::string, std::function<Example()>> agentExamples() {
        }},
       {"moving_obstacle",
        [] {
-         Example e{{}, unicycle()};
+         RoadExample e{{}, unicycle()};
          e.args.set("positions", rows({{12, 5}, {13, 5.5}, {14, 6}, {15, 6.5}, {16, 7}, {17, 7.5}}));
          e.args.set("headings", list({0.1, 0.1, 0.15, 0.2, 0.2, 0.2}));
          e.args.set("obstacle_length", num(4.5));
@@ -142,15 +142,15 @@ void randomPoint(std::mt19937& rng, double spread, Vector& x, Vector& u) {
   u << 0.3 * unit(rng), 2.0 * unit(rng);
 }
 
-struct Blocks {
+struct RoadBlocks {
   Vector lx, lu;
   Matrix lxx, luu, lux, lxx_gn, luu_gn, lux_gn;
 };
 
-Blocks derivatives(const pilqr::AgentCostTerm& term, const pilqr::TermKnot& knot, const Vector& x, const Vector& u,
+RoadBlocks derivatives(const pilqr::AgentCostTerm& term, const pilqr::TermKnot& knot, const Vector& x, const Vector& u,
                    pilqr::TermData* data) {
   const int nx = static_cast<int>(x.size()), nu = static_cast<int>(u.size());
-  Blocks b{Vector::Zero(nx), Vector::Zero(nu), Matrix::Zero(nx, nx), Matrix::Zero(nu, nu), Matrix::Zero(nu, nx),
+  RoadBlocks b{Vector::Zero(nx), Vector::Zero(nu), Matrix::Zero(nx, nx), Matrix::Zero(nu, nu), Matrix::Zero(nu, nx),
            Matrix::Zero(nx, nx), Matrix::Zero(nu, nu), Matrix::Zero(nu, nx)};
   pilqr::AgentDerivatives d{b.lx, b.lu, b.lxx, b.luu, b.lux, b.lxx_gn, b.luu_gn, b.lux_gn};
   term.addDerivatives(knot, x, u, 1.0, d, data);
@@ -159,11 +159,11 @@ Blocks derivatives(const pilqr::AgentCostTerm& term, const pilqr::TermKnot& knot
 }
 
 TEST(RoadTermDerivatives, AgentTermDerivativesMatchFiniteDifferences) {
-  const auto examples = agentExamples();
+  const auto examples = roadAgentExamples();
   std::mt19937 rng(7);
   for (const auto& type : pilqr::agentTermTypes()) {
     if (!examples.count(std::string(type.name))) continue;
-    const Example ex = examples.at(std::string(type.name))();
+    const RoadExample ex = examples.at(std::string(type.name))();
     const pilqr::AgentCostTermPtr term = type.make(ex.args, ex.context);
     int active = 0;
     for (int trial = 0; trial < 60; ++trial) {
@@ -177,7 +177,7 @@ TEST(RoadTermDerivatives, AgentTermDerivativesMatchFiniteDifferences) {
       const int nx = 4, nu = static_cast<int>(u.size()), n = nx + nu;
       auto valueAt = [&](const Vector& z) { return term->value(knot, z.head(nx), z.tail(nu), data.get()); };
       auto gradientAt = [&](const Vector& z) {
-        const Blocks b = derivatives(*term, knot, z.head(nx), z.tail(nu), data.get());
+        const RoadBlocks b = derivatives(*term, knot, z.head(nx), z.tail(nu), data.get());
         Vector g(n);
         g << b.lx, b.lu;
         return g;
@@ -186,7 +186,7 @@ TEST(RoadTermDerivatives, AgentTermDerivativesMatchFiniteDifferences) {
       z << x, u;
       if (valueAt(z) <= 1e-9) continue;
       ++active;
-      const Blocks b = derivatives(*term, knot, x, u, data.get());
+      const RoadBlocks b = derivatives(*term, knot, x, u, data.get());
       Matrix H(n, n), Hgn(n, n);
       H << b.lxx, b.lux.transpose(), b.lux, b.luu;
       Hgn << b.lxx_gn, b.lux_gn.transpose(), b.lux_gn, b.luu_gn;
@@ -217,21 +217,21 @@ TEST(RoadTermDerivatives, AgentTermDerivativesMatchFiniteDifferences) {
 }
 
 // Pair terms: general-form terms on both agents' states; difference-form ones are checked by test_costs.
-struct PairExample {
+struct RoadPairExample {
   TermArguments args;
 };
 
-std::map<std::string, std::function<PairExample()>> pairExamples() {
+std::map<std::string, std::function<RoadPairExample()>> roadPairExamples() {
   return {
       {"proximity",
        [] {
-         PairExample e;
+         RoadPairExample e;
          e.args.set("d_prox", num(2));
          return e;
        }},
       {"footprint_proximity",
        [] {
-         PairExample e;
+         RoadPairExample e;
          e.args.set("length", list({4.5, 6}));
          e.args.set("width", list({1.8, 2.2}));
          e.args.set("d_prox", num(0.5));
@@ -241,7 +241,7 @@ std::map<std::string, std::function<PairExample()>> pairExamples() {
 }
 
 TEST(RoadTermDerivatives, GeneralPairTermDerivativesMatchFiniteDifferences) {
-  const auto examples = pairExamples();
+  const auto examples = roadPairExamples();
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   for (const auto& type : pilqr::pairTermTypes()) {

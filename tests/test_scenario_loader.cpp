@@ -39,7 +39,7 @@ couplings:
     weight: 50.0
 )";
 
-std::string replaced(const std::string& from, const std::string& to) {
+std::string scenarioWith(const std::string& from, const std::string& to) {
   const auto at = kValid.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   std::string text = kValid;
@@ -63,7 +63,7 @@ TEST(ScenarioLoader, LoadsTheDocumentedSemantics) {
 }
 
 TEST(ScenarioLoader, PerAgentWeightsMakeAnAsymmetricPair) {
-  const Game game = loadScenarioString(replaced("weight: 50.0", "weight: {a: 50.0, b: 10.0}"));
+  const Game game = loadScenarioString(scenarioWith("weight: 50.0", "weight: {a: 50.0, b: 10.0}"));
   EXPECT_DOUBLE_EQ(game.couplings[0].weight_first, 50.0);
   EXPECT_DOUBLE_EQ(game.couplings[0].weight_second, 10.0);
   const PotentialCheck check = checkPotential(game);
@@ -148,47 +148,47 @@ TEST(ScenarioLoader, DirectoryAndMissingFileHaveTheirOwnMessages) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BrokenScenario,
     ::testing::Values(
-        BrokenCase{"syntax", replaced("horizon: 20", "horizon: [20"), "", "YAML syntax error", 0},
-        BrokenCase{"unknown dynamics", replaced("dynamics: unicycle", "dynamics: unicycel"),
+        BrokenCase{"syntax", scenarioWith("horizon: 20", "horizon: [20"), "", "YAML syntax error", 0},
+        BrokenCase{"unknown dynamics", scenarioWith("dynamics: unicycle", "dynamics: unicycel"),
                    "agents[0].dynamics", "did you mean 'unicycle'", 6},
-        BrokenCase{"unknown field", replaced("horizon: 20", "horizon: 20\nintegrater: euler"), "integrater",
+        BrokenCase{"unknown field", scenarioWith("horizon: 20", "horizon: 20\nintegrater: euler"), "integrater",
                    "did you mean 'integrator'", 4},
-        BrokenCase{"short x0", replaced("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [0.0, 0.0, 0.0]"), "agents[0].x0",
+        BrokenCase{"short x0", scenarioWith("x0: [0.0, 0.0, 0.0, 1.0]", "x0: [0.0, 0.0, 0.0]"), "agents[0].x0",
                    "has 3 entries", 7},
-        BrokenCase{"dt zero", replaced("dt: 0.1", "dt: 0"), "dt", "must be positive", 2},
-        BrokenCase{"dt negative", replaced("dt: 0.1", "dt: -0.1"), "dt", "must be positive", 2},
-        BrokenCase{"horizon zero", replaced("horizon: 20", "horizon: 0"), "horizon", "positive", 3},
-        BrokenCase{"horizon huge", replaced("horizon: 20", "horizon: 2000000000"), "horizon", "GiB", 3},
-        BrokenCase{"R not PD", replaced("R: [1.0, 1.0]\n  - name: b", "R: [1.0, 0.0]\n  - name: b"), "agents[0].R",
+        BrokenCase{"dt zero", scenarioWith("dt: 0.1", "dt: 0"), "dt", "must be positive", 2},
+        BrokenCase{"dt negative", scenarioWith("dt: 0.1", "dt: -0.1"), "dt", "must be positive", 2},
+        BrokenCase{"horizon zero", scenarioWith("horizon: 20", "horizon: 0"), "horizon", "positive", 3},
+        BrokenCase{"horizon huge", scenarioWith("horizon: 20", "horizon: 2000000000"), "horizon", "GiB", 3},
+        BrokenCase{"R not PD", scenarioWith("R: [1.0, 1.0]\n  - name: b", "R: [1.0, 0.0]\n  - name: b"), "agents[0].R",
                    "positive definite", 10},
-        BrokenCase{"Q not PSD", replaced("Q: [1.0, 1.0, 0.0, 1.0]", "Q: [1.0, -1.0, 0.0, 1.0]"), "agents[0].Q",
+        BrokenCase{"Q not PSD", scenarioWith("Q: [1.0, 1.0, 0.0, 1.0]", "Q: [1.0, -1.0, 0.0, 1.0]"), "agents[0].Q",
                    "positive semidefinite", 9},
-        BrokenCase{"Q not symmetric", replaced("[0.1, 1.0, 0.0, 0.0]", "[0.3, 1.0, 0.0, 0.0]"), "agents[1].Q",
+        BrokenCase{"Q not symmetric", scenarioWith("[0.1, 1.0, 0.0, 0.0]", "[0.3, 1.0, 0.0, 0.0]"), "agents[1].Q",
                    "symmetric", 16},
-        BrokenCase{"NaN", replaced("goal: [5.0, 0.0, 0.0, 1.0]", "goal: [.nan, 0.0, 0.0, 1.0]"),
+        BrokenCase{"NaN", scenarioWith("goal: [5.0, 0.0, 0.0, 1.0]", "goal: [.nan, 0.0, 0.0, 1.0]"),
                    "agents[0].goal[0]", "finite", 8},
-        BrokenCase{"string number", replaced("d_prox: 2.0", "d_prox: far"), "couplings[0].d_prox", "number", 0},
-        BrokenCase{"d_prox zero", replaced("d_prox: 2.0", "d_prox: 0"), "couplings[0].d_prox", "positive", 0},
-        BrokenCase{"negative weight", replaced("weight: 50.0", "weight: -5"), "couplings[0].weight", "non-negative", 0},
-        BrokenCase{"duplicate name", replaced("name: b", "name: a"), "agents[1].name", "duplicate", 11},
-        BrokenCase{"unknown agent", replaced("agents: all", "agents: [a, c]"), "couplings[0].agents[1]",
+        BrokenCase{"string number", scenarioWith("d_prox: 2.0", "d_prox: far"), "couplings[0].d_prox", "number", 0},
+        BrokenCase{"d_prox zero", scenarioWith("d_prox: 2.0", "d_prox: 0"), "couplings[0].d_prox", "positive", 0},
+        BrokenCase{"negative weight", scenarioWith("weight: 50.0", "weight: -5"), "couplings[0].weight", "non-negative", 0},
+        BrokenCase{"duplicate name", scenarioWith("name: b", "name: a"), "agents[1].name", "duplicate", 11},
+        BrokenCase{"unknown agent", scenarioWith("agents: all", "agents: [a, c]"), "couplings[0].agents[1]",
                    "unknown agent 'c'", 0},
-        BrokenCase{"agent twice", replaced("agents: all", "agents: [a, a]"), "couplings[0].agents[1]", "twice", 0},
-        BrokenCase{"missing R", replaced("    R: [1.0, 1.0]\n  - name: b", "  - name: b"), "agents[0]",
+        BrokenCase{"agent twice", scenarioWith("agents: all", "agents: [a, a]"), "couplings[0].agents[1]", "twice", 0},
+        BrokenCase{"missing R", scenarioWith("    R: [1.0, 1.0]\n  - name: b", "  - name: b"), "agents[0]",
                    "missing required field 'R'", 0},
         BrokenCase{"zero agents", "dt: 0.1\nhorizon: 10\nagents: []\n", "agents", "at least one agent", 3},
-        BrokenCase{"unknown integrator", replaced("horizon: 20", "horizon: 20\nintegrator: rk45"), "integrator",
+        BrokenCase{"unknown integrator", scenarioWith("horizon: 20", "horizon: 20\nintegrator: rk45"), "integrator",
                    "unknown integrator", 4},
-        BrokenCase{"unknown param", replaced("{wheelbase: 2.0}", "{wheelbas: 2.0}"), "agents[1].params",
+        BrokenCase{"unknown param", scenarioWith("{wheelbase: 2.0}", "{wheelbas: 2.0}"), "agents[1].params",
                    "no parameter 'wheelbas'", 0},
-        BrokenCase{"wrong type", replaced("horizon: 20", "horizon: [1, 2]"), "horizon", "expected a number", 3},
-        BrokenCase{"weight map missing agent", replaced("weight: 50.0", "weight: {a: 1.0}"),
+        BrokenCase{"wrong type", scenarioWith("horizon: 20", "horizon: [1, 2]"), "horizon", "expected a number", 3},
+        BrokenCase{"weight map missing agent", scenarioWith("weight: 50.0", "weight: {a: 1.0}"),
                    "couplings[0].weight", "no weight given for agent 'b'", 0},
-        BrokenCase{"duplicate top-level key", replaced("horizon: 20", "horizon: 20\ndt: 0.2"), "dt",
+        BrokenCase{"duplicate top-level key", scenarioWith("horizon: 20", "horizon: 20\ndt: 0.2"), "dt",
                    "duplicate key 'dt' (first given at line 2)", 4},
-        BrokenCase{"duplicate nested key", replaced("R: [1.0, 1.0]\n  - name: b", "R: [1.0, 1.0]\n    Q: [1, 1, 1, 1]\n  - name: b"),
+        BrokenCase{"duplicate nested key", scenarioWith("R: [1.0, 1.0]\n  - name: b", "R: [1.0, 1.0]\n    Q: [1, 1, 1, 1]\n  - name: b"),
                    "agents[0].Q", "duplicate key 'Q' (first given at line 9)", 11},
-        BrokenCase{"number out of range", replaced("dt: 0.1", "dt: 1e400"), "dt", "out of range: '1e400'", 2},
+        BrokenCase{"number out of range", scenarioWith("dt: 0.1", "dt: 1e400"), "dt", "out of range: '1e400'", 2},
         BrokenCase{"empty", "", "", "the scenario is empty", 0},
         BrokenCase{"comments only", "# nothing here\n", "", "the scenario is empty", 0},
         BrokenCase{"unknown solver option", kValid + "solver: {dynamics_curvatur: false}\n", "solver.dynamics_curvatur",

@@ -83,9 +83,9 @@ void checkAgainstFiniteDifferences(const Game& game, const std::vector<std::stri
   EXPECT_GE(checked, params.size() - 4);
 }
 
-class ShippedScenario : public ::testing::TestWithParam<std::string> {};
+class ShippedScenarioSensitivity : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(ShippedScenario, DerivativesMatchFiniteDifferencesOfResolves) {
+TEST_P(ShippedScenarioSensitivity, DerivativesMatchFiniteDifferencesOfResolves) {
   const Game game = loadScenarioFile(test::scenarioPath(GetParam()));
   const std::string last = "agents[" + std::to_string(game.agentCount() - 1) + "]";
   checkAgainstFiniteDifferences(game, {"agents[0].goal", last + ".Q", "couplings[0].weight", "couplings[0].d_prox",
@@ -98,7 +98,7 @@ const std::vector<std::string> kShipped = {"bottleneck4.yaml",          "interse
                                            "quad_diagonal.yaml",        "quad_swap.yaml",
                                            "quad_swap_obstacle.yaml",   "roundabout6.yaml",
                                            "roundabout_entry.yaml"};
-INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(kShipped));
+INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenarioSensitivity, ::testing::ValuesIn(kShipped));
 
 TEST(Sensitivity, EveryShippedScenarioIsChecked) {
   std::set<std::string> files;

@@ -12,11 +12,12 @@
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/mpc/fallback_plan.hpp"
 #include "quad_past_cylinder.hpp"
+#include "test_support.hpp"
 
 namespace pilqr {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using pilqr::kInf;
 
 // A double integrator from (-3, 0) at rest to (3, 0), |a| <= 2 per axis and |v| <= 1 per axis.
 Game speedBoundedIntegrator() {

@@ -25,7 +25,7 @@ using nlohmann::json;
 using test::CliRun;
 using test::runCli;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using pilqr::test::contains;
 
 class VerifyCli : public ::testing::Test {
  protected:
