@@ -2,7 +2,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One GoogleTest binary per test file (tests/test_*.cpp), all sharing the
+# One GoogleTest binary per test file (tests/test_*.cpp; or several files per
+# binary, PILQR_TESTS_PER_BINARY below), all sharing the
 # test data folder and the scenario folder by absolute path.
 # Only the tests that run the pilqr executable (test::runCli or PILQR_CLI in
 # their source) build it first: the no-malloc build then compiles the library
