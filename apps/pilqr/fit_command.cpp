@@ -12,6 +12,7 @@
 #include "flag_checks.hpp"
 #include "interrupts.hpp"
 #include "output_paths.hpp"
+#include "prior_width_flag.hpp"
 #include "progress_line.hpp"
 #include "scenario_input.hpp"
 #include "solver_flags.hpp"
@@ -42,42 +43,6 @@ std::string readText(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-// --prior-width PATH=W[,W...]: the widths of one --param's entries (one value for all of them, or one each;
-// 'inf': no prior on the entry).
-Vector priorWidths(const Game& game, const ParameterSet& params, const std::vector<std::string>& flags) {
-  Vector width = defaultPriorWidths(game, params);
-  for (const std::string& flag : flags) {
-    const auto fail = [&flag](const std::string& why) {
-      throw std::invalid_argument("--prior-width '" + flag + "': " + why);
-    };
-    const std::size_t eq = flag.rfind('=');
-    if (eq == std::string::npos || eq == 0) fail("expected PATH=WIDTH (PATH one of the --param paths)");
-    const std::string path = flag.substr(0, eq);
-    int q = -1;
-    for (std::size_t i = 0; i < params.parameters().size(); ++i)
-      if (params.parameters()[i].path == path) q = static_cast<int>(i);
-    if (q < 0) fail("'" + path + "' is not one of the --param paths");
-    std::vector<double> values;
-    std::stringstream list(flag.substr(eq + 1));
-    for (std::string item; std::getline(list, item, ',');) {
-      std::size_t used = 0;
-      double v = NAN;
-      try {
-        v = item == "inf" ? INFINITY : std::stod(item, &used);
-      } catch (const std::exception&) {
-      }
-      if (item != "inf" && used != item.size()) fail("not a number: '" + item + "'");
-      if (!(v > 0.0)) fail("a width must be positive ('inf': no prior on the entry)");
-      values.push_back(v);
-    }
-    const int n = params.parameters()[q].size();
-    if (values.size() != 1 && static_cast<int>(values.size()) != n)
-      fail("give one width or " + std::to_string(n) + " (one per entry of " + path + ")");
-    for (int e = 0; e < n; ++e) width(params.offset(q) + e) = values.size() == 1 ? values[0] : values[e];
-  }
-  return width;
 }
 
 // The progress line's source: where the fit is, and against --time-budget how much of it is left at most.
@@ -209,7 +174,8 @@ Command addFitCommand(CLI::App& app) {
     options.progress = &counters;
     if (f->prior || !f->prior_widths.empty()) {
       FitPrior prior;
-      prior.width = priorWidths(game, params, f->prior_widths);
+      prior.width = defaultPriorWidths(game, params);
+      applyPriorWidthFlags(params, f->prior_widths, "--prior-width", "--param", prior.width);
       if (f->noise) prior.noise = *f->noise;
       options.prior = prior;
     }

@@ -21,6 +21,7 @@
 #include "flag_checks.hpp"
 #include "interrupts.hpp"
 #include "output_paths.hpp"
+#include "prior_width_flag.hpp"
 #include "progress_line.hpp"
 #include "solver_flags.hpp"
 #include "pilqr/io/io_error.hpp"
@@ -48,6 +49,9 @@ struct MpcFlags {
   std::vector<std::string> estimate, ego, observe, true_params;
   std::string truth;
   int window = 10;
+  std::string estimate_prior = "previous";
+  std::vector<std::string> estimate_prior_widths;
+  std::optional<double> estimate_noise;
   std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
 };
 
@@ -172,6 +176,16 @@ Command addMpcCommand(CLI::App& app) {
                   "An agent whose states the estimation observes (repeat; default: the agents other than --ego, or all)");
   sub->add_option("--window", f->window, "Measured states in the estimation window (default 10)")
       ->check(flag_checks::integerAtLeast(3));
+  sub->add_option("--estimate-prior", f->estimate_prior,
+                  "The Gaussian prior of every refit: centred on the estimate before it ('previous', the default), on "
+                  "the scenario's values ('scenario'), or none ('none')")
+      ->check(CLI::IsMember({"previous", "scenario", "none"}));
+  sub->add_option("--estimate-prior-width", f->estimate_prior_widths,
+                  "PATH=W[,W...]: the estimation prior's width for one --estimate's entries (one for all or one each; "
+                  "'inf': no prior on it; default half of max(1, |value|)); repeat the flag");
+  sub->add_option("--estimate-noise", f->estimate_noise,
+                  "The measurements' standard deviation the estimation prior is weighed against (default 0.1)")
+      ->check(flag_checks::positiveNumber());
   addSolverOptionFlags(*sub, f->solver_options);
   const auto view = addViewOption(sub);
   return [f, view]() {
@@ -251,14 +265,27 @@ Command addMpcCommand(CLI::App& app) {
         for (int i = 0; i < game.agentCount(); ++i)
           if (std::find(options.ego.begin(), options.ego.end(), i) == options.ego.end())
             estimation.observed_agents.push_back(i);
+      std::optional<ParameterSet> params;
       try {
-        ParameterSet(game, estimation.parameters);
+        params.emplace(game, estimation.parameters);
       } catch (const ParameterPathError& e) {
         throw std::invalid_argument(std::string("--estimate ") + e.what());
       }
+      if (f->estimate_prior == "none") {
+        if (!f->estimate_prior_widths.empty() || f->estimate_noise)
+          throw std::invalid_argument("--estimate-prior-width and --estimate-noise are for a prior, not --estimate-prior none");
+        estimation.prior.reset();
+      } else {
+        estimation.prior->mean = onlinePriorMeanFromName(f->estimate_prior);
+        estimation.prior->width = defaultPriorWidths(game, *params);
+        applyPriorWidthFlags(*params, f->estimate_prior_widths, "--estimate-prior-width", "--estimate",
+                             estimation.prior->width);
+        if (f->estimate_noise) estimation.prior->noise = *f->estimate_noise;
+      }
       options.estimation = std::move(estimation);
-    } else if (!f->observe.empty() || f->window != 10) {
-      throw std::invalid_argument("--observe and --window are for --estimate");
+    } else if (!f->observe.empty() || f->window != 10 || f->estimate_prior != "previous" ||
+               !f->estimate_prior_widths.empty() || f->estimate_noise) {
+      throw std::invalid_argument("--observe, --window and --estimate-prior* are for --estimate");
     }
 
     // Waypoints: stdout line-buffered while the run goes on (the summary then

@@ -9,6 +9,12 @@
 
 namespace pilqr {
 
+OnlinePriorMean onlinePriorMeanFromName(const std::string& name) {
+  if (name == "scenario") return OnlinePriorMean::kScenario;
+  if (name == "previous") return OnlinePriorMean::kPrevious;
+  throw std::invalid_argument("the prior's mean is 'scenario' or 'previous', not '" + name + "'");
+}
+
 OnlineEstimator::OnlineEstimator(const Game& game, OnlineEstimationOptions options)
     : options_(std::move(options)), params_(game, options_.parameters) {
   if (params_.size() == 0) throw std::invalid_argument("online estimation needs at least one parameter");
@@ -22,6 +28,19 @@ OnlineEstimator::OnlineEstimator(const Game& game, OnlineEstimationOptions optio
   equilibriumKindOf(game);  // throws for a game the sensitivities do not cover
   theta_ = params_.values(game);
   lower_ = params_.lowerBounds();
+  scenario_theta_ = theta_;
+  if (const auto& prior = options_.prior) {
+    if (!(prior->noise > 0.0) || !std::isfinite(prior->noise))
+      throw std::invalid_argument("the estimation prior's noise must be positive");
+    prior_width_ = prior->width.size() == 0 ? defaultPriorWidths(game, params_) : prior->width;
+    if (prior_width_.size() != params_.size())
+      throw std::invalid_argument("the estimation prior needs one width per parameter entry (" +
+                                  std::to_string(params_.size()) + ")");
+    for (int j = 0; j < params_.size(); ++j)
+      if (!(prior_width_(j) > 0.0))
+        throw std::invalid_argument("estimation prior width of " + params_.label(j) +
+                                    " must be positive (infinity: no prior)");
+  }
   std::vector<int> who = options_.observed_agents;
   if (who.empty())
     for (int i = 0; i < game.agentCount(); ++i) who.push_back(i);
@@ -76,7 +95,16 @@ bool OnlineEstimator::update(double t, const ConstVectorRef& x, const Game& curr
     D.array() += floor;
     Matrix M = A;
     M.diagonal() += D;
-    Vector next = M.ldlt().solve(b + D.cwiseProduct(theta_));
+    Vector rhs = b + D.cwiseProduct(theta_);
+    if (options_.prior) {
+      // The prior's precision noise^2 / width^2 on the diagonal (zero for an infinite width).
+      const Vector& mean = options_.prior->mean == OnlinePriorMean::kScenario ? scenario_theta_ : theta_;
+      const double sigma2 = options_.prior->noise * options_.prior->noise;
+      const Vector precision = sigma2 * prior_width_.array().square().inverse();
+      M.diagonal() += precision;
+      rhs += precision.cwiseProduct(mean);
+    }
+    Vector next = M.ldlt().solve(rhs);
     for (int j = 0; j < p; ++j) {
       const double cap = options_.max_step * std::max(1.0, std::abs(theta_(j)));
       next(j) = std::clamp(next(j), theta_(j) - cap, theta_(j) + cap);

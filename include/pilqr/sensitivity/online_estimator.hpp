@@ -11,7 +11,8 @@
 //    EquilibriumSensitivity::jacobian);
 //  - refits theta to the window of the last such residuals (damped linear
 //    least squares: a Gauss-Newton step with the Jacobians kept from when
-//    each state was measured, as a recursive estimator does);
+//    each state was measured, as a recursive estimator does), under a
+//    Gaussian prior when one is given (OnlineEstimationPrior);
 //  - solves the game from the new state at the new estimate (warm-started
 //    from its last solve) and differentiates it, for the next residual.
 // One equilibrium solve and one LQ solve per parameter entry per update.
@@ -25,6 +26,25 @@
 
 namespace pilqr {
 
+// Where the prior of each refit is centred: the scenario's values (a fixed
+// prior: the estimate starts there and stays pulled towards it), or the
+// estimate before the refit (the last window's estimate as the next one's
+// prior: no pull left once the estimate agrees with the data).
+enum class OnlinePriorMean { kScenario, kPrevious };
+
+// A Gaussian prior on theta for every refit (docs/inverse.md, "Online
+// estimation"): the refit minimizes
+//   1/2 |window residuals|^2 + 1/2 noise^2 sum_j ((theta_j - mean_j) / width_j)^2,
+// as the fit's FitPrior does. The first windows hold a few states that
+// barely determine theta; without a prior their least squares can jump far.
+struct OnlineEstimationPrior {
+  OnlinePriorMean mean = OnlinePriorMean::kPrevious;
+  Vector width;        // per entry (> 0; infinity: none on it); empty: defaultPriorWidths of the scenario's values
+  double noise = 0.1;  // > 0: the measurements' standard deviation (their units: m for positions)
+};
+
+OnlinePriorMean onlinePriorMeanFromName(const std::string& name);  // "scenario", "previous"; throws otherwise
+
 struct OnlineEstimationOptions {
   std::vector<std::string> parameters;  // paths (parameter_path.hpp)
   std::vector<int> observed_agents;     // whose states the window observes (empty: every agent)
@@ -37,6 +57,8 @@ struct OnlineEstimationOptions {
   // A refit moves no entry by more than this times max(1, |entry|): the
   // residuals are linear in theta only near where they were made.
   double max_step = 0.5;
+  // none: each refit is the window's damped least squares alone.
+  std::optional<OnlineEstimationPrior> prior = OnlineEstimationPrior{};
   // Tight stops: the equilibrium is polished by Newton's method before it is differentiated.
   SolverOptions solver = fitSolverOptions();
 };
@@ -54,6 +76,7 @@ class OnlineEstimator {
 
   const ParameterSet& parameters() const { return params_; }
   const Vector& theta() const { return theta_; }
+  const Vector& priorWidth() const { return prior_width_; }  // per entry (empty without a prior)
   const OnlineEstimationOptions& options() const { return options_; }
   int windowSize() const;                              // measured states in the window
   bool refitted() const { return refitted_; }          // the last update refitted theta
@@ -78,6 +101,7 @@ class OnlineEstimator {
   OnlineEstimationOptions options_;
   ParameterSet params_;
   Vector theta_, lower_;
+  Vector scenario_theta_, prior_width_;  // the prior's fixed mean (kScenario) and its widths
   std::vector<int> entries_;  // observed entries of the joint state
   std::deque<Residual> window_;
   std::optional<Prediction> last_;
