@@ -49,7 +49,7 @@ struct MpcFlags {
   std::vector<std::string> estimate, ego, observe, true_params;
   std::string truth;
   int window = 10;
-  std::string estimate_prior = "previous";
+  std::string estimate_prior = "scenario";
   std::vector<std::string> estimate_prior_widths;
   std::optional<double> estimate_noise;
   std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
@@ -177,14 +177,15 @@ Command addMpcCommand(CLI::App& app) {
   sub->add_option("--window", f->window, "Measured states in the estimation window (default 10)")
       ->check(flag_checks::integerAtLeast(3));
   sub->add_option("--estimate-prior", f->estimate_prior,
-                  "The Gaussian prior of every refit: centred on the estimate before it ('previous', the default), on "
-                  "the scenario's values ('scenario'), or none ('none')")
+                  "The estimation's Gaussian prior while its window fills: centred on the scenario's values "
+                  "('scenario', the default), on the estimate before each refit ('previous'), or none ('none')")
       ->check(CLI::IsMember({"previous", "scenario", "none"}));
   sub->add_option("--estimate-prior-width", f->estimate_prior_widths,
                   "PATH=W[,W...]: the estimation prior's width for one --estimate's entries (one for all or one each; "
                   "'inf': no prior on it; default half of max(1, |value|)); repeat the flag");
   sub->add_option("--estimate-noise", f->estimate_noise,
-                  "The measurements' standard deviation the estimation prior is weighed against (default 0.1)")
+                  "The residuals' standard deviation the estimation prior is weighed against (default 1; larger: a "
+                  "stronger prior)")
       ->check(flag_checks::positiveNumber());
   addSolverOptionFlags(*sub, f->solver_options);
   const auto view = addViewOption(sub);
@@ -273,7 +274,7 @@ Command addMpcCommand(CLI::App& app) {
       }
       if (f->estimate_prior == "none") {
         if (!f->estimate_prior_widths.empty() || f->estimate_noise)
-          throw std::invalid_argument("--estimate-prior-width and --estimate-noise are for a prior, not --estimate-prior none");
+          throw std::invalid_argument("--estimate-prior-width and --estimate-noise need a prior (not --estimate-prior none)");
         estimation.prior.reset();
       } else {
         estimation.prior->mean = onlinePriorMeanFromName(f->estimate_prior);
@@ -283,7 +284,7 @@ Command addMpcCommand(CLI::App& app) {
         if (f->estimate_noise) estimation.prior->noise = *f->estimate_noise;
       }
       options.estimation = std::move(estimation);
-    } else if (!f->observe.empty() || f->window != 10 || f->estimate_prior != "previous" ||
+    } else if (!f->observe.empty() || f->window != 10 || f->estimate_prior != "scenario" ||
                !f->estimate_prior_widths.empty() || f->estimate_noise) {
       throw std::invalid_argument("--observe, --window and --estimate-prior* are for --estimate");
     }

@@ -97,12 +97,15 @@ bool OnlineEstimator::update(double t, const ConstVectorRef& x, const Game& curr
     M.diagonal() += D;
     Vector rhs = b + D.cwiseProduct(theta_);
     if (options_.prior) {
-      // The prior's precision noise^2 / width^2 on the diagonal (zero for an infinite width).
-      const Vector& mean = options_.prior->mean == OnlinePriorMean::kScenario ? scenario_theta_ : theta_;
-      const double sigma2 = options_.prior->noise * options_.prior->noise;
-      const Vector precision = sigma2 * prior_width_.array().square().inverse();
-      M.diagonal() += precision;
-      rhs += precision.cwiseProduct(mean);
+      // The prior's precision noise^2 / width^2 (zero for an infinite width), for the residuals not yet in the window.
+      const double missing = 1.0 - static_cast<double>(window_.size()) / (options_.window - 1);
+      if (missing > 0.0) {
+        const Vector& mean = options_.prior->mean == OnlinePriorMean::kScenario ? scenario_theta_ : theta_;
+        const double weight = missing * options_.prior->noise * options_.prior->noise;
+        const Vector precision = weight * prior_width_.array().square().inverse();
+        M.diagonal() += precision;
+        rhs += precision.cwiseProduct(mean);
+      }
     }
     Vector next = M.ldlt().solve(rhs);
     for (int j = 0; j < p; ++j) {

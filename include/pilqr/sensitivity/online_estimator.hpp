@@ -26,21 +26,24 @@
 
 namespace pilqr {
 
-// Where the prior of each refit is centred: the scenario's values (a fixed
-// prior: the estimate starts there and stays pulled towards it), or the
-// estimate before the refit (the last window's estimate as the next one's
-// prior: no pull left once the estimate agrees with the data).
+// Where the prior of each refit is centred: the scenario's values, or the
+// estimate before the refit (the last window's estimate as the next one's prior).
 enum class OnlinePriorMean { kScenario, kPrevious };
 
-// A Gaussian prior on theta for every refit (docs/inverse.md, "Online
-// estimation"): the refit minimizes
-//   1/2 |window residuals|^2 + 1/2 noise^2 sum_j ((theta_j - mean_j) / width_j)^2,
-// as the fit's FitPrior does. The first windows hold a few states that
-// barely determine theta; without a prior their least squares can jump far.
+// A Gaussian prior on theta while the window fills (docs/inverse.md, "Online
+// estimation"): a refit whose window holds n of its window - 1 residuals minimizes
+//   1/2 |window residuals|^2 + 1/2 (1 - n / (window - 1)) noise^2 sum_j ((theta_j - mean_j) / width_j)^2,
+// as the fit's FitPrior does, with the prior standing in for the residuals
+// the window does not hold yet: the first refits, from a few states that the
+// game explains by many values, start at the prior; a full window is the
+// least squares alone, so the prior leaves no bias once the data are there.
 struct OnlineEstimationPrior {
-  OnlinePriorMean mean = OnlinePriorMean::kPrevious;
-  Vector width;        // per entry (> 0; infinity: none on it); empty: defaultPriorWidths of the scenario's values
-  double noise = 0.1;  // > 0: the measurements' standard deviation (their units: m for positions)
+  OnlinePriorMean mean = OnlinePriorMean::kScenario;
+  Vector width;  // per entry (> 0; infinity: none on it); empty: defaultPriorWidths of the scenario's values
+  // > 0: the residuals' standard deviation the prior is weighed against. Not the measurements' noise alone: a
+  // residual is a one-step prediction of the other agents' reaction, and from the scenario's values the first ones
+  // are off by tenths of metres per entry (at 0.1 the prior holds a thousandth of the first window's information).
+  double noise = 1.0;
 };
 
 OnlinePriorMean onlinePriorMeanFromName(const std::string& name);  // "scenario", "previous"; throws otherwise
