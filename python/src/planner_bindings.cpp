@@ -139,7 +139,8 @@ void registerPlanner(py::module_& m) {
                        bool warm_start, std::optional<int> max_iterations, std::optional<double> tolerance,
                        const py::object& options, const std::vector<std::string>& estimate,
                        const std::vector<py::object>& observe, int window, double initial_time_budget,
-                       double constraint_backoff) {
+                       double constraint_backoff, const std::optional<std::string>& estimate_prior,
+                       const std::optional<Vector>& estimate_prior_width, double estimate_noise) {
              if (plan_horizon && *plan_horizon <= 0) throw py::value_error("plan_horizon must be positive");
              if (rate && !(*rate > 0.0)) throw py::value_error("rate must be positive");
              PlannerOptions o;
@@ -160,9 +161,19 @@ void registerPlanner(py::module_& m) {
                e.window = window;
                e.min_window = std::min(3, window);
                for (const auto& agent : observe) e.observed_agents.push_back(agentOf(game, agent));
+               if (estimate_prior) {
+                 e.prior->mean = onlinePriorMeanFromName(*estimate_prior);
+                 if (estimate_prior_width) e.prior->width = *estimate_prior_width;
+                 e.prior->noise = estimate_noise;
+               } else {
+                 if (estimate_prior_width) throw py::value_error("estimate_prior_width needs estimate_prior");
+                 e.prior.reset();
+               }
                o.estimation = std::move(e);
              } else if (!observe.empty()) {
                throw py::value_error("observe is for estimate");
+             } else if (estimate_prior_width) {
+               throw py::value_error("estimate_prior_width is for estimate");
              }
              auto handle = std::make_unique<PlannerHandle>();
              handle->game = std::make_shared<const Game>(game);
@@ -173,7 +184,9 @@ void registerPlanner(py::module_& m) {
            py::arg("warm_start") = true, py::arg("max_iterations") = py::none(), py::arg("tolerance") = py::none(),
            py::arg("options") = py::none(), py::arg("estimate") = std::vector<std::string>{},
            py::arg("observe") = std::vector<py::object>{}, py::arg("window") = 10,
-           py::arg("initial_time_budget") = 0.0, py::arg("constraint_backoff") = 0.0)
+           py::arg("initial_time_budget") = 0.0, py::arg("constraint_backoff") = 0.0,
+           py::arg("estimate_prior") = std::optional<std::string>("scenario"),
+           py::arg("estimate_prior_width") = py::none(), py::arg("estimate_noise") = OnlineEstimationPrior{}.noise)
       .def_property_readonly(
           "estimates",
           [](PlannerHandle& h) {

@@ -135,6 +135,32 @@ def test_the_planner_learns_the_other_agents_goals():
         pilqr.Planner(game, estimate=["agents[car2].goal"], window=1)
 
 
+def test_the_planners_estimation_prior_keywords():
+    # A 1 mm prior on car2's goal holds its first refits at the scenario's value; without a prior they move.
+    game = pilqr.load_scenario(scenario("intersection3"))
+    doc = pilqr.game_to_dict(game)
+    doc["agents"][1]["goal"][:2] = [-7.0, 0.6]
+    truth = pilqr.game_from_dict(doc)
+    first = {}
+    for name, keywords in {"tight": dict(estimate_prior_width=[1e-3, 1e-3]), "none": dict(estimate_prior=None)}.items():
+        planner = pilqr.Planner(game, plan_horizon=10, estimate=["agents[car2].goal[0,1]"], observe=["car2", "car3"],
+                                **keywords)
+        truth_planner = pilqr.Planner(truth, plan_horizon=10)
+        x = game.initial_state
+        for step in range(4):
+            planner.update(step * game.dt, x)
+            x = truth_planner.update(step * game.dt, x).states[1]
+        first[name] = dict(planner.estimates)["agents[car2].goal[0]"]
+    assert first["tight"] == pytest.approx(-8.0, abs=1e-2)
+    assert abs(first["none"] + 8.0) > 0.5
+    with pytest.raises(ValueError, match="one width per parameter entry"):
+        pilqr.Planner(game, estimate=["agents[car2].goal[0,1]"], estimate_prior_width=[1.0])
+    with pytest.raises(ValueError, match="'scenario' or 'previous'"):
+        pilqr.Planner(game, estimate=["agents[car2].goal[0,1]"], estimate_prior="posterior")
+    with pytest.raises(ValueError, match="noise"):
+        pilqr.Planner(game, estimate=["agents[car2].goal[0,1]"], estimate_noise=0.0)
+
+
 def test_the_example_fits_a_batch_dataset(tmp_path):
     pytest.importorskip("distributed")
     env = dict(os.environ, PYTHONPATH=PYTHON_PATH)
