@@ -64,6 +64,18 @@ class FitCli : public ::testing::Test {
   std::string scenario_;
 };
 
+// Solves stopped after one iteration have no derivative (Newton's method cannot polish them): the one Jacobian of
+// the fit is taken by differences, a column per entry, and the report counts them.
+TEST_F(FitCli, TheReportCountsTheColumnsTakenByDifferences) {
+  const CliRun run = runCli("fit " + scenario_ + " " + path("obs.json") + " " + params() +
+                            " --max-iterations 1 --no-kkt-start --fit-iterations 0 -o " + path("fitted.yaml") +
+                            " --report " + path("fit.json"));
+  ASSERT_NE(run.exit_code, 2) << run.output;
+  const auto report = test::readJson(path("fit.json"));
+  EXPECT_EQ(report.at("differenced_columns").get<int>(), 13) << run.output;  // 3 goals of 4 entries, the weight
+  EXPECT_TRUE(contains(run.output, "13 derivative columns by re-solves")) << run.output;
+}
+
 TEST_F(FitCli, RecoversTheUnseenGameFromItsResultJson) {
   const CliRun run = runCli("fit " + scenario_ + " " + path("obs.json") + " " + params() + " -o " +
                             path("fitted.yaml") + " --report " + path("fit.json"));
@@ -85,6 +97,7 @@ TEST_F(FitCli, RecoversTheUnseenGameFromItsResultJson) {
   const auto report = test::readJson(path("fit.json"));
   EXPECT_EQ(report["status"], "converged");
   EXPECT_EQ(report["start"], "inverse_kkt");
+  EXPECT_EQ(report["differenced_columns"], 0);  // every Jacobian from the equilibrium's sensitivity
   EXPECT_EQ(report["parameters"].size(), 4u);
   EXPECT_EQ(report["parameters"][3]["path"], "couplings[0].weight");
   EXPECT_NEAR(report["parameters"][3]["value"][0].get<double>(), 140.0, 0.02);

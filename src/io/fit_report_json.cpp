@@ -54,6 +54,9 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
   doc["solves"] = fit.solves;
   doc["continuations"] = fit.continuations;
   doc["sensitivity_solves"] = fit.sensitivity_solves;
+  // Jacobian columns taken by differences of re-solves, where the equilibrium had no derivative (the result counts
+  // them; it does not say which entries they were).
+  doc["differenced_columns"] = fit.differenced_columns;
   doc["time_ms"] = fit.time_ms;
   ordered_json list = ordered_json::array();
   for (std::size_t q = 0; q < params.parameters().size(); ++q) {
