@@ -13,8 +13,11 @@ ego is left out, as nobody in the recording saw it). The prediction is compared 
 defaults: the speed and lateral offset at the start of the prediction) and
 beside constant velocity.
 
-  scripts/fit_commonroad.py [--pilqr build/pilqr] [--t0 0,5] [--variants prior,plain] [--json OUT.json]
-                            [--keep DIR] [SCENE.xml ...]
+  scripts/fit_commonroad.py [--pilqr build/pilqr] [--t0 0,5] [--variants prior,plain] [--time-budget 120]
+                            [--json OUT.json] [--keep DIR] [SCENE.xml ...]
+
+Each fit runs with `pilqr fit --time-budget` (default 120 s; 0: no limit):
+a fit that hits it keeps the best point it had, and the summary lists it.
 
 Without scenes: the recorded ones of tests/data/commonroad/. Exit 1 when a
 step fails (a fit or solve that does not converge is reported, not fatal).
@@ -37,6 +40,8 @@ sys.modules[_spec.name] = commonroad  # dataclasses look their module up
 _spec.loader.exec_module(commonroad)
 
 RECORDED = ["USA_US101-3_3_T-1.xml", "FRA_Anglet-1_1_T-1.xml"]
+# Seconds per fit: with the prior a fit takes seconds; without it one took over 15 minutes (docs/inverse.md).
+DEFAULT_TIME_BUDGET = 120.0
 
 
 def run(cmd, allowed=(0,)):
@@ -119,7 +124,22 @@ def ade_fde(evaluation, horizon_index, names, which):
     return (sum(ade) / len(ade), sum(fde) / len(fde), len(ade)) if ade else (None, None, 0)
 
 
-def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work):
+def fit_command(pilqr, start, csv, params, variant, noise, time_budget, fitted_path, report_path):
+    """The `pilqr fit` command line of one variant (prior: --prior; plain: none), bounded by time_budget seconds."""
+    extra = ["--prior"] if variant == "prior" else []
+    if noise:
+        extra += ["--noise", noise]
+    return [pilqr, "fit", start, csv, *params, *extra, "--time-budget", f"{time_budget:g}", "-o", fitted_path,
+            "--report", report_path, "-q"]
+
+
+def budget_hits(rows):
+    """(scene, t0, variant) of every fit whose report says it ran out of its time budget."""
+    return [(r["scene"], r["t0"], variant) for r in rows for variant, fit in r["fits"].items()
+            if fit["status"] == "time_budget"]
+
+
+def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work, time_budget=DEFAULT_TIME_BUDGET):
     """One window: observe [t0, t0 + observe_s], predict the next predict_s; one fitted game per variant."""
     scene = commonroad.read(xml)
     observe_steps = round(observe_s / scene.dt)
@@ -152,10 +172,7 @@ def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work):
     games = [("unfitted", later)]
     for variant in variants:
         fitted_path, report_path = stem.with_suffix(f".{variant}.fitted.yaml"), stem.with_suffix(f".{variant}.fit.json")
-        extra = ["--prior"] if variant == "prior" else []
-        if noise:
-            extra += ["--noise", noise]
-        run([pilqr, "fit", start, csv, *params, *extra, "-o", fitted_path, "--report", report_path, "-q"],
+        run(fit_command(pilqr, start, csv, params, variant, noise, time_budget, fitted_path, report_path),
             allowed=(0, 1))
         report = json.loads(report_path.read_text())
         game = json.loads(json.dumps(predict_game))
@@ -181,7 +198,14 @@ def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work):
     return row
 
 
-def main(argv=None):
+def nonnegative_seconds(text):
+    value = float(text)
+    if not value >= 0.0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a non-negative number of seconds, got '{text}'")
+    return value
+
+
+def argument_parser():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenes", nargs="*")
     parser.add_argument("--pilqr", default=str(ROOT / "build" / "pilqr"))
@@ -196,6 +220,13 @@ def main(argv=None):
     parser.add_argument("--noise", help="pilqr fit --noise (the prior's default: 0.1 m)")
     parser.add_argument("--json", help="write the table as JSON here")
     parser.add_argument("--keep", help="keep the scenarios, observations, fits and results in this folder")
+    parser.add_argument("--time-budget", type=nonnegative_seconds, default=DEFAULT_TIME_BUDGET,
+                        help=f"pilqr fit --time-budget of each fit, seconds (default {DEFAULT_TIME_BUDGET:g}; 0: no limit)")
+    return parser
+
+
+def main(argv=None):
+    parser = argument_parser()
     args = parser.parse_args(argv)
     for variant in args.variants:
         if variant not in ("prior", "plain"):
@@ -208,7 +239,7 @@ def main(argv=None):
         for xml in scenes:
             for t0 in args.t0:
                 rows.append(study(args.pilqr, xml, t0, args.observe_s, args.predict_s, args.fit, args.variants,
-                                  args.noise, work))
+                                  args.noise, work, args.time_budget))
     print(f"observe {args.observe_s:g} s from step t0, predict the next {args.predict_s:g} s; fitted "
           f"{','.join(args.fit)}; ADE / FDE over the prediction in m (mean over the vehicles), ratio = ADE / CV's")
     labels = ["unfitted", *args.variants]
@@ -223,10 +254,15 @@ def main(argv=None):
         print(f"{r['scene']:28} {r['t0']:3d} {r['compared']:3d} " + " ".join(cell(label) for label in labels) + f" {cv}")
     for r in rows:
         for variant, fit in r["fits"].items():
+            rms = "n/a (not even the start was solved)" if fit["rms"] is None else f"{fit['rms']:.3f} m"
+            change = "n/a" if fit["largest_offset_change"] is None else f"{fit['largest_offset_change']:.2f} m"
             print(f"  {r['scene']} t0 {r['t0']} {variant}: {fit['status']}, {fit['solves']} solves, "
-                  f"{fit['time_ms'] / 1000:.1f} s, rms {fit['rms']:.3f} m, largest offset change "
-                  f"{fit['largest_offset_change']:.2f} m" +
+                  f"{fit['time_ms'] / 1000:.1f} s, rms {rms}, largest offset change {change}" +
                   ("" if fit["prior_fraction"] is None else f", prior {100 * fit['prior_fraction']:.1f} % of the objective"))
+    hits = budget_hits(rows)
+    if hits:
+        print(f"{len(hits)} fits hit --time-budget {args.time_budget:g} s (their best point by then is used): " +
+              ", ".join(f"{scene} t0 {t0} {variant}" for scene, t0, variant in hits))
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
     return 0

@@ -1,9 +1,15 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """scripts/fit_commonroad.py's game editing: the recorded vehicles only, the
-fitted lane values copied by agent name (the study itself is a benchmark:
+fitted lane values copied by agent name; each fit bounded by --time-budget and
+the fits that hit it reported (the study itself is a benchmark:
 docs/inverse.md, "Real data")."""
 import importlib.util
+import json
 import pathlib
+
+import pytest
+
+from pilqr_support import cli_path
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 _spec = importlib.util.spec_from_file_location("fit_commonroad", ROOT / "scripts" / "fit_commonroad.py")
@@ -42,3 +48,23 @@ def test_apply_fit_copies_the_named_values_into_each_agents_own_lane_term():
     fit_commonroad.apply_fit(game, fitted, ["car_363"], ["nominal_speed", "offset"])
     assert game["agents"][0]["costs"][1] == lane(nominal_speed=8.5, offset=-0.4)  # its lane term is its second
     assert game["agents"][1]["costs"][0] == lane()  # not among the fitted names: unchanged
+
+
+def test_each_fit_runs_with_the_time_budget():
+    assert fit_commonroad.argument_parser().parse_args([]).time_budget == fit_commonroad.DEFAULT_TIME_BUDGET
+    assert fit_commonroad.argument_parser().parse_args(["--time-budget", "0"]).time_budget == 0.0  # no limit
+    with pytest.raises(SystemExit):
+        fit_commonroad.argument_parser().parse_args(["--time-budget", "-1"])
+    cmd = fit_commonroad.fit_command("pilqr", "s.yaml", "o.csv", ["--param", "p"], "prior", None, 30.0, "f.yaml", "r.json")
+    assert cmd[cmd.index("--time-budget") + 1] == "30" and "--prior" in cmd
+
+
+def test_a_fit_that_hits_the_budget_is_reported(tmp_path, capsys):
+    # 1 ms: the fit stops at its start (status time_budget), the study goes on with the values it had.
+    scene_xml = ROOT / "tests" / "data" / "commonroad" / "FRA_Anglet-1_1_T-1.xml"
+    out = tmp_path / "rows.json"
+    assert fit_commonroad.main(["--pilqr", cli_path(), "--time-budget", "0.001", "--json", str(out), str(scene_xml)]) == 0
+    rows = json.loads(out.read_text())
+    assert rows[0]["fits"]["prior"]["status"] == "time_budget"
+    assert fit_commonroad.budget_hits(rows) == [("FRA_Anglet-1_1_T-1.xml", 0, "prior")]
+    assert "1 fits hit --time-budget 0.001 s" in capsys.readouterr().out
