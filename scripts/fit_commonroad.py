@@ -221,7 +221,8 @@ def argument_parser():
     parser.add_argument("--json", help="write the table as JSON here")
     parser.add_argument("--keep", help="keep the scenarios, observations, fits and results in this folder")
     parser.add_argument("--time-budget", type=nonnegative_seconds, default=DEFAULT_TIME_BUDGET,
-                        help=f"pilqr fit --time-budget of each fit, seconds (default {DEFAULT_TIME_BUDGET:g}; 0: no limit)")
+                        help="pilqr fit --time-budget of each fit, seconds "
+                             f"(default {DEFAULT_TIME_BUDGET:g}; 0: no limit)")
     return parser
 
 

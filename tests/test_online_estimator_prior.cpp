@@ -83,7 +83,8 @@ TEST(OnlineEstimatorPrior, OnceTheWindowIsFullThePriorLeavesNoBias) {
     prior.mean = mean;
     const MpcRun run = runPriorEstimation(prior);
     ASSERT_FALSE(run.estimates.empty());
-    EXPECT_LT((run.estimates.back() - run.estimate_truth).cwiseAbs().maxCoeff(), 1e-4) << run.estimates.back().transpose();
+    const Vector last = run.estimates.back();
+    EXPECT_LT((last - run.estimate_truth).cwiseAbs().maxCoeff(), 1e-4) << last.transpose();
     for (bool reached : run.reached_goal) EXPECT_TRUE(reached);
   }
 }

@@ -274,7 +274,8 @@ Command addMpcCommand(CLI::App& app) {
       }
       if (f->estimate_prior == "none") {
         if (!f->estimate_prior_widths.empty() || f->estimate_noise)
-          throw std::invalid_argument("--estimate-prior-width and --estimate-noise need a prior (not --estimate-prior none)");
+          throw std::invalid_argument(
+              "--estimate-prior-width and --estimate-noise need a prior (not --estimate-prior none)");
         estimation.prior.reset();
       } else {
         estimation.prior->mean = onlinePriorMeanFromName(f->estimate_prior);

@@ -55,7 +55,8 @@ def test_each_fit_runs_with_the_time_budget():
     assert fit_commonroad.argument_parser().parse_args(["--time-budget", "0"]).time_budget == 0.0  # no limit
     with pytest.raises(SystemExit):
         fit_commonroad.argument_parser().parse_args(["--time-budget", "-1"])
-    cmd = fit_commonroad.fit_command("pilqr", "s.yaml", "o.csv", ["--param", "p"], "prior", None, 30.0, "f.yaml", "r.json")
+    cmd = fit_commonroad.fit_command("pilqr", "s.yaml", "o.csv", ["--param", "p"], "prior", None, 30.0,
+                                     "f.yaml", "r.json")
     assert cmd[cmd.index("--time-budget") + 1] == "30" and "--prior" in cmd
 
 
@@ -63,7 +64,8 @@ def test_a_fit_that_hits_the_budget_is_reported(tmp_path, capsys):
     # 1 ms: the fit stops at its start (status time_budget), the study goes on with the values it had.
     scene_xml = ROOT / "tests" / "data" / "commonroad" / "FRA_Anglet-1_1_T-1.xml"
     out = tmp_path / "rows.json"
-    assert fit_commonroad.main(["--pilqr", cli_path(), "--time-budget", "0.001", "--json", str(out), str(scene_xml)]) == 0
+    argv = ["--pilqr", cli_path(), "--time-budget", "0.001", "--json", str(out), str(scene_xml)]
+    assert fit_commonroad.main(argv) == 0
     rows = json.loads(out.read_text())
     assert rows[0]["fits"]["prior"]["status"] == "time_budget"
     assert fit_commonroad.budget_hits(rows) == [("FRA_Anglet-1_1_T-1.xml", 0, "prior")]
