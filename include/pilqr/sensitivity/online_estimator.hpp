@@ -11,7 +11,8 @@
 //    EquilibriumSensitivity::jacobian);
 //  - refits theta to the window of the last such residuals (damped linear
 //    least squares: a Gauss-Newton step with the Jacobians kept from when
-//    each state was measured, as a recursive estimator does);
+//    each state was measured, as a recursive estimator does), under a
+//    Gaussian prior when one is given (OnlineEstimationPrior);
 //  - solves the game from the new state at the new estimate (warm-started
 //    from its last solve) and differentiates it, for the next residual.
 // One equilibrium solve and one LQ solve per parameter entry per update.
@@ -25,6 +26,28 @@
 
 namespace pilqr {
 
+// Where the prior of each refit is centred: the scenario's values, or the
+// estimate before the refit (the last window's estimate as the next one's prior).
+enum class OnlinePriorMean { kScenario, kPrevious };
+
+// A Gaussian prior on theta while the window fills (docs/inverse.md, "Online
+// estimation"): a refit whose window holds n of its window - 1 residuals minimizes
+//   1/2 |window residuals|^2 + 1/2 (1 - n / (window - 1)) noise^2 sum_j ((theta_j - mean_j) / width_j)^2,
+// as the fit's FitPrior does, with the prior standing in for the residuals
+// the window does not hold yet: the first refits, from a few states that the
+// game explains by many values, start at the prior; a full window is the
+// least squares alone, so the prior leaves no bias once the data are there.
+struct OnlineEstimationPrior {
+  OnlinePriorMean mean = OnlinePriorMean::kScenario;
+  Vector width;  // per entry (> 0; infinity: none on it); empty: defaultPriorWidths of the scenario's values
+  // > 0: the residuals' standard deviation the prior is weighed against. Not the measurements' noise alone: a
+  // residual is a one-step prediction of the other agents' reaction, and from the scenario's values the first ones
+  // are off by tenths of metres per entry (at 0.1 the prior holds a thousandth of the first window's information).
+  double noise = 1.0;
+};
+
+OnlinePriorMean onlinePriorMeanFromName(const std::string& name);  // "scenario", "previous"; throws otherwise
+
 struct OnlineEstimationOptions {
   std::vector<std::string> parameters;  // paths (parameter_path.hpp)
   std::vector<int> observed_agents;     // whose states the window observes (empty: every agent)
@@ -37,6 +60,8 @@ struct OnlineEstimationOptions {
   // A refit moves no entry by more than this times max(1, |entry|): the
   // residuals are linear in theta only near where they were made.
   double max_step = 0.5;
+  // none: each refit is the window's damped least squares alone.
+  std::optional<OnlineEstimationPrior> prior = OnlineEstimationPrior{};
   // Tight stops: the equilibrium is polished by Newton's method before it is differentiated.
   SolverOptions solver = fitSolverOptions();
 };
@@ -54,6 +79,7 @@ class OnlineEstimator {
 
   const ParameterSet& parameters() const { return params_; }
   const Vector& theta() const { return theta_; }
+  const Vector& priorWidth() const { return prior_width_; }  // per entry (empty without a prior)
   const OnlineEstimationOptions& options() const { return options_; }
   int windowSize() const;                              // measured states in the window
   bool refitted() const { return refitted_; }          // the last update refitted theta
@@ -78,6 +104,7 @@ class OnlineEstimator {
   OnlineEstimationOptions options_;
   ParameterSet params_;
   Vector theta_, lower_;
+  Vector scenario_theta_, prior_width_;  // the prior's fixed mean (kScenario) and its widths
   std::vector<int> entries_;  // observed entries of the joint state
   std::deque<Residual> window_;
   std::optional<Prediction> last_;
