@@ -61,6 +61,36 @@ TEST_F(MpcEstimationCli, ATruthScenarioFileStatesTheSameTruth) {
   EXPECT_NEAR(doc.at("estimation").at("final").at(1).get<double>(), 0.6, 0.05);
 }
 
+// The run JSON records the settings that shaped the estimates: the window and the prior with the widths it used.
+TEST_F(MpcEstimationCli, TheRunRecordsTheWindowAndThePrior) {
+  const std::string run_json = path("run.json");
+  const auto estimating = [&](const std::string& flags) {
+    fs::remove(run_json);
+    const auto run = runCli("mpc " + scenario_ + estimate_ + " --true-param agents[car2].goal[0,1]=-7,0.6" + flags +
+                            " --duration 0.5 --no-plans -q -o " + run_json);
+    // Half a second ends short of the goals: exit 1, with the run written.
+    EXPECT_EQ(run.exit_code, 1) << run.output;
+    return fs::exists(run_json) ? nlohmann::json::parse(std::ifstream(run_json)).at("estimation") : nlohmann::json();
+  };
+  const auto defaults = estimating("");
+  EXPECT_EQ(defaults.at("window").get<int>(), 10);
+  EXPECT_EQ(defaults.at("prior").at("mean"), "scenario");
+  EXPECT_EQ(defaults.at("prior").at("noise").get<double>(), 1.0);
+  ASSERT_EQ(defaults.at("prior").at("width").size(), 4u);
+  EXPECT_GT(defaults.at("prior").at("width").at(0).get<double>(), 0.0);
+
+  const auto chosen = estimating(" --window 6 --estimate-prior previous --estimate-noise 0.5"
+                                 " --estimate-prior-width agents[car2].goal[0,1]=2,inf");
+  EXPECT_EQ(chosen.at("window").get<int>(), 6);
+  EXPECT_EQ(chosen.at("prior").at("mean"), "previous");
+  EXPECT_EQ(chosen.at("prior").at("noise").get<double>(), 0.5);
+  EXPECT_EQ(chosen.at("prior").at("width").at(0).get<double>(), 2.0);
+  EXPECT_TRUE(chosen.at("prior").at("width").at(1).is_null());  // inf: no prior on that entry
+  EXPECT_EQ(chosen.at("prior").at("width").at(2), defaults.at("prior").at("width").at(2));
+
+  EXPECT_TRUE(estimating(" --estimate-prior none").at("prior").is_null());
+}
+
 TEST_F(MpcEstimationCli, BadUsageNamesTheFlag) {
   const std::string out = " -q -o " + path("run.json");
   const struct {

@@ -152,6 +152,16 @@ std::string runToJson(const Game& game, const MpcRun& run) {
     json truth = nullptr;
     if (run.estimate_truth.size() > 0) truth = std::vector<double>(run.estimate_truth.data(), run.estimate_truth.data() + run.estimate_truth.size());
     estimation["truth"] = truth;
+    estimation["window"] = run.estimate_window;
+    json prior = nullptr;
+    if (const auto& p = run.estimate_prior) {
+      json widths = json::array();  // null: no prior on that entry (an infinite width)
+      for (double w : p->width) widths.push_back(std::isfinite(w) ? json(w) : json(nullptr));
+      prior = {{"mean", p->mean == OnlinePriorMean::kScenario ? "scenario" : "previous"},
+               {"width", std::move(widths)},
+               {"noise", p->noise}};
+    }
+    estimation["prior"] = std::move(prior);
     json estimates = json::array();
     for (const auto& e : run.estimates) estimates.push_back(std::vector<double>(e.data(), e.data() + e.size()));
     estimation["final"] = run.estimates.empty() ? json(nullptr) : estimates.back();

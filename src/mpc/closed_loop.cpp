@@ -98,6 +98,9 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
   if (const OnlineEstimator* e = planner.estimator()) {
     for (int j = 0; j < e->parameters().size(); ++j) run.estimate_labels.push_back(e->parameters().label(j));
     if (options.truth) run.estimate_truth = e->parameters().values(*options.truth);
+    run.estimate_window = e->options().window;
+    run.estimate_prior = e->options().prior;
+    if (run.estimate_prior) run.estimate_prior->width = e->priorWidth();
   }
   const bool tracking = options.track_topology || options.consistency.alternatives > 0;
   if (tracking) run.topology_switches = 0;

@@ -126,6 +126,10 @@ struct MpcRun {
   // labels' order), the refit's time and whether it ran (the window was long enough).
   std::vector<std::string> estimate_labels;
   Vector estimate_truth;
+  // The estimator's settings that shape its estimates: its window and its prior (none: plain least squares).
+  int estimate_window = 0;
+  std::optional<OnlineEstimationPrior> estimate_prior;  // with the widths it used
+
   std::vector<Vector> estimates;
   std::vector<double> estimation_times_ms;
   std::vector<char> estimation_ran;
