@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The CommonRoad reader: the three test::commonRoadPath scenarios (counts against the raw
+// The CommonRoad reader: the three shipped scenarios (counts against the raw
 // text, not the parser), both format versions of one scene, and malformed
 // inputs (file, line and element path in the message).
 #include <gtest/gtest.h>

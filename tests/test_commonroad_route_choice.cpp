@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The lane an importedWithRoutes road user is routed along (docs/commonroad.md, "Lane
+// The lane an imported road user is routed along (docs/commonroad.md, "Lane
 // changes, detours and the ego's start"), on synthetic straight roads where
 // the answer is known: a car whose lateral speed (from its positions before
 // t0, else a clear one from its heading) carries it over its lane's line soon
 // is routed into that neighbour and settles there; one whose lane a parked car
-// blocks detours into a free neighbour; the ego importedWithRoutes after its planning
+// blocks detours into a free neighbour; the ego imported after its planning
 // problem's step stays behind the road user ahead of it in its lane.
 #include <gtest/gtest.h>
 

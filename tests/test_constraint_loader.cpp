@@ -144,7 +144,7 @@ TEST(ConstraintLoader, UnconstrainedScenariosStayUnconstrained) {
   EXPECT_FALSE(game.agents[0].hasControlBounds());
 }
 
-// The scenario with its `constraints:` value constrainedWith by `tail`.
+// The scenario with its `constraints:` value replaced by `tail`.
 std::string withConstraints(const std::string& tail) {
   return kConstrained.substr(0, kConstrained.find("constraints:") + 12) + tail;
 }
