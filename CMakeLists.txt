@@ -86,6 +86,7 @@ add_library(pilqr
   src/lq/lq_game.cpp
   src/lq/lq_game_separable.cpp
   src/mpc/closed_loop.cpp
+  src/mpc/noisy_plant.cpp
   src/mpc/planner.cpp
   src/mpc/topology_consistency.cpp
   src/mpc/decomposed_replanner.cpp src/geometry/interaction_partition.cpp

@@ -10,7 +10,8 @@ descheduled on a loaded machine), fallbacks, iterations per replan (a
 load-independent measure of the work done), the plant verdict and the agents
 at their goals.
 
-  scripts/deadline_bench.py [--pilqr build/pilqr] [--budget S] [--noise S] [--seeds N ...] [SCENARIO ...]
+  scripts/deadline_bench.py [--pilqr build/pilqr] [--budget S] [--noise S] [--noise-model state|input]
+                            [--seeds N ...] [SCENARIO ...]
 
 Without scenarios: every shipped scenario, tests/data/doorway6.yaml and the merge with a stalled car
 (tests/data/onramp_merge_stalled.yaml: every car must stop behind a block in its lane).
@@ -35,7 +36,7 @@ def percentile(values, q):
     return ordered[rank - 1]
 
 
-def run(pilqr, scenario, budget, noise, out, seed=None):
+def run(pilqr, scenario, budget, noise, out, seed=None, noise_model=None):
     cmd = [pilqr, "mpc", str(scenario), "-o", str(out), "-q"]
     if seed is not None:
         cmd += ["--seed", str(seed)]
@@ -43,6 +44,8 @@ def run(pilqr, scenario, budget, noise, out, seed=None):
         cmd += ["--time-budget", str(budget)]
     if noise is not None:
         cmd += ["--noise", str(noise)]
+    if noise_model is not None:
+        cmd += ["--noise-model", noise_model]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode not in (0, 1):
         raise SystemExit(f"{' '.join(cmd)}: exit {proc.returncode}\n{proc.stderr}")
@@ -61,6 +64,8 @@ def main():
     parser.add_argument("--pilqr", default=str(ROOT / "build" / "pilqr"))
     parser.add_argument("--budget", type=float, help="seconds per replan (default: the period)")
     parser.add_argument("--noise", type=float, help="process noise per plant step (pilqr mpc --noise)")
+    parser.add_argument("--noise-model", choices=("state", "input"),
+                        help="where the noise enters (pilqr mpc --noise-model; default: the scenario's, else state)")
     parser.add_argument("--seeds", type=int, nargs="+", metavar="N",
                         help="one run per noise seed (pilqr mpc --seed), a row each (default: the scenario's seed)")
     args = parser.parse_args()
@@ -72,7 +77,8 @@ def main():
     worst_p99 = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         for scenario, seed in [(s, n) for s in scenarios for n in (args.seeds or [None])]:
-            run_json, code = run(args.pilqr, scenario, args.budget, args.noise, pathlib.Path(tmp) / "RUN.json", seed)
+            run_json, code = run(args.pilqr, scenario, args.budget, args.noise, pathlib.Path(tmp) / "RUN.json", seed,
+                                 args.noise_model)
             plans = run_json["plans"]
             budget_ms = 1000.0 * (args.budget if args.budget is not None else run_json["plant_dt"])
             times = [100.0 * p["solve_time_ms"] / budget_ms for p in plans]

@@ -158,6 +158,7 @@ TEST_F(Cli, FlagErrorsAreOneLineNamingTheFlagAndTheValue) {
                         Case{"mpc " + s + " --noise inf", "--noise: expected a non-negative number, got 'inf'"},
                         Case{"mpc " + s + " --duration 1e999", "--duration: expected a positive number, got '1e999'"},
                         Case{"mpc " + s + " --seed x", "--seed: expected a non-negative integer, got 'x'"},
+                        Case{"mpc " + s + " --noise-model wind", "--noise-model: wind not in {state,input}"},
                         Case{"mpc " + s + " --horizon-steps 1e1", "--horizon-steps: expected a positive integer, got '1e1'"},
                         Case{"verify " + s + " " + out + " --tolerance abc", "--tolerance: expected a non-negative number"}}) {
     const CliRun run = runCli(c.args + " -o " + out);
@@ -166,6 +167,21 @@ TEST_F(Cli, FlagErrorsAreOneLineNamingTheFlagAndTheValue) {
     EXPECT_NE(run.output.find(c.expected), std::string::npos) << run.output;
     EXPECT_FALSE(fs::exists(out));
   }
+}
+
+TEST_F(Cli, MpcRecordsWhereItsNoiseEntered) {
+  const std::string out = (dir_ / "run.json").string();
+  const std::string s = test::scenarioPath("intersection3.yaml");
+  const CliRun input = runCli("mpc " + s + " --duration 0.5 --noise 0.02 --noise-model input -q -o " + out);
+  ASSERT_NE(input.exit_code, 2) << input.output;
+  const auto doc = test::readJson(out);
+  EXPECT_EQ(doc["noise"], nlohmann::json({{"std", 0.02}, {"model", "input"}}));
+  // Through the controls one step moves a unicycle a fraction of a millimetre, not 3 x 0.02 m.
+  EXPECT_LT(doc["constraint_backoff"].get<double>(), 0.01);
+  EXPECT_GT(doc["constraint_backoff"].get<double>(), 0.0);
+  ASSERT_NE(runCli("mpc " + s + " --duration 0.5 --noise 0.02 -q -o " + out).exit_code, 2);
+  EXPECT_EQ(test::readJson(out)["noise"], nlohmann::json({{"std", 0.02}, {"model", "state"}}));
+  EXPECT_DOUBLE_EQ(test::readJson(out)["constraint_backoff"].get<double>(), 0.06);
 }
 
 TEST_F(Cli, MistypedCommandGetsASuggestion) {

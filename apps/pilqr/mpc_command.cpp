@@ -50,6 +50,7 @@ struct MpcFlags {
   std::string truth;
   int window = 10;
   std::string estimate_prior = "scenario";
+  std::optional<std::string> noise_model;
   std::vector<std::string> estimate_prior_widths;
   std::optional<double> estimate_noise;
   std::shared_ptr<SolverFlagValues> solver_options = std::make_shared<SolverFlagValues>();
@@ -126,10 +127,17 @@ Command addMpcCommand(CLI::App& app) {
       ->check(flag_checks::positiveInteger());
   sub->add_option("--duration", f->duration, "Simulated seconds (default: mpc.duration, else 3 x horizon time)")
       ->check(flag_checks::positiveNumber());
-  sub->add_option("--noise", f->noise, "Process noise std. dev. per plant step (default 0)")->check(flag_checks::nonNegativeNumber());
+  sub->add_option("--noise", f->noise, "Plant noise std. dev. per plant step, in the units of what --noise-model "
+                                      "disturbs (default: mpc.noise, else 0)")
+      ->check(flag_checks::nonNegativeNumber());
+  sub->add_option("--noise-model", f->noise_model,
+                  "Where the noise enters: 'state' (every state entry after each step) or 'input' (every control "
+                  "entry, within its bounds, before the plant integrates it); default: mpc.noise_model, else state")
+      ->check(CLI::IsMember({"state", "input"}));
   sub->add_option("--constraint-backoff", f->constraint_backoff,
                   "Plan obstacles and walls this much tighter (pair distances sqrt(2) times), so that noise does not "
-                  "push the motion into them (m; default 3 x --noise)")
+                  "push the motion into them (m; default: 3 std. dev. of one step's noise in position: 3 x --noise "
+                  "for state noise)")
       ->check(flag_checks::nonNegativeNumber());
   sub->add_option("--seed", f->seed, "Noise seed (default 1)")->check(flag_checks::integerAtLeast(0));
   sub->add_option("--rate", f->rate, "Replans per second; the plant advances 1/rate between them (default 1/dt)")
@@ -206,6 +214,7 @@ Command addMpcCommand(CLI::App& app) {
     options.plan_horizon = f->horizon_steps.value_or(d.horizon_steps.value_or(game.horizon));
     options.duration = f->duration.value_or(d.duration.value_or(3.0 * game.horizon * game.dt));
     options.noise = f->noise.value_or(d.noise.value_or(0.0));
+    options.noise_model = f->noise_model ? *noiseModelFromName(*f->noise_model) : d.noise_model.value_or(NoiseModel::kState);
     options.constraint_backoff = f->constraint_backoff;
     options.seed = static_cast<unsigned>(f->seed.value_or(d.seed.value_or(1)));
     if (f->rate || d.rate) options.rate = f->rate ? *f->rate : *d.rate;

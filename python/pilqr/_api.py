@@ -159,7 +159,7 @@ _SOLVE_KEYWORDS = ("game", "solver", "equilibrium", "warm_start", "verify", "sym
 _MPC_KEYWORDS = ("game", "horizon_steps", "duration", "noise", "seed", "rate", "goal_tolerance", "record_plans",
                  "warm_start", "plant_time_scale", "max_iterations", "tolerance", "options", "on_waypoint",
                  "progress", "waypoints", "equilibria", "switch_margin", "initial_plan", "initial_time_budget",
-                 "constraint_backoff")
+                 "constraint_backoff", "noise_model")
 
 
 def _selection(game: Game, select: Any, previous: Any):
@@ -290,6 +290,7 @@ def mpc(
     initial_plan: bool = True,
     initial_time_budget: float = 0.0,
     constraint_backoff: Optional[float] = None,
+    noise_model: Optional[str] = None,
     **solver_options: Any,
 ) -> MpcResult:
     """Receding-horizon planning in closed loop, as ``pilqr mpc``.
@@ -297,7 +298,9 @@ def mpc(
     Defaults as the CLI: ``horizon_steps`` the scenario's ``mpc.horizon_steps``,
     else its ``horizon``; ``duration`` (s) ``mpc.duration``, else three times
     the horizon time; ``noise`` (std. dev. per plant step) ``mpc.noise``, else
-    0; ``seed`` ``mpc.seed``, else 1; ``rate`` (replans per second)
+    0; ``noise_model`` (``"state"``: on every state entry after each step;
+    ``"input"``: on every control entry, within its bounds, before the plant
+    integrates it) ``mpc.noise_model``, else ``"state"``; ``seed`` ``mpc.seed``, else 1; ``rate`` (replans per second)
     ``mpc.rate``, else 1/dt; ``goal_tolerance`` (m) ``mpc.goal_tolerance``,
     else 0.1. ``record_plans=False`` is ``--no-plans``; ``warm_start=False``
     starts each replan from zero controls; ``plant_time_scale`` scales the
@@ -315,7 +318,8 @@ def mpc(
     solves once at rest before the first step, within ``initial_time_budget``
     seconds (``--initial-time-budget``; 0: no limit but the iteration caps);
     the run's ``initial_plan`` says how it ended. ``constraint_backoff`` (m)
-    plans hard constraints tighter for the noise (default: 3 x ``noise``;
+    plans hard constraints tighter for the noise (default: three standard
+    deviations of one step's noise in position, 3 x ``noise`` for state noise;
     docs/mpc.md, "Noise"). Solver options: keywords or ``options``, as :func:`solve`.
     """
     _check_keywords("mpc", solver_options, _MPC_KEYWORDS)
@@ -338,6 +342,9 @@ def mpc(
     if n is not None and n < 0:
         raise ValueError("noise must be non-negative")
     n = n if n is not None else (d["noise"] if d["noise"] is not None else 0.0)
+    model = noise_model if noise_model is not None else (d["noise_model"] or "state")
+    if model not in ("state", "input"):
+        raise ValueError(f"noise_model must be 'state' or 'input', got {noise_model!r}")
     s = _optional_int("seed", seed)
     s = s if s is not None else (d["seed"] if d["seed"] is not None else 1)
     r = positive("rate", rate) or d["rate"]
@@ -363,6 +370,7 @@ def mpc(
         duration=float(dur),
         rate=r,
         noise=float(n),
+        noise_model=model,
         seed=int(s) & 0xFFFFFFFF,
         goal_tolerance=float(tol_goal),
         record_plans=bool(record_plans),

@@ -505,7 +505,8 @@ class MpcResult:
     ``topology_switches`` (plans that flipped a close pair's passing order or side,
     docs/equilibria.md; None when not tracked), ``initial_plan`` (the plan solved
     at rest before the first step: {status, iterations, solve_time_ms, fallback},
-    None without one), ``constraint_backoff`` (m); from
+    None without one), ``constraint_backoff`` (m), ``noise`` ({std, model}: the
+    plant's noise per step and where it entered, "state" or "input"); from
     a run in this process also ``solve_times_ms`` and ``iterations`` per replan."""
 
     def __init__(self, native: Optional["_pilqr.ClosedLoopRun"] = None, doc: Optional[dict] = None):
@@ -540,6 +541,7 @@ class MpcResult:
             self.topology_switches = native.topology_switches if native.topology_switches >= 0 else None
             self.initial_plan = native.initial_plan
             self.constraint_backoff = native.constraint_backoff
+            self.noise = {"std": native.noise, "model": native.noise_model}
         elif doc is not None:
             self.game = None
             self.scenario = doc.get("scenario")
@@ -570,6 +572,7 @@ class MpcResult:
             self.initial_plan = ({k: initial.get(k) for k in ("status", "iterations", "solve_time_ms", "fallback")}
                                  if initial else None)
             self.constraint_backoff = doc.get("constraint_backoff")
+            self.noise = doc.get("noise")
         else:
             raise TypeError("MpcResult needs a native run or a RUN.json document")
 

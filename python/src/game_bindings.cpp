@@ -261,6 +261,8 @@ void registerGame(py::module_& m) {
                                d["horizon_steps"] = optionalObject(m.horizon_steps);
                                d["duration"] = optionalObject(m.duration);
                                d["noise"] = optionalObject(m.noise);
+                               d["noise_model"] = m.noise_model ? py::object(py::str(noiseModelName(*m.noise_model)))
+                                                                : py::object(py::none());
                                d["seed"] = optionalObject(m.seed);
                                d["rate"] = optionalObject(m.rate);
                                d["goal_tolerance"] = optionalObject(m.goal_tolerance);

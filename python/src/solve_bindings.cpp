@@ -512,6 +512,8 @@ void registerSolve(py::module_& m) {
                                return d;
                              })
       .def_property_readonly("constraint_backoff", [](const ClosedLoopRun& r) { return r.run.constraint_backoff; })
+      .def_property_readonly("noise", [](const ClosedLoopRun& r) { return r.run.noise; })
+      .def_property_readonly("noise_model", [](const ClosedLoopRun& r) { return noiseModelName(r.run.noise_model); })
       .def_property_readonly("solve_times_ms", [](const ClosedLoopRun& r) { return r.run.solve_times_ms; })
       .def_property_readonly("iterations", [](const ClosedLoopRun& r) { return r.run.iterations; })
       .def_property_readonly("failed_steps", [](const ClosedLoopRun& r) { return r.run.failed_steps; })
@@ -540,8 +542,13 @@ void registerSolve(py::module_& m) {
          unsigned seed, double goal_tolerance, bool record_plans, bool warm_start, double plant_time_scale,
          std::optional<int> max_iterations, std::optional<double> tolerance, const py::object& options,
          const py::object& on_waypoint, const py::object& progress, int equilibria, double switch_margin,
-         bool initial_plan, double initial_time_budget, std::optional<double> constraint_backoff) {
+         bool initial_plan, double initial_time_budget, std::optional<double> constraint_backoff,
+         const std::string& noise_model) {
         MpcOptions o;
+        const std::optional<NoiseModel> model = noiseModelFromName(noise_model);
+        if (!model) throw std::invalid_argument(std::string("noise_model must be ") + kNoiseModelChoices + ", got '" +
+                                                noise_model + "'");
+        o.noise_model = *model;
         if (!(initial_time_budget >= 0.0) || !std::isfinite(initial_time_budget))
           throw std::invalid_argument("initial_time_budget must be a non-negative number of seconds");
         if (constraint_backoff && (!(*constraint_backoff >= 0.0) || !std::isfinite(*constraint_backoff)))
@@ -597,7 +604,8 @@ void registerSolve(py::module_& m) {
       py::arg("plant_time_scale"), py::arg("max_iterations"), py::arg("tolerance"), py::arg("options"),
       py::arg("on_waypoint"), py::arg("progress"), py::arg("equilibria") = 0,
       py::arg("switch_margin") = TopologyConsistencyOptions{}.switch_margin, py::arg("initial_plan") = true,
-      py::arg("initial_time_budget") = 0.0, py::arg("constraint_backoff") = py::none());
+      py::arg("initial_time_budget") = 0.0, py::arg("constraint_backoff") = py::none(),
+      py::arg("noise_model") = "state");
 }
 
 }  // namespace pilqr::python

@@ -115,6 +115,7 @@ std::string runToJson(const Game& game, const MpcRun& run) {
   // Each replan's budget (null: none), and the plan made at rest before the first step (null: none).
   doc["time_budget_ms"] = run.time_budget > 0.0 ? json(1000.0 * run.time_budget) : json(nullptr);
   doc["initial_plan"] = run.initial_plan ? planJson(*run.initial_plan) : json(nullptr);
+  doc["noise"] = {{"std", run.noise}, {"model", noiseModelName(run.noise_model)}};  // the plant's, per plant step
   doc["constraint_backoff"] = run.constraint_backoff;  // m: how much tighter the hard constraints were planned
   const SolveTimeSummary t = summarizeSolveTimes(run.solve_times_ms);
   doc["solve_time_ms"] = {{"median", t.median}, {"p90", t.p90}, {"p99", t.p99}, {"max", t.max}};

@@ -232,7 +232,7 @@ void parseSolverBlock(const Field& f, Game& game) {
 
 void parseMpcBlock(const Field& f, Game& game) {
   if (f.node.IsNull()) return;
-  f.rejectUnknownKeys({"horizon_steps", "duration", "noise", "seed", "rate", "goal_tolerance"});
+  f.rejectUnknownKeys({"horizon_steps", "duration", "noise", "noise_model", "seed", "rate", "goal_tolerance"});
   auto& m = game.mpc_defaults;
   auto positive = [&](const char* key, auto& out, bool integer) {
     if (!f.has(key)) return;
@@ -249,6 +249,11 @@ void parseMpcBlock(const Field& f, Game& game) {
     const Field v = f.child("noise");
     m.noise = v.asNumber();
     if (*m.noise < 0.0) v.fail("must be non-negative");
+  }
+  if (f.has("noise_model")) {
+    const Field v = f.child("noise_model");
+    m.noise_model = noiseModelFromName(v.asString());
+    if (!m.noise_model) v.fail(std::string("must be ") + kNoiseModelChoices + ", got '" + v.node.Scalar() + "'");
   }
   if (f.has("seed")) m.seed = f.child("seed").asInteger();
 }

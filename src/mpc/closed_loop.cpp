@@ -5,18 +5,15 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <random>
 #include <stdexcept>
 
 #include "pilqr/geometry/culled_costs.hpp"
 #include "pilqr/game/objective.hpp"
+#include "pilqr/mpc/noisy_plant.hpp"
 #include "pilqr/mpc/planner.hpp"
 
 namespace pilqr {
 namespace {
-
-// The default back-off per unit of noise (MpcOptions::constraint_backoff).
-constexpr double kBackoffPerNoise = 3.0;
 
 bool isEgo(const MpcOptions& options, int i) {
   return std::find(options.ego.begin(), options.ego.end(), i) != options.ego.end();
@@ -72,9 +69,13 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
   planner_options.solver = options.solver;
   planner_options.initial_time_budget = options.initial_time_budget;
   planner_options.follow_kept_plan = options.follow_kept_plan;
-  // Three standard deviations of one plant step's noise along a constraint's normal.
-  planner_options.constraint_backoff = options.constraint_backoff.value_or(kBackoffPerNoise * options.noise);
+  Game plant_game = game;
+  plant_game.dt = run.plant_dt * options.plant_time_scale;
+  planner_options.constraint_backoff =
+      options.constraint_backoff.value_or(defaultConstraintBackoff(plant_game, options.noise_model, options.noise));
   run.constraint_backoff = planner_options.constraint_backoff;
+  run.noise = options.noise;
+  run.noise_model = options.noise_model;
   run.time_budget = options.solver.time_budget;
   planner_options.plant = options.plant;
   planner_options.decompose = options.decompose;
@@ -106,23 +107,7 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
   if (tracking) run.topology_switches = 0;
   run.topology_alternatives = std::max(0, options.consistency.alternatives);
   run.switch_margin = options.consistency.switch_margin;
-  Game plant_game = game;
-  plant_game.dt = run.plant_dt * options.plant_time_scale;
-  JointDynamics plant(plant_game);
-  std::mt19937 rng(options.seed);
-  std::normal_distribution<double> noise(0.0, options.noise > 0.0 ? options.noise : 1.0);
-
-  // The joint state bounds (infinite where an entry has none): noise moves no
-  // entry past a bound its noise-free step kept (a speed limit, a car that
-  // cannot reverse: physical limits a disturbance does not carry it past).
-  Vector x_lo = Vector::Constant(game.stateDim(), -std::numeric_limits<double>::infinity());
-  Vector x_hi = Vector::Constant(game.stateDim(), std::numeric_limits<double>::infinity());
-  for (int i = 0; i < game.agentCount(); ++i) {
-    const Agent& a = game.agents[i];
-    const int o = game.stateOffset(i), n = a.dynamics->stateDim();
-    if (a.x_min.size() == n) x_lo.segment(o, n) = a.x_min;
-    if (a.x_max.size() == n) x_hi.segment(o, n) = a.x_max;
-  }
+  NoisyPlant plant(plant_game, options.noise_model, options.noise, options.seed);
 
   Vector x = game.jointInitialState();
   run.states.push_back(x);
@@ -205,11 +190,6 @@ MpcRun runClosedLoop(const Game& game, const MpcOptions& options,
               truth_plan.controls[0].segment(game.controlOffset(i), game.agents[i].dynamics->controlDim());
     }
     plant.step(x, u, next);
-    if (options.noise > 0.0)
-      for (int a = 0; a < next.size(); ++a) {
-        const double clean = next(a);
-        next(a) = std::clamp(clean + noise(rng), std::min(x_lo(a), clean), std::max(x_hi(a), clean));
-      }
     x = next;
     monitor.observe(x, u);
     run.controls.push_back(u);

@@ -6,6 +6,7 @@ hard constraints planned tighter for noise (constraint_backoff: 3 x noise)."""
 import json
 
 import pytest
+import yaml
 
 from pilqr_support import pilqr, run_cli, scenario
 
@@ -65,3 +66,25 @@ def test_the_cli_writes_the_backoff_it_used(tmp_path):
     assert runs == {"default": pytest.approx(0.06), "given": 0.01, "none": 0.0}
     bad = run_cli("mpc", scenario("quad_swap"), "--constraint-backoff", "-1")
     assert bad.returncode == 2 and "--constraint-backoff" in bad.stderr
+
+
+def test_the_noise_model_is_a_keyword_a_scenario_default_and_in_the_run(tmp_path):
+    """noise_model="input" disturbs the controls: the unicycles hold their goals, the back-off is one step's
+    effect in position, and the run (native and RUN.json) says where the noise entered."""
+    game = pilqr.load_scenario(scenario("intersection3"))
+    run = pilqr.mpc(game, noise=0.02, noise_model="input", duration=15.0, record_plans=False)
+    assert run.noise == {"std": 0.02, "model": "input"}
+    assert 0.0 < run.constraint_backoff < 0.01
+    assert all(run.reached_goal.values()), run.reached_goal
+    assert pilqr.mpc(game, noise=0.02, duration=0.3).noise == {"std": 0.02, "model": "state"}
+    with pytest.raises(ValueError, match="noise_model"):
+        pilqr.mpc(game, noise=0.02, noise_model="wind")
+    doc = yaml.safe_load(scenario("quad_swap").read_text())
+    doc.setdefault("mpc", {})["noise_model"] = "input"
+    path = tmp_path / "swap.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert pilqr.load_scenario(path).mpc_defaults["noise_model"] == "input"
+    assert pilqr.mpc(path, noise=0.02, duration=0.3).noise["model"] == "input"
+    out = tmp_path / "swap.run.json"
+    run_cli("mpc", path, "--noise", "0.02", "--duration", "0.3", "-q", "-o", out)
+    assert pilqr.load_run(out).noise == {"std": 0.02, "model": "input"}

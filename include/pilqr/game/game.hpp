@@ -16,6 +16,7 @@
 #include "pilqr/dynamics/discrete_dynamics.hpp"
 #include "pilqr/dynamics/dynamics_model.hpp"
 #include "pilqr/dynamics/registry.hpp"
+#include "pilqr/game/noise_model.hpp"
 #include "pilqr/game/scene_origin.hpp"
 
 namespace pilqr {
@@ -74,6 +75,7 @@ struct MpcDefaults {
   std::optional<int> horizon_steps;
   std::optional<double> duration;
   std::optional<double> noise;
+  std::optional<NoiseModel> noise_model;
   std::optional<int> seed;
   std::optional<double> rate;
   std::optional<double> goal_tolerance;

@@ -24,7 +24,8 @@ struct MpcOptions {
   int plan_horizon = 10;             // steps of dt in each plan
   double duration = 0.0;             // s of simulated time; <= 0: three times the scenario's horizon time
   std::optional<double> rate;        // replans per second; default 1/dt
-  double noise = 0.0;                // std. dev. of Gaussian process noise added to the plant state per plant step
+  double noise = 0.0;                // std. dev. of the plant's Gaussian noise per plant step (units: noise_model's)
+  NoiseModel noise_model = NoiseModel::kState;  // on every state entry (m, rad, m/s) or every control entry
   unsigned seed = 1;
   double goal_tolerance = 0.1;       // m: stop when every agent is this close to its goal position
   bool record_plans = true;
@@ -40,7 +41,7 @@ struct MpcOptions {
   bool initial_plan = true;
   double initial_time_budget = 0.0;
   bool follow_kept_plan = false;  // PlannerOptions::follow_kept_plan
-  // PlannerOptions::constraint_backoff (m); unset: 3 x noise (none without noise).
+  // PlannerOptions::constraint_backoff (m); unset: defaultConstraintBackoff (none without noise).
   std::optional<double> constraint_backoff;
   // What the plant report counts as a collision and a violation.
   PlantReportOptions plant;
@@ -96,6 +97,8 @@ struct MpcRun {
   std::vector<MpcPlan> plans;    // empty unless record_plans
   double time_budget = 0.0;      // s per replan (solver.time_budget; 0: none)
   double constraint_backoff = 0.0;  // m: the hard constraints' tightening for noise (PlannerOptions)
+  double noise = 0.0;               // the plant's noise (MpcOptions::noise, noise_model)
+  NoiseModel noise_model = NoiseModel::kState;
   // The initial plan (MpcOptions::initial_plan), before the plant's first
   // step; not a replan (not in plans, solve_times_ms or the fallback counts).
   std::optional<MpcPlan> initial_plan;
