@@ -60,6 +60,44 @@ TEST(BrakingExcess, BrakingNowStopsClearWhereBrakingAStepLaterDoesNot) {
   EXPECT_NEAR(braking.brakingExcess(x, rows, &cruise), 0.52, 1e-9);
 }
 
+TEST(BrakingExcess, EachAgentGetsTheExcessOfItsOwnRowsAndBothAgentsOfAPairTheirs) {
+  // Two cars towards the post side by side, 10 m apart: the first 14 m short of it (braking after a step ends
+  // 0.52 m in, as above), the second 30 m short (clear either way). Braking decides per agent (Planner::brakeInTime).
+  Game game = carTowardsAPost();
+  Agent second = game.agents[0];
+  second.name = "second";
+  second.x0(1) = 10.0;
+  second.tracking.goal(1) = 10.0;
+  game.agents.push_back(second);
+  game.constraints.clear();
+  game.constraints.push_back(makeConstraint(
+      game, "obstacle", TermArguments().with("center", Eigen::Vector2d(5.0, 0.0)).with("radius", 1.0), {0}));
+  game.constraints.push_back(makeConstraint(
+      game, "obstacle", TermArguments().with("center", Eigen::Vector2d(5.0, 10.0)).with("radius", 1.0), {1}));
+  BrakingPlanner braking(game, 8);
+  Vector x = game.jointInitialState();
+  x(0) = 5.0 - 1.0 - 14.0;
+  x(4) = 5.0 - 1.0 - 30.0;
+  const Vector cruise = Vector::Zero(4);
+  Vector per_agent(2);
+  const double largest = braking.brakingExcess(x, ConstraintSet(game), &cruise, 0.0, true, &per_agent);
+  EXPECT_NEAR(per_agent(0), 0.52, 1e-9);
+  EXPECT_EQ(per_agent(1), 0.0);
+  EXPECT_EQ(largest, per_agent(0));
+  // A hard pair row counts for both of its agents: 12 m apart against a min_distance of 12.5.
+  game.constraints.push_back(
+      makeConstraint(game, "min_distance", TermArguments().with("distance", 12.5), {0, 1}));
+  x(0) = x(4);
+  x(1) = 0.0;
+  x(5) = 12.0;
+  braking.brakingExcess(x, ConstraintSet(game), nullptr, 0.0, true, &per_agent);
+  EXPECT_GT(per_agent(0), 0.0);
+  EXPECT_EQ(per_agent(0), per_agent(1));
+  braking.brakingExcess(x, ConstraintSet(game), nullptr, 0.0, false, &per_agent);  // own rows only
+  EXPECT_EQ(per_agent(0), 0.0);
+  EXPECT_EQ(per_agent(1), 0.0);
+}
+
 // The plans see 1.6 s (16 m) ahead and every replan is cut short at its
 // first check (a budget of 1 ns): each one is the warm start rolled out, and
 // once that reaches the post it is infeasible and the kept plan, cruising,

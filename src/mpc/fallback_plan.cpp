@@ -65,9 +65,10 @@ void BrakingPlanner::plan(const ConstVectorRef& x0, std::vector<Vector>& states,
 }
 
 double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first,
-                                     double margin, bool pairs) {
+                                     double margin, bool pairs, Vector* per_agent) {
   const Game& game = *game_;
   double largest = 0.0;
+  if (per_agent) per_agent->setZero();
   x_ = x0;
   for (int k = 0; k < kStoppingSteps; ++k) {
     if (k == 0 && first) {
@@ -90,9 +91,15 @@ double BrakingPlanner::brakingExcess(const ConstVectorRef& x0, const ConstraintS
       // Along the motion only: what lies ahead (a block), not an edge the agent drives beside; and an agent's
       // own rows only (a pair's other agent brakes too, and the pair's planned distance covers both noises).
       const ConstraintRow& row = rows.row(r);
-      if (row.constraint >= 0 && row.agent_b < 0 && walk + along > 0.0 && value + walk + along > largest)
+      // (Only where it could raise the largest excess it counts for: computing it is the rollout's main cost.)
+      const double counted = per_agent ? (*per_agent)(row.agent_a) : largest;
+      if (row.constraint >= 0 && row.agent_b < 0 && walk + along > 0.0 && value + walk + along > counted)
         value += (walk + along) * aheadOfMotion(rows, r);
       largest = std::max(largest, value);
+      if (per_agent) {
+        (*per_agent)(row.agent_a) = std::max((*per_agent)(row.agent_a), value);
+        if (row.agent_b >= 0) (*per_agent)(row.agent_b) = std::max((*per_agent)(row.agent_b), value);
+      }
     }
     const bool at_rest = (k > 0 || !first) && (next_ - x_).cwiseAbs().maxCoeff() <= 1e-9;
     x_ = next_;

@@ -223,6 +223,16 @@ Planner::Planner(const Game& game, const PlannerOptions& options)
   kept_states_ = plan_.states;
   kept_controls_ = plan_.controls;
   resume_ = plan_.controls;
+  braking_states_ = plan_.states;
+  braking_controls_ = plan_.controls;
+  braking_agents_.assign(game_.agentCount(), 0);
+  excess_now_ = excess_later_ = Vector::Zero(game_.agentCount());
+  for (int r = 0; r < scenario_constraints_.rowCount(); ++r) {
+    const ConstraintRow& row = scenario_constraints_.row(r);
+    const std::pair<int, int> pair(row.agent_a, row.agent_b);
+    if (row.agent_b >= 0 && std::find(hard_pairs_.begin(), hard_pairs_.end(), pair) == hard_pairs_.end())
+      hard_pairs_.push_back(pair);
+  }
   const bool dense_gains = !decomposed_ || static_cast<double>(m) * n * H * sizeof(double) <= options.max_dense_gains_bytes;
   if (dense_gains) plan_.gains.assign(H, Matrix::Zero(m, n));
   plan_.largest_component = game_.agentCount();
@@ -450,6 +460,7 @@ const Plan& Planner::replan(double t, const ConstVectorRef& measured_state, bool
       for (int k = 0; k < options_.plan_horizon; ++k) kept_controls_[k] = plan_.controls[k];
       for (int k = 0; k <= options_.plan_horizon; ++k) kept_states_[k] = plan_.states[k];
       braking_.followPath(kept_states_);
+      std::fill(braking_agents_.begin(), braking_agents_.end(), 0);
     } else {
       fallBack();
     }
@@ -497,11 +508,13 @@ const Plan& Planner::replan(double t, const ConstVectorRef& measured_state, bool
       else plan_.gains[k].setZero();
     }
     braking_.followPath(kept_states_);  // what a later braking plan steers along
+    std::fill(braking_agents_.begin(), braking_agents_.end(), 0);
     // Feasible over its horizon is not enough: from where it leads, braking may no longer stop in time.
     if (!initial && brakeInTime(plan_.controls[0], true)) {
-      plan_.replanned = false;
       --fallback_counts_[static_cast<int>(PlanFallback::kNone)];
-      brake();
+      // Every agent: the replan is not flown. Some: the others fly it.
+      plan_.replanned = std::find(braking_agents_.begin(), braking_agents_.end(), 0) != braking_agents_.end();
+      brakeAgents();
       ++fallback_counts_[static_cast<int>(plan_.fallback)];
     }
   }
@@ -578,7 +591,12 @@ void Planner::fallBack() {
       if (options_.follow_kept_plan) followKeptPlan();
     }
     guard_.guard(x0_, plan_.controls[0], active_);
-    if (!brakeInTime(plan_.controls[0], false)) return;
+    // An agent braking keeps braking; the others fly the kept plan unless braking after it would stop less
+    // clear (per agent: one car's doomed stop does not hold the others to a plan that leads past theirs).
+    const bool braking = std::find(braking_agents_.begin(), braking_agents_.end(), 1) != braking_agents_.end();
+    if (braking) brakeAgents();
+    if (brakeInTime(plan_.controls[0], false)) brakeAgents();
+    return;
   }
   brake();
 }
@@ -589,15 +607,53 @@ bool Planner::brakeInTime(const Vector& first, bool replanned) {
   // behind a stalled one, its plans solved over 3 s, ran into it braking at their end). Clear by the noise
   // the stop adds up (the back-off, grown over its steps). A replan's own plan is judged by each agent's
   // own rows: two agents crossing are kept apart by passing, not by both braking where they are.
+  // Each agent by its own excess: a merge whose lead car could no longer stop before an obstacle kept all
+  // three cars on their kept plans (the lead's excess shrank a little each step), and the merging car, which
+  // could still stop, ran 0.22 m into it (tests/data/onramp_merge_blocked.yaml).
   if (decomposed_ || scenario_constraints_.rowCount() == 0) return false;
   const double margin = options_.constraint_backoff;
   const bool pairs = !replanned;
-  const double now = braking_.brakingExcess(x0_, scenario_constraints_, nullptr, margin, pairs);
-  const double later = braking_.brakingExcess(x0_, scenario_constraints_, &first, margin, pairs);
-  return later > std::max(now, options_.plant.tolerance);
+  braking_.brakingExcess(x0_, scenario_constraints_, nullptr, margin, pairs, &excess_now_);
+  braking_.brakingExcess(x0_, scenario_constraints_, &first, margin, pairs, &excess_later_);
+  bool marked = false;
+  for (int i = 0; i < game_.agentCount(); ++i)
+    if (!braking_agents_[i] && excess_later_(i) > std::max(excess_now_(i), options_.plant.tolerance))
+      marked = braking_agents_[i] = 1;
+  // A pair kept apart by a hard row brakes together: one braking while the other flies on closes the pair.
+  for (bool grew = marked; grew;) {
+    grew = false;
+    for (const auto& [a, b] : hard_pairs_)
+      if (braking_agents_[a] != braking_agents_[b]) grew = braking_agents_[a] = braking_agents_[b] = 1;
+  }
+  return marked;
+}
+
+void Planner::brakeAgents() {
+  if (std::find(braking_agents_.begin(), braking_agents_.end(), 0) == braking_agents_.end()) {
+    brake();
+    return;
+  }
+  // The braking rollout is per agent (the dynamics are), so its rows for the braking agents replace theirs. Its
+  // states start at the update's time; the kept plan's may lie up to a step before it (a rate above 1/dt).
+  plan_.fallback = PlanFallback::kBraking;
+  braking_.plan(x0_, braking_states_, braking_controls_);
+  const int H = options_.plan_horizon;
+  for (int i = 0; i < game_.agentCount(); ++i) {
+    if (!braking_agents_[i]) continue;
+    const int o = game_.stateOffset(i), n = game_.agents[i].dynamics->stateDim();
+    const int c = game_.controlOffset(i), m = game_.agents[i].dynamics->controlDim();
+    for (int k = 0; k <= H; ++k) plan_.states[k].segment(o, n) = braking_states_[k].segment(o, n);
+    for (int k = 0; k < H; ++k) {
+      // The next replan's warm start, and the next fallback's start, for this agent: braking.
+      plan_.controls[k].segment(c, m) = kept_controls_[k].segment(c, m) = braking_controls_[k].segment(c, m);
+      if (!plan_.gains.empty()) plan_.gains[k].middleRows(c, m).setZero();
+    }
+  }
+  guard_.guard(x0_, plan_.controls[0], active_);
 }
 
 void Planner::brake() {
+  std::fill(braking_agents_.begin(), braking_agents_.end(), 1);
   plan_.fallback = PlanFallback::kBraking;
   plan_age_ = -1;
   plan_start_ = states_start_ = plan_.time;

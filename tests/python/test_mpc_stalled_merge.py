@@ -55,3 +55,33 @@ def test_every_car_stops_behind_the_stalled_car_on_the_road(noise, tmp_path):
         assert X[-1][3] < 0.7, agent["name"]  # near rest: noise on the speed keeps nudging a car at rest
     lead = np.asarray(run["agents"][0]["states"])
     assert lead[-1][0] > 100.0  # it did drive up to the block, not stop far short of it
+
+
+BLOCKED = ROOT / "tests" / "data" / "onramp_merge_blocked.yaml"
+
+
+def test_a_car_that_can_still_stop_brakes_when_another_cannot(tmp_path):
+    """The road blocked by a round obstacle (tests/data/onramp_merge_blocked.yaml): the lead car's replans
+    find no feasible plan once it sees the obstacle, the joint replans fail and the cars fly their kept
+    plans. Braking is decided per car, so the merging car, which can still stop, brakes in time: decided for
+    all three by the lead's excess, its centre ran 0.22 m into the obstacle (an `obstacle` row keeps an
+    agent's position out of the circle). Checked here from the executed states, not by pilqr's report."""
+    out = tmp_path / "run.json"
+    p = run_cli("mpc", BLOCKED, "--time-budget", 0, "-o", out, "--no-plans")
+    assert p.returncode in (0, 1), p.stderr
+    run = json.loads(out.read_text())
+    doc = yaml.safe_load(BLOCKED.read_text())
+    obstacle = next(c for c in doc["constraints"] if c["type"] == "obstacle")
+    centre, radius = np.asarray(obstacle["center"]), obstacle["radius"]
+    assert run["fallbacks"]["braking"] > 0 and run["failed_steps"] > 0  # the situation the test is about
+    plant = run["plant"]
+    assert not plant["violated"], plant["worst"]
+    # (The cars' rectangles do overlap at the obstacle, as they did before: the lead, which cannot stop,
+    # swerves into the merge lane where the merging car stops, and the cars are kept apart by a soft coupling
+    # only, which braking does not see. A hard min_distance would make them brake together.)
+    assert examine(doc, run)["off_road_knots"] == 0
+    for agent in run["agents"]:
+        X = np.asarray(agent["states"])
+        clearance = np.linalg.norm(X[:, :2] - centre, axis=1).min()
+        assert clearance >= radius - 1e-3, (agent["name"], clearance)
+        assert X[-1][3] < 0.1, agent["name"]  # at rest before it

@@ -45,9 +45,10 @@ class BrakingPlanner {
   // of every hard constraint, by `margin` (the noise of one step) added up like a random walk over the steps
   // taken, and along the motion by the walk of the speed (a state bound's row: exactly). With `first` (a
   // joint control), one step of it comes before the braking: whether braking after one more step of a plan
-  // still does. Without `pairs`, the rows of one agent only. No heap use.
+  // still does. Without `pairs`, the rows of one agent only. With `per_agent` (agentCount() entries), also
+  // each agent's largest excess: its own rows, and a pair's for both of its agents. No heap use.
   double brakingExcess(const ConstVectorRef& x0, const ConstraintSet& rows, const Vector* first = nullptr,
-                       double margin = 0.0, bool pairs = true);
+                       double margin = 0.0, bool pairs = true, Vector* per_agent = nullptr);
   static constexpr int kStoppingSteps = 200;
 
  private:

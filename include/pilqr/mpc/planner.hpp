@@ -290,11 +290,20 @@ class Planner {
   double backoff_tightening_ = 0.0;
   // After an unusable replan: whether following the kept plan from the measured state keeps the scenario's rows.
   bool keptPlanHolds() const;
-  // Whether flying `first` (a joint control from x0_) for a step leaves the braking motion less clear of the
-  // scenario's rows than braking now; for a replan's own plan (`replanned`), each agent's own rows.
+  // Marks in braking_agents_ each agent whose braking motion, after flying `first` (a joint control from
+  // x0_) for a step, would stop less clear of the scenario's rows than braking now (for a replan's own plan,
+  // `replanned`: by its own rows only), and every agent a hard pair row ties to a marked one; true when it
+  // marked any.
   bool brakeInTime(const Vector& first, bool replanned);
-  // Falls back on the braking plan from x0_.
+  // Falls back on the braking plan from x0_, for every agent.
   void brake();
+  // The braking plan for the agents in braking_agents_ (all of them: brake()); the others keep the plan in use.
+  void brakeAgents();
+  // The agents on the braking plan while the others fly a plan, until a replan is flown.
+  std::vector<char> braking_agents_;
+  std::vector<std::pair<int, int>> hard_pairs_;  // agents a hard pair row ties together (they brake together)
+  Vector excess_now_, excess_later_;             // brakeInTime's, per agent
+  std::vector<Vector> braking_states_, braking_controls_;  // brakeAgents' rollout
   PlantMonitor monitor_;
   // Whole steps the plan in use has been shifted since it was solved; -1: no feasible plan to shift.
   int plan_age_ = -1;
