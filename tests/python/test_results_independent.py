@@ -22,7 +22,7 @@ SHIPPED = [p for p in ALL_FILES if covers(p)]
 
 
 # Road scenes that are test data of one closed-loop suite, each checked there.
-CHECKED_BY_THEIR_SUITE = {"onramp_merge_stalled"}  # test_mpc_stalled_merge.py
+CHECKED_BY_THEIR_SUITE = {"onramp_merge_stalled", "onramp_merge_blocked"}  # test_mpc_stalled_merge.py
 
 
 def test_every_scenario_is_checked_somewhere():
