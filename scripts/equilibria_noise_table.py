@@ -15,7 +15,8 @@ agent reached its goal. Then each run whose consistent closest approach is
 below the plain one, whose goals were missed, or that switched after its
 first replan.
 
-  scripts/equilibria_noise_table.py [--pilqr build/pilqr] [--seeds 1,2,3,4] [--equilibria 3] [--budget] [SCENARIO ...]
+  scripts/equilibria_noise_table.py [--pilqr build/pilqr] [--seeds 1,2,3,4] [--equilibria 3] [--budget]
+                                    [--noise 0.1] [--noise-model state|input] [SCENARIO ...]
 
 Without scenarios: every shipped one. The "first replan" is the first update
 that solves from a measured state: the update at step 0 reuses a converged
@@ -37,9 +38,9 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def run(pilqr, scenario, seed, equilibria, noise, tolerance, budget, out):
-    cmd = [pilqr, "mpc", str(scenario), "--noise", str(noise), "--seed", str(seed), "--goal-tolerance",
-           str(tolerance), "--threads", "1", "-o", str(out), "-q"]
+def run(pilqr, scenario, seed, equilibria, noise, tolerance, budget, out, noise_model="state"):
+    cmd = [pilqr, "mpc", str(scenario), "--noise", str(noise), "--noise-model", noise_model, "--seed", str(seed),
+           "--goal-tolerance", str(tolerance), "--threads", "1", "-o", str(out), "-q"]
     if not budget:
         cmd += ["--time-budget", "0"]
     if equilibria > 0:
@@ -74,6 +75,8 @@ def main():
     parser.add_argument("--seeds", default="1,2,3,4")
     parser.add_argument("--equilibria", type=int, default=3)
     parser.add_argument("--noise", type=float, default=0.1)
+    parser.add_argument("--noise-model", choices=("state", "input"), default="state",
+                        help="where the noise enters (pilqr mpc --noise-model)")
     parser.add_argument("--goal-tolerance", type=float, default=0.5)
     parser.add_argument("--budget", action="store_true", help="keep pilqr mpc's replan budget (the period)")
     args = parser.parse_args()
@@ -84,9 +87,10 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         out = pathlib.Path(tmp) / "RUN.json"
         for scenario in scenarios:
-            plain = [run(args.pilqr, scenario, s, 0, args.noise, args.goal_tolerance, args.budget, out) for s in seeds]
-            kept = [run(args.pilqr, scenario, s, args.equilibria, args.noise, args.goal_tolerance, args.budget, out)
-                    for s in seeds]
+            plain = [run(args.pilqr, scenario, s, 0, args.noise, args.goal_tolerance, args.budget, out,
+                         args.noise_model) for s in seeds]
+            kept = [run(args.pilqr, scenario, s, args.equilibria, args.noise, args.goal_tolerance, args.budget, out,
+                        args.noise_model) for s in seeds]
             slowest = max([slowest] + [r["seconds"] for r in plain + kept])
 
             def switches(runs):

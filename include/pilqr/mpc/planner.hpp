@@ -9,8 +9,10 @@
 // A solve that fails, runs out of its time budget without a feasible plan,
 // or returns non-finite numbers falls back (fallback_plan.hpp): to the
 // previous feasible plan shifted by the elapsed time while it lasts, else to
-// a braking plan within the bounds; never to zero controls. Plan::fallback
-// says which, and plantReport() what the measured motion did.
+// a braking plan within the bounds; never to zero controls. Braking is
+// decided per agent (the others keep the plan in use; agents a hard pair row
+// ties together brake together). Plan::fallback says which (`braking` when
+// any agent brakes), and plantReport() what the measured motion did.
 //
 // Thread-safety: a Planner is not synchronized. update(), setGoal() and
 // setActive() must not overlap; call them from one thread, or serialize them
@@ -110,7 +112,9 @@ struct Plan {
   // replan's pool threads not included): solve_time_ms - cpu_time_ms is how
   // long the thread waited, descheduled, on a loaded machine.
   double cpu_time_ms = 0.0;
-  bool replanned = false;      // false: the solve was unusable and `fallback` is in use
+  // false: the solve was unusable (or every agent had to brake) and `fallback` is in use; true with fallback
+  // `braking`: the replan is flown by the agents that did not have to brake.
+  bool replanned = false;
   PlanFallback fallback = PlanFallback::kNone;
   std::vector<Vector> states;    // plan_horizon + 1 joint states (n)
   std::vector<Vector> controls;  // plan_horizon joint controls (m)
