@@ -119,6 +119,76 @@ TEST(NoisyPlant, DefaultBackoffIsThreeDeviationsOfOneStepInPosition) {
   EXPECT_GT(at_speed, 10.0 * at_rest);
 }
 
+// Two double integrators side by side; the first's noise factors given by `scale` (a YAML noise_scale map).
+Game scaledPair(const std::string& scale) {
+  return loadScenarioString(
+      "name: scaled\ndt: 0.1\nhorizon: 10\nagents:\n"
+      "  - {name: a, dynamics: double_integrator, x0: [0, 0, 0, 0], goal: [0, 0, 0, 0], Q: [1, 1, 1, 1], R: [1, 1], "
+      "noise_scale: " + scale + "}\n"
+      "  - {name: b, dynamics: double_integrator, x0: [5, 0, 0, 0], goal: [5, 0, 0, 0], Q: [1, 1, 1, 1], R: [1, 1]}\n");
+}
+
+TEST(NoisyPlant, EachEntryDrawsItsNoiseTimesItsFactorInTheSameOrder) {
+  // The same seed with and without factors: entry by entry the scaled run's noise is the factor times the other's.
+  const Game plain = scaledPair("{}");
+  for (NoiseModel model : {NoiseModel::kState, NoiseModel::kInput}) {
+    const bool input = model == NoiseModel::kInput;
+    const Game scaled = scaledPair(input ? "{input: [0, 2]}" : "{state: [0, 2, 1, 0.5]}");
+    NoisyPlant a(plain, model, 0.3, 11), b(scaled, model, 0.3, 11);
+    JointDynamics dynamics(plain);
+    const Vector x = plain.jointInitialState(), u = Vector::Zero(4);
+    Vector clean(8), next_a(8), next_b(8);
+    dynamics.step(x, u, clean);
+    for (int k = 0; k < 5; ++k) {
+      a.step(x, u, next_a);
+      b.step(x, u, next_b);
+      const Vector noise_a = next_a - clean, noise_b = next_b - clean;
+      if (input) {
+        // Agent a's first control entry (x acceleration) draws noise and drops it; its y one is doubled.
+        EXPECT_EQ(noise_b(0), 0.0);
+        EXPECT_EQ(noise_b(2), 0.0);
+        EXPECT_NEAR(noise_b(1), 2.0 * noise_a(1), 1e-15);
+        EXPECT_NEAR(noise_b(3), 2.0 * noise_a(3), 1e-15);
+      } else {
+        const Vector factor = (Vector(4) << 0.0, 2.0, 1.0, 0.5).finished();
+        for (int e = 0; e < 4; ++e) EXPECT_NEAR(noise_b(e), factor(e) * noise_a(e), 1e-15) << "entry " << e;
+      }
+      // The second agent has no factors: its noise is the plain run's, draw for draw.
+      EXPECT_EQ(noise_b.tail(4), noise_a.tail(4)) << noiseModelName(model) << " step " << k;
+    }
+  }
+}
+
+TEST(NoisyPlant, TheBackoffFollowsTheLargestScaledEntry) {
+  // State: the largest factor of a position entry (velocities do not count).
+  EXPECT_DOUBLE_EQ(defaultConstraintBackoff(scaledPair("{state: [0.5, 0.25, 4, 4]}"), NoiseModel::kState, 0.2), 0.6);
+  EXPECT_DOUBLE_EQ(defaultConstraintBackoff(scaledPair("{state: [0.5, 2, 0, 0]}"), NoiseModel::kState, 0.2), 1.2);
+  // Input: both agents' gains are dt^2 / 2; b has no factors, so a's cannot take the back-off below b's.
+  const double one = 3 * 0.2 * 0.5 * 0.01;
+  EXPECT_NEAR(defaultConstraintBackoff(scaledPair("{input: [0.1, 0.1]}"), NoiseModel::kInput, 0.2), one, 1e-12);
+  EXPECT_NEAR(defaultConstraintBackoff(scaledPair("{input: [3, 0.1]}"), NoiseModel::kInput, 0.2), 3 * one, 1e-12);
+}
+
+TEST(NoisyPlant, AWrongNoiseScaleNamesTheFieldAndLine) {
+  auto refused = [](const std::string& scale, const std::string& message) {
+    try {
+      (void)loadScenarioString(
+          "name: s\ndt: 0.1\nhorizon: 10\nagents:\n  - name: a\n    dynamics: double_integrator\n"
+          "    x0: [0, 0, 0, 0]\n    goal: [0, 0, 0, 0]\n    Q: [1, 1, 1, 1]\n    R: [1, 1]\n"
+          "    noise_scale: " + scale + "\n",
+          "s.yaml");
+      ADD_FAILURE() << "accepted noise_scale: " << scale;
+    } catch (const std::exception& e) {
+      EXPECT_TRUE(test::contains(e.what(), message)) << e.what();
+    }
+  };
+  refused("{input: [1, 1, 1]}", "s.yaml:11: agents[0].noise_scale.input: has 3 entries, but dynamics "
+                                "'double_integrator' control has 2");
+  refused("{state: [1, -1, 1, 1]}", "agents[0].noise_scale.state: entry 1 must be a finite non-negative factor");
+  refused("{wind: [1, 1]}", "agents[0].noise_scale");
+  refused("[1, 1]", "agents[0].noise_scale");
+}
+
 TEST(NoisyPlant, ClosedLoopRecordsTheModelAndUnicyclesHoldTheirGoalsUnderInputNoise) {
   const Game game = test::intersection();
   MpcOptions options;

@@ -139,7 +139,7 @@ def make_game(
 
 # Validated against the model itself (not the stand-in), bounds included.
 _MODEL_KEYS = ("dynamics", "params", "x0", "goal", "u_ref", "Q", "R", "Qf", "u_min", "u_max", "x_min", "x_max",
-               "costs")
+               "costs", "noise_scale")
 # The built-in stand-in an agent with a model object enters the loader as.
 _STAND_IN = {"dynamics": "double_integrator", "x0": [0.0] * 4, "goal": [0.0] * 4, "Q": [1.0] * 4, "R": [1.0] * 2}
 
@@ -258,6 +258,9 @@ def _with_model(game: Game, i: int, model: Dynamics, agent: Mapping, source: str
         # The terms are built for the agent's sizes by the loader, which sees only the stand-in.
         fail(f"{path}.costs", f"not supported with a model object yet (dynamics '{model.name}'); "
                               "use a built-in dynamics name")
+    if agent.get("noise_scale"):
+        fail(f"{path}.noise_scale", f"not supported with a model object yet (dynamics '{model.name}'); "
+                                    "use a built-in dynamics name")
     for key in ("x0", "goal", "Q", "R"):
         if key not in agent:
             fail(path, f"missing required field '{key}'")
@@ -409,6 +412,10 @@ def game_to_dict(game: Game) -> dict:
         for key in ("u_min", "u_max", "x_min", "x_max"):
             if a.get(key) is not None:
                 d[key] = a[key].tolist()
+        noise_scale = {model_name: a[f"{model_name}_noise_scale"].tolist() for model_name in ("state", "input")
+                       if a.get(f"{model_name}_noise_scale") is not None}
+        if noise_scale:
+            d["noise_scale"] = noise_scale
         agents.append(d)
     couplings = []
     for c in game.couplings:

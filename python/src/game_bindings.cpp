@@ -63,6 +63,9 @@ py::dict agentDict(const Game& game, int i) {
   d["u_max"] = bound(a.u_max);
   d["x_min"] = bound(a.x_min);
   d["x_max"] = bound(a.x_max);
+  // The plant noise's factors per entry (scenario noise_scale): None where the scenario sets none.
+  d["state_noise_scale"] = bound(a.state_noise_scale);
+  d["input_noise_scale"] = bound(a.input_noise_scale);
   d["state_offset"] = game.stateOffset(i);
   d["control_offset"] = game.controlOffset(i);
   return d;

@@ -63,6 +63,23 @@ Vector sizedVector(const Field& f, int dim, const std::string& what) {
   return v;
 }
 
+// An agent's `noise_scale: {state: [...], input: [...]}`: the plant noise's factor per entry.
+void parseNoiseScale(const Field& f, Agent& agent) {
+  f.requireMap();
+  f.rejectUnknownKeys({"state", "input"});
+  auto factors = [&](const char* key, int dim, const std::string& what, Vector& out) {
+    if (!f.has(key)) return;
+    const Field entry = f.child(key);
+    out = sizedVector(entry, dim, what);
+    for (int k = 0; k < out.size(); ++k)
+      if (!std::isfinite(out(k)) || out(k) < 0.0)
+        entry.fail("entry " + std::to_string(k) + " must be a finite non-negative factor");
+  };
+  const std::string dynamics = "dynamics '" + agent.dynamics_name + "'";
+  factors("state", agent.dynamics->stateDim(), dynamics + " state", agent.state_noise_scale);
+  factors("input", agent.dynamics->controlDim(), dynamics + " control", agent.input_noise_scale);
+}
+
 // An agent's `costs:` list: one term per entry, by its `type`.
 void parseAgentCosts(const Field& f, Agent& agent, const Game& game, std::shared_ptr<const AgentRoute> route) {
   if (f.node.IsNull()) return;
@@ -93,7 +110,7 @@ Agent parseAgent(const Field& f, const Game& game, const scenario_map::RoadMap& 
   f.requireMap();
   f.rejectUnknownKeys(
       {"name", "dynamics", "params", "x0", "goal", "u_ref", "Q", "R", "Qf", "u_min", "u_max", "x_min", "x_max", "costs",
-       "route"});
+       "route", "noise_scale"});
   Agent agent;
   agent.name = f.child("name").asString();
   if (agent.name.empty()) f.child("name").fail("must not be empty");
@@ -133,6 +150,7 @@ Agent parseAgent(const Field& f, const Game& game, const scenario_map::RoadMap& 
   t.R = weightMatrix(f.child("R"), nu, true);
   t.Qf = f.has("Qf") ? weightMatrix(f.child("Qf"), nx, false) : t.Q;
   scenario_constraints::parseBounds(f, agent);
+  if (f.has("noise_scale")) parseNoiseScale(f.child("noise_scale"), agent);
   std::shared_ptr<const AgentRoute> route;
   if (f.has("route")) route = scenario_map::parseRoute(f.child("route"), map);
   agent.route = route;

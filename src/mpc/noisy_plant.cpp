@@ -24,6 +24,17 @@ void jointBounds(const Game& game, bool controls, Vector& lo, Vector& hi) {
   }
 }
 
+// The agents' noise factors side by side (Agent::state_noise_scale, input_noise_scale), 1 where an agent has none.
+Vector jointNoiseScale(const Game& game, bool controls) {
+  Vector scale = Vector::Ones(controls ? game.controlDim() : game.stateDim());
+  for (int i = 0; i < game.agentCount(); ++i) {
+    const Agent& a = game.agents[i];
+    const Vector& own = controls ? a.input_noise_scale : a.state_noise_scale;
+    if (own.size() > 0) scale.segment(controls ? game.controlOffset(i) : game.stateOffset(i), own.size()) = own;
+  }
+  return scale;
+}
+
 }  // namespace
 
 NoisyPlant::NoisyPlant(const Game& plant_game, NoiseModel model, double noise, unsigned seed)
@@ -37,6 +48,8 @@ NoisyPlant::NoisyPlant(const Game& plant_game, NoiseModel model, double noise, u
       noisy_u_(plant_game.controlDim()) {
   jointBounds(plant_game, false, x_lo_, x_hi_);
   jointBounds(plant_game, true, u_lo_, u_hi_);
+  x_scale_ = jointNoiseScale(plant_game, false);
+  u_scale_ = jointNoiseScale(plant_game, true);
 }
 
 void NoisyPlant::step(const Vector& x, const Vector& u, Vector& next) {
@@ -44,17 +57,27 @@ void NoisyPlant::step(const Vector& x, const Vector& u, Vector& next) {
   if (!(noise_ > 0.0)) return;
   clean_ = next;
   if (model_ == NoiseModel::kInput) {
-    for (int a = 0; a < u.size(); ++a) noisy_u_(a) = std::clamp(u(a) + normal_(rng_), u_lo_(a), u_hi_(a));
+    // Every entry draws, whatever its factor, so that one seed's draws do not depend on the factors.
+    for (int a = 0; a < u.size(); ++a)
+      noisy_u_(a) = std::clamp(u(a) + u_scale_(a) * normal_(rng_), u_lo_(a), u_hi_(a));
     dynamics_.step(x, noisy_u_, next);
   } else {
-    for (int a = 0; a < next.size(); ++a) next(a) += normal_(rng_);
+    for (int a = 0; a < next.size(); ++a) next(a) += x_scale_(a) * normal_(rng_);
   }
   for (int a = 0; a < next.size(); ++a)
     next(a) = std::clamp(next(a), std::min(x_lo_(a), clean_(a)), std::max(x_hi_(a), clean_(a)));
 }
 
 double defaultConstraintBackoff(const Game& plant_game, NoiseModel model, double noise) {
-  if (model == NoiseModel::kState) return kBackoffPerNoise * noise;
+  if (model == NoiseModel::kState) {
+    const Vector scale = jointNoiseScale(plant_game, false);
+    double largest = 0.0;
+    for (int i = 0; i < plant_game.agentCount(); ++i)
+      largest = std::max(largest, scale.segment(plant_game.stateOffset(i),
+                                                plant_game.agents[i].dynamics->positionDim()).maxCoeff());
+    return kBackoffPerNoise * noise * largest;
+  }
+  const Vector scale = jointNoiseScale(plant_game, true);
   JointDynamics dynamics(plant_game);
   std::vector<Matrix> A, B;
   for (int i = 0; i < plant_game.agentCount(); ++i) {
@@ -65,7 +88,8 @@ double defaultConstraintBackoff(const Game& plant_game, NoiseModel model, double
   double gain = 0.0;
   for (int i = 0; i < plant_game.agentCount(); ++i) {
     const int position = plant_game.agents[i].dynamics->positionDim();
-    for (int j = 0; j < B[i].cols(); ++j) gain = std::max(gain, B[i].col(j).head(position).norm());
+    for (int j = 0; j < B[i].cols(); ++j)
+      gain = std::max(gain, scale(plant_game.controlOffset(i) + j) * B[i].col(j).head(position).norm());
   }
   return kBackoffPerNoise * noise * gain;
 }

@@ -5,6 +5,7 @@ as `pilqr mpc` and its --no-initial-plan / --initial-time-budget) and the
 hard constraints planned tighter for noise (constraint_backoff: 3 x noise)."""
 import json
 
+import numpy as np
 import pytest
 import yaml
 
@@ -88,3 +89,27 @@ def test_the_noise_model_is_a_keyword_a_scenario_default_and_in_the_run(tmp_path
     out = tmp_path / "swap.run.json"
     run_cli("mpc", path, "--noise", "0.02", "--duration", "0.3", "-q", "-o", out)
     assert pilqr.load_run(out).noise == {"std": 0.02, "model": "input"}
+
+
+def test_noise_scale_sets_each_entrys_share_and_round_trips(tmp_path):
+    """An agent's noise_scale multiplies the plant noise entry by entry: factors of 0 leave that agent's motion
+    as without noise, while the others' noise stays the seed's; game_to_dict writes the factors back."""
+    doc = yaml.safe_load(scenario("intersection3").read_text())
+    doc["agents"][0]["noise_scale"] = {"input": [0.0, 0.0], "state": [0.0, 0.0, 0.0, 0.0]}
+    quiet_first = pilqr.game_from_dict(doc)
+    again = pilqr.game_to_dict(quiet_first)
+    assert again["agents"][0]["noise_scale"] == {"state": [0.0] * 4, "input": [0.0, 0.0]}
+    assert "noise_scale" not in again["agents"][1]
+    for model in ("input", "state"):
+        clean = pilqr.mpc(quiet_first, duration=1.0, record_plans=False)
+        noisy = pilqr.mpc(quiet_first, noise=0.05, noise_model=model, seed=3, duration=1.0, record_plans=False)
+        plain = pilqr.mpc(pilqr.load_scenario(scenario("intersection3")), noise=0.05, noise_model=model, seed=3,
+                          duration=1.0, record_plans=False)
+        # The first car alone is not disturbed: its first plant step is the noise-free one.
+        np.testing.assert_array_equal(noisy.agents[0].states[1], clean.agents[0].states[1])
+        # The second car's first step carries the same draws as in the scenario without factors.
+        np.testing.assert_array_equal(noisy.agents[1].states[1], plain.agents[1].states[1])
+        assert not np.array_equal(noisy.agents[1].states[1], clean.agents[1].states[1])
+    doc["agents"][0]["noise_scale"] = {"input": [1.0]}
+    with pytest.raises(pilqr.InputError, match=r"agents\[0\]\.noise_scale\.input: has 1 entries"):
+        pilqr.game_from_dict(doc)

@@ -37,6 +37,10 @@ struct Agent {
   // nx (states, enforced at x_1..x_K) entries, +-infinity where unbounded.
   Vector u_min, u_max;
   Vector x_min, x_max;
+  // The simulated plant's noise per entry, as factors of its standard deviation
+  // (MpcOptions::noise; docs/mpc.md, "Noise per entry"): nx entries for the
+  // state model, nu for the input model; empty means 1 for every entry.
+  Vector state_noise_scale, input_noise_scale;
 
   bool hasControlBounds() const { return u_min.size() > 0 || u_max.size() > 0; }
   bool hasStateBounds() const { return x_min.size() > 0 || x_max.size() > 0; }

@@ -30,14 +30,16 @@ class NoisyPlant {
   std::mt19937 rng_;
   std::normal_distribution<double> normal_;
   Vector x_lo_, x_hi_, u_lo_, u_hi_;  // joint bounds, infinite where an entry has none
+  Vector x_scale_, u_scale_;          // the agents' noise_scale side by side, 1 where an agent has none
   Vector clean_, noisy_u_;
 };
 
 // Three standard deviations of one plant step's noise along a constraint's
 // normal, in metres (MpcOptions::constraint_backoff's default). kState: 3 x
-// noise. kInput: 3 x noise x the largest gain from one control entry to an
-// agent's position over one step, at the plant's initial state (a bicycle's
-// steering at its starting speed; from rest only its acceleration counts).
+// noise x the largest factor (Agent::state_noise_scale) of a position entry.
+// kInput: 3 x noise x the largest gain from one control entry, times its factor,
+// to an agent's position over one step, at the plant's initial state (a
+// bicycle's steering at its starting speed; from rest only its acceleration counts).
 double defaultConstraintBackoff(const Game& plant_game, NoiseModel model, double noise);
 
 }  // namespace pilqr
