@@ -3,11 +3,15 @@
 
 #include <ros/param.h>
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <stdexcept>
 #include <tuple>
+
+#include "pilqr/sensitivity/prior_width_flags.hpp"
 
 namespace pilqr::ros_adapter {
 namespace {
@@ -34,8 +38,28 @@ bool truth(const std::string& name, const std::string& text) {
   usage(name + " needs true or false, got '" + text + "'");
 }
 
-void check(const Settings& s, bool need_scenario) {
-  if (need_scenario && s.scenario.empty()) usage("no scenario: give _scenario:=FILE or --scenario FILE");
+// The prior's own values, as pilqr mpc checks them (its names: onlinePriorMeanFromName).
+void checkEstimationPrior(const Settings& s) {
+  try {
+    if (s.estimate_prior != "none") onlinePriorMeanFromName(s.estimate_prior);
+  } catch (const std::invalid_argument& e) {
+    usage(std::string("estimate_prior: ") + e.what() + " (or 'none': no prior)");
+  }
+  if (s.estimate_noise && (!(*s.estimate_noise > 0.0) || !std::isfinite(*s.estimate_noise)))
+    usage("estimate_noise must be positive");
+}
+
+// The prior against the other settings: only once the server's are in, which may complete them.
+void checkEstimationPriorUse(const Settings& s) {
+  if (s.estimate.empty() && (s.estimate_prior != "scenario" || !s.estimate_prior_width.empty() || s.estimate_noise))
+    usage("estimate_prior, estimate_prior_width and estimate_noise are for estimate");
+  if (s.estimate_prior == "none" && (!s.estimate_prior_width.empty() || s.estimate_noise))
+    usage("estimate_prior_width and estimate_noise need a prior (not estimate_prior none)");
+}
+
+// `with_server`: the server's settings are in (the scenario and what completes a setting may come from there).
+void check(const Settings& s, bool with_server) {
+  if (with_server && s.scenario.empty()) usage("no scenario: give _scenario:=FILE or --scenario FILE");
   if (!(s.rate > 0.0) || !std::isfinite(s.rate)) usage("rate must be positive");
   if (!(s.odom_timeout > 0.0) || !std::isfinite(s.odom_timeout)) usage("odom_timeout must be positive");
   if (s.plan_horizon && *s.plan_horizon <= 0) usage("plan_horizon must be a positive number of steps");
@@ -46,6 +70,8 @@ void check(const Settings& s, bool need_scenario) {
   if (s.window < 2) usage("window must be at least 2 measured states");
   if (!s.estimate.empty() && s.observe.empty())
     usage("estimate needs the agents it observes: give observe (the agents the node does not command)");
+  checkEstimationPrior(s);
+  if (with_server) checkEstimationPriorUse(s);
 }
 
 // One setting by its parameter name (flags use dashes or underscores).
@@ -65,8 +91,11 @@ void set(CommandLine& line, const std::string& name, const std::string& value, b
   else if (name == "constraint_backoff")
     put(line.constraint_backoff, number(from_flag ? "--constraint-backoff" : "constraint_backoff", value));
   else if (name == "window") put(line.window, wholeNumber(from_flag ? "--window" : "window", value));
-  else if (name == "observe" || name == "estimate") {
-    auto& slot = name == "observe" ? line.observe : line.estimate;
+  else if (name == "estimate_prior") put(line.estimate_prior, value);
+  else if (name == "estimate_noise")
+    put(line.estimate_noise, number(from_flag ? "--estimate-noise" : "estimate_noise", value));
+  else if (name == "observe" || name == "estimate" || name == "estimate_prior_width") {
+    auto& slot = name == "observe" ? line.observe : name == "estimate" ? line.estimate : line.estimate_prior_width;
     // A flag is repeated, once per entry; a parameter holds the whole list.
     if (from_flag) {
       if (!slot) slot.emplace();
@@ -114,10 +143,14 @@ std::vector<std::string> splitList(const std::string& text, bool commas) {
          "[_frame_id:=world]\n"
       << "                 [_initial_plan:=true] [_initial_time_budget:=0] [_observe:=AGENT,...] "
          "[_estimate:='PATH;...'] [_window:=10] [_constraint_backoff:=0]\n"
+      << "                 [_estimate_prior:=scenario|previous|none] [_estimate_prior_width:='PATH=W[,W...];...'] "
+         "[_estimate_noise:=1]\n"
       << "   or: pilqr_ros --scenario FILE [--rate 20] [--plan-horizon N] [--odom-timeout 0.5] "
          "[--frame-id world]\n"
       << "                 [--no-initial-plan] [--initial-time-budget S] [--observe AGENT ...] "
          "[--estimate PATH ...] [--window N] [--constraint-backoff M]\n"
+      << "                 [--estimate-prior scenario|previous|none] [--estimate-prior-width PATH=W[,W...] ...] "
+         "[--estimate-noise S]\n"
       << "Waits for the ROS master (retrying); SIGINT or SIGTERM stops it at once with zero commands "
          "(exit code 0). docs/ros.md\n";
   std::exit(code);
@@ -164,8 +197,37 @@ Settings settingsFromCommandLine(const CommandLine& line) {
   if (line.constraint_backoff) s.constraint_backoff = *line.constraint_backoff;
   if (line.observe) s.observe = *line.observe;
   if (line.estimate) s.estimate = *line.estimate;
+  if (line.estimate_prior) s.estimate_prior = *line.estimate_prior;
+  if (line.estimate_prior_width) s.estimate_prior_width = *line.estimate_prior_width;
+  s.estimate_noise = line.estimate_noise;
   check(s, false);  // the scenario may come from the server
   return s;
+}
+
+OnlineEstimationOptions estimationOptions(const Game& game, const Settings& s, const SolverOptions& solver) {
+  OnlineEstimationOptions e;  // as pilqr mpc --estimate: the observed agents' parameters
+  e.parameters = s.estimate;
+  e.window = s.window;
+  e.min_window = std::min(3, s.window);
+  e.solver = solver;
+  for (const auto& name : s.observe)
+    for (int i = 0; i < game.agentCount(); ++i)
+      if (game.agents[i].name == name) e.observed_agents.push_back(i);
+  std::optional<ParameterSet> params;
+  try {
+    params.emplace(game, e.parameters);
+  } catch (const std::invalid_argument& error) {
+    throw std::invalid_argument(std::string("estimate ") + error.what());
+  }
+  if (s.estimate_prior == "none") {
+    e.prior.reset();
+    return e;
+  }
+  e.prior->mean = onlinePriorMeanFromName(s.estimate_prior);
+  e.prior->width = defaultPriorWidths(game, *params);
+  applyPriorWidthFlags(*params, s.estimate_prior_width, "estimate_prior_width", "estimate", e.prior->width);
+  if (s.estimate_noise) e.prior->noise = *s.estimate_noise;
+  return e;
 }
 
 void writePrivateParameters(const CommandLine& line) {
@@ -188,10 +250,14 @@ Settings settingsWithServer(const CommandLine& line) {
   if (!line.initial_time_budget && ros::param::get("~initial_time_budget", d)) s.initial_time_budget = d;
   if (!line.window && ros::param::get("~window", i)) s.window = i;
   if (!line.constraint_backoff && ros::param::get("~constraint_backoff", d)) s.constraint_backoff = d;
+  if (!line.estimate_prior && ros::param::get("~estimate_prior", text)) s.estimate_prior = text;
+  if (!line.estimate_noise && ros::param::get("~estimate_noise", d)) s.estimate_noise = d;
   // A list on the server (rosparam's YAML list) or one string of entries.
   std::vector<std::string> list;
-  for (auto [name, slot, given] : {std::tuple{"~observe", &s.observe, line.observe.has_value()},
-                                   std::tuple{"~estimate", &s.estimate, line.estimate.has_value()}}) {
+  for (auto [name, slot, given] :
+       {std::tuple{"~observe", &s.observe, line.observe.has_value()},
+        std::tuple{"~estimate", &s.estimate, line.estimate.has_value()},
+        std::tuple{"~estimate_prior_width", &s.estimate_prior_width, line.estimate_prior_width.has_value()}}) {
     if (given) continue;
     if (ros::param::get(name, list)) *slot = list;
     else if (ros::param::get(name, text)) *slot = splitList(text, std::string(name) == "~observe");

@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "pilqr/sensitivity/online_estimator.hpp"
+
 namespace pilqr::ros_adapter {
 
 struct Settings {
@@ -31,6 +33,13 @@ struct Settings {
   // of that many measured states.
   std::vector<std::string> observe, estimate;
   int window = 10;
+  // The estimation's prior, as pilqr mpc's --estimate-prior, --estimate-prior-width
+  // and --estimate-noise: centred on the 'scenario' values, the 'previous'
+  // estimate, or 'none'; PATH=W[,W...] widths over the defaults; the residuals'
+  // standard deviation it is weighed against (unset: the library's default).
+  std::string estimate_prior = "scenario";
+  std::vector<std::string> estimate_prior_width;
+  std::optional<double> estimate_noise;
   // PlannerOptions::constraint_backoff (m): hard constraints planned this
   // much tighter, for a robot pushed off its plan by about a third of it per period.
   double constraint_backoff = 0.0;
@@ -38,11 +47,11 @@ struct Settings {
 
 struct CommandLine {
   // What the flags and the `_name:=value` arguments set (flags win).
-  std::optional<std::string> scenario, frame_id;
-  std::optional<double> rate, odom_timeout, initial_time_budget, constraint_backoff;
+  std::optional<std::string> scenario, frame_id, estimate_prior;
+  std::optional<double> rate, odom_timeout, initial_time_budget, constraint_backoff, estimate_noise;
   std::optional<int> plan_horizon, window;
   std::optional<bool> initial_plan;
-  std::optional<std::vector<std::string>> observe, estimate;
+  std::optional<std::vector<std::string>> observe, estimate, estimate_prior_width;
   std::vector<std::pair<std::string, std::string>> private_parameters;  // name (no '_'), value
   // argv[0], remappings (a:=b) and special arguments (__ns:=, __name:=,
   // __master:=, ...): what ros::init gets.
@@ -59,6 +68,11 @@ Settings settingsFromCommandLine(const CommandLine& line);
 // the command line left unset, checked (exit 2). Writes the command line's
 // `_name:=value` arguments to the server first, typed as roscpp types them.
 Settings settingsWithServer(const CommandLine& line);
+
+// The online estimation that `s` asks for (s.estimate not empty), its prior's
+// widths checked against the scenario: throws std::invalid_argument naming
+// the setting (estimate, estimate_prior_width) for a bad one.
+OnlineEstimationOptions estimationOptions(const Game& game, const Settings& s, const SolverOptions& solver);
 
 // The command line's `_name:=value` arguments onto the parameter server
 // (again, after a master restart).

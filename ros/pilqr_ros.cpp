@@ -4,6 +4,7 @@
 //   pilqr_ros _scenario:=FILE [_rate:=20.0] [_plan_horizon:=N] [_odom_timeout:=0.5] [_frame_id:=world]
 //   pilqr_ros --scenario FILE [--rate 20] [--plan-horizon N] [--odom-timeout 0.5] [--frame-id world]
 //             [--no-initial-plan] [--initial-time-budget S] [--observe AGENT ...] [--estimate PATH ...] [--window N]
+//             [--estimate-prior scenario|previous|none] [--estimate-prior-width PATH=W[,W...] ...] [--estimate-noise S]
 // This file is the node's life: settings and the scenario checked before
 // anything waits; the master waited for, interruptibly; SIGINT and SIGTERM
 // honoured in every state with zero commands wherever they can be sent,
@@ -27,7 +28,6 @@
 #include "node_settings.hpp"
 #include "odometry_mapping.hpp"
 #include "pilqr/io/scenario_loader.hpp"
-#include "pilqr/sensitivity/parameter_set.hpp"
 #include "planner_node.hpp"
 #include "stop_signals.hpp"
 
@@ -82,9 +82,9 @@ void checkAgainst(const Game& game, const Settings& settings) {
     fail("observe: every agent is observed, none is left to command");
   if (settings.estimate.empty()) return;
   try {
-    ParameterSet(game, settings.estimate);
+    estimationOptions(game, settings, SolverOptions{});  // the paths and the prior's widths
   } catch (const std::invalid_argument& e) {
-    fail(std::string("estimate ") + e.what());
+    fail(e.what());
   }
 }
 

@@ -122,17 +122,7 @@ PlannerOptions PlannerNode::plannerOptions(const Game& game, const Settings& s) 
                                                                        : 1.0 / s.rate;
   o.initial_time_budget = s.initial_time_budget;
   o.constraint_backoff = s.constraint_backoff;
-  if (!s.estimate.empty()) {  // as pilqr mpc --estimate: the observed agents' parameters
-    OnlineEstimationOptions e;
-    e.parameters = s.estimate;
-    e.window = s.window;
-    e.min_window = std::min(3, s.window);
-    e.solver = o.solver;
-    for (const auto& name : s.observe)
-      for (int i = 0; i < game.agentCount(); ++i)
-        if (game.agents[i].name == name) e.observed_agents.push_back(i);
-    o.estimation = std::move(e);
-  }
+  if (!s.estimate.empty()) o.estimation = estimationOptions(game, s, o.solver);
   return o;
 }
 

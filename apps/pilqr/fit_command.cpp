@@ -12,7 +12,6 @@
 #include "flag_checks.hpp"
 #include "interrupts.hpp"
 #include "output_paths.hpp"
-#include "prior_width_flag.hpp"
 #include "progress_line.hpp"
 #include "scenario_input.hpp"
 #include "solver_flags.hpp"
@@ -21,6 +20,7 @@
 #include "pilqr/io/io_error.hpp"
 #include "pilqr/io/observations_reader.hpp"
 #include "pilqr/io/result_json.hpp"
+#include "pilqr/sensitivity/prior_width_flags.hpp"
 #include "pilqr/solver/deadline.hpp"
 
 namespace pilqr::cli {

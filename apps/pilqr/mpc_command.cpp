@@ -21,7 +21,6 @@
 #include "flag_checks.hpp"
 #include "interrupts.hpp"
 #include "output_paths.hpp"
-#include "prior_width_flag.hpp"
 #include "progress_line.hpp"
 #include "solver_flags.hpp"
 #include "pilqr/io/io_error.hpp"
@@ -30,6 +29,7 @@
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/sensitivity/parameter_set.hpp"
+#include "pilqr/sensitivity/prior_width_flags.hpp"
 #include "scenario_input.hpp"
 #include "view_option.hpp"
 

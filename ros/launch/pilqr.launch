@@ -13,6 +13,9 @@
   <arg name="observe" default="" doc="agents observed, not commanded (comma-separated names)"/>
   <arg name="estimate" default="" doc="parameter paths estimated online from the observed agents (';'-separated)"/>
   <arg name="window" default="10" doc="measured states in the estimation window"/>
+  <arg name="estimate_prior" default="scenario" doc="the estimation prior's centre: scenario, previous or none"/>
+  <arg name="estimate_prior_width" default="" doc="PATH=W[,W...] widths of the estimation prior (';'-separated)"/>
+  <arg name="estimate_noise" default="" doc="the residuals' std. dev. the estimation prior is weighed against (empty: 1)"/>
   <arg name="constraint_backoff" default="0.0" doc="m: hard constraints planned this much tighter (noise)"/>
   <arg name="ns" default="/" doc="namespace of the node and of its topics"/>
   <arg name="output" default="screen"/>
@@ -29,6 +32,9 @@
       <param name="observe" type="str" value="$(arg observe)"/>
       <param name="estimate" type="str" value="$(arg estimate)"/>
       <param name="window" value="$(arg window)"/>
+      <param name="estimate_prior" type="str" value="$(arg estimate_prior)"/>
+      <param name="estimate_prior_width" type="str" value="$(arg estimate_prior_width)"/>
+      <param name="estimate_noise" value="$(arg estimate_noise)" if="$(eval arg('estimate_noise') != '')"/>
       <param name="constraint_backoff" value="$(arg constraint_backoff)"/>
     </node>
   </group>

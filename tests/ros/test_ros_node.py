@@ -297,6 +297,20 @@ def test_every_odometry_stopped_gives_zero_commands(ros_env):
     (["--scenario", "SCENARIO", "--initial-time-budget", "-1"], "initial_time_budget must be"),
     (["--scenario", "SCENARIO", "--initial-plan", "maybe"], "--initial-plan needs true or false"),
     (["--scenario", "SCENARIO", "--constraint-backoff", "-0.1"], "constraint_backoff must be"),
+    # The estimation prior, checked as pilqr mpc checks it, named by the node's settings.
+    (["--scenario", "SCENARIO", "--observe", "car2", "--estimate", "agents[car2].goal", "--estimate-prior", "last"],
+     "estimate_prior: the prior's mean is 'scenario' or 'previous', not 'last'"),
+    (["--scenario", "SCENARIO", "--observe", "car2", "--estimate", "agents[car2].goal[0,1]",
+      "--estimate-prior-width", "agents[car1].goal[0,1]=1"],
+     "estimate_prior_width 'agents[car1].goal[0,1]=1': 'agents[car1].goal[0,1]' is not one of the estimate paths"),
+    (["--scenario", "SCENARIO", "--observe", "car2", "--estimate", "agents[car2].goal[0,1]",
+      "_estimate_prior_width:=agents[car2].goal[0,1]=1,2,3"], "give one width or 2"),
+    (["--scenario", "SCENARIO", "--observe", "car2", "--estimate", "agents[car2].goal", "--estimate-noise", "0"],
+     "estimate_noise must be positive"),
+    (["--scenario", "SCENARIO", "_estimate_prior:=previous"],
+     "estimate_prior, estimate_prior_width and estimate_noise are for estimate"),
+    (["--scenario", "SCENARIO", "--observe", "car2", "--estimate", "agents[car2].goal", "--estimate-prior", "none",
+      "_estimate_noise:=2"], "estimate_prior_width and estimate_noise need a prior (not estimate_prior none)"),
 ])
 def test_bad_start_exits_2_naming_the_problem(ros_env, tmp_path, args, message):
     env, _ = ros_env
@@ -311,6 +325,29 @@ def test_bad_start_exits_2_naming_the_problem(ros_env, tmp_path, args, message):
     done = subprocess.run([str(NODE), *args], env=env, capture_output=True, text=True, timeout=30)
     assert done.returncode == 2, done
     assert message in done.stderr, done.stderr
+
+
+def test_estimation_prior_settings_from_the_parameter_server_are_checked(ros_env):
+    # roslaunch's way: the settings on the server, the width list as a YAML list.
+    import xmlrpc.client
+    env, _ = ros_env
+    master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+    try:
+        for key, value in [("scenario", str(ROOT / "scenarios" / "intersection3.yaml")), ("observe", "car2"),
+                           ("estimate", ["agents[car2].goal[0,1]"]),
+                           ("estimate_prior_width", ["agents[car2].goal[0,1]=0.5", "agents[car3].goal=1"])]:
+            master.setParam("/test", f"/prior_settings/pilqr_ros/{key}", value)
+        done = subprocess.run([str(NODE), "__ns:=prior_settings"], env=env, capture_output=True, text=True,
+                              timeout=30)
+        assert done.returncode == 2, done
+        assert "estimate_prior_width 'agents[car3].goal=1': 'agents[car3].goal' is not one of the estimate paths" \
+            in done.stderr, done.stderr
+        master.setParam("/test", "/prior_settings/pilqr_ros/estimate_prior", "none")  # a width needs a prior
+        done = subprocess.run([str(NODE), "__ns:=prior_settings"], env=env, capture_output=True, text=True,
+                              timeout=30)
+        assert done.returncode == 2 and "need a prior (not estimate_prior none)" in done.stderr, done
+    finally:
+        master.deleteParam("/test", "/prior_settings")
 
 
 def test_help_and_bad_input_need_no_master():

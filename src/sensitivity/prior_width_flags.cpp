@@ -1,21 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#pragma once
-// PATH=W[,W...] flags that set a Gaussian prior's widths for one parameter
-// path's entries (`pilqr fit --prior-width`, `pilqr mpc --estimate-prior-width`):
-// one value for all of the path's entries or one each; 'inf': no prior on the entry.
+#include "pilqr/sensitivity/prior_width_flags.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-#include <string>
-#include <vector>
 
-#include "pilqr/sensitivity/parameter_set.hpp"
+namespace pilqr {
 
-namespace pilqr::cli {
-
-// `width` holds the defaults and gets the flags' values; `flag` and `paths_flag` name the flags in errors.
-inline void applyPriorWidthFlags(const ParameterSet& params, const std::vector<std::string>& flags,
-                                 const std::string& flag_name, const std::string& paths_flag, Vector& width) {
+void applyPriorWidthFlags(const ParameterSet& params, const std::vector<std::string>& flags,
+                          const std::string& flag_name, const std::string& paths_flag, Vector& width) {
   for (const std::string& flag : flags) {
     const auto fail = [&](const std::string& why) {
       throw std::invalid_argument(flag_name + " '" + flag + "': " + why);
@@ -47,4 +40,4 @@ inline void applyPriorWidthFlags(const ParameterSet& params, const std::vector<s
   }
 }
 
-}  // namespace pilqr::cli
+}  // namespace pilqr
