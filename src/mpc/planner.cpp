@@ -617,13 +617,18 @@ bool Planner::brakeInTime(const Vector& first, bool replanned) {
   braking_.brakingExcess(x0_, scenario_constraints_, &first, margin, pairs, &excess_later_);
   bool marked = false;
   for (int i = 0; i < game_.agentCount(); ++i)
-    if (!braking_agents_[i] && excess_later_(i) > std::max(excess_now_(i), options_.plant.tolerance))
-      marked = braking_agents_[i] = 1;
+    if (!braking_agents_[i] && excess_later_(i) > std::max(excess_now_(i), options_.plant.tolerance)) {
+      braking_agents_[i] = 1;
+      marked = true;
+    }
   // A pair kept apart by a hard row brakes together: one braking while the other flies on closes the pair.
   for (bool grew = marked; grew;) {
     grew = false;
     for (const auto& [a, b] : hard_pairs_)
-      if (braking_agents_[a] != braking_agents_[b]) grew = braking_agents_[a] = braking_agents_[b] = 1;
+      if (braking_agents_[a] != braking_agents_[b]) {
+        braking_agents_[a] = braking_agents_[b] = 1;
+        grew = true;
+      }
   }
   return marked;
 }
