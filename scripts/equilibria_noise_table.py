@@ -16,18 +16,21 @@ below the plain one, whose goals were missed, or that switched after its
 first replan.
 
   scripts/equilibria_noise_table.py [--pilqr build/pilqr] [--seeds 1,2,3,4] [--equilibria 3] [--budget]
-                                    [--noise 0.1] [--noise-model state|input] [SCENARIO ...]
+                                    [--noise 0.1] [--noise-model state|input] [--jobs 1] [SCENARIO ...]
 
 Without scenarios: every shipped one. The "first replan" is the first update
 that solves from a measured state: the update at step 0 reuses a converged
 initial plan (made from the same state), so it is step 1 then, else step 0.
 Runs go one at a time (--threads 1) and without a replan budget
-(--time-budget 0), so that every figure but the seconds is load-independent:
+(--time-budget 0), so that every figure but the seconds is load-independent
+(--jobs N runs N of them side by side, each on one thread; a line on stderr
+says when each ends, and each row is printed when its scenario is done):
 under the default budget (the period) a replan's solve, and the alternatives,
 stop at the wall clock, and on a loaded machine the runs of the constrained
 scenarios differ from one try to the next. --budget keeps the default.
 """
 import argparse
+import concurrent.futures
 import json
 import pathlib
 import subprocess
@@ -79,19 +82,34 @@ def main():
                         help="where the noise enters (pilqr mpc --noise-model)")
     parser.add_argument("--goal-tolerance", type=float, default=0.5)
     parser.add_argument("--budget", action="store_true", help="keep pilqr mpc's replan budget (the period)")
+    parser.add_argument("--jobs", type=int, default=1, help="runs side by side (each on one thread)")
     args = parser.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
     scenarios = args.scenarios or sorted((ROOT / "scenarios").glob("*.yaml"))
-    rows, notes = [], []
+    notes = []
     slowest = 0.0
-    with tempfile.TemporaryDirectory() as tmp:
-        out = pathlib.Path(tmp) / "RUN.json"
-        for scenario in scenarios:
-            plain = [run(args.pilqr, scenario, s, 0, args.noise, args.goal_tolerance, args.budget, out,
-                         args.noise_model) for s in seeds]
-            kept = [run(args.pilqr, scenario, s, args.equilibria, args.noise, args.goal_tolerance, args.budget, out,
-                        args.noise_model) for s in seeds]
-            slowest = max([slowest] + [r["seconds"] for r in plain + kept])
+    print("| scenario | plain switches | consistent switches | closest approach plain → consistent (m) "
+          "| per seed | seeds at the goals |")
+    print("|---|---|---|---|---|---|", flush=True)
+    with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
+        tasks = [(scenario, equilibria, seed) for scenario in scenarios for equilibria in (0, args.equilibria)
+                 for seed in seeds]
+
+        def one(task, index):
+            scenario, equilibria, seed = task
+            result = run(args.pilqr, scenario, seed, equilibria, args.noise, args.goal_tolerance, args.budget,
+                         pathlib.Path(tmp) / f"RUN{index}.json", args.noise_model)
+            label = "consistent" if equilibria else "plain"
+            print(f"[{index + 1}/{len(tasks)}] {scenario.stem} {label} seed {seed}: {result['seconds']:.1f} s",
+                  file=sys.stderr, flush=True)
+            return result
+
+        futures = [pool.submit(one, task, k) for k, task in enumerate(tasks)]
+        per_scenario = 2 * len(seeds)
+        for n, scenario in enumerate(scenarios):
+            results = [f.result() for f in futures[n * per_scenario:(n + 1) * per_scenario]]
+            plain, kept = results[:len(seeds)], results[len(seeds):]
+            slowest = max([slowest] + [r["seconds"] for r in results])
 
             def switches(runs):
                 return f"{sum(r['switches'] for r in runs)} ({sum(r['late'] for r in runs)})"
@@ -101,8 +119,8 @@ def main():
 
             per_seed = ", ".join(f"{p['closest']:.2f}→{k['closest']:.2f}" for p, k in zip(plain, kept))
             worst = f"{min(r['closest'] for r in plain):.3f} → {min(r['closest'] for r in kept):.3f}"
-            rows.append(f"| {scenario.stem} | {switches(plain)} | {switches(kept)} | {worst} | {per_seed} | "
-                        f"{goals(plain)} → {goals(kept)} |")
+            print(f"| {scenario.stem} | {switches(plain)} | {switches(kept)} | {worst} | {per_seed} | "
+                  f"{goals(plain)} → {goals(kept)} |", flush=True)
             for seed, p, k in zip(seeds, plain, kept):
                 name = f"{scenario.stem} seed {seed}"
                 if k["closest"] < p["closest"] - 5e-4:
@@ -114,11 +132,6 @@ def main():
                     if r["switch_steps"]:
                         notes.append(f"{name}: {label} switches at steps {r['switch_steps']}"
                                      f" ({r['failed']} failed solves)")
-    print("| scenario | plain switches | consistent switches | closest approach plain → consistent (m) "
-          "| per seed | seeds at the goals |")
-    print("|---|---|---|---|---|---|")
-    for row in rows:
-        print(row)
     print()
     for note in notes:
         print(f"- {note}")
