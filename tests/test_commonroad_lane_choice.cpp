@@ -67,7 +67,9 @@ TEST_P(ImportedLaneTerm, IsAtRestAtTheRecordedStart) {
 
 TEST_P(ImportedLaneTerm, AVehicleAloneKeepsItsLateralOffset) {
   // Every vehicle solved on its own (no couplings): it stays where it drives
-  // across its lane, instead of moving towards the centre line.
+  // across its lane, instead of moving towards the centre line. One whose lane
+  // term holds it neither to the centre line nor to the lane's heading
+  // (undecided: docs/commonroad.md) goes on along its own heading instead.
   Game game = imported(0);
   game.couplings.clear();
   game.constraints.clear();
@@ -79,8 +81,16 @@ TEST_P(ImportedLaneTerm, AVehicleAloneKeepsItsLateralOffset) {
     if (!laneTerm(agent) || !agent.route || agent.name == "ego") continue;
     const Polyline centre(agent.route->centre);
     const double start = centre.project(agent.x0.head<2>()).lateral;
-    for (const Vector& x : solution.result.trajectory.x)
-      EXPECT_NEAR(centre.project(x.segment<2>(game.stateOffset(i))).lateral, start, 0.15) << agent.name;
+    const AgentCostTerm& lane = *laneTerm(agent);
+    const bool undecided = parameter(lane, "weight_lateral") == 0.0 && parameter(lane, "weight_heading") == 0.0;
+    const Eigen::Vector2d across(-std::sin(agent.x0(2)), std::cos(agent.x0(2)));
+    for (const Vector& x : solution.result.trajectory.x) {
+      const Eigen::Vector2d p = x.segment<2>(game.stateOffset(i));
+      if (undecided)
+        EXPECT_NEAR(across.dot(p - agent.x0.head<2>()), 0.0, 0.15) << agent.name << " off its heading's line";
+      else
+        EXPECT_NEAR(centre.project(p).lateral, start, 0.15) << agent.name;
+    }
     ++checked;
   }
   EXPECT_GE(checked, 8);

@@ -137,12 +137,85 @@ TEST(CommonRoadRouteChoice, AtTheFirstStepOnlyAClearHeadingIntoTheLeftLaneRoutes
   EXPECT_EQ(firstLane(agentByName(game, "car_2")), "1");
   EXPECT_EQ(firstLane(agentByName(game, "car_3")), "1");
   EXPECT_EQ(firstLane(agentByName(game, "car_4")), "1");
-  // The car changing lanes keeps its lateral motion (no pull to a centre line) and is turned along the new lane;
-  // the others keep their offset.
+  // The car changing lanes keeps its lateral motion (no pull to a centre line) and is turned along the new lane.
   EXPECT_EQ(laneParameter(agentByName(game, "car_1"), "weight_lateral"), 0.0);
   EXPECT_GT(laneParameter(agentByName(game, "car_1"), "weight_heading"), 0.0);
-  EXPECT_NEAR(laneParameter(agentByName(game, "car_2"), "offset"), 0.5, 1e-6);
-  EXPECT_GT(laneParameter(agentByName(game, "car_2"), "weight_lateral"), 0.0);
+  // car_2 and car_3 cross within 3 s, on no clear signal: undecided, their lane term holds them neither to its
+  // centre line nor to its heading (they go on along their own), at their speed along the lane.
+  for (const char* name : {"car_2", "car_3"}) {
+    EXPECT_EQ(laneParameter(agentByName(game, name), "weight_lateral"), 0.0) << name;
+    EXPECT_EQ(laneParameter(agentByName(game, name), "weight_heading"), 0.0) << name;
+    EXPECT_GT(laneParameter(agentByName(game, name), "weight_speed"), 0.0) << name;
+  }
+}
+
+TEST(CommonRoadRouteChoice, ImportedWithUndecidedLaneTheAmbiguousCarIsHeldInItsLane) {
+  // As scripts/fit_commonroad.py imports its observations: the car whose heading crosses its line in 1.25 s on no
+  // clear signal is held at its offset like every lane keeper.
+  CommonRoadScenario s = straightRoad(2);
+  addCar(s, 2, 80.0, 0.5, headingFor(1.0, 15.0), 15.0);
+  CommonRoadImportOptions options;
+  options.undecided_follow_heading = false;
+  const Game game = loadScenarioString(importCommonRoad(s, options).yaml, s.source);
+  const Agent& car = agentByName(game, "car_2");
+  EXPECT_EQ(firstLane(car), "1");
+  EXPECT_NEAR(laneParameter(car, "offset"), 0.5, 1e-6);
+  EXPECT_GT(laneParameter(car, "weight_lateral"), 0.0);
+  EXPECT_GT(laneParameter(car, "weight_heading"), 0.0);
+}
+
+TEST(CommonRoadRouteChoice, AtTheFirstStepACarWhoseHeadingIsNoSignalKeepsItsLaneAndOffset) {
+  // Sideways at 0.2 m/s (below the scatter of a recorded heading), or at 0.5 m/s with its line 5.5 s away: both
+  // keep their lane, held at their t0 offset.
+  CommonRoadScenario s = straightRoad(2);
+  addCar(s, 1, 20.0, 0.5, headingFor(0.2, 15.0), 15.0);
+  addCar(s, 2, 80.0, -1.0, headingFor(0.5, 15.0), 15.0);
+  const Game game = importedWithRoutes(s);
+  for (const auto& [name, offset] : {std::pair{"car_1", 0.5}, std::pair{"car_2", -1.0}}) {
+    const Agent& car = agentByName(game, name);
+    EXPECT_EQ(firstLane(car), "1") << name;
+    EXPECT_NEAR(laneParameter(car, "offset"), offset, 1e-6) << name;
+    EXPECT_GT(laneParameter(car, "weight_lateral"), 0.0) << name;
+    EXPECT_GT(laneParameter(car, "weight_heading"), 0.0) << name;
+  }
+}
+
+TEST(CommonRoadRouteChoice, ACarWhoseHeadingCannotTellTheBranchesOfAForkApartIsUndecided) {
+  // Lanelet 1 ends at x = 100, where it forks into 2 (straight on) and 3 (bearing left at 5.7 degrees, then
+  // straight): the two overlap for their first metres. car_1, 1.5 m past the fork, points halfway between them;
+  // car_2, beside it, points along lanelet 2: the branch 5.7 degrees off cannot be the one it follows.
+  CommonRoadScenario s;
+  s.source = "fork.xml";
+  s.version = "2020a";
+  s.dt = 0.1;
+  const auto lanelet = [&](int id, const std::vector<Eigen::Vector2d>& centre) {
+    CommonRoadLanelet l;
+    l.id = id;
+    for (std::size_t i = 0; i < centre.size(); ++i) {
+      const Eigen::Vector2d along = i + 1 < centre.size() ? centre[i + 1] - centre[i] : centre[i] - centre[i - 1];
+      const Eigen::Vector2d left = 0.5 * kLaneWidth * Eigen::Vector2d(-along.y(), along.x()).normalized();
+      l.left.points.push_back(centre[i] + left);
+      l.right.points.push_back(centre[i] - left);
+    }
+    return l;
+  };
+  CommonRoadLanelet trunk = lanelet(1, {{0.0, 0.0}, {50.0, 0.0}, {100.0, 0.0}});
+  CommonRoadLanelet straight = lanelet(2, {{100.0, 0.0}, {150.0, 0.0}, {250.0, 0.0}});
+  CommonRoadLanelet bearing = lanelet(3, {{100.0, 0.0}, {150.0, 5.0}, {250.0, 5.0}});
+  trunk.successors = {2, 3};
+  straight.predecessors = bearing.predecessors = {1};
+  s.lanelets = {trunk, straight, bearing};
+  const double half = 0.5 * std::atan2(5.0, 50.0);
+  addCar(s, 1, 101.5, 0.0, half, 10.0);
+  addCar(s, 2, 101.5, -0.5, 0.0, 10.0);
+  const Game game = importedWithRoutes(s);
+  const Agent& between = agentByName(game, "car_1");
+  EXPECT_EQ(laneParameter(between, "weight_lateral"), 0.0);
+  EXPECT_EQ(laneParameter(between, "weight_heading"), 0.0);
+  const Agent& along = agentByName(game, "car_2");
+  EXPECT_EQ(firstLane(along), "2");
+  EXPECT_GT(laneParameter(along, "weight_lateral"), 0.0);
+  EXPECT_GT(laneParameter(along, "weight_heading"), 0.0);
 }
 
 TEST(CommonRoadRouteChoice, AfterTheFirstStepThePositionsBeforeT0TellTheLateralSpeedNotTheHeading) {

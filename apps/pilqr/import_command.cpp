@@ -27,6 +27,7 @@ Command addImportCommand(CLI::App& app) {
     double radius = -1.0;
     long long planning_problem = -1;
     std::string others = "interactive";
+    std::string undecided = "heading";
     bool quiet = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -43,6 +44,10 @@ Command addImportCommand(CLI::App& app) {
                   "interactive: the recorded road users are players of the game (default); recorded: they move "
                   "as recorded and the ego plans alone")
       ->check(CLI::IsMember({"interactive", "recorded"}));
+  sub->add_option("--undecided", flags->undecided,
+                  "A road user whose t0 state does not tell whether it keeps its lane (a heading towards its line, a "
+                  "fork): heading, it goes on along its own heading (default); lane, it is held in its lane")
+      ->check(CLI::IsMember({"heading", "lane"}));
   sub->add_flag("-q,--quiet", flags->quiet, "Print nothing but errors and warnings");
   return [flags]() {
     OutputPaths().input(flags->scenario).file("-o", flags->output, OutputPaths::Stdout::kAllowed, "the scenario").check();
@@ -54,6 +59,7 @@ Command addImportCommand(CLI::App& app) {
     if (flags->radius > 0.0) options.radius = flags->radius;
     if (flags->planning_problem >= 0) options.planning_problem = static_cast<int>(flags->planning_problem);
     options.others_recorded = flags->others == "recorded";
+    options.undecided_follow_heading = flags->undecided == "heading";
     const CommonRoadImport out = importCommonRoad(scenario, options);
     for (const std::string& w : out.warnings) std::cerr << "warning: " << w << "\n";
     if (flags->output == "-") {

@@ -241,6 +241,7 @@ class Importer {
   std::optional<Leader> leaderOf(const Vehicle& v, const std::vector<Eigen::Vector2d>& centre, int step) const;
   int sameDirectionNeighbour(int lane, bool left) const;
   bool blockedAhead(int lane, const Vehicle& v) const;
+  bool inAFork(int lane, const Eigen::Vector2d& p, double heading) const;
 
   // The YAML anchor of an agent's road edge ("left" or "right"), unique per agent.
   static std::string edgeAnchor(const Vehicle& v, const char* side) {
@@ -336,6 +337,20 @@ bool Importer::blockedAhead(int lane, const Vehicle& v) const {
   return false;
 }
 
+// Another lanelet overlaps `lane` at p (p inside it, not on its edge: a successor or a neighbour only touches)
+// and `heading` is as well aligned with it as with `lane` (kAlikeMisalignmentRad): a fork it has not taken yet.
+bool Importer::inAFork(int lane, const Eigen::Vector2d& p, double heading) const {
+  constexpr double kInside = 0.1;  // m inside the other lanelet's outline
+  const double own = angleBetween(heading, headingAtClosest(lanes_[lane].centre, p));
+  for (std::size_t i = 0; i < lanes_.size(); ++i) {
+    if (static_cast<int>(i) == lane || !insideRing(lanes_[i].outline, p) || distanceToRing(lanes_[i].outline, p) < kInside)
+      continue;
+    const double other = angleBetween(heading, headingAtClosest(lanes_[i].centre, p));
+    if (std::abs(other - own) < commonroad_import::kAlikeMisalignmentRad) return true;
+  }
+  return false;
+}
+
 // The lane a recorded road user drives in over the horizon (docs/commonroad.md, "Lane changes, detours and the
 // ego's start"): its own, or the neighbour it is moving into or must move into.
 void Importer::chooseLane(Vehicle& v, const CommonRoadDynamicObstacle& o) const {
@@ -366,7 +381,12 @@ void Importer::chooseLane(Vehicle& v, const CommonRoadDynamicObstacle& o) const 
                                            right >= 0 && !blockedAhead(right, v));
     intent = commonroad_import::LaneIntent::kDetour;
   }
-  if (change == LaneChange::kNone) return;
+  if (change == LaneChange::kNone) {
+    if (o_.undecided_follow_heading &&
+        (commonroad_import::laneUndecided(at, left >= 0, right >= 0) || inAFork(lane, p, v.x0(2))))
+      v.intent = commonroad_import::LaneIntent::kUndecided;
+    return;
+  }
   v.intent = intent;
   const int next = change == LaneChange::kLeft ? left : right;
   double s0 = 0.0;

@@ -36,6 +36,13 @@ LaneChange laneChangeFrom(const LateralState& at_t0, bool has_left, bool has_rig
   return LaneChange::kNone;
 }
 
+bool laneUndecided(const LateralState& at_t0, bool has_left, bool has_right) {
+  const double v = at_t0.lateral_speed;
+  if (at_t0.observed || std::abs(v) < kUndecidedMinLateralSpeed) return false;
+  if (v > 0.0) return has_left && at_t0.to_left < v * kUndecidedLookaheadS;
+  return has_right && at_t0.to_right < -v * kUndecidedLookaheadS;
+}
+
 LaneChange detourSide(double lateral_speed, bool left_free, bool right_free) {
   if (lateral_speed > 0.0 && left_free) return LaneChange::kLeft;
   if (lateral_speed < 0.0 && right_free) return LaneChange::kRight;
@@ -48,13 +55,16 @@ LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen
   if (intent == LaneIntent::kChanging) {
     c.weight_lateral = kChangingWeightLateral;
     c.weight_heading = kChangingWeightHeading;
+  } else if (intent == LaneIntent::kUndecided) {
+    c.weight_lateral = kUndecidedWeightLateral;
+    c.weight_heading = kUndecidedWeightHeading;
   }
   c.nominal_speed = x0(3);
   try {
     // The lane term's own curve (the same smoothing), so that its lateral residual is 0 at the start.
     const PolylineProjection p = Polyline(centre).project(x0.head<2>());
     // Drivers do not sit on the centre line: pulling them there moved every one of them sideways.
-    c.offset = intent == LaneIntent::kKeep ? p.lateral : 0.0;
+    c.offset = intent == LaneIntent::kKeep || intent == LaneIntent::kUndecided ? p.lateral : 0.0;
     // The lane term weighs the speed along the lane, v cos(heading error): its t0 value, not v, is what the
     // driver keeps (else a car at an angle to its lane speeds up).
     c.nominal_speed = x0(3) * std::cos(x0(2) - p.heading);

@@ -17,12 +17,18 @@ enum class LaneIntent {
   kKeep,      // the lane it is in
   kChanging,  // the neighbour its t0 lateral speed carries it into (laneChangeFrom)
   kDetour,    // the neighbour it leaves its blocked lane to (detourSide)
+  kUndecided, // its own, but its t0 state does not say whether it keeps it (laneUndecided, a fork)
 };
 
 // The lane term's weights of a car changing lanes: no pull to a centre line, so that the lane change is its own
 // lateral motion (any pull there slowed it where NGSIM's cars go on), and a heading weight that turns it along
 // the new lane, so that it does not drive on across it at its t0 heading (docs/commonroad.md measures both).
 constexpr double kChangingWeightLateral = 0.0, kChangingWeightHeading = 2.0;
+
+// The lane term's weights of a road user whose t0 state does not tell whether it keeps its lane: no pull to the
+// centre line nor to the lane's heading, so that it goes on along its own heading (the constant-velocity
+// prediction the equilibrium is measured against), at its speed along the lane.
+constexpr double kUndecidedWeightLateral = 0.0, kUndecidedWeightHeading = 0.0;
 
 struct LaneChoice {
   double nominal_speed = 0.0;  // m/s along the lane
@@ -36,8 +42,9 @@ struct LaneChoice {
 // lanes: its speed along the new lane and a pull to its heading only
 // (kChangingWeightLateral, kChangingWeightHeading), so that its t0 lateral
 // motion carries it over and the new lane then turns it along. Detouring:
-// the new lane's centre line. Without a usable centre line: the speed as
-// nominal speed, offset 0.
+// the new lane's centre line. Undecided: its speed along the lane only
+// (kUndecidedWeightLateral, kUndecidedWeightHeading). Without a usable
+// centre line: the speed as nominal speed, offset 0.
 LaneChoice laneChoiceFor(const std::vector<Eigen::Vector2d>& centre, const Eigen::Vector4d& x0,
                          LaneIntent intent = LaneIntent::kKeep);
 
@@ -73,6 +80,21 @@ double lateralSpeedObserved(double offset_before, double offset_t0, double elaps
 // (the constants above, by at_t0.observed) into a neighbour of the same direction (has_left / has_right); else
 // none.
 LaneChange laneChangeFrom(const LateralState& at_t0, bool has_left, bool has_right);
+
+// At a scene's first step a heading that carries a road user over its lane's line within the horizon, but is no
+// clear signal (laneChangeFrom), fits a car that keeps its lane and one that leaves it alike: on US-101 at t0 = 0,
+// car_363 (0.61 m/s sideways, its line 1.8 s ahead) keeps its lane and car_394 (0.54 m/s, 2.2 s) changes lanes.
+// Such a road user is undecided: lateral speeds below kUndecidedMinLateralSpeed are NGSIM's heading scatter about
+// the lane's own heading. With the positions before t0 the lateral speed is steady enough to decide, and this rule
+// does not apply.
+constexpr double kUndecidedLookaheadS = 3.0, kUndecidedMinLateralSpeed = 0.3;
+bool laneUndecided(const LateralState& at_t0, bool has_left, bool has_right);
+
+// A road user inside two overlapping lanelets (a fork whose branches have not parted yet) whose heading is as
+// close to the one as to the other, within this: its heading cannot tell which it follows, and it is undecided.
+// FRA Anglet's car_313, 1.4 m past a fork, points 1.08 degrees from the straight lanelet and 1.09 from the left
+// turn, and turns left.
+constexpr double kAlikeMisalignmentRad = 1.0 * 3.14159265358979323846 / 180.0;
 
 // The side a road user whose lane is blocked ahead (a parked car) leaves it to: the free neighbour its lateral
 // speed points to, else the right one where it is free (drivers keep right), else the left, else none.

@@ -32,6 +32,10 @@ struct CommonRoadImportOptions {
   std::optional<double> radius;          // m around the ego; none: everyone
   std::optional<int> planning_problem;   // id; none: the first (no ego when the file has none)
   bool others_recorded = false;
+  // A road user whose t0 state does not tell whether it keeps its lane (docs/commonroad.md, "Undecided") goes on
+  // along its own heading; false: it is held in its lane like the others (pilqr import --undecided lane: for a
+  // fit of the lane term's parameters to what it did, as scripts/fit_commonroad.py imports its observations).
+  bool undecided_follow_heading = true;
 };
 
 struct CommonRoadImport {
