@@ -97,11 +97,18 @@ def recorded_only(scenario):
     return scenario
 
 
-def apply_fit(scenario, fitted, names, keys):
-    """Copies the fitted lane terms' parameters (keys) into scenario, by agent name."""
+def identifiable(lane_term, keys):
+    """The keys the observed game depends on: a lane term with no lateral weight (a road user the import leaves
+    undecided, or one changing lanes: docs/commonroad.md) does not pull to its offset, which nothing then fits."""
+    return [k for k in keys if not (k == "offset" and lane_term.get("weight_lateral", 1.0) == 0.0)]
+
+
+def apply_fit(scenario, fitted, keys_by_name):
+    """Copies each fitted lane term's parameters (keys_by_name: agent name -> its fitted keys) into scenario."""
     by_name = {a["name"]: a for a in fitted["agents"]}
     for agent in scenario["agents"]:
-        if agent["name"] not in names:
+        keys = keys_by_name.get(agent["name"])
+        if not keys:
             continue
         own, theirs = lane_term_index(agent), lane_term_index(by_name[agent["name"]])
         if own is None or theirs is None:
@@ -152,7 +159,10 @@ def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work, t
 
     stem = Stem
     start, later = stem.with_suffix(".observe.yaml"), stem.with_suffix(".predict.yaml")
-    run([pilqr, "import", "commonroad", xml, "-o", start, "--horizon-s", observe_s + predict_s, "--t0", t0, "-q"])
+    # The observed game models every driver as keeping its lane (--undecided lane): the fit learns that model's
+    # offset and speed from what each one did, where the prediction's import leaves some undecided.
+    run([pilqr, "import", "commonroad", xml, "-o", start, "--horizon-s", observe_s + predict_s, "--t0", t0,
+         "--undecided", "lane", "-q"])
     run([pilqr, "import", "commonroad", xml, "-o", later, "--horizon-s", predict_s, "--t0", t0 + observe_steps, "-q"])
     observe_game = recorded_only(yaml.safe_load(start.read_text()))
     predict_game = recorded_only(yaml.safe_load(later.read_text()))
@@ -161,11 +171,12 @@ def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work, t
     csv = stem.with_suffix(".observed.csv")
     names = observations(scene, observe_game, t0, observe_steps, csv)
     names = [n for n in names if any(a["name"] == n for a in predict_game["agents"])]
-    params = []
+    params, fitted_keys = [], {}
     for agent in observe_game["agents"]:
         if agent["name"] in names:
             i = lane_term_index(agent)
-            for name in fitted:
+            fitted_keys[agent["name"]] = identifiable(agent["costs"][i], fitted)
+            for name in fitted_keys[agent["name"]]:
                 params += ["--param", f"agents[{agent['name']}].costs[{i}].{name}"]
     row = {"scene": pathlib.Path(xml).name, "t0": t0, "vehicles": len(names), "observed_s": observe_s,
            "predicted_s": predict_s, "fitted_parameters": fitted, "fits": {}}
@@ -176,7 +187,7 @@ def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work, t
             allowed=(0, 1))
         report = json.loads(report_path.read_text())
         game = json.loads(json.dumps(predict_game))
-        apply_fit(game, yaml.safe_load(fitted_path.read_text()), names, fitted)
+        apply_fit(game, yaml.safe_load(fitted_path.read_text()), fitted_keys)
         game_path = stem.with_suffix(f".{variant}.predict-fitted.yaml")
         game_path.write_text(yaml.safe_dump(game, sort_keys=False))
         games.append((variant, game_path))

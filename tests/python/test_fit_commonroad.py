@@ -45,9 +45,19 @@ def test_apply_fit_copies_the_named_values_into_each_agents_own_lane_term():
     game = fit_commonroad.recorded_only(scene())
     fitted = {"agents": [{"name": "car_363", "costs": [lane(nominal_speed=8.5, offset=-0.4)]},
                          {"name": "truck_30", "costs": [lane(nominal_speed=3.0, offset=0.2)]}]}
-    fit_commonroad.apply_fit(game, fitted, ["car_363"], ["nominal_speed", "offset"])
+    fit_commonroad.apply_fit(game, fitted, {"car_363": ["nominal_speed", "offset"]})
     assert game["agents"][0]["costs"][1] == lane(nominal_speed=8.5, offset=-0.4)  # its lane term is its second
     assert game["agents"][1]["costs"][0] == lane()  # not among the fitted names: unchanged
+    # Only the keys fitted for an agent are copied.
+    fit_commonroad.apply_fit(game, fitted, {"truck_30": ["nominal_speed"]})
+    assert game["agents"][1]["costs"][0] == lane(nominal_speed=3.0)
+
+
+def test_an_offset_no_lateral_weight_pulls_to_is_not_fitted():
+    assert fit_commonroad.identifiable({"type": "lane", "weight_lateral": 1.0}, ["nominal_speed", "offset"]) == [
+        "nominal_speed", "offset"]
+    assert fit_commonroad.identifiable({"type": "lane", "weight_lateral": 0.0}, ["nominal_speed", "offset"]) == [
+        "nominal_speed"]
 
 
 def test_each_fit_runs_with_the_time_budget():
