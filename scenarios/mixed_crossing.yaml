@@ -15,6 +15,9 @@ agents:
     Q:  [0.2, 2.0, 1.0, 1.0]
     R:  [20.0, 1.0]
     Qf: [5.0, 10.0, 5.0, 2.0]
+    # pilqr mpc --noise-model input: a tenth of --noise on the steering (rad),
+    # all of it on the acceleration (m/s^2); docs/mpc.md, "Noise per entry".
+    noise_scale: {input: [0.1, 1.0]}
   - name: robot
     dynamics: unicycle
     x0:   [10.0, 1.5, 3.1416, 2.0]
