@@ -67,6 +67,13 @@ TEST_F(FitCli, TheReportCountsTheColumnsTakenByDifferences) {
   ASSERT_NE(run.exit_code, 2) << run.output;
   const auto report = test::readJson(path("fit.json"));
   EXPECT_EQ(report.at("differenced_columns").get<int>(), 13) << run.output;  // 3 goals of 4 entries, the weight
+  int per_entry = 0;
+  for (const auto& parameter : report.at("parameters"))
+    for (const auto& count : parameter.at("differenced")) {
+      EXPECT_EQ(count.get<int>(), 1) << parameter.at("path");
+      per_entry += count.get<int>();
+    }
+  EXPECT_EQ(per_entry, 13);
   EXPECT_TRUE(contains(run.output, "13 derivative columns by re-solves")) << run.output;
 }
 
@@ -92,6 +99,8 @@ TEST_F(FitCli, RecoversTheUnseenGameFromItsResultJson) {
   EXPECT_EQ(report["status"], "converged");
   EXPECT_EQ(report["start"], "inverse_kkt");
   EXPECT_EQ(report["differenced_columns"], 0);  // every Jacobian from the equilibrium's sensitivity
+  for (const auto& parameter : report.at("parameters"))
+    for (const auto& count : parameter.at("differenced")) EXPECT_EQ(count.get<int>(), 0) << parameter.at("path");
   EXPECT_EQ(report["parameters"].size(), 4u);
   EXPECT_EQ(report["parameters"][3]["path"], "couplings[0].weight");
   EXPECT_NEAR(report["parameters"][3]["value"][0].get<double>(), 140.0, 0.02);

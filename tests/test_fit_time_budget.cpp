@@ -103,6 +103,8 @@ TEST(FitDifferences, OneWarmSolvePerColumnWhereTheEquilibriumHasNoDerivative) {
   ASSERT_EQ(fit.sensitivity.status, SensitivityStatus::kNotStationary) << fit.sensitivity.message;
   EXPECT_EQ(fit.differenced_columns, c.params.size());
   EXPECT_EQ(fit.solves, 1 + fit.differenced_columns);
+  // Which columns they were: every entry once.
+  EXPECT_EQ(fit.differenced_per_entry, std::vector<int>(c.params.size(), 1));
 }
 
 }  // namespace

@@ -176,6 +176,7 @@ void registerInverse(py::module_& m) {
       .def_readonly("sensitivity_solves", &FitResult::sensitivity_solves)
       .def_readonly("continuations", &FitResult::continuations)
       .def_readonly("differenced_columns", &FitResult::differenced_columns)
+      .def_readonly("differenced_per_entry", &FitResult::differenced_per_entry)
       .def_readonly("time_ms", &FitResult::time_ms)
       .def_readonly("has_prior", &FitResult::has_prior)
       .def_readonly("prior_mean", &FitResult::prior_mean)

@@ -54,8 +54,8 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
   doc["solves"] = fit.solves;
   doc["continuations"] = fit.continuations;
   doc["sensitivity_solves"] = fit.sensitivity_solves;
-  // Jacobian columns taken by differences of re-solves, where the equilibrium had no derivative (the result counts
-  // them; it does not say which entries they were).
+  // Jacobian columns taken by differences of re-solves, where the equilibrium had no derivative (each entry's
+  // own count is its parameter's `differenced`).
   doc["differenced_columns"] = fit.differenced_columns;
   doc["time_ms"] = fit.time_ms;
   ordered_json list = ordered_json::array();
@@ -65,9 +65,11 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
     entry["path"] = p.path;
     ordered_json values = ordered_json::array(), initial = ordered_json::array(), deviation = ordered_json::array();
     ordered_json labels = ordered_json::array(), identifiable = ordered_json::array();
+    ordered_json differenced = ordered_json::array();
     for (int e = 0; e < p.size(); ++e) {
       const int j = params.offset(static_cast<int>(q)) + e;
       labels.push_back(fit.labels[j]);
+      differenced.push_back(j < static_cast<int>(fit.differenced_per_entry.size()) ? fit.differenced_per_entry[j] : 0);
       values.push_back(fit.theta(j));
       initial.push_back(fit.theta_initial(j));
       deviation.push_back(finite(fit.standard_deviation(j)));
@@ -78,6 +80,7 @@ std::string fitReportJson(const Game& scenario, const ParameterSet& params, cons
     entry["initial"] = initial;
     entry["std"] = deviation;
     entry["identifiable"] = identifiable;
+    entry["differenced"] = differenced;  // Jacobian columns of each entry taken by differences of re-solves
     if (fit.has_prior) {
       ordered_json mean = ordered_json::array(), width = ordered_json::array(), z = ordered_json::array();
       for (int e = 0; e < p.size(); ++e) {

@@ -256,6 +256,7 @@ class Fitter {
       // The same branch from its controls, no search for another: a difference across branches is no derivative
       // (and the search's second solve doubled every column's cost).
       const FitPoint moved = followed(theta, point.controls);
+      ++result_.differenced_per_entry[j];
       tell(&FitProgress::differenced, ++result_.differenced_columns);
       if (moved.ok) J.col(j) = (moved.residual - point.residual) / h;
     }
@@ -271,6 +272,7 @@ class Fitter {
     }
     result_.theta_initial = params_.values(game_);
     for (int j = 0; j < params_.size(); ++j) result_.labels.push_back(params_.label(j));
+    result_.differenced_per_entry.assign(params_.size(), 0);
     result_.observations = obs_.rows();
     FitPoint current, other;  // the start, and the other candidate (the scenario's values or the inverse-KKT one)
     std::string other_name;

@@ -71,6 +71,8 @@ def test_fit_recovers_an_unseen_game_from_arrays_and_from_a_result():
     assert r.values["couplings[0].weight"] == pytest.approx(140.0, rel=0.01)
     assert r.rms < 1e-4 < r.rms_initial and r.solves >= 1
     assert r.standard_deviation.shape == (10,) and r.covariance.shape == (10, 10)
+    # Every Jacobian from the equilibrium's sensitivity: no entry's column was taken by differences.
+    assert list(r.differenced_per_entry) == [0] * 10 and r.differenced_columns == 0
     assert r.joint_states.shape == (game.horizon + 1, game.state_dim)
     fitted = pilqr.game_to_dict(r.game)
     assert fitted["agents"][1]["goal"][0] == pytest.approx(-7.0, abs=1e-3)

@@ -128,6 +128,7 @@ struct FitResult {
   int continuations = 0;         // equilibria found by Newton's method from the first-order prediction instead
   int sensitivity_solves = 0;    // LQ / KKT solves for derivatives (one per parameter entry per iteration)
   int differenced_columns = 0;   // Jacobian columns by differences of re-solves where the equilibrium has none
+  std::vector<int> differenced_per_entry;  // ... of each entry of theta (labels' order): which ones they were
   double time_ms = 0.0;
   SensitivityReport sensitivity;  // at the fitted equilibrium
   // With a prior: its mean and width per entry (width infinity: none on that entry), the noise it is weighed
