@@ -16,9 +16,12 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 CHILD = textwrap.dedent(
     """
-    import math, sys, time
+    import math, signal, sys, time
     import numpy as np
     import pilqr
+    # Python's own Ctrl-C handler, whatever the test was started from: a shell starts a background job's
+    # children with SIGINT ignored, and Python then installs no handler.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     # 24 unicycles swapping across a circle: one interacting group, long horizon,
     # and a tolerance no iterate meets, so the solve runs until stopped.
     n = 24
