@@ -7,6 +7,7 @@
 // along its lane), and the equilibrium departs from that only where the
 // others make it.
 #include <Eigen/Core>
+#include <numbers>
 #include <vector>
 
 namespace pilqr::commonroad_import {
@@ -81,7 +82,7 @@ double lateralSpeedObserved(double offset_before, double offset_t0, double elaps
 // none.
 LaneChange laneChangeFrom(const LateralState& at_t0, bool has_left, bool has_right);
 
-// At a scene's first step a heading that carries a road user over its lane's line within the horizon, but is no
+// At a scene's first step a heading that carries a road user over its lane's line within 3 s, but is no
 // clear signal (laneChangeFrom), fits a car that keeps its lane and one that leaves it alike: on US-101 at t0 = 0,
 // car_363 (0.61 m/s sideways, its line 1.8 s ahead) keeps its lane and car_394 (0.54 m/s, 2.2 s) changes lanes.
 // Such a road user is undecided: lateral speeds below kUndecidedMinLateralSpeed are NGSIM's heading scatter about
@@ -94,7 +95,7 @@ bool laneUndecided(const LateralState& at_t0, bool has_left, bool has_right);
 // close to the one as to the other, within this: its heading cannot tell which it follows, and it is undecided.
 // FRA Anglet's car_313, 1.4 m past a fork, points 1.08 degrees from the straight lanelet and 1.09 from the left
 // turn, and turns left.
-constexpr double kAlikeMisalignmentRad = 1.0 * 3.14159265358979323846 / 180.0;
+constexpr double kAlikeMisalignmentRad = std::numbers::pi / 180.0;  // 1 degree
 
 // The side a road user whose lane is blocked ahead (a parked car) leaves it to: the free neighbour its lateral
 // speed points to, else the right one where it is free (drivers keep right), else the left, else none.
