@@ -20,6 +20,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "pilqr/costs/cost_registry.hpp"
+#include "pilqr/costs/lane_term.hpp"
 #include "pilqr/pilqr.hpp"
 
 namespace {
@@ -63,7 +64,11 @@ const std::map<std::string, std::vector<AgentExample>>& agentExamples() {
        {{{{"centre", pilqr::TermValue::ofList({numbers({-10, -1}), numbers({0, 0}), numbers({3, 1}), numbers({10, 6})})},
           {"nominal_speed", TermValue::ofNumber(0.5)},
           {"weight_heading", TermValue::ofNumber(2)},
-          {"offset", TermValue::ofNumber(-0.3)}}}}},
+          {"offset", TermValue::ofNumber(-0.3)}}},
+        {{{"centre", pilqr::TermValue::ofList({numbers({-10, -1}), numbers({0, 0}), numbers({10, 6})})},
+          {"nominal_speed", TermValue::ofNumber(0.8)},
+          {"speed_trend", TermValue::ofNumber(-0.4)},
+          {"weight_speed", TermValue::ofNumber(3)}}}}},
       {"road",
        {{{{"left", pilqr::TermValue::ofList({numbers({-10, 0.4}), numbers({0, 0.5}), numbers({10, 1.5})})},
           {"right", pilqr::TermValue::ofList({numbers({-10, -0.6}), numbers({0, -0.5}), numbers({10, 0.5})})},
@@ -251,6 +256,44 @@ TEST(CostTermTypes, ParametersReadBackAndReplace) {
       EXPECT_THROW(term->withParameter("no_such_parameter", Vector::Zero(1)), std::invalid_argument) << type.name;
     }
   }
+}
+
+// The speed a lane term follows changes by speed_trend per second and a
+// braking trend ends at rest: the speed term's value at knot k shows it.
+TEST(CostTermTypes, ALaneTermsSpeedTrendChangesTheSpeedItFollowsAndStopsAtRest) {
+  const auto laneTerm = [](double nominal, double trend) {
+    TermArguments args;
+    args.set("centre", pilqr::TermValue::ofList({numbers({-10, 0}), numbers({90, 0})}));
+    args.set("nominal_speed", TermValue::ofNumber(nominal));
+    args.set("speed_trend", TermValue::ofNumber(trend));
+    for (const char* w : {"weight_lateral", "weight_heading"}) args.set(w, TermValue::ofNumber(0));
+    return pilqr::makeLaneTerm(args, unicycleContext());
+  };
+  Vector x(4), u = Vector::Zero(2);
+  x << 5.0, 0.0, 0.0, 0.0;  // at rest on the centre line: the value is v_nom(t)^2
+  const auto speedAt = [&](const pilqr::AgentCostTerm& term, int k) {
+    return std::sqrt(term.value(TermKnot{k, false}, x, u, nullptr));
+  };
+  const auto braking = laneTerm(2.0, -1.5), starting = laneTerm(0.0, 2.5), reversing = laneTerm(-1.0, -1.0);
+  EXPECT_NEAR(speedAt(*braking, 0), 2.0, 1e-12);
+  EXPECT_NEAR(speedAt(*braking, 10), 0.5, 1e-12);  // t = 1 s
+  EXPECT_NEAR(speedAt(*braking, 20), 0.0, 1e-12);  // stopped at t = 4/3 s, not reversing
+  EXPECT_NEAR(speedAt(*starting, 4), 1.0, 1e-12);  // from rest (a green light)
+  EXPECT_NEAR(speedAt(*reversing, 10), 1.0, 1e-12);  // never below min(nominal_speed, 0)
+  const auto unknown = [&](const char* key) {
+    TermArguments args;
+    args.set("centre", pilqr::TermValue::ofList({numbers({-10, 0}), numbers({90, 0})}));
+    args.set("nominal_speed", TermValue::ofNumber(1));
+    args.set(key, TermValue::ofNumber(1));
+    try {
+      pilqr::makeLaneTerm(args, unicycleContext());
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(unknown("speed_trend"), "");
+  EXPECT_NE(unknown("speed_trnd").find("speed_trnd"), std::string::npos);
 }
 
 TEST(CostTermTypes, PairTermParametersDeclareTheirRealLowerBound) {

@@ -88,6 +88,29 @@ couplings:
   EXPECT_NEAR(fit.theta(1), -0.4, 1e-5);
 }
 
+// A driver braking over the whole horizon (a platoon slowing down): the lane
+// term's speed and its trend are both seen in the positions alone.
+TEST(GameFit, RecoversALaneTermsSpeedTrendFromPositions) {
+  auto scenario = [](double nominal_speed, double trend) {
+    return loadScenarioString(R"(
+dt: 0.1
+horizon: 30
+agents:
+  - {name: a, dynamics: bicycle, x0: [0, 0.2, 0, 12], goal: [0, 0, 0, 0], Q: [0, 0, 0, 0], R: [1, 1], Qf: [0, 0, 0, 0],
+     costs: [{type: lane, centre: [[-10, 0], [80, 0]], weight_speed: 4, nominal_speed: )" +
+                                  std::to_string(nominal_speed) + ", speed_trend: " + std::to_string(trend) + R"(}]}
+)",
+                              "braking.yaml");
+  };
+  const Game start = scenario(12.0, 0.0), truth = scenario(11.0, -3.0);
+  const ParameterSet params(start, {"agents[a].costs[0].nominal_speed", "agents[a].costs[0].speed_trend"});
+  const ObservationSet positions = observe(truth, polishedEquilibrium(truth), {}, {}, true);
+  const FitResult fit = fitGame(start, positions, params);
+  ASSERT_EQ(fit.status, FitStatus::kConverged) << fit.message;
+  EXPECT_NEAR(fit.theta(0), 11.0, 1e-4);
+  EXPECT_NEAR(fit.theta(1), -3.0, 1e-4);
+}
+
 TEST(GameFit, InverseKktStartIsExactForCompleteObservations) {
   const Game scenario = intersection(), truth = unseenIntersection();
   const ParameterSet params(scenario, kGoalsAndWeight);

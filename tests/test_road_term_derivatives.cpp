@@ -88,6 +88,7 @@ std::map<std::string, std::function<RoadExample()>> roadAgentExamples() {
          e.args.set("weight_lateral", num(2));
          e.args.set("weight_heading", num(3));
          e.args.set("weight_speed", num(0.5));
+         e.args.set("speed_trend", num(-1.5));
          return e;
        }},
       {"road",

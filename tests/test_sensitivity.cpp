@@ -107,6 +107,25 @@ TEST(Sensitivity, EveryShippedScenarioIsChecked) {
   EXPECT_EQ(files, std::set<std::string>(kShipped.begin(), kShipped.end()));
 }
 
+// Lane terms' parameters, a speed trend among them: two cars on parallel lanes.
+TEST(Sensitivity, LaneTermParametersMatchFiniteDifferencesOfResolves) {
+  const Game game = loadScenarioString(R"(
+dt: 0.1
+horizon: 20
+agents:
+  - {name: a, dynamics: unicycle, x0: [0, 0.3, 0, 2], goal: [0, 0, 0, 0], Q: [0, 0, 0, 0], R: [1, 1], Qf: [0, 0, 0, 0],
+     costs: [{type: lane, centre: [[-10, 0], [40, 0]], nominal_speed: 3, speed_trend: -0.5, offset: 0.2}]}
+  - {name: b, dynamics: bicycle, x0: [3, 3.2, 0, 2.5], goal: [0, 0, 0, 0], Q: [0, 0, 0, 0], R: [1, 1], Qf: [0, 0, 0, 0],
+     costs: [{type: lane, centre: [[-10, 3], [40, 3]], nominal_speed: 2.5, speed_trend: 0.8, weight_speed: 2}]}
+couplings:
+  - {type: proximity, agents: [a, b], d_prox: 4.0, weight: 20}
+)",
+                                       "lanes.yaml");
+  checkAgainstFiniteDifferences(game, {"agents[a].costs[0].nominal_speed", "agents[a].costs[0].speed_trend",
+                                       "agents[a].costs[0].offset", "agents[b].costs[0].speed_trend",
+                                       "agents[b].costs[0].weight_speed"});
+}
+
 TEST(Sensitivity, ConstrainedScenariosHoldActiveRowsAndClampedControls) {
   for (const std::string name : {"bottleneck4.yaml", "intersection3_limits.yaml", "quad_swap_obstacle.yaml"}) {
     const Game game = loadScenarioFile(test::scenarioPath(name));

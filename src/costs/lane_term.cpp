@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pilqr/costs/lane_term.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -58,9 +59,16 @@ void requireHeadingAndSpeed(const TermArguments& args, const AgentTermContext& a
 }
 
 LaneTerm::LaneTerm(std::shared_ptr<const Polyline> centre, double nominal_speed, double weight_lateral,
-                   double weight_heading, double weight_speed, double offset)
+                   double weight_heading, double weight_speed, double offset, double speed_trend, double dt)
     : centre_(std::move(centre)), nominal_speed_(nominal_speed), weight_lateral_(weight_lateral),
-      weight_heading_(weight_heading), weight_speed_(weight_speed), offset_(offset) {}
+      weight_heading_(weight_heading), weight_speed_(weight_speed), offset_(offset), speed_trend_(speed_trend),
+      dt_(dt) {}
+
+double LaneTerm::nominalSpeedAt(int k) const {
+  // A braking trend ends at rest, not in reverse. The floor min(nominal, 0) is
+  // continuous in both parameters (a fit may pass nominal_speed through 0).
+  return std::max(nominal_speed_ + speed_trend_ * (k * dt_), std::min(nominal_speed_, 0.0));
+}
 
 std::unique_ptr<TermData> LaneTerm::createData(int horizon) const {
   return std::make_unique<ProjectionHints>(horizon + 1, 1);
@@ -98,7 +106,7 @@ LaneResiduals residuals(const PolylineProjection& pr, const ConstVectorRef& x, d
 
 double LaneTerm::value(const TermKnot& knot, const ConstVectorRef& x, const ConstVectorRef&, TermData* data) const {
   const PolylineProjection pr = projectWithHint(*centre_, x.head<2>(), knot, 0, data);
-  const LaneResiduals r = residuals(pr, x, nominal_speed_, offset_, false);
+  const LaneResiduals r = residuals(pr, x, nominalSpeedAt(knot.k), offset_, false);
   return weight_lateral_ * r.lateral.r * r.lateral.r + weight_heading_ * r.heading.r * r.heading.r +
          weight_speed_ * r.speed.r * r.speed.r;
 }
@@ -106,7 +114,7 @@ double LaneTerm::value(const TermKnot& knot, const ConstVectorRef& x, const Cons
 void LaneTerm::addDerivatives(const TermKnot& knot, const ConstVectorRef& x, const ConstVectorRef&, double scale,
                               AgentDerivatives& out, TermData* data) const {
   const PolylineProjection pr = projectWithHint(*centre_, x.head<2>(), knot, 0, data);
-  const LaneResiduals r = residuals(pr, x, nominal_speed_, offset_, true);
+  const LaneResiduals r = residuals(pr, x, nominalSpeedAt(knot.k), offset_, true);
   addWeightedSquare(weight_lateral_, r.lateral, scale, out);
   addWeightedSquare(weight_heading_, r.heading, scale, out);
   addWeightedSquare(weight_speed_, r.speed, scale, out);
@@ -118,7 +126,9 @@ std::vector<TermParameter> LaneTerm::parameters() const {
           {"weight_lateral", one(weight_lateral_), 0.0},
           {"weight_heading", one(weight_heading_), 0.0},
           {"weight_speed", one(weight_speed_), 0.0},
-          {"offset", one(offset_)}};
+          {"offset", one(offset_)},
+          // Scale 6 m/s^2 (hard braking): a fit's default prior width is then 3 m/s^2, firm braking.
+          {"speed_trend", one(speed_trend_), -std::numeric_limits<double>::infinity(), 6.0}};
 }
 
 AgentCostTermPtr LaneTerm::withParameter(const std::string& name, const Vector& value) const {
@@ -128,6 +138,7 @@ AgentCostTermPtr LaneTerm::withParameter(const std::string& name, const Vector& 
                    : name == "weight_heading" ? &copy->weight_heading_
                    : name == "weight_speed"   ? &copy->weight_speed_
                    : name == "offset"         ? &copy->offset_
+                   : name == "speed_trend"    ? &copy->speed_trend_
                                               : nullptr;
   if (!target) return AgentCostTerm::withParameter(name, value);
   if (value.size() != 1 || !std::isfinite(value(0))) throw std::invalid_argument(name + " needs one finite number");
@@ -137,7 +148,8 @@ AgentCostTermPtr LaneTerm::withParameter(const std::string& name, const Vector& 
 }
 
 AgentCostTermPtr makeLaneTerm(const TermArguments& args, const AgentTermContext& agent) {
-  args.allowOnly({"nominal_speed", "weight_lateral", "weight_heading", "weight_speed", "offset", "centre"});
+  args.allowOnly(
+      {"nominal_speed", "weight_lateral", "weight_heading", "weight_speed", "offset", "speed_trend", "centre"});
   requireHeadingAndSpeed(args, agent, "lane");
   auto centre = polylineArgument(args, "centre", agent.route ? &agent.route->centre : nullptr);
   double nominal = 0.0;
@@ -150,7 +162,7 @@ AgentCostTermPtr makeLaneTerm(const TermArguments& args, const AgentTermContext&
   }
   return std::make_shared<LaneTerm>(std::move(centre), nominal, args.nonNegative("weight_lateral", 1.0),
                                     args.nonNegative("weight_heading", 1.0), args.nonNegative("weight_speed", 1.0),
-                                    args.number("offset", 0.0));
+                                    args.number("offset", 0.0), args.number("speed_trend", 0.0), agent.dt);
 }
 
 }  // namespace pilqr

@@ -2,12 +2,19 @@
 #pragma once
 // `type: lane`: follow a lane's centre line (the agent's route, or the
 // entry's own `centre:` points), for agents whose state is (px, py, theta, v):
-//   w_lat (d - offset)^2 + w_head (theta - psi)^2 + w_speed (v cos(theta - psi) - v_nom)^2
+//   w_lat (d - offset)^2 + w_head (theta - psi)^2 + w_speed (v cos(theta - psi) - v_nom(t))^2
 // d the signed lateral offset from the smoothed centre line, psi its heading
 // at the closest point; offset the signed lateral place the agent keeps
 // (positive to the left: a driver who keeps off the centre) (shapes/polyline.hpp: smooth at vertices, exact first
 // and second derivatives), theta - psi wrapped to [-pi, pi), and
 // v cos(theta - psi) the speed along the lane. Stage knots only.
+//
+// v_nom(t) = nominal_speed + speed_trend t, t = k dt the knot's time from the
+// game's start: a driver who keeps accelerating (a green light) or braking (a
+// platoon slowing down) follows a speed that changes over the horizon, and a
+// fit of speed_trend to observed motion carries that trend into a prediction.
+// A trend does not take v_nom below min(nominal_speed, 0): a braking car
+// stops, it does not reverse.
 //
 // Progress: each knot's projection starts from that knot's last projection
 // (its TermData), or the previous knot's, and descends locally along the lane
@@ -41,7 +48,11 @@ PolylineProjection projectWithHint(const Polyline& line, const Eigen::Vector2d& 
 class LaneTerm final : public AgentCostTerm {
  public:
   LaneTerm(std::shared_ptr<const Polyline> centre, double nominal_speed, double weight_lateral,
-           double weight_heading, double weight_speed, double offset = 0.0);
+           double weight_heading, double weight_speed, double offset = 0.0, double speed_trend = 0.0,
+           double dt = 0.1);
+
+  // v_nom at knot k (the header's formula).
+  double nominalSpeedAt(int k) const;
 
   std::string_view type() const override { return "lane"; }
   std::unique_ptr<TermData> createData(int horizon) const override;
@@ -53,11 +64,12 @@ class LaneTerm final : public AgentCostTerm {
 
  private:
   std::shared_ptr<const Polyline> centre_;
-  double nominal_speed_, weight_lateral_, weight_heading_, weight_speed_, offset_;
+  double nominal_speed_, weight_lateral_, weight_heading_, weight_speed_, offset_, speed_trend_, dt_;
 };
 
 // Arguments: nominal_speed (default: the route's speed limit), weight_lateral,
-// weight_heading, weight_speed (defaults 1, 1, 1), offset (m, default 0), optional centre: [[x, y], ...].
+// weight_heading, weight_speed (defaults 1, 1, 1), offset (m, default 0),
+// speed_trend (m/s^2, default 0), optional centre: [[x, y], ...].
 AgentCostTermPtr makeLaneTerm(const TermArguments& args, const AgentTermContext& agent);
 
 // A polyline from `key`'s rows, or else the route's points; errors name the key.
