@@ -121,16 +121,20 @@ horizon: 5
 agents:
   - {name: a, dynamics: unicycle, x0: [0, 0, 0, 3], goal: [0, 0, 0, 0], Q: [0, 0, 0, 0], R: [1, 1],
      costs: [{type: lane, centre: [[-10, 0], [80, 0]], nominal_speed: 10, offset: 0, weight_speed: 0.2,
-              weight_lateral: 3}]}
+              weight_lateral: 3},
+             {type: lane, centre: [[-10, 0], [80, 0]], nominal_speed: 10, speed_trend: -8}]}
 )",
                                        "widths.yaml");
   const ParameterSet params(game, {"agents[a].costs[0].nominal_speed", "agents[a].costs[0].offset",
-                                   "agents[a].costs[0].weight_speed", "agents[a].costs[0].weight_lateral"});
+                                   "agents[a].costs[0].weight_speed", "agents[a].costs[0].weight_lateral",
+                                   "agents[a].costs[0].speed_trend", "agents[a].costs[1].speed_trend"});
   const Vector w = defaultPriorWidths(game, params);
   EXPECT_DOUBLE_EQ(w(0), 5.0);  // half of 10 m/s
   EXPECT_DOUBLE_EQ(w(1), 0.5);  // half of the unit scale
   EXPECT_DOUBLE_EQ(w(2), 0.2);  // no wider than the distance to the lower bound 0
   EXPECT_DOUBLE_EQ(w(3), 1.5);
+  EXPECT_DOUBLE_EQ(w(4), 3.0);  // an acceleration's scale is 6 m/s^2, not 1
+  EXPECT_DOUBLE_EQ(w(5), 4.0);  // half of |-8| m/s^2
 }
 
 TEST(FitPrior, RefusesABadPrior) {

@@ -96,9 +96,8 @@ class Fitter {
     sensitivity_options_.open_loop_game = kind_ == EquilibriumKind::kOpenLoopGame;
     sensitivity_options_.condition_estimate = false;
     lower_ = params.lowerBounds();
-    scale_.resize(params.size());
     const Vector theta = params.values(game);
-    for (int j = 0; j < params.size(); ++j) scale_(j) = std::max(1.0, std::abs(theta(j)));
+    scale_ = params.scales(theta);
     if (options.prior) setPrior(*options.prior, theta);
     if (!(options.time_budget >= 0.0) || !std::isfinite(options.time_budget))
       throw std::invalid_argument("the fit's time_budget must be a number of seconds >= 0 (0: no limit)");
@@ -684,9 +683,8 @@ class Fitter {
 
 Vector defaultPriorWidths(const Game& game, const ParameterSet& params) {
   const Vector theta = params.values(game), lower = params.lowerBounds();
-  Vector width(params.size());
+  Vector width = 0.5 * params.scales(theta);
   for (int j = 0; j < params.size(); ++j) {
-    width(j) = 0.5 * std::max(1.0, std::abs(theta(j)));
     if (std::isfinite(lower(j)) && theta(j) > lower(j)) width(j) = std::min(width(j), theta(j) - lower(j));
   }
   return width;

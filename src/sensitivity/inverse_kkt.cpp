@@ -232,8 +232,7 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
   out.reconstruction_rms = mismatch.size() ? std::sqrt(mismatch.squaredNorm() / mismatch.size()) : 0.0;
   out.applicable = true;
   const Vector lower = params.lowerBounds();
-  Vector scale(params.size());
-  for (int j = 0; j < params.size(); ++j) scale(j) = std::max(1.0, std::abs(out.theta(j)));
+  const Vector scale = params.scales(out.theta);
   const auto conditions = [&](const Vector& theta) {
     return conditionsAt(params.applied(game, theta), out.trajectory, params, open_loop_game, rows_of, free, set,
                         active);
@@ -243,7 +242,7 @@ InverseKktResult inverseKktStart(const Game& game, const ObservationSet& obs, co
     const double norm = stationarity(c);
     if (round == 0) out.residual_initial = norm;
     out.residual = norm;
-    // Unknowns: the step of theta in units of max(1, |theta_j|), then the multipliers in units of their
+    // Unknowns: the step of theta in units of its scale (ParameterSet::scales), then the multipliers in units of their
     // column's norm (>= 0).
     const int p = params.size(), r = static_cast<int>(c.multipliers.cols());
     Matrix system(c.columns.rows(), p + r);

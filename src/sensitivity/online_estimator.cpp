@@ -108,8 +108,9 @@ bool OnlineEstimator::update(double t, const ConstVectorRef& x, const Game& curr
       }
     }
     Vector next = M.ldlt().solve(rhs);
+    const Vector scale = params_.scales(theta_);
     for (int j = 0; j < p; ++j) {
-      const double cap = options_.max_step * std::max(1.0, std::abs(theta_(j)));
+      const double cap = options_.max_step * scale(j);
       next(j) = std::clamp(next(j), theta_(j) - cap, theta_(j) + cap);
       // Never onto a bound: at most halfway there.
       if (std::isfinite(lower_(j)) && next(j) <= lower_(j)) next(j) = 0.5 * (theta_(j) + lower_(j));

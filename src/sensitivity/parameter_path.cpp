@@ -234,9 +234,10 @@ ResolvedParameter resolveParameter(const Game& game, const ParameterPath& path) 
         throw ParameterPathError(path.text, "agent '" + agent.name + "' has " + std::to_string(agent.costs.size()) +
                                                 " cost terms (costs[0.." +
                                                 std::to_string(static_cast<int>(agent.costs.size()) - 1) + "])");
-      r.lower = termParameter(*agent.costs[path.term], path.text, path.field,
-                              "the " + std::string(agent.costs[path.term]->type()) + " term")
-                    .lower;
+      const TermParameter parameter = termParameter(*agent.costs[path.term], path.text, path.field,
+                                                    "the " + std::string(agent.costs[path.term]->type()) + " term");
+      r.lower = parameter.lower;
+      r.scale = parameter.scale;
     }
   } else {
     const auto entries = couplingEntries(game);
@@ -271,7 +272,10 @@ ResolvedParameter resolveParameter(const Game& game, const ParameterPath& path) 
     } else {
       r.target = ParameterTarget::kCouplingTerm;
       const PairCostTerm& term = *game.couplings[r.couplings.front()].term;
-      r.lower = termParameter(term, path.text, path.field, "the " + std::string(term.type()) + " coupling").lower;
+      const TermParameter parameter =
+          termParameter(term, path.text, path.field, "the " + std::string(term.type()) + " coupling");
+      r.lower = parameter.lower;
+      r.scale = parameter.scale;
     }
   }
   r.full_size = static_cast<int>(fullParameterValue(game, r).size());

@@ -67,6 +67,12 @@ Game ParameterSet::applied(const Game& game, const Vector& theta) const {
   return copy;
 }
 
+Vector ParameterSet::scales(const Vector& theta) const {
+  Vector out(size_);
+  for (int j = 0; j < size_; ++j) out(j) = std::max(parameters_[owner_[j]].scale, std::abs(theta(j)));
+  return out;
+}
+
 Vector ParameterSet::lowerBounds() const {
   Vector lower(size_);
   for (int j = 0; j < size_; ++j) lower(j) = parameterLowerBound(parameters_[owner_[j]]);

@@ -36,6 +36,10 @@ struct TermParameter {
   // The smallest valid value of every entry (a weight: 0), so that a fit
   // steps inside the range instead of being refused by withParameter.
   double lower = -std::numeric_limits<double>::infinity();
+  // A typical entry's size in its units: a fit's steps and its prior's
+  // default width are relative to max(scale, |value|). 1 suits metres, m/s
+  // and weights, not a driver's accelerations (m/s^2: several).
+  double scale = 1.0;
 };
 
 // Where a term is evaluated.

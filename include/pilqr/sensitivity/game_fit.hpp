@@ -51,8 +51,9 @@ struct FitPrior {
   double noise = 0.1;  // > 0: the observations' standard deviation (their units: m for positions)
 };
 
-// The default width of each entry: half its scale, max(1, |theta_j|) (10 m/s -> 5 m/s, an offset of 0 -> 0.5 m),
-// and for an entry with a lower bound above it no more than its distance to the bound (a weight of 1 -> 0.5).
+// The default width of each entry: half its scale, ParameterSet::scales (max(1, |theta_j|) for most: 10 m/s ->
+// 5 m/s, an offset of 0 -> 0.5 m; a lane term's speed_trend of 0 -> 3 m/s^2), and for an entry with a lower bound
+// above it no more than its distance to the bound (a weight of 1 -> 0.5).
 Vector defaultPriorWidths(const Game& game, const ParameterSet& params);
 
 // How far a running fit is, for a display on another thread (pilqr fit's progress line): the fit updates

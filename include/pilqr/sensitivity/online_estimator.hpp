@@ -57,7 +57,7 @@ struct OnlineEstimationOptions {
   // Levenberg-Marquardt damping of each refit (relative to the normal
   // matrix's diagonal): a pull towards the last estimate.
   double damping = 1e-3;
-  // A refit moves no entry by more than this times max(1, |entry|): the
+  // A refit moves no entry by more than this times its scale (ParameterSet::scales): the
   // residuals are linear in theta only near where they were made.
   double max_step = 0.5;
   // none: each refit is the window's damped least squares alone.

@@ -71,6 +71,7 @@ struct ResolvedParameter {
   int full_size = 1;           // entries of the whole parameter
   std::vector<int> entries;    // the entries selected, ascending (all when the path names none)
   double lower = -std::numeric_limits<double>::infinity();  // a term's TermParameter::lower
+  double scale = 1.0;                                        // a term's TermParameter::scale
 
   int size() const { return static_cast<int>(entries.size()); }
   // "agents[car2].goal[3]": the name of one selected entry (index into entries).

@@ -30,6 +30,9 @@ class ParameterSet {
   void apply(Game& game, const Vector& theta) const;
   // Smallest valid value of every entry (-inf: unbounded).
   Vector lowerBounds() const;
+  // Every entry's scale at theta, max(TermParameter::scale, |theta_j|): what a
+  // fit's steps and its prior's default widths are relative to.
+  Vector scales(const Vector& theta) const;
 
  private:
   std::vector<ResolvedParameter> parameters_;
