@@ -3,17 +3,19 @@
 """Inverse games on recorded traffic (docs/inverse.md, "Real data").
 
 For each CommonRoad scene: observe the first OBSERVE_S seconds of every
-recorded vehicle, fit each one's lane term (its nominal speed and lateral
-offset from the lane's centre) with `pilqr fit --prior` (and without the
-prior, `--variants plain`), then predict the next
+recorded vehicle, fit each one's lane term (its nominal speed, the trend of
+that speed and the lateral offset from the lane's centre) with `pilqr fit
+--prior` (and without the prior, `--variants plain`), then predict the next
 PREDICT_S seconds from the fitted game, started at the recorded state at the
-end of the observation (the recorded vehicles only: the planning problem's
+end of the observation, where a fitted trend has moved the nominal speed on
+by OBSERVE_S seconds (the recorded vehicles only: the planning problem's
 ego is left out, as nobody in the recording saw it). The prediction is compared with the recording by
 `pilqr evaluate commonroad`, beside the same game un-fitted (the importer's
 defaults: the speed and lateral offset at the start of the prediction) and
 beside constant velocity.
 
-  scripts/fit_commonroad.py [--pilqr build/pilqr] [--t0 0,5] [--variants prior,plain] [--time-budget 120]
+  scripts/fit_commonroad.py [--pilqr build/pilqr] [--t0 0,5] [--fit nominal_speed,speed_trend,offset]
+                            [--variants prior,plain] [--prior-width speed_trend=3] [--time-budget 120]
                             [--json OUT.json] [--keep DIR] [SCENE.xml ...]
 
 Each fit runs with `pilqr fit --time-budget` (default 120 s; 0: no limit):
@@ -103,8 +105,15 @@ def identifiable(lane_term, keys):
     return [k for k in keys if not (k == "offset" and lane_term.get("weight_lateral", 1.0) == 0.0)]
 
 
-def apply_fit(scenario, fitted, keys_by_name):
-    """Copies each fitted lane term's parameters (keys_by_name: agent name -> its fitted keys) into scenario."""
+def shifted_nominal_speed(nominal_speed, speed_trend, seconds):
+    """The lane term's nominal speed `seconds` after its game's start (docs/scenario-format.md, `speed_trend`):
+    a game imported that much later starts from there, with the same trend."""
+    return max(nominal_speed + speed_trend * seconds, min(nominal_speed, 0.0))
+
+
+def apply_fit(scenario, fitted, keys_by_name, later_s=0.0):
+    """Copies each fitted lane term's parameters (keys_by_name: agent name -> its fitted keys) into scenario, a
+    game that starts later_s seconds after the fitted one: a fitted speed trend moves the nominal speed on by it."""
     by_name = {a["name"]: a for a in fitted["agents"]}
     for agent in scenario["agents"]:
         keys = keys_by_name.get(agent["name"])
@@ -113,10 +122,13 @@ def apply_fit(scenario, fitted, keys_by_name):
         own, theirs = lane_term_index(agent), lane_term_index(by_name[agent["name"]])
         if own is None or theirs is None:
             continue
+        source, target = by_name[agent["name"]]["costs"][theirs], agent["costs"][own]
         for key in keys:
-            value = by_name[agent["name"]]["costs"][theirs].get(key)
-            if value is not None:
-                agent["costs"][own][key] = value
+            if source.get(key) is not None:
+                target[key] = source[key]
+        if "speed_trend" in keys and source.get("speed_trend") is not None:
+            target["nominal_speed"] = shifted_nominal_speed(source.get("nominal_speed", target.get("nominal_speed")),
+                                                            source["speed_trend"], later_s)
 
 
 def ade_fde(evaluation, horizon_index, names, which):
@@ -131,9 +143,15 @@ def ade_fde(evaluation, horizon_index, names, which):
     return (sum(ade) / len(ade), sum(fde) / len(fde), len(ade)) if ade else (None, None, 0)
 
 
-def fit_command(pilqr, start, csv, params, variant, noise, time_budget, fitted_path, report_path):
-    """The `pilqr fit` command line of one variant (prior: --prior; plain: none), bounded by time_budget seconds."""
+def fit_command(pilqr, start, csv, params, variant, noise, time_budget, fitted_path, report_path, widths=None):
+    """The `pilqr fit` command line of one variant (prior: --prior, with the widths {lane key: width} for the
+    --params of those keys; plain: none), bounded by time_budget seconds."""
     extra = ["--prior"] if variant == "prior" else []
+    if variant == "prior":
+        for path in params[1::2]:
+            key = path.rsplit(".", 1)[-1]
+            if key in (widths or {}):
+                extra += ["--prior-width", f"{path}={widths[key]:g}"]
     if noise:
         extra += ["--noise", noise]
     return [pilqr, "fit", start, csv, *params, *extra, "--time-budget", f"{time_budget:g}", "-o", fitted_path,
@@ -146,7 +164,8 @@ def budget_hits(rows):
             if fit["status"] == "time_budget"]
 
 
-def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work, time_budget=DEFAULT_TIME_BUDGET):
+def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work, time_budget=DEFAULT_TIME_BUDGET,
+          widths=None):
     """One window: observe [t0, t0 + observe_s], predict the next predict_s; one fitted game per variant."""
     scene = commonroad.read(xml)
     observe_steps = round(observe_s / scene.dt)
@@ -183,11 +202,11 @@ def study(pilqr, xml, t0, observe_s, predict_s, fitted, variants, noise, work, t
     games = [("unfitted", later)]
     for variant in variants:
         fitted_path, report_path = stem.with_suffix(f".{variant}.fitted.yaml"), stem.with_suffix(f".{variant}.fit.json")
-        run(fit_command(pilqr, start, csv, params, variant, noise, time_budget, fitted_path, report_path),
+        run(fit_command(pilqr, start, csv, params, variant, noise, time_budget, fitted_path, report_path, widths),
             allowed=(0, 1))
         report = json.loads(report_path.read_text())
         game = json.loads(json.dumps(predict_game))
-        apply_fit(game, yaml.safe_load(fitted_path.read_text()), fitted_keys)
+        apply_fit(game, yaml.safe_load(fitted_path.read_text()), fitted_keys, observe_steps * scene.dt)
         game_path = stem.with_suffix(f".{variant}.predict-fitted.yaml")
         game_path.write_text(yaml.safe_dump(game, sort_keys=False))
         games.append((variant, game_path))
@@ -216,6 +235,20 @@ def nonnegative_seconds(text):
     return value
 
 
+def prior_widths(text):
+    """'nominal_speed=1,speed_trend=3' -> {'nominal_speed': 1.0, 'speed_trend': 3.0}."""
+    widths = {}
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        try:
+            widths[key] = float(value)
+        except ValueError:
+            widths[key] = -1.0
+        if not sep or not key or not widths[key] > 0.0:
+            raise argparse.ArgumentTypeError(f"expected KEY=WIDTH with a positive width, got '{item}'")
+    return widths
+
+
 def argument_parser():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenes", nargs="*")
@@ -224,11 +257,14 @@ def argument_parser():
     parser.add_argument("--predict-s", type=float, default=2.0)
     parser.add_argument("--t0", type=lambda text: [int(v) for v in text.split(",")], default=[0],
                         help="recording steps where observation windows start, comma-separated (default 0)")
-    parser.add_argument("--fit", type=lambda text: text.split(","), default=["nominal_speed", "offset"],
-                        help="the lane term's parameters to fit, comma-separated (default nominal_speed,offset)")
+    parser.add_argument("--fit", type=lambda text: text.split(","), default=["nominal_speed", "speed_trend", "offset"],
+                        help="the lane term's parameters to fit, comma-separated (default nominal_speed,speed_trend,offset)")
     parser.add_argument("--variants", type=lambda text: text.split(","), default=["prior"],
                         help="fits to compare, comma-separated: prior (pilqr fit --prior, the default), plain (no prior)")
     parser.add_argument("--noise", help="pilqr fit --noise (the prior's default: 0.1 m)")
+    parser.add_argument("--prior-width", type=prior_widths, default={},
+                        help="KEY=W[,KEY=W...]: the prior's width for a fitted lane key (default: pilqr fit's, "
+                             "half the value's scale)")
     parser.add_argument("--json", help="write the table as JSON here")
     parser.add_argument("--keep", help="keep the scenarios, observations, fits and results in this folder")
     parser.add_argument("--time-budget", type=nonnegative_seconds, default=DEFAULT_TIME_BUDGET,
@@ -251,7 +287,7 @@ def main(argv=None):
         for xml in scenes:
             for t0 in args.t0:
                 rows.append(study(args.pilqr, xml, t0, args.observe_s, args.predict_s, args.fit, args.variants,
-                                  args.noise, work, args.time_budget))
+                                  args.noise, work, args.time_budget, args.prior_width))
     print(f"observe {args.observe_s:g} s from step t0, predict the next {args.predict_s:g} s; fitted "
           f"{','.join(args.fit)}; ADE / FDE over the prediction in m (mean over the vehicles), ratio = ADE / CV's")
     labels = ["unfitted", *args.variants]

@@ -53,11 +53,41 @@ def test_apply_fit_copies_the_named_values_into_each_agents_own_lane_term():
     assert game["agents"][1]["costs"][0] == lane(nominal_speed=3.0)
 
 
+def test_a_fitted_speed_trend_moves_the_nominal_speed_on_to_the_later_games_start():
+    game = fit_commonroad.recorded_only(scene())
+    fitted = {"agents": [{"name": "car_363", "costs": [lane(nominal_speed=8.5, speed_trend=-3.0)]},
+                         {"name": "truck_30", "costs": [lane(nominal_speed=1.0, speed_trend=-2.0)]}]}
+    keys = ["nominal_speed", "speed_trend"]
+    fit_commonroad.apply_fit(game, fitted, {"car_363": keys, "truck_30": keys}, later_s=1.0)
+    assert game["agents"][0]["costs"][1] == lane(nominal_speed=5.5, speed_trend=-3.0)
+    assert game["agents"][1]["costs"][0] == lane(nominal_speed=0.0, speed_trend=-2.0)  # stopped, not reversing
+    # Without a fitted trend the nominal speed is the fitted one, however much later the game starts.
+    game = fit_commonroad.recorded_only(scene())
+    fit_commonroad.apply_fit(game, fitted, {"car_363": ["nominal_speed"]}, later_s=1.0)
+    assert game["agents"][0]["costs"][1] == lane(nominal_speed=8.5)
+
+
 def test_an_offset_no_lateral_weight_pulls_to_is_not_fitted():
     assert fit_commonroad.identifiable({"type": "lane", "weight_lateral": 1.0}, ["nominal_speed", "offset"]) == [
         "nominal_speed", "offset"]
     assert fit_commonroad.identifiable({"type": "lane", "weight_lateral": 0.0}, ["nominal_speed", "offset"]) == [
         "nominal_speed"]
+
+
+def test_prior_widths_are_given_per_lane_key_and_reach_only_the_prior_fit():
+    args = fit_commonroad.argument_parser().parse_args(["--prior-width", "speed_trend=2,offset=0.3"])
+    assert args.prior_width == {"speed_trend": 2.0, "offset": 0.3}
+    for bad in ("speed_trend", "speed_trend=0", "=2", "offset=wide"):
+        with pytest.raises(SystemExit):
+            fit_commonroad.argument_parser().parse_args(["--prior-width", bad])
+    params = ["--param", "agents[car_1].costs[0].speed_trend", "--param", "agents[car_1].costs[0].nominal_speed"]
+    cmd = fit_commonroad.fit_command("pilqr", "s.yaml", "o.csv", params, "prior", None, 30.0, "f.yaml", "r.json",
+                                     args.prior_width)
+    assert cmd[cmd.index("--prior-width") + 1] == "agents[car_1].costs[0].speed_trend=2"
+    assert cmd.count("--prior-width") == 1  # no width given for nominal_speed: pilqr fit's default
+    plain = fit_commonroad.fit_command("pilqr", "s.yaml", "o.csv", params, "plain", None, 30.0, "f.yaml", "r.json",
+                                       args.prior_width)
+    assert "--prior-width" not in plain and "--prior" not in plain
 
 
 def test_each_fit_runs_with_the_time_budget():
