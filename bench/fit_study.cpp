@@ -39,7 +39,10 @@ struct Setting {
 };
 
 struct Tally {
-  int fits = 0, met = 0, converged = 0;
+  // as_likely: fits whose equilibrium meets the observations at least as well
+  // as the true game's own (the truth is then no more likely: a miss there is
+  // what the observations do not determine, not a fit that stopped short).
+  int fits = 0, met = 0, converged = 0, as_likely = 0;
   std::vector<double> position_error, speed_error, weight_error, time_ms, solves;
 };
 
@@ -57,17 +60,19 @@ int main(int argc, char** argv) {
   std::string path = "scenarios/intersection3.yaml";
   int games = 20;
   unsigned seed = 1;
-  bool weights = false;
+  bool weights = false, each = false;
   std::vector<std::string> chosen;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--help") {
-      std::printf("usage: pilqr_fit_study [SCENARIO] [--games N] [--seed S] [--weights] [--param PATH ...]\n");
+      std::printf("usage: pilqr_fit_study [SCENARIO] [--games N] [--seed S] [--weights] [--each] [--param PATH ...]\n"
+                  "  --each: a line per fit (game, setting, met, rms against the true game's, worst errors)\n");
       return 0;
     }
     if (arg == "--games" && a + 1 < argc) games = std::atoi(argv[++a]);
     else if (arg == "--seed" && a + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++a]));
     else if (arg == "--weights") weights = true;
+    else if (arg == "--each") each = true;
     else if (arg == "--param" && a + 1 < argc) chosen.push_back(argv[++a]);
     else if (arg[0] != '-') path = arg;
     else {
@@ -136,8 +141,11 @@ int main(int argc, char** argv) {
           for (int e = 0; e < o.value.size(); ++e) o.value(e) += noise(rng);
       }
       const FitResult fit = fitGame(scenario, obs, params);
+      const Vector truth_residual = observationResidual(unseen, obs, polished.trajectory());
+      const double truth_rms = std::sqrt(truth_residual.squaredNorm() / std::max<Eigen::Index>(1, truth_residual.size()));
       Tally& t = tally[s];
       ++t.fits;
+      t.as_likely += fit.rms <= truth_rms * (1.0 + 1e-9);
       t.converged += fit.status == FitStatus::kConverged;
       double position = 0.0, speed_err = 0.0, weight_err = 0.0;
       for (int j : position_entries) position = std::max(position, std::abs(fit.theta(j) - truth(j)));
@@ -148,22 +156,34 @@ int main(int argc, char** argv) {
       t.weight_error.push_back(weight_err);
       t.time_ms.push_back(fit.time_ms);
       t.solves.push_back(fit.solves + fit.continuations);
-      t.met += position <= settings[s].position_target && weight_err <= settings[s].weight_target;
+      const bool met = position <= settings[s].position_target && weight_err <= settings[s].weight_target;
+      t.met += met;
+      if (each)
+        std::printf("game %d %-8s %-4s %-14s rms %.4g (true game %.4g), start %s, goal %.3g m, speed %.3g m/s, "
+                    "weight %.1f %%, %d solves\n",
+                    g, settings[s].name.c_str(), met ? "met" : "miss", fitStatusName(fit.status).data(), fit.rms,
+                    truth_rms, fit.start.c_str(), position, speed_err, 100 * weight_err, fit.solves);
     }
   }
   std::string fitted;
   for (const auto& p : paths) fitted += (fitted.empty() ? "" : " ") + p;
   std::printf("%s: %d unseen games, %d parameter entries: %s\n", scenario.name.c_str(), games, params.size(),
               fitted.c_str());
-  std::printf("%-9s %9s %9s %12s %12s %12s %12s %12s %12s %9s %9s\n", "setting", "met", "converged", "goal med m",
-              "goal max m", "speed med", "speed max", "weight med", "weight max", "ms med", "solves");
+  std::printf("%-9s %9s %9s %10s %12s %12s %12s %12s %12s %12s %9s %9s\n", "setting", "met", "converged",
+              "as likely", "goal med m", "goal max m", "speed med", "speed max", "weight med", "weight max", "ms med",
+              "solves");
   for (std::size_t s = 0; s < settings.size(); ++s) {
     const Tally& t = tally[s];
-    std::printf("%-9s %6d/%-2d %6d/%-2d %12.3g %12.3g %12.3g %12.3g %11.1f%% %11.1f%% %9.1f %9.0f\n",
-                settings[s].name.c_str(), t.met, t.fits, t.converged, t.fits, median(t.position_error),
+    // Without noise the truth meets the observations exactly: "as likely" says nothing there.
+    const std::string as_likely =
+        settings[s].complete ? "-" : std::to_string(t.as_likely) + "/" + std::to_string(t.fits);
+    std::printf("%-9s %6d/%-2d %6d/%-2d %10s %12.3g %12.3g %12.3g %12.3g %11.1f%% %11.1f%% %9.1f %9.0f\n",
+                settings[s].name.c_str(), t.met, t.fits, t.converged, t.fits, as_likely.c_str(),
+                median(t.position_error),
                 worst(t.position_error), median(t.speed_error), worst(t.speed_error), 100 * median(t.weight_error),
                 100 * worst(t.weight_error), median(t.time_ms), median(t.solves));
   }
   std::printf("targets: complete goals <= 0.05 m and weights <= 5 %%; noisy 0.3 m and 20 %%\n");
+  std::printf("as likely (noisy): the fitted equilibrium meets the observations at least as well as the true game's\n");
   return 0;
 }
