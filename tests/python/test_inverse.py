@@ -245,3 +245,36 @@ def test_a_fit_out_of_time_returns_its_start_with_status_time_budget(tmp_path):
     assert "fitting 10 parameter entries of" in done.stderr and " solves, " in done.stderr
     bad = run_cli("fit", scenario("intersection3"), observed, *params, "-o", fitted, "--time-budget", "-1")
     assert bad.returncode == 2 and "--time-budget" in bad.stderr
+
+
+BRAKING = """dt: 0.1
+horizon: 30
+agents:
+  - {name: lead, dynamics: bicycle, x0: [0, 0.2, 0, 12], goal: [0, 0, 0, 0], Q: [0, 0, 0, 0], R: [1, 1],
+     Qf: [0, 0, 0, 0], costs: [{type: lane, centre: [[-10, 0], [80, 0]], weight_speed: 4, nominal_speed: 12%s}]}
+"""
+
+
+def test_pilqr_fit_writes_a_speed_trend_the_scenario_did_not_give(tmp_path):
+    """A driver braking at 3 m/s^2, observed by its positions (the CSV): pilqr fit recovers the lane term's trend
+    and writes it into the fitted scenario, where the input had no such key."""
+    import yaml
+    truth, start = tmp_path / "truth.yaml", tmp_path / "start.yaml"
+    truth.write_text(BRAKING % ", speed_trend: -3")
+    start.write_text(BRAKING % "")
+    result = tmp_path / "truth.json"
+    assert run_cli("solve", truth, "-o", result, "-q").returncode == 0
+    states = json.loads(result.read_text())["agents"][0]["states"]
+    csv = tmp_path / "observed.csv"
+    csv.write_text("agent,step,x,y\n" + "".join(f"lead,{k},{s[0]!r},{s[1]!r}\n" for k, s in enumerate(states)))
+    fitted = tmp_path / "fitted.yaml"
+    done = run_cli("fit", start, csv, "--param", "agents[lead].costs[0].speed_trend", "-o", fitted, "-q")
+    assert done.returncode == 0, done.stderr
+    lane = yaml.safe_load(fitted.read_text())["agents"][0]["costs"][0]
+    assert lane["speed_trend"] == pytest.approx(-3.0, abs=1e-3)
+    assert lane["nominal_speed"] == 12
+    # The fitted scenario reads back and brakes as the observed driver did.
+    again = tmp_path / "again.json"
+    assert run_cli("solve", fitted, "-o", again, "-q").returncode == 0
+    replayed = json.loads(again.read_text())["agents"][0]["states"]
+    assert np.abs(np.array(replayed)[:, :2] - np.array(states)[:, :2]).max() < 1e-3
