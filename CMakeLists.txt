@@ -118,6 +118,7 @@ add_library(pilqr
   src/sensitivity/observation_guess.cpp
   src/sensitivity/game_fit.cpp
   src/sensitivity/online_estimator.cpp
+  src/sensitivity/online_estimation_settings.cpp
   src/sensitivity/prior_width_flags.cpp
   src/decomposition/decomposed_solve.cpp
   src/decomposition/decomposition_option_table.cpp

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "pilqr/sensitivity/prior_width_flags.hpp"
+#include "pilqr/sensitivity/online_estimation_settings.hpp"
 
 namespace pilqr::ros_adapter {
 namespace {
@@ -205,29 +205,12 @@ Settings settingsFromCommandLine(const CommandLine& line) {
 }
 
 OnlineEstimationOptions estimationOptions(const Game& game, const Settings& s, const SolverOptions& solver) {
-  OnlineEstimationOptions e;  // as pilqr mpc --estimate: the observed agents' parameters
-  e.parameters = s.estimate;
-  e.window = s.window;
-  e.min_window = std::min(3, s.window);
-  e.solver = solver;
+  // As pilqr mpc --estimate: the observed agents' parameters.
+  OnlineEstimationSettings e{s.estimate, {}, s.window, s.estimate_prior, s.estimate_prior_width, s.estimate_noise};
   for (const auto& name : s.observe)
     for (int i = 0; i < game.agentCount(); ++i)
       if (game.agents[i].name == name) e.observed_agents.push_back(i);
-  std::optional<ParameterSet> params;
-  try {
-    params.emplace(game, e.parameters);
-  } catch (const std::invalid_argument& error) {
-    throw std::invalid_argument(std::string("estimate ") + error.what());
-  }
-  if (s.estimate_prior == "none") {
-    e.prior.reset();
-    return e;
-  }
-  e.prior->mean = onlinePriorMeanFromName(s.estimate_prior);
-  e.prior->width = defaultPriorWidths(game, *params);
-  applyPriorWidthFlags(*params, s.estimate_prior_width, "estimate_prior_width", "estimate", e.prior->width);
-  if (s.estimate_noise) e.prior->noise = *s.estimate_noise;
-  return e;
+  return onlineEstimationOptions(game, e, solver, {"estimate", "estimate_prior", "estimate_prior_width", "estimate_noise"});
 }
 
 void writePrivateParameters(const CommandLine& line) {

@@ -29,7 +29,7 @@
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
 #include "pilqr/sensitivity/parameter_set.hpp"
-#include "pilqr/sensitivity/prior_width_flags.hpp"
+#include "pilqr/sensitivity/online_estimation_settings.hpp"
 #include "scenario_input.hpp"
 #include "view_option.hpp"
 
@@ -265,35 +265,14 @@ Command addMpcCommand(CLI::App& app) {
     }
     for (const auto& name : f->ego) options.ego.push_back(agentIndex("--ego", name));
     if (!f->estimate.empty()) {
-      OnlineEstimationOptions estimation;
-      estimation.parameters = f->estimate;
-      estimation.window = f->window;
-      estimation.min_window = std::min(3, f->window);
-      estimation.solver = options.solver;
+      OnlineEstimationSettings estimation{f->estimate, {}, f->window, f->estimate_prior, f->estimate_prior_widths,
+                                          f->estimate_noise};
       for (const auto& name : f->observe) estimation.observed_agents.push_back(agentIndex("--observe", name));
       if (estimation.observed_agents.empty() && !options.ego.empty())
         for (int i = 0; i < game.agentCount(); ++i)
           if (std::find(options.ego.begin(), options.ego.end(), i) == options.ego.end())
             estimation.observed_agents.push_back(i);
-      std::optional<ParameterSet> params;
-      try {
-        params.emplace(game, estimation.parameters);
-      } catch (const ParameterPathError& e) {
-        throw std::invalid_argument(std::string("--estimate ") + e.what());
-      }
-      if (f->estimate_prior == "none") {
-        if (!f->estimate_prior_widths.empty() || f->estimate_noise)
-          throw std::invalid_argument(
-              "--estimate-prior-width and --estimate-noise need a prior (not --estimate-prior none)");
-        estimation.prior.reset();
-      } else {
-        estimation.prior->mean = onlinePriorMeanFromName(f->estimate_prior);
-        estimation.prior->width = defaultPriorWidths(game, *params);
-        applyPriorWidthFlags(*params, f->estimate_prior_widths, "--estimate-prior-width", "--estimate",
-                             estimation.prior->width);
-        if (f->estimate_noise) estimation.prior->noise = *f->estimate_noise;
-      }
-      options.estimation = std::move(estimation);
+      options.estimation = onlineEstimationOptions(game, estimation, options.solver);
     } else if (!f->observe.empty() || f->window != 10 || f->estimate_prior != "scenario" ||
                !f->estimate_prior_widths.empty() || f->estimate_noise) {
       throw std::invalid_argument("--observe, --window and --estimate-prior* are for --estimate");
