@@ -14,6 +14,7 @@
 
 #include "pilqr/io/scenario_loader.hpp"
 #include "pilqr/mpc/closed_loop.hpp"
+#include "pilqr/sensitivity/online_estimation_settings.hpp"
 #include "pilqr/sensitivity/online_estimator.hpp"
 #include "pilqr/sensitivity/parameter_path.hpp"
 #include "test_support.hpp"
@@ -107,6 +108,53 @@ TEST(OnlineEstimatorPrior, ATightPriorHoldsTheScenariosValuesWhileTheWindowFills
     free_entries_moved = std::max(free_entries_moved, (e.tail<2>() - scenario.tail<2>()).cwiseAbs().maxCoeff());
   }
   EXPECT_GT(free_entries_moved, 0.1);  // car3's goal, without a prior, is refitted from the first window
+}
+
+// The options every front end builds from its settings: the widths and noise
+// it gives, the defaults it does not, and errors under the front end's names.
+TEST(OnlineEstimatorPrior, SettingsBuildTheOptionsAndNameTheFrontEndsSettings) {
+  const Game game = priorIntersection();
+  OnlineEstimationSettings s;
+  s.estimate = {"agents[car2].goal[0,1]", "agents[car3].goal[0]"};
+  s.observed_agents = {1, 2};
+  s.window = 2;
+  s.prior = "previous";
+  s.prior_widths = {"agents[car2].goal[0,1]=0.3,inf"};
+  s.noise = 2.0;
+  const OnlineEstimationOptions o = onlineEstimationOptions(game, s, SolverOptions{});
+  EXPECT_EQ(o.parameters, s.estimate);
+  EXPECT_EQ(o.observed_agents, s.observed_agents);
+  EXPECT_EQ(o.window, 2);
+  EXPECT_EQ(o.min_window, 2);  // at most the window
+  ASSERT_TRUE(o.prior.has_value());
+  EXPECT_EQ(o.prior->mean, OnlinePriorMean::kPrevious);
+  EXPECT_DOUBLE_EQ(o.prior->noise, 2.0);
+  ASSERT_EQ(o.prior->width.size(), 3);
+  EXPECT_DOUBLE_EQ(o.prior->width(0), 0.3);
+  EXPECT_TRUE(std::isinf(o.prior->width(1)));
+  EXPECT_DOUBLE_EQ(o.prior->width(2), 0.5 * std::max(1.0, std::abs(game.agents[2].tracking.goal(0))));  // default
+  const auto refusal = [&](OnlineEstimationSettings bad, const OnlineEstimationSettingNames& names) {
+    try {
+      onlineEstimationOptions(game, bad, SolverOptions{}, names);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const OnlineEstimationSettingNames ros{"estimate", "estimate_prior", "estimate_prior_width", "estimate_noise"};
+  OnlineEstimationSettings none = s;
+  none.prior = "none";
+  EXPECT_EQ(refusal(none, {}), "--estimate-prior-width and --estimate-noise need a prior (not --estimate-prior none)");
+  EXPECT_EQ(refusal(none, ros), "estimate_prior_width and estimate_noise need a prior (not estimate_prior none)");
+  none.prior_widths.clear();
+  none.noise.reset();
+  EXPECT_FALSE(onlineEstimationOptions(game, none, SolverOptions{}).prior.has_value());
+  OnlineEstimationSettings unknown = s;
+  unknown.estimate = {"agents[car9].goal"};
+  EXPECT_EQ(refusal(unknown, ros).rfind("estimate agents[car9].goal", 0), 0u) << refusal(unknown, ros);
+  OnlineEstimationSettings mean = s;
+  mean.prior = "last";
+  EXPECT_EQ(refusal(mean, ros), "estimate_prior: the prior's mean is 'scenario' or 'previous', not 'last'");
 }
 
 TEST(OnlineEstimatorPrior, RefusesBadPriorOptions) {
