@@ -18,6 +18,7 @@ extern char** environ;
 namespace pilqr::cli {
 namespace {
 
+#if defined(PILQR_PYTHON_EXECUTABLE)  // a build without Python draws nothing, and needs no package
 // The pilqr package that belongs to this CLI, found from the CLI's own file (no build-tree path is compiled in):
 // BUILD/python next to BUILD/pilqr, or the installed PREFIX/lib/python3/dist-packages from PREFIX/bin. Empty
 // when neither holds it (the interpreter's own path may still find an installed one).
@@ -32,6 +33,7 @@ std::string packageDirectoryNextToCli() {
   }
   return {};
 }
+#endif
 
 }  // namespace
 
