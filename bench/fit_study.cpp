@@ -142,7 +142,8 @@ int main(int argc, char** argv) {
       }
       const FitResult fit = fitGame(scenario, obs, params);
       const Vector truth_residual = observationResidual(unseen, obs, polished.trajectory());
-      const double truth_rms = std::sqrt(truth_residual.squaredNorm() / std::max<Eigen::Index>(1, truth_residual.size()));
+      const double truth_rms =
+          std::sqrt(truth_residual.squaredNorm() / std::max<Eigen::Index>(1, truth_residual.size()));
       Tally& t = tally[s];
       ++t.fits;
       t.as_likely += fit.rms <= truth_rms * (1.0 + 1e-9);

@@ -210,7 +210,8 @@ OnlineEstimationOptions estimationOptions(const Game& game, const Settings& s, c
   for (const auto& name : s.observe)
     for (int i = 0; i < game.agentCount(); ++i)
       if (game.agents[i].name == name) e.observed_agents.push_back(i);
-  return onlineEstimationOptions(game, e, solver, {"estimate", "estimate_prior", "estimate_prior_width", "estimate_noise"});
+  return onlineEstimationOptions(game, e, solver,
+                                 {"estimate", "estimate_prior", "estimate_prior_width", "estimate_noise"});
 }
 
 void writePrivateParameters(const CommandLine& line) {

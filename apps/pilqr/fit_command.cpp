@@ -124,7 +124,8 @@ Command addFitCommand(CLI::App& app) {
       ->check(flag_checks::positiveNumber());
   sub->add_flag("--prior", f->prior,
                 "A Gaussian prior on every fitted entry, centred on the scenario's value (the maximum a posteriori "
-                "fit): width half the entry's scale max(1, |value|) (a lane term's speed_trend: max(6, |value|)), no more than its distance to its lower bound; "
+                "fit): width half the entry's scale max(1, |value|) (a lane term's speed_trend: max(6, |value|)), "
+                "no more than its distance to its lower bound; "
                 "weighed against --noise (default 0.1)");
   sub->add_option("--prior-width", f->prior_widths,
                   "PATH=W[,W...]: the prior's width for one --param's entries (one for all or one each; 'inf': no "
