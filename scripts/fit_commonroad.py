@@ -239,12 +239,12 @@ def prior_widths(text):
     """'nominal_speed=1,speed_trend=3' -> {'nominal_speed': 1.0, 'speed_trend': 3.0}."""
     widths = {}
     for item in text.split(","):
-        key, sep, value = item.partition("=")
+        key, _, value = item.partition("=")
         try:
             widths[key] = float(value)
         except ValueError:
-            widths[key] = -1.0
-        if not sep or not key or not widths[key] > 0.0:
+            widths[key] = float("nan")  # refused below, with the others
+        if not key or not widths[key] > 0.0:
             raise argparse.ArgumentTypeError(f"expected KEY=WIDTH with a positive width, got '{item}'")
     return widths
 
@@ -257,8 +257,10 @@ def argument_parser():
     parser.add_argument("--predict-s", type=float, default=2.0)
     parser.add_argument("--t0", type=lambda text: [int(v) for v in text.split(",")], default=[0],
                         help="recording steps where observation windows start, comma-separated (default 0)")
-    parser.add_argument("--fit", type=lambda text: text.split(","), default=["nominal_speed", "speed_trend", "offset"],
-                        help="the lane term's parameters to fit, comma-separated (default nominal_speed,speed_trend,offset)")
+    parser.add_argument("--fit", type=lambda text: text.split(","),
+                        default=["nominal_speed", "speed_trend", "offset"],
+                        help="the lane term's parameters to fit, comma-separated "
+                             "(default nominal_speed,speed_trend,offset)")
     parser.add_argument("--variants", type=lambda text: text.split(","), default=["prior"],
                         help="fits to compare, comma-separated: prior (pilqr fit --prior, the default), plain (no prior)")
     parser.add_argument("--noise", help="pilqr fit --noise (the prior's default: 0.1 m)")
